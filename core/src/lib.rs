@@ -1,0 +1,105 @@
+//! # hisplat-core
+//!
+//! A `#![no_std]`, heap-free volume renderer built on high-resolution
+//! splatting (the thesis in `shared/seed`, chapter 4). The same code runs in
+//! a Cortex-M4F firmware, in bit-exact test benches and on a desktop.
+//!
+//! ## Architecture
+//!
+//! One frame flows through these stages:
+//!
+//! 1. **Plan** ([`Plan::new`]): from the [`Scene`] (method, kernel, camera,
+//!    transfer function, options) and the volume's size and spacing, decide
+//!    the principal axis, the front-to-back plane order, the sheet resolution
+//!    `k`, the per-plane affine warp sheet → image, and the exact buffer
+//!    lengths ([`Plan::memory`]) for the shared tables and for one tile's
+//!    work. Nothing is allocated: the caller provides both buffers.
+//! 2. **Tables** ([`Frame::new`]): the transfer-function lookup table (with
+//!    the slab thickness and view-angle correction baked in) and the
+//!    footprint tables, built into the caller's `tables` buffer.
+//! 3. **Tiles** ([`Frame::render_tile`]): any rectangle of the image. For
+//!    every plane: reconstruct the density sheet over just the region the
+//!    tile reads ([`Splat::PerVoxel`] or [`Splat::Separable`]), classify and
+//!    shade it, warp it bilinearly into the tile and composite front to back.
+//!    Sheet values never depend on the region, so tiles of any shape assemble
+//!    into exactly the full frame, and the host can render tiles on many
+//!    threads without changing a bit.
+//! 4. **Output**: linear colour per pixel to a callback, [`to_rgb8`], or
+//!    [`draw_tile`] into any `embedded_graphics` `DrawTarget`.
+//!
+//! Methods ([`Method`]): `Raycast` (reference), `Standard` (Westover),
+//! `Fast`, `Complete` and `Intermediate` high-resolution splatting.
+//!
+//! ## Numbers
+//!
+//! Everything is generic over [`Num`]: `f32`, `f64` and the fixed-point
+//! [`Q16`] (Q15.16). Fixed point saturates and counts every saturation in
+//! [`Stats::saturations`]. f32 transcendentals come from `libm`, and no
+//! operation is fused, so results are bit-identical on every target.
+//!
+//! ## Errors
+//!
+//! No input makes the core panic: sizes are checked when planning, buffers
+//! when a frame or tile starts ([`Error::BufferTooSmall`] says how much is
+//! needed), and everything after those checks indexes within bounds.
+//!
+//! ## Example
+//!
+//! ```
+//! use hisplat_core::*;
+//! let samples = [128u8; 8 * 8 * 8];
+//! let vol = Volume::new(Samples::U8(&samples), [8, 8, 8]).unwrap();
+//! let tf = TransferFunction::new(&[
+//!     ControlPoint { density: 0.0, rgb: [0.0; 3], alpha: 0.0 },
+//!     ControlPoint { density: 1.0, rgb: [1.0; 3], alpha: 0.5 },
+//! ]).unwrap();
+//! let mut scene = Scene::new(Method::Complete, tf);
+//! scene.width = 16;
+//! scene.height = 16;
+//! let plan = Plan::new(&scene, vol.dims(), vol.spacing()).unwrap();
+//! let mem = plan.memory(16, 16).unwrap();
+//! let mut tables = vec![0f32; mem.tables()];
+//! let mut work = vec![0f32; mem.work()];
+//! let frame = Frame::new(&plan, vol, &mut tables).unwrap();
+//! let mut image = [[0u8; 3]; 256];
+//! frame.render_tile(plan.full_frame(), &mut work, |x, y, c| {
+//!     image[(y * 16 + x) as usize] = to_rgb8(c);
+//! }).unwrap();
+//! assert!(image[8 * 16 + 8][0] > 0);
+//! ```
+
+#![no_std]
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+mod camera;
+mod error;
+mod footprint;
+mod highres;
+mod kernel;
+mod num;
+mod output;
+mod plan;
+mod raycast;
+mod render;
+mod shade;
+mod sheet;
+mod standard;
+mod stats;
+mod transfer;
+mod volume;
+
+pub use camera::{Basis, Camera};
+pub use error::{Buffer, Error};
+pub use footprint::MAX_TAPS;
+pub use kernel::{Kernel, MAX_RADIUS};
+pub use num::{Num, Q16};
+pub use output::{draw_tile, to_rgb8, to_u8, DrawError};
+pub use plan::{
+    Axes, Memory, Method, Plan, Rect, Scene, Shading, Splat, MAX_IMAGE_SIDE, MAX_RAY_SAMPLES,
+    MAX_RES,
+};
+pub use render::Frame;
+pub use stats::Stats;
+pub use transfer::{alpha_to_tau, ControlPoint, TransferFunction, MAX_POINTS, TAU_MAX};
+pub use volume::{Boundary, Samples, Volume};

@@ -1,0 +1,452 @@
+//! The numbers the pipeline computes with.
+//!
+//! Every stage is generic over [`Num`], implemented for `f32`, `f64` (a host
+//! reference; it works on a device too, in soft float) and [`Q16`], a 32-bit
+//! fixed-point type. The numeric type is chosen by type parameter, never by a
+//! cargo feature, so one build can hold all of them side by side.
+//!
+//! Arithmetic goes through methods that take a saturation counter: fixed point
+//! never wraps around, it clamps to its range and counts the event, and the
+//! count ends up in the frame statistics. For the float types the counter is
+//! untouched and the methods compile to the plain operation (no fused
+//! multiply-add: `a*b + c` is two roundings, on every target, so the bytes are
+//! the same on x86-64 and Cortex-M4).
+
+use core::fmt::Debug;
+
+/// Arithmetic the renderer needs, with saturation accounting.
+///
+/// `sat` is incremented once per operation whose exact result did not fit.
+pub trait Num: Copy + PartialOrd + Default + Debug + Send + Sync + 'static {
+    /// Additive identity.
+    const ZERO: Self;
+    /// Multiplicative identity.
+    const ONE: Self;
+    /// Name used in statistics and file names (`f32`, `f64`, `fixed`).
+    const NAME: &'static str;
+
+    /// Converts with rounding to nearest; out-of-range values saturate (and
+    /// are counted), NaN becomes zero (and is counted).
+    fn from_f64(x: f64, sat: &mut u32) -> Self;
+    /// Converts to `f32` (rounding to nearest for `f64`, exact for [`Q16`]).
+    fn to_f32(self) -> f32;
+    /// `self + o`.
+    fn add(self, o: Self, sat: &mut u32) -> Self;
+    /// `self - o`.
+    fn sub(self, o: Self, sat: &mut u32) -> Self;
+    /// `self * o`.
+    fn mul(self, o: Self, sat: &mut u32) -> Self;
+    /// `self / o`; division by zero saturates towards the sign of `self`
+    /// (zero over zero is zero) and is counted.
+    fn div(self, o: Self, sat: &mut u32) -> Self;
+    /// `self + a * b`, two roundings.
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self, sat: &mut u32) -> Self {
+        self.add(a.mul(b, sat), sat)
+    }
+    /// `exp(-self)` for `self >= 0`; negative inputs give 1.
+    fn exp_neg(self) -> Self;
+    /// Square root; negative inputs give 0.
+    fn sqrt(self) -> Self;
+    /// A density in `[0, 1]` (clamped; NaN as 0) as a position in a table of
+    /// `last + 1` entries: the lower entry's index (`< last`) and the
+    /// fraction towards the next one. `last` must be at least 1.
+    fn table_pos(self, last: usize) -> (usize, Self);
+    /// From a fraction `n / 255` (an 8-bit sample), rounded to nearest.
+    fn from_unorm8(v: u8) -> Self;
+    /// From a fraction `n / 65535` (a 16-bit sample), rounded to nearest.
+    fn from_unorm16(v: u16) -> Self;
+
+    /// The larger of two values.
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        if o > self {
+            o
+        } else {
+            self
+        }
+    }
+    /// The smaller of two values.
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        if o < self {
+            o
+        } else {
+            self
+        }
+    }
+    /// Clamps into `[0, 1]`.
+    #[inline(always)]
+    fn clamp01(self) -> Self {
+        self.max(Self::ZERO).min(Self::ONE)
+    }
+}
+
+macro_rules! float_num {
+    ($t:ty, $name:literal, $exp:path, $sqrt:path) => {
+        impl Num for $t {
+            const ZERO: Self = 0.0;
+            const ONE: Self = 1.0;
+            const NAME: &'static str = $name;
+
+            #[inline(always)]
+            fn from_f64(x: f64, sat: &mut u32) -> Self {
+                if x.is_nan() {
+                    *sat += 1;
+                    return 0.0;
+                }
+                x as $t
+            }
+            #[inline(always)]
+            fn to_f32(self) -> f32 {
+                self as f32
+            }
+            #[inline(always)]
+            fn add(self, o: Self, _: &mut u32) -> Self {
+                self + o
+            }
+            #[inline(always)]
+            fn sub(self, o: Self, _: &mut u32) -> Self {
+                self - o
+            }
+            #[inline(always)]
+            fn mul(self, o: Self, _: &mut u32) -> Self {
+                self * o
+            }
+            #[inline(always)]
+            fn div(self, o: Self, sat: &mut u32) -> Self {
+                if o == 0.0 {
+                    *sat += 1;
+                    return if self == 0.0 {
+                        0.0
+                    } else if self > 0.0 {
+                        <$t>::MAX
+                    } else {
+                        <$t>::MIN
+                    };
+                }
+                self / o
+            }
+            #[inline(always)]
+            fn exp_neg(self) -> Self {
+                if self > 0.0 {
+                    $exp(-self)
+                } else {
+                    1.0
+                }
+            }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                if self > 0.0 {
+                    $sqrt(self)
+                } else {
+                    0.0
+                }
+            }
+            #[inline(always)]
+            fn table_pos(self, last: usize) -> (usize, Self) {
+                // `!(x > 0)` also catches NaN.
+                if !(self > 0.0) {
+                    return (0, 0.0);
+                }
+                if self >= 1.0 {
+                    return (last - 1, 1.0);
+                }
+                let p = self * last as $t;
+                let i = p as usize;
+                if i >= last {
+                    (last - 1, 1.0)
+                } else {
+                    (i, p - i as $t)
+                }
+            }
+            #[inline(always)]
+            fn from_unorm8(v: u8) -> Self {
+                v as $t / 255.0
+            }
+            #[inline(always)]
+            fn from_unorm16(v: u16) -> Self {
+                v as $t / 65535.0
+            }
+        }
+    };
+}
+
+float_num!(f32, "f32", libm::expf, libm::sqrtf);
+float_num!(f64, "f64", libm::exp, libm::sqrt);
+
+/// Signed fixed point, format Q15.16: an `i32` holding `value * 65536`.
+///
+/// Range `[-32768, 32768 - 2^-16]`, resolution `2^-16 ≈ 1.5e-5` (1/256 of an
+/// 8-bit grey level). Densities live in `[0, 1]`, kernel weights in
+/// `[-0.1, 1]` (Catmull-Rom's lobes), wavelet coefficients and optical
+/// depths stay far below the range: the headroom above 1 is 15 bits.
+///
+/// Rounding, for every conversion and product: to nearest, ties towards
+/// +infinity (`(x + 2^15) >> 16` on the exact 64-bit product). Quotients
+/// round to nearest the same way. Results outside the range saturate to the
+/// nearest end and are counted.
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default, Debug, Hash)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Q16(i32);
+
+impl Q16 {
+    /// Number of fractional bits.
+    pub const FRAC_BITS: u32 = 16;
+    /// Smallest value.
+    pub const MIN: Q16 = Q16(i32::MIN);
+    /// Largest value.
+    pub const MAX: Q16 = Q16(i32::MAX);
+
+    /// From the raw two's-complement representation (`value * 65536`).
+    pub const fn from_bits(bits: i32) -> Self {
+        Q16(bits)
+    }
+    /// The raw representation.
+    pub const fn to_bits(self) -> i32 {
+        self.0
+    }
+
+    #[inline(always)]
+    fn saturate(x: i64, sat: &mut u32) -> Self {
+        if x > i32::MAX as i64 {
+            *sat += 1;
+            Q16::MAX
+        } else if x < i32::MIN as i64 {
+            *sat += 1;
+            Q16::MIN
+        } else {
+            Q16(x as i32)
+        }
+    }
+}
+
+const Q_ONE: i64 = 1 << 16;
+const Q_HALF: i64 = 1 << 15;
+
+impl Num for Q16 {
+    const ZERO: Self = Q16(0);
+    const ONE: Self = Q16(1 << 16);
+    const NAME: &'static str = "fixed";
+
+    fn from_f64(x: f64, sat: &mut u32) -> Self {
+        if x.is_nan() {
+            *sat += 1;
+            return Q16(0);
+        }
+        let scaled = libm::floor(x * Q_ONE as f64 + 0.5);
+        if scaled > i32::MAX as f64 {
+            *sat += 1;
+            Q16::MAX
+        } else if scaled < i32::MIN as f64 {
+            *sat += 1;
+            Q16::MIN
+        } else {
+            Q16(scaled as i32)
+        }
+    }
+    #[inline(always)]
+    fn to_f32(self) -> f32 {
+        self.0 as f32 / Q_ONE as f32
+    }
+    #[inline(always)]
+    fn add(self, o: Self, sat: &mut u32) -> Self {
+        match self.0.checked_add(o.0) {
+            Some(v) => Q16(v),
+            None => Self::saturate(self.0 as i64 + o.0 as i64, sat),
+        }
+    }
+    #[inline(always)]
+    fn sub(self, o: Self, sat: &mut u32) -> Self {
+        match self.0.checked_sub(o.0) {
+            Some(v) => Q16(v),
+            None => Self::saturate(self.0 as i64 - o.0 as i64, sat),
+        }
+    }
+    #[inline(always)]
+    fn mul(self, o: Self, sat: &mut u32) -> Self {
+        let p = self.0 as i64 * o.0 as i64;
+        Self::saturate((p + Q_HALF) >> 16, sat)
+    }
+    fn div(self, o: Self, sat: &mut u32) -> Self {
+        if o.0 == 0 {
+            if self.0 == 0 {
+                return Q16(0);
+            }
+            *sat += 1;
+            return if self.0 > 0 { Q16::MAX } else { Q16::MIN };
+        }
+        // Round to nearest: add half the divisor's magnitude before dividing
+        // magnitudes, then restore the sign.
+        let n = (self.0 as i64).abs() << 16;
+        let d = (o.0 as i64).abs();
+        let q = (n + d / 2) / d;
+        let q = if (self.0 < 0) != (o.0 < 0) { -q } else { q };
+        Self::saturate(q, sat)
+    }
+    fn exp_neg(self) -> Self {
+        if self.0 <= 0 {
+            return Q16::ONE;
+        }
+        if self.0 >= 12 << 16 {
+            // exp(-12) < 2^-17: rounds to zero (and keeps the product below
+            // in range).
+            return Q16(0);
+        }
+        // exp(-x) = 2^-(x log2 e) = 2^-n * 2^-f with n integer, f in [0,1).
+        // x*log2(e) in Q32 (exact enough: log2 e in Q32 has 32 bits).
+        const LOG2E_Q32: i64 = 6_196_328_019; // round(log2(e) * 2^32)
+        let y = self.0 as i64 * LOG2E_Q32 >> 16; // Q32
+        let n = y >> 32; // at most 17
+        let f = y & 0xFFFF_FFFF; // Q32 in [0, 1)
+                                 // 2^-f = e^(-t), t = f ln 2 in [0, 0.694). Taylor to t^9 (error
+                                 // below 2e-9), evaluated by Horner in Q30.
+        const LN2_Q32: i64 = 2_977_044_472; // round(ln 2 * 2^32)
+        let t = ((f >> 2) * LN2_Q32) >> 32; // Q30
+        const INV_FACT_Q30: [i64; 10] = [
+            1_073_741_824,
+            1_073_741_824,
+            536_870_912,
+            178_956_971,
+            44_739_243,
+            8_947_849,
+            1_491_308,
+            213_044,
+            26_631,
+            2_959,
+        ];
+        let mut acc = INV_FACT_Q30[9];
+        for c in INV_FACT_Q30[..9].iter().rev() {
+            // acc = c - t*acc  (alternating signs of e^-t)
+            acc = c - ((t * acc) >> 30);
+        }
+        // acc is e^-t in Q30; to Q16 with the integer shift, rounded.
+        let shift = 14 + n as u32;
+        let r = (acc + (1i64 << (shift - 1))) >> shift;
+        Q16(r as i32)
+    }
+    fn sqrt(self) -> Self {
+        if self.0 <= 0 {
+            return Q16(0);
+        }
+        // sqrt(v / 2^16) * 2^16 = sqrt(v * 2^16): integer square root,
+        // rounded to nearest.
+        let n = (self.0 as u64) << 16;
+        let mut r = libm::sqrt(n as f64) as u64;
+        // Exact correction of the float estimate (it may be off by one).
+        while r * r > n {
+            r -= 1;
+        }
+        while (r + 1) * (r + 1) <= n {
+            r += 1;
+        }
+        // Round: pick r+1 if n - r^2 > r (i.e. n > (r + 1/2)^2 - 1/4).
+        if n - r * r > r {
+            r += 1;
+        }
+        Q16(r as i32)
+    }
+    #[inline(always)]
+    fn table_pos(self, last: usize) -> (usize, Self) {
+        if self.0 <= 0 {
+            return (0, Q16(0));
+        }
+        if self.0 >= 1 << 16 {
+            return (last - 1, Q16::ONE);
+        }
+        let p = self.0 as u64 * last as u64;
+        let i = (p >> 16) as usize;
+        if i >= last {
+            (last - 1, Q16::ONE)
+        } else {
+            (i, Q16((p & 0xFFFF) as i32))
+        }
+    }
+    #[inline(always)]
+    fn from_unorm8(v: u8) -> Self {
+        Q16(((v as i64 * Q_ONE + 127) / 255) as i32)
+    }
+    #[inline(always)]
+    fn from_unorm16(v: u16) -> Self {
+        Q16(((v as i64 * Q_ONE + 32767) / 65535) as i32)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn q(x: f64) -> Q16 {
+        Q16::from_f64(x, &mut 0)
+    }
+
+    #[test]
+    fn q16_rounds_to_nearest_and_saturates() {
+        let mut sat = 0;
+        assert_eq!(Q16::from_f64(1.0, &mut sat).to_bits(), 65536);
+        assert_eq!(Q16::from_f64(0.5 / 65536.0, &mut sat).to_bits(), 1);
+        assert_eq!(Q16::from_f64(-0.5 / 65536.0, &mut sat).to_bits(), 0);
+        assert_eq!(sat, 0);
+        assert_eq!(Q16::from_f64(1e9, &mut sat), Q16::MAX);
+        assert_eq!(Q16::from_f64(-1e9, &mut sat), Q16::MIN);
+        assert_eq!(Q16::from_f64(f64::NAN, &mut sat), Q16::ZERO);
+        assert_eq!(sat, 3);
+        assert_eq!(Q16::MAX.add(Q16::ONE, &mut sat), Q16::MAX);
+        assert_eq!(Q16::MIN.sub(Q16::ONE, &mut sat), Q16::MIN);
+        assert_eq!(q(30000.0).mul(q(2.0), &mut sat), Q16::MAX);
+        assert_eq!(Q16::ONE.div(Q16::ZERO, &mut sat), Q16::MAX);
+        assert_eq!(sat, 7);
+    }
+
+    #[test]
+    fn q16_arithmetic_matches_float_to_an_ulp() {
+        let mut sat = 0;
+        for &(a, b) in &[(0.3, 0.7), (-1.25, 3.5), (0.001, -0.002), (100.0, 0.01)] {
+            let (qa, qb) = (q(a), q(b));
+            // Exact results of the quantised inputs, rounded once.
+            // (in raw units: to_f32 would round large values itself).
+            let one = 65536.0;
+            let (a, b) = (qa.to_bits() as f64 / one, qb.to_bits() as f64 / one);
+            let m = qa.mul(qb, &mut sat).to_bits() as f64;
+            assert!((m - a * b * one).abs() <= 0.5, "{a}*{b}");
+            let d = qa.div(qb, &mut sat).to_bits() as f64;
+            assert!((d - a / b * one).abs() <= 0.5, "{a}/{b}");
+        }
+        assert_eq!(sat, 0);
+    }
+
+    #[test]
+    fn q16_exp_and_sqrt_are_accurate() {
+        for i in 0..2000 {
+            let x = i as f64 * 0.01;
+            let e = q(x).exp_neg().to_f32() as f64;
+            assert!(
+                (e - libm::exp(-x)).abs() <= 1.5 / 65536.0,
+                "exp(-{x}) = {e}"
+            );
+            let s = q(x).sqrt().to_f32() as f64;
+            assert!((s - libm::sqrt(q(x).to_f32() as f64)).abs() <= 0.5 / 65536.0);
+        }
+        assert_eq!(q(-3.0).exp_neg(), Q16::ONE);
+        assert_eq!(Q16::MAX.exp_neg(), Q16::ZERO);
+        assert_eq!(Q16::MAX.sqrt().to_bits(), 11_863_283); // floor(sqrt(2^31-1) * 256 + 0.5)
+    }
+
+    #[test]
+    fn table_pos_clamps_and_splits() {
+        assert_eq!(0.5f32.table_pos(4), (2, 0.0));
+        assert_eq!(f32::NAN.table_pos(4), (0, 0.0));
+        assert_eq!(2.0f32.table_pos(4), (3, 1.0));
+        assert_eq!(q(0.5).table_pos(4), (2, Q16::ZERO));
+        assert_eq!(q(1.0).table_pos(4), (3, Q16::ONE));
+        assert_eq!(q(0.375).table_pos(2), (0, q(0.75)));
+    }
+
+    #[test]
+    fn unorm_conversions_are_exact_at_the_ends() {
+        assert_eq!(Q16::from_unorm8(255), Q16::ONE);
+        assert_eq!(Q16::from_unorm16(65535), Q16::ONE);
+        assert_eq!(f32::from_unorm8(0), 0.0);
+        assert_eq!(f32::from_unorm8(255), 1.0);
+    }
+}

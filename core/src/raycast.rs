@@ -1,0 +1,161 @@
+//! Ray casting (Alg 1): point samples every `step` along each ray through
+//! the box, reconstructed with the scene's kernel, classified, shaded and
+//! composited front to back. The reference method.
+
+use crate::footprint::MAX_TAPS;
+use crate::num::Num;
+use crate::plan::Rect;
+use crate::render::{final_colour, over, Frame};
+use crate::stats::Stats;
+use crate::transfer::tau_channel;
+
+pub(crate) fn render<N: Num>(
+    f: &Frame<N>,
+    tile: Rect,
+    stats: &mut Stats,
+    emit: &mut impl FnMut(u32, u32, [f32; 3]),
+) {
+    let colour = f.plan.colour();
+    let bg = f.plan.scene.background;
+    let mut sat = 0u32;
+    for py in tile.y..tile.y + tile.h {
+        for px in tile.x..tile.x + tile.w {
+            let mut acc = [N::ZERO, N::ZERO, N::ZERO, N::ONE];
+            let acc = if colour { &mut acc[..] } else { &mut acc[3..] };
+            ray(f, px, py, acc, stats, &mut sat);
+            emit(px, py, final_colour(colour, acc, bg));
+        }
+    }
+    stats.saturations += sat as u64;
+}
+
+/// The part `[s0, s1]` of the ray `q - s e` inside the box, if any. A box
+/// with no volume (a dimension of one sample) holds no medium.
+fn clip(q: [f64; 3], e: [f64; 3], half: [f64; 3]) -> Option<(f64, f64)> {
+    let (mut s0, mut s1) = (f64::NEG_INFINITY, f64::INFINITY);
+    for i in 0..3 {
+        if half[i] <= 0.0 {
+            return None;
+        }
+        if libm::fabs(e[i]) < 1e-300 {
+            if libm::fabs(q[i]) > half[i] {
+                return None;
+            }
+            continue;
+        }
+        let (a, b) = ((q[i] - half[i]) / e[i], (q[i] + half[i]) / e[i]);
+        s0 = s0.max(a.min(b));
+        s1 = s1.min(a.max(b));
+    }
+    (s1 > s0).then_some((s0, s1))
+}
+
+fn ray<N: Num>(f: &Frame<N>, px: u32, py: u32, acc: &mut [N], stats: &mut Stats, sat: &mut u32) {
+    let plan = f.plan;
+    let e = plan.basis.eye;
+    let half: [f64; 3] =
+        core::array::from_fn(|i| (plan.dims[i] - 1) as f64 * plan.spacing[i] / 2.0);
+    let q = plan.pixel_origin(px, py);
+    let Some((s0, s1)) = clip(q, e, half) else {
+        return;
+    };
+    let len = s1 - s0;
+    let n = libm::ceil(len / plan.scene.step).max(1.0) as u64;
+    let dt = len / n as f64;
+    let dt_n = N::from_f64(dt, sat);
+    let colour = plan.colour();
+    let ti = tau_channel(colour);
+    let early = f.early();
+    let grad_off = plan.scene.shading.map_or(0.0, |s| s.offset as f64);
+    let inv_2o: [N; 3] = if grad_off > 0.0 {
+        core::array::from_fn(|a| N::from_f64(0.5 / (grad_off * plan.spacing[a]), sat))
+    } else {
+        [N::ZERO; 3]
+    };
+    let mut row = [N::ZERO; 5];
+    stats.ray_samples += n;
+    for i in 0..n {
+        let s = s0 + (i as f64 + 0.5) * dt;
+        let x = [0, 1, 2].map(|a| q[a] - s * e[a]);
+        let p = plan.to_index(x);
+        let d = density(f, p, sat);
+        f.lut.lookup(d, &mut row, sat);
+        let a = N::ONE.sub(row[ti].mul(dt_n, sat).exp_neg(), sat);
+        if a <= N::ZERO {
+            continue;
+        }
+        let mut sample = [N::ZERO; 4];
+        if colour {
+            let mut rgb = [row[0], row[1], row[2]];
+            if let Some(light) = &f.light {
+                let g: [N; 3] = core::array::from_fn(|ax| {
+                    let (mut lo, mut hi) = (p, p);
+                    lo[ax] -= grad_off;
+                    hi[ax] += grad_off;
+                    density(f, hi, sat)
+                        .sub(density(f, lo, sat), sat)
+                        .mul(inv_2o[ax], sat)
+                });
+                light.apply(&mut rgb, g, sat);
+            }
+            for c in 0..3 {
+                sample[c] = rgb[c].mul(a, sat);
+            }
+            sample[3] = a;
+        } else {
+            sample[0] = a;
+        }
+        over(acc, &sample[..acc.len()], sat);
+        if let Some(e) = early {
+            if acc[acc.len() - 1] < e {
+                break;
+            }
+        }
+    }
+}
+
+/// The reconstructed density at index position `p`: `Σ d h(x-i) h(y-j) h(z-k)`.
+fn density<N: Num>(f: &Frame<N>, p: [f64; 3], sat: &mut u32) -> N {
+    let kernel = f.plan.scene.kernel;
+    let r = kernel.radius();
+    let mut first = [0i64; 3];
+    let mut w = [[N::ZERO; MAX_TAPS]; 3];
+    let mut len = [0usize; 3];
+    for a in 0..3 {
+        first[a] = libm::ceil(p[a] - r) as i64;
+        let last = libm::floor(p[a] + r) as i64;
+        let n = ((last - first[a] + 1).max(0) as usize).min(MAX_TAPS);
+        for t in 0..n {
+            w[a][t] = N::from_f64(kernel.eval(p[a] - (first[a] + t as i64) as f64), sat);
+        }
+        len[a] = n;
+    }
+    let mut sum = N::ZERO;
+    for tz in 0..len[2] {
+        if w[2][tz] == N::ZERO {
+            continue;
+        }
+        let mut sy = N::ZERO;
+        for ty in 0..len[1] {
+            if w[1][ty] == N::ZERO {
+                continue;
+            }
+            let mut sx = N::ZERO;
+            for tx in 0..len[0] {
+                if w[0][tx] == N::ZERO {
+                    continue;
+                }
+                let pos = [
+                    first[0] + tx as i64,
+                    first[1] + ty as i64,
+                    first[2] + tz as i64,
+                ];
+                let d: N = f.vol.density(pos, sat);
+                sx = sx.mul_add(d, w[0][tx], sat);
+            }
+            sy = sy.mul_add(sx, w[1][ty], sat);
+        }
+        sum = sum.mul_add(sy, w[2][tz], sat);
+    }
+    sum
+}

@@ -1,0 +1,156 @@
+//! A frame: the shared tables built once, then any number of tiles.
+
+use crate::error::{check_len, Buffer, Error};
+use crate::footprint;
+use crate::num::Num;
+use crate::plan::{Method, Plan, Rect};
+use crate::shade::Light;
+use crate::stats::Stats;
+use crate::transfer::Lut;
+use crate::volume::Volume;
+use crate::{highres, raycast, standard};
+
+/// One frame of a plan over a volume: the transfer-function table and the
+/// footprint tables live in the caller's `tables` buffer; tiles are rendered
+/// with [`Frame::render_tile`], each into its own work buffer, in any order
+/// and on any thread.
+#[derive(Clone, Copy, Debug)]
+pub struct Frame<'a, N> {
+    pub(crate) plan: &'a Plan,
+    pub(crate) vol: Volume<'a>,
+    pub(crate) lut: Lut<'a, N>,
+    pub(crate) footprint: &'a [N],
+    pub(crate) light: Option<Light<N>>,
+    setup_saturations: u32,
+}
+
+impl<'a, N: Num> Frame<'a, N> {
+    /// Builds the tables for `plan` into `tables`, which must hold at least
+    /// `plan.memory(..)?.tables()` elements.
+    pub fn new(plan: &'a Plan, vol: Volume<'a>, tables: &'a mut [N]) -> Result<Self, Error> {
+        if vol.dims() != plan.dims || vol.spacing() != plan.spacing {
+            return Err(Error::BadParameter("volume does not match the plan"));
+        }
+        let mem = plan.memory(1, 1)?;
+        check_len(Buffer::Tables, mem.tables(), tables.len())?;
+        let (lut_buf, rest) = tables.split_at_mut(mem.lut);
+        let fp = &mut rest[..mem.footprint];
+        let mut sat = 0;
+        let s = &plan.scene;
+        let slab_len = match s.method {
+            Method::Raycast => s.step,
+            _ => plan.slab_len(),
+        };
+        let lut = Lut::build(
+            &s.transfer,
+            plan.lut_rows,
+            plan.colour(),
+            slab_len,
+            lut_buf,
+            &mut sat,
+        );
+        match s.method {
+            Method::Raycast => {}
+            Method::Standard => footprint::build_view_footprint(plan, fp, &mut sat),
+            _ => footprint::build_values(s.kernel, plan.k, fp, &mut sat),
+        }
+        let light = match (s.shading, plan.colour()) {
+            (Some(sh), true) => Some(Light::new(plan, sh, &mut sat)),
+            _ => None,
+        };
+        Ok(Frame {
+            plan,
+            vol,
+            lut,
+            footprint: fp,
+            light,
+            setup_saturations: sat,
+        })
+    }
+
+    /// The plan.
+    pub fn plan(&self) -> &'a Plan {
+        self.plan
+    }
+
+    /// Saturations while building the tables.
+    pub fn setup_saturations(&self) -> u32 {
+        self.setup_saturations
+    }
+
+    /// Renders `tile` using `work` (at least `plan.memory(tile.w,
+    /// tile.h)?.work()` elements) and calls `emit(x, y, rgb)` once per pixel
+    /// of the tile, row by row, with the linear colour (background
+    /// composited; for absorption-only scenes `1 - transmittance` in every
+    /// channel).
+    pub fn render_tile(
+        &self,
+        tile: Rect,
+        work: &mut [N],
+        mut emit: impl FnMut(u32, u32, [f32; 3]),
+    ) -> Result<Stats, Error> {
+        self.plan.check_tile(tile)?;
+        let mem = self.plan.memory(tile.w, tile.h)?;
+        check_len(Buffer::Work, mem.work(), work.len())?;
+        let mut stats = Stats::default();
+        if self.plan.scene.method == Method::Raycast {
+            raycast::render(self, tile, &mut stats, &mut emit);
+            return Ok(stats);
+        }
+        let (accum, rest) = work.split_at_mut(mem.accum);
+        let colour = self.plan.colour();
+        for px in accum.chunks_exact_mut(if colour { 4 } else { 1 }) {
+            px.fill(N::ZERO);
+            px[px.len() - 1] = N::ONE;
+        }
+        match self.plan.scene.method {
+            Method::Standard => {
+                standard::render(self, tile, accum, &mut rest[..mem.view_sheet], &mut stats)
+            }
+            _ => highres::render(self, tile, &mem, accum, rest, &mut stats),
+        }
+        self.emit_accum(tile, accum, &mut emit);
+        Ok(stats)
+    }
+
+    /// The early-termination threshold in `N` (`None` when off).
+    pub(crate) fn early(&self) -> Option<N> {
+        let t = self.plan.scene.early_termination;
+        (t > 0.0).then(|| N::from_f64(t as f64, &mut 0))
+    }
+
+    fn emit_accum(&self, tile: Rect, accum: &[N], emit: &mut impl FnMut(u32, u32, [f32; 3])) {
+        let colour = self.plan.colour();
+        let bg = self.plan.scene.background;
+        let ch = if colour { 4 } else { 1 };
+        for (i, px) in accum.chunks_exact(ch).take(tile.area()).enumerate() {
+            let (x, y) = (tile.x + (i as u32 % tile.w), tile.y + (i as u32 / tile.w));
+            emit(x, y, final_colour(colour, px, bg));
+        }
+    }
+}
+
+/// The linear colour of a finished pixel from its accumulator
+/// (`[r, g, b, T]`, or `[T]` in absorption-only mode).
+#[inline]
+pub(crate) fn final_colour<N: Num>(colour: bool, acc: &[N], bg: [f32; 3]) -> [f32; 3] {
+    if colour {
+        let t = acc[3].to_f32();
+        [0, 1, 2].map(|c| acc[c].to_f32() + t * bg[c])
+    } else {
+        let g = 1.0 - acc[0].to_f32();
+        [g; 3]
+    }
+}
+
+/// Composites one sample `(premultiplied rgb, alpha)` into accumulator `acc`
+/// front to back: `C += T c; T -= T a`.
+#[inline(always)]
+pub(crate) fn over<N: Num>(acc: &mut [N], sample: &[N], sat: &mut u32) {
+    let last = acc.len() - 1;
+    let t = acc[last];
+    for c in 0..last {
+        acc[c] = acc[c].mul_add(t, sample[c], sat);
+    }
+    acc[last] = t.sub(t.mul(sample[last], sat), sat).max(N::ZERO);
+}

@@ -1,0 +1,194 @@
+//! Density sheets: reconstruction of one plane over a region of sheet samples.
+//!
+//! Sheet sample `(m, n)` sits at in-slice index position `(m / k, n / k)`.
+//! A sheet value never depends on the region it is computed in: every
+//! sample sums the same contributions in the same order (taps, then rows,
+//! then columns, ascending), so a frame assembled from tiles is bit-identical
+//! to the full frame.
+
+use crate::footprint::Taps;
+use crate::num::Num;
+use crate::plan::{Plan, Region, Splat};
+use crate::stats::Stats;
+use crate::volume::{Boundary, Volume};
+
+/// A computed sheet region (row-major, `region.width()` samples a row).
+#[derive(Clone, Copy)]
+pub(crate) struct Sheet<'s, N> {
+    pub data: &'s [N],
+    pub region: Region,
+}
+
+impl<N: Num> Sheet<'_, N> {
+    /// Sample `(m, n)`; zero outside the computed region (which the plan's
+    /// margins make unreachable for the samples a pixel reads).
+    #[inline(always)]
+    pub fn get(&self, m: i64, n: i64) -> N {
+        let r = &self.region;
+        if m < r.m0 || m > r.m1 || n < r.n0 || n > r.n1 {
+            return N::ZERO;
+        }
+        let i = (m - r.m0) as usize + (n - r.n0) as usize * r.width();
+        self.data.get(i).copied().unwrap_or(N::ZERO)
+    }
+}
+
+/// The voxels along one sheet axis whose footprints reach samples `lo..=hi`.
+fn voxel_range(lo: i64, hi: i64, half: i64, k: i64, n: usize, boundary: Boundary) -> (i64, i64) {
+    let first = (lo - half + k - 1).div_euclid(k);
+    let last = (hi + half).div_euclid(k);
+    match boundary {
+        Boundary::Zero => (first.max(0), last.min(n as i64 - 1)),
+        Boundary::Periodic => (first, last),
+    }
+}
+
+/// The footprint samples of voxel `i` that fall in `lo..=hi`, as a range of
+/// sheet samples.
+#[inline(always)]
+fn footprint(i: i64, half: i64, k: i64, lo: i64, hi: i64) -> (i64, i64) {
+    ((i * k - half).max(lo), (i * k + half).min(hi))
+}
+
+/// Reconstructs the plane with slice weights `taps` over `region` into
+/// `out[..region.width() * region.height()]`. `values` is the 1D footprint
+/// table; `scratch` holds the separable path's intermediate results.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn reconstruct<N: Num>(
+    plan: &Plan,
+    vol: &Volume,
+    values: &[N],
+    taps: &Taps<N>,
+    region: Region,
+    out: &mut [N],
+    scratch: &mut [N],
+    stats: &mut Stats,
+) {
+    let (w, h) = (region.width(), region.height());
+    let out = &mut out[..w * h];
+    out.fill(N::ZERO);
+    if region.is_empty() {
+        return;
+    }
+    let ax = plan.axes;
+    let k = plan.k as i64;
+    let half = plan.half_width as i64;
+    let (i0, i1) = voxel_range(
+        region.m0,
+        region.m1,
+        half,
+        k,
+        plan.dims[ax.b],
+        vol.boundary(),
+    );
+    let (j0, j1) = voxel_range(
+        region.n0,
+        region.n1,
+        half,
+        k,
+        plan.dims[ax.c],
+        vol.boundary(),
+    );
+    if i1 < i0 || j1 < j0 {
+        return;
+    }
+    let pos = |i: i64, j: i64, s: i64| {
+        let mut p = [0i64; 3];
+        p[ax.b] = i;
+        p[ax.c] = j;
+        p[ax.a] = s;
+        p
+    };
+    let mut sat = 0u32;
+    match plan.scene.splat {
+        Splat::PerVoxel => {
+            for t in 0..taps.len {
+                let wz = taps.weights[t];
+                if wz == N::ZERO {
+                    continue;
+                }
+                let s = taps.first + t as i64;
+                for j in j0..=j1 {
+                    let (na, nb) = footprint(j, half, k, region.n0, region.n1);
+                    for i in i0..=i1 {
+                        let d: N = vol.density(pos(i, j, s), &mut sat);
+                        if d == N::ZERO {
+                            continue;
+                        }
+                        let wd = d.mul(wz, &mut sat);
+                        let (ma, mb) = footprint(i, half, k, region.m0, region.m1);
+                        stats.splats += 1;
+                        stats.sheet_samples += ((nb - na + 1) * (mb - ma + 1)).max(0) as u64;
+                        for n in na..=nb {
+                            let wy = wd.mul(values[(n - j * k + half) as usize], &mut sat);
+                            let row = &mut out[(n - region.n0) as usize * w..][..w];
+                            let vals = &values
+                                [(ma - i * k + half) as usize..=(mb - i * k + half) as usize];
+                            let dst =
+                                &mut row[(ma - region.m0) as usize..=(mb - region.m0) as usize];
+                            for (o, v) in dst.iter_mut().zip(vals) {
+                                *o = o.mul_add(wy, *v, &mut sat);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        Splat::Separable => {
+            let ni = (i1 - i0 + 1) as usize;
+            let nj = (j1 - j0 + 1) as usize;
+            let (comb, rest) = scratch.split_at_mut(ni * nj);
+            let tmp = &mut rest[..ni * h];
+            // 1. Combine the slices in reach along z: comb[j][i].
+            comb.fill(N::ZERO);
+            for t in 0..taps.len {
+                let wz = taps.weights[t];
+                if wz == N::ZERO {
+                    continue;
+                }
+                let s = taps.first + t as i64;
+                for (jj, row) in comb.chunks_exact_mut(ni).enumerate() {
+                    for (ii, o) in row.iter_mut().enumerate() {
+                        let d: N = vol.density(pos(i0 + ii as i64, j0 + jj as i64, s), &mut sat);
+                        *o = o.mul_add(d, wz, &mut sat);
+                    }
+                }
+                stats.splats += (ni * nj) as u64;
+            }
+            // 2. Along the sheet rows' axis: tmp[n][i] = Σ_j comb[j][i] h(n/k - j).
+            tmp.fill(N::ZERO);
+            for (jj, src) in comb.chunks_exact(ni).enumerate() {
+                let j = j0 + jj as i64;
+                let (na, nb) = footprint(j, half, k, region.n0, region.n1);
+                for n in na..=nb {
+                    let wv = values[(n - j * k + half) as usize];
+                    let dst = &mut tmp[(n - region.n0) as usize * ni..][..ni];
+                    for (o, c) in dst.iter_mut().zip(src) {
+                        *o = o.mul_add(*c, wv, &mut sat);
+                    }
+                }
+            }
+            // 3. Along the columns: out[n][m] = Σ_i tmp[n][i] h(m/k - i).
+            for (nn, src) in tmp.chunks_exact(ni).enumerate() {
+                let row = &mut out[nn * w..][..w];
+                for (ii, &tv) in src.iter().enumerate() {
+                    if tv == N::ZERO {
+                        continue;
+                    }
+                    let i = i0 + ii as i64;
+                    let (ma, mb) = footprint(i, half, k, region.m0, region.m1);
+                    if mb < ma {
+                        continue;
+                    }
+                    let vals = &values[(ma - i * k + half) as usize..=(mb - i * k + half) as usize];
+                    let dst = &mut row[(ma - region.m0) as usize..=(mb - region.m0) as usize];
+                    stats.sheet_samples += dst.len() as u64;
+                    for (o, v) in dst.iter_mut().zip(vals) {
+                        *o = o.mul_add(tv, *v, &mut sat);
+                    }
+                }
+            }
+        }
+    }
+    stats.saturations += sat as u64;
+}

@@ -1,0 +1,145 @@
+//! Standard (Westover) splatting for one tile (Alg 2): every voxel of a
+//! slice is classified and shaded first, then its colour and extinction are
+//! splatted with the view-dependent footprint into a sheet parallel to the
+//! image, and the sheet is composited after each slice.
+
+use crate::camera::dot;
+use crate::num::Num;
+use crate::plan::Rect;
+use crate::render::{over, Frame};
+use crate::stats::Stats;
+use crate::transfer::tau_channel;
+
+pub(crate) fn render<N: Num>(
+    f: &Frame<N>,
+    tile: Rect,
+    accum: &mut [N],
+    view: &mut [N],
+    stats: &mut Stats,
+) {
+    let plan = f.plan;
+    let colour = plan.colour();
+    let ch = if colour { 4 } else { 1 };
+    let ti = tau_channel(colour);
+    let ax = plan.axes;
+    let dims = plan.dims;
+    let side = plan.std_side;
+    let centre = (side / 2) as f32;
+    let scale = (plan.pixel * plan.scene.footprint_res as f64) as f32;
+    let reach = plan.std_half / plan.pixel;
+    let (w, h) = (plan.scene.width as f64, plan.scene.height as f64);
+    let (x_end, y_end) = ((tile.x + tile.w - 1) as f64, (tile.y + tile.h - 1) as f64);
+    let grad_off = plan
+        .scene
+        .shading
+        .map_or(1, |s| (libm::floor(s.offset as f64 + 0.5) as i64).max(1));
+    let inv_2o: [N; 3] =
+        core::array::from_fn(|a| N::from_f64(0.5 / (grad_off as f64 * plan.spacing[a]), &mut 0));
+    let early = f.early();
+    let mut sat = 0u32;
+    let mut row = [N::ZERO; 5];
+    for p in 0..plan.planes {
+        let s = plan.plane_z(p) as i64;
+        view.fill(N::ZERO);
+        for j in 0..dims[ax.c] as i64 {
+            for i in 0..dims[ax.b] as i64 {
+                let mut pos = [0i64; 3];
+                pos[ax.b] = i;
+                pos[ax.c] = j;
+                pos[ax.a] = s;
+                let d: N = f.vol.density(pos, &mut sat);
+                f.lut.lookup(d, &mut row, &mut sat);
+                let tau = row[ti];
+                if tau <= N::ZERO {
+                    continue;
+                }
+                let world: [f64; 3] = core::array::from_fn(|a| {
+                    (pos[a] as f64 - (dims[a] - 1) as f64 / 2.0) * plan.spacing[a]
+                });
+                let cx = dot(world, plan.basis.right) / plan.pixel + w / 2.0 - 0.5;
+                let cy = h / 2.0 - 0.5 - dot(world, plan.basis.up) / plan.pixel;
+                let xa = libm::ceil(cx - reach).max(tile.x as f64);
+                let xb = libm::floor(cx + reach).min(x_end);
+                let ya = libm::ceil(cy - reach).max(tile.y as f64);
+                let yb = libm::floor(cy + reach).min(y_end);
+                if xb < xa || yb < ya {
+                    continue;
+                }
+                stats.splats += 1;
+                // Splat [c tau, tau] (colour) or [tau].
+                let mut val = [N::ZERO; 4];
+                val[ch - 1] = tau;
+                if colour {
+                    let mut rgb = [row[0], row[1], row[2]];
+                    if let Some(light) = &f.light {
+                        let g: [N; 3] = core::array::from_fn(|a| {
+                            let (mut lo, mut hi) = (pos, pos);
+                            lo[a] -= grad_off;
+                            hi[a] += grad_off;
+                            let dl: N = f.vol.density(lo, &mut sat);
+                            let dh: N = f.vol.density(hi, &mut sat);
+                            dh.sub(dl, &mut sat).mul(inv_2o[a], &mut sat)
+                        });
+                        light.apply(&mut rgb, g, &mut sat);
+                    }
+                    for c in 0..3 {
+                        val[c] = rgb[c].mul(tau, &mut sat);
+                    }
+                }
+                let (cx, cy) = (cx as f32, cy as f32);
+                for py in ya as u32..=yb as u32 {
+                    let ty = centre - (cy - py as f32) * scale;
+                    for px in xa as u32..=xb as u32 {
+                        let tx = centre + (px as f32 - cx) * scale;
+                        let fp = lookup2(f.footprint, side, tx, ty, &mut sat);
+                        if fp == N::ZERO {
+                            continue;
+                        }
+                        stats.sheet_samples += 1;
+                        let o = ((py - tile.y) * tile.w + (px - tile.x)) as usize * ch;
+                        for c in 0..ch {
+                            view[o + c] = view[o + c].mul_add(val[c], fp, &mut sat);
+                        }
+                    }
+                }
+            }
+        }
+        // Composite the view sheet: opacity 1 - exp(-tau), colour c tau / tau.
+        for (acc, v) in accum.chunks_exact_mut(ch).zip(view.chunks_exact(ch)) {
+            let tau = v[ch - 1];
+            if tau <= N::ZERO {
+                continue;
+            }
+            if let Some(e) = early {
+                if acc[ch - 1] < e {
+                    continue;
+                }
+            }
+            let a = N::ONE.sub(tau.exp_neg(), &mut sat);
+            let mut sample = [N::ZERO; 4];
+            sample[ch - 1] = a;
+            for c in 0..ch - 1 {
+                sample[c] = v[c].div(tau, &mut sat).mul(a, &mut sat);
+            }
+            over(acc, &sample[..ch], &mut sat);
+        }
+    }
+    stats.saturations += sat as u64;
+}
+
+/// Bilinear lookup in a square table; zero outside.
+#[inline(always)]
+fn lookup2<N: Num>(t: &[N], side: usize, x: f32, y: f32, sat: &mut u32) -> N {
+    let last = (side - 1) as f32;
+    if !(x >= 0.0 && y >= 0.0 && x <= last && y <= last) {
+        return N::ZERO;
+    }
+    let (i, j) = (x as usize, y as usize);
+    let (i1, j1) = ((i + 1).min(side - 1), (j + 1).min(side - 1));
+    let fx = N::from_f64((x - i as f32) as f64, sat);
+    let fy = N::from_f64((y - j as f32) as f64, sat);
+    let g = |a: usize, b: usize| t[b * side + a];
+    let top = g(i, j).mul_add(g(i1, j).sub(g(i, j), sat), fx, sat);
+    let bot = g(i, j1).mul_add(g(i1, j1).sub(g(i, j1), sat), fx, sat);
+    top.mul_add(bot.sub(top, sat), fy, sat)
+}

@@ -1,0 +1,234 @@
+//! A read-only view of the caller's volume samples.
+
+use crate::error::{check_len, Buffer, Error};
+use crate::num::Num;
+
+/// The caller's samples, in memory order `x + nx*(y + ny*z)`.
+#[derive(Clone, Copy, Debug)]
+pub enum Samples<'a> {
+    /// 8-bit samples; density `v / 255`.
+    U8(&'a [u8]),
+    /// 16-bit samples; density `v / 65535`.
+    U16(&'a [u16]),
+    /// Float samples; density `(v - lo) / (hi - lo)` clamped to `[0, 1]`
+    /// with the volume's window. NaN counts as density 0, +Inf as 1 and
+    /// -Inf as 0 (the clamp's rule).
+    F32(&'a [f32]),
+}
+
+impl Samples<'_> {
+    fn len(&self) -> usize {
+        match self {
+            Samples::U8(s) => s.len(),
+            Samples::U16(s) => s.len(),
+            Samples::F32(s) => s.len(),
+        }
+    }
+}
+
+/// How samples beyond the last one are seen by a reconstruction kernel.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Boundary {
+    /// Zero density outside the volume (the medium ends at the box).
+    #[default]
+    Zero,
+    /// The volume repeats periodically (as a wavelet transform sees it).
+    Periodic,
+}
+
+/// A volume: samples, dimensions and spacing.
+#[derive(Clone, Copy, Debug)]
+pub struct Volume<'a> {
+    samples: Samples<'a>,
+    dims: [usize; 3],
+    spacing: [f64; 3],
+    window: (f32, f32),
+    boundary: Boundary,
+}
+
+impl<'a> Volume<'a> {
+    /// A volume of `dims` samples (x, y, z) at unit spacing.
+    pub fn new(samples: Samples<'a>, dims: [usize; 3]) -> Result<Self, Error> {
+        if dims.contains(&0) {
+            return Err(Error::ZeroSize);
+        }
+        let n = dims[0]
+            .checked_mul(dims[1])
+            .and_then(|v| v.checked_mul(dims[2]))
+            .ok_or(Error::TooLarge)?;
+        // A dimension must also fit comfortably in f64 / i64 index maths.
+        if dims.iter().any(|&d| d > (1 << 24)) {
+            return Err(Error::TooLarge);
+        }
+        check_len(Buffer::Samples, n, samples.len())?;
+        Ok(Volume {
+            samples,
+            dims,
+            spacing: [1.0; 3],
+            window: (0.0, 1.0),
+            boundary: Boundary::Zero,
+        })
+    }
+
+    /// Sets the distance between samples along x, y and z (world units).
+    pub fn with_spacing(mut self, spacing: [f64; 3]) -> Result<Self, Error> {
+        if spacing.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+            return Err(Error::BadParameter("spacing"));
+        }
+        self.spacing = spacing;
+        Ok(self)
+    }
+
+    /// Sets the window `(lo, hi)` mapping float samples to densities.
+    pub fn with_window(mut self, lo: f32, hi: f32) -> Result<Self, Error> {
+        if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+            return Err(Error::BadParameter("window"));
+        }
+        self.window = (lo, hi);
+        Ok(self)
+    }
+
+    /// Sets how kernels see the outside of the volume.
+    pub fn with_boundary(mut self, boundary: Boundary) -> Self {
+        self.boundary = boundary;
+        self
+    }
+
+    /// Samples along x, y, z.
+    pub fn dims(&self) -> [usize; 3] {
+        self.dims
+    }
+    /// Spacing along x, y, z.
+    pub fn spacing(&self) -> [f64; 3] {
+        self.spacing
+    }
+    /// The boundary rule.
+    pub fn boundary(&self) -> Boundary {
+        self.boundary
+    }
+
+    /// Density of the sample at memory index `idx` (`idx` must be in range;
+    /// callers index through [`Volume::index`]).
+    #[inline(always)]
+    pub fn density_at<N: Num>(&self, idx: usize, sat: &mut u32) -> N {
+        match self.samples {
+            Samples::U8(s) => N::from_unorm8(s[idx]),
+            Samples::U16(s) => N::from_unorm16(s[idx]),
+            Samples::F32(s) => N::from_f64(self.window_f32(s[idx]) as f64, sat),
+        }
+    }
+
+    /// Density of the sample at memory index `idx`, in f64 (for references
+    /// and table building).
+    pub fn density_f64(&self, idx: usize) -> f64 {
+        match self.samples {
+            Samples::U8(s) => s[idx] as f64 / 255.0,
+            Samples::U16(s) => s[idx] as f64 / 65535.0,
+            Samples::F32(s) => self.window_f32(s[idx]) as f64,
+        }
+    }
+
+    #[inline(always)]
+    fn window_f32(&self, v: f32) -> f32 {
+        let (lo, hi) = self.window;
+        let d = (v - lo) / (hi - lo);
+        // `!(d > 0)` maps NaN to 0; +Inf clamps to 1.
+        if !(d > 0.0) {
+            0.0
+        } else if d > 1.0 {
+            1.0
+        } else {
+            d
+        }
+    }
+
+    /// Memory index of integer position `p`, or `None` outside the volume
+    /// (under [`Boundary::Periodic`] every position wraps and is inside).
+    #[inline(always)]
+    pub fn index(&self, p: [i64; 3]) -> Option<usize> {
+        let mut q = [0usize; 3];
+        for a in 0..3 {
+            let n = self.dims[a] as i64;
+            let c = match self.boundary {
+                Boundary::Zero => {
+                    if p[a] < 0 || p[a] >= n {
+                        return None;
+                    }
+                    p[a]
+                }
+                Boundary::Periodic => p[a].rem_euclid(n),
+            };
+            q[a] = c as usize;
+        }
+        Some(q[0] + self.dims[0] * (q[1] + self.dims[1] * q[2]))
+    }
+
+    /// Density at integer position `p` with the boundary rule (0 outside).
+    #[inline(always)]
+    pub fn density<N: Num>(&self, p: [i64; 3], sat: &mut u32) -> N {
+        match self.index(p) {
+            Some(i) => self.density_at(i, sat),
+            None => N::ZERO,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rejects_bad_shapes() {
+        let s = [0u8; 8];
+        assert_eq!(
+            Volume::new(Samples::U8(&s), [2, 2, 0]).unwrap_err(),
+            Error::ZeroSize
+        );
+        assert!(matches!(
+            Volume::new(Samples::U8(&s), [2, 2, 3]).unwrap_err(),
+            Error::BufferTooSmall {
+                needed: 12,
+                got: 8,
+                ..
+            }
+        ));
+        assert_eq!(
+            Volume::new(Samples::U8(&s), [usize::MAX, 2, 2]).unwrap_err(),
+            Error::TooLarge
+        );
+        let v = Volume::new(Samples::U8(&s), [2, 2, 2]).unwrap();
+        assert!(v.with_spacing([1.0, f64::NAN, 1.0]).is_err());
+        assert!(v.with_spacing([1.0, 0.0, 1.0]).is_err());
+    }
+
+    #[test]
+    fn float_samples_follow_the_window_rule() {
+        let s = [
+            f32::NAN,
+            f32::INFINITY,
+            -1.0,
+            5.0,
+            7.5,
+            10.0,
+            f32::NEG_INFINITY,
+            0.0,
+        ];
+        let v = Volume::new(Samples::F32(&s), [2, 2, 2])
+            .unwrap()
+            .with_window(5.0, 10.0)
+            .unwrap();
+        let d: [f64; 8] = core::array::from_fn(|i| v.density_f64(i));
+        assert_eq!(d, [0.0, 1.0, 0.0, 0.0, 0.5, 1.0, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn periodic_boundary_wraps() {
+        let s: [u8; 8] = core::array::from_fn(|i| i as u8);
+        let v = Volume::new(Samples::U8(&s), [2, 2, 2]).unwrap();
+        assert_eq!(v.index([-1, 0, 0]), None);
+        let p = v.with_boundary(Boundary::Periodic);
+        assert_eq!(p.index([-1, 0, 0]), Some(1));
+        assert_eq!(p.index([2, 3, -1]), Some(2 + 4));
+    }
+}

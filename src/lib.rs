@@ -1,0 +1,1 @@
+//! Root package: hosts the integration tests and benchmarks.
