@@ -9,7 +9,6 @@ use crate::plan::{Memory, Plan, Rect, Region};
 use crate::render::{over, Frame};
 use crate::sheet::{reconstruct, Sheet};
 use crate::stats::Stats;
-use crate::transfer::tau_channel;
 
 /// Sheet region the plane `p` is reconstructed over: what the tile reads,
 /// and with shading also what the neighbouring planes read (their z
@@ -136,6 +135,7 @@ type Neighbour<'s, N> = Option<(Sheet<'s, N>, f64)>;
 
 /// Classifies (and shades) the sheet samples of `need` into `out`:
 /// premultiplied `[r a, g a, b a, a]` per sample, or `[a]` without colour.
+#[inline(never)]
 fn classify<N: Num>(
     f: &Frame<N>,
     z: f64,
@@ -146,42 +146,73 @@ fn classify<N: Num>(
     sat: &mut u32,
 ) {
     let plan = f.plan;
-    let colour = plan.colour();
-    let ti = tau_channel(colour);
-    // End slabs are clipped to the box: their opacity is computed from the
-    // extinction and their own length, interior ones come from the table.
+    // End slabs are clipped to the box: their opacity comes from the
+    // extinction and their own length, interior ones straight from the table.
     let (lo, hi) = plan.slab(z);
-    let clipped = (hi - lo) < plan.plane_step;
-    let len = N::from_f64((hi - lo) * plan.spacing[plan.axes.a] / plan.cos_theta, sat);
-    let ch = if colour { 4 } else { 1 };
-    let mut row = [N::ZERO; 5];
+    let end = if (hi - lo) < plan.plane_step {
+        Some(N::from_f64(
+            (hi - lo) * plan.spacing[plan.axes.a] / plan.cos_theta,
+            sat,
+        ))
+    } else {
+        None
+    };
     let grad = nbr.map(|n| Gradient::new(plan, z, n, sat));
-    let mut o = 0;
+    let width = need.width();
+    let mut rows = out.chunks_exact_mut(width * if plan.colour() { 4 } else { 1 });
     for n in need.n0..=need.n1 {
-        for m in need.m0..=need.m1 {
-            let d = cur.get(m, n);
-            f.lut.lookup(d, &mut row, sat);
-            let a = if clipped {
-                N::ONE.sub(row[ti].mul(len, sat).exp_neg(), sat)
-            } else {
-                row[ti + 1]
-            };
-            let dst = &mut out[o..o + ch];
-            o += ch;
-            if colour {
-                let mut rgb = [row[0], row[1], row[2]];
+        let Some(dst) = rows.next() else { return };
+        let row = cur.row(n, need.m0, width);
+        if !plan.colour() {
+            for (o, &d) in dst.iter_mut().zip(row) {
+                let [a, tau]: [N; 2] = f.lut.lookup(d, sat);
+                *o = end.map_or(a, |len| opacity(tau, len, sat));
+            }
+        } else if f.lut.premultiplied() {
+            for (o, &d) in dst.chunks_exact_mut(4).zip(row) {
+                if let Some(len) = end {
+                    // Rescale the premultiplied colour to the clipped opacity.
+                    let v: [N; 5] = f.lut.lookup(d, sat);
+                    let a = opacity(v[4], len, sat);
+                    let scale = if v[3] > N::ZERO {
+                        a.div(v[3], sat)
+                    } else {
+                        N::ZERO
+                    };
+                    o.copy_from_slice(&[
+                        v[0].mul(scale, sat),
+                        v[1].mul(scale, sat),
+                        v[2].mul(scale, sat),
+                        a,
+                    ]);
+                } else {
+                    let v: [N; 4] = f.lut.lookup(d, sat);
+                    o.copy_from_slice(&v);
+                }
+            }
+        } else {
+            for (i, (o, &d)) in dst.chunks_exact_mut(4).zip(row).enumerate() {
+                let v: [N; 5] = f.lut.lookup(d, sat);
+                let a = end.map_or(v[3], |len| opacity(v[4], len, sat));
+                let mut rgb = [v[0], v[1], v[2]];
                 if let (Some(light), Some(g)) = (&f.light, &grad) {
-                    light.apply(&mut rgb, g.at(&cur, m, n, d, sat), sat);
+                    light.apply(&mut rgb, g.at(&cur, need.m0 + i as i64, n, d, sat), sat);
                 }
-                for c in 0..3 {
-                    dst[c] = rgb[c].mul(a, sat);
-                }
-                dst[3] = a;
-            } else {
-                dst[0] = a;
+                o.copy_from_slice(&[
+                    rgb[0].mul(a, sat),
+                    rgb[1].mul(a, sat),
+                    rgb[2].mul(a, sat),
+                    a,
+                ]);
             }
         }
     }
+}
+
+/// `1 - exp(-tau len)`.
+#[inline(always)]
+fn opacity<N: Num>(tau: N, len: N, sat: &mut u32) -> N {
+    N::ONE.sub(tau.mul(len, sat).exp_neg(), sat)
 }
 
 /// Central differences on the sheets: in-plane with the plan's offset, and
@@ -263,60 +294,81 @@ fn composite<N: Num>(
     accum: &mut [N],
     sat: &mut u32,
 ) {
+    if f.plan.colour() {
+        composite_ch::<N, 4>(f, tile, z, cls, accum, sat)
+    } else {
+        composite_ch::<N, 1>(f, tile, z, cls, accum, sat)
+    }
+}
+
+#[inline(never)]
+fn composite_ch<N: Num, const CH: usize>(
+    f: &Frame<N>,
+    tile: Rect,
+    z: f64,
+    cls: &Sheet<N>,
+    accum: &mut [N],
+    sat: &mut u32,
+) {
     let plan = f.plan;
     let [wu, wv] = plan.warp;
     let ub = (wu.base + z * wu.dz) as f32;
     let vb = (wv.base + z * wv.dz) as f32;
     let (ux, uy, vx, vy) = (wu.dx as f32, wu.dy as f32, wv.dx as f32, wv.dy as f32);
     let (sw, sh) = ((plan.sheet[0] - 1) as f32, (plan.sheet[1] - 1) as f32);
-    let colour = plan.colour();
-    let ch = if colour { 4 } else { 1 };
+    let (last_m, last_n) = (plan.sheet[0] as i64 - 1, plan.sheet[1] as i64 - 1);
     let early = f.early();
     let r = cls.region;
     let rw = r.width();
-    let mut sample = [N::ZERO; 4];
+    let d = cls.data;
+    let a = CH - 1;
     for py in tile.y..tile.y + tile.h {
         let au = ub + py as f32 * uy;
         let av = vb + py as f32 * vy;
         let (x0, x1) = row_span(au, ux, sw, av, vx, sh, tile);
+        let row0 = (py - tile.y) as usize * tile.w as usize;
         for px in x0..x1 {
             let u = au + px as f32 * ux;
             let v = av + px as f32 * vx;
             if !(u >= 0.0 && u <= sw && v >= 0.0 && v <= sh) {
                 continue;
             }
-            let acc_i = ((py - tile.y) * tile.w + (px - tile.x)) as usize * ch;
-            let acc = &mut accum[acc_i..acc_i + ch];
+            let acc_i = (row0 + (px - tile.x) as usize) * CH;
+            let Some(acc) = accum.get_mut(acc_i..acc_i + CH) else {
+                continue;
+            };
             if let Some(e) = early {
-                if acc[ch - 1] < e {
+                if acc[a] < e {
                     continue;
                 }
             }
             let (i, j) = (u as i64, v as i64);
             let (fx, fy) = (u - i as f32, v - j as f32);
-            let i1 = (i + 1).min(plan.sheet[0] as i64 - 1);
-            let j1 = (j + 1).min(plan.sheet[1] as i64 - 1);
+            let i1 = (i + 1).min(last_m);
+            let j1 = (j + 1).min(last_n);
             if i < r.m0 || i1 > r.m1 || j < r.n0 || j1 > r.n1 {
                 continue; // unreachable with the plan's margins
             }
-            let at = |m: i64, n: i64| ((m - r.m0) as usize + (n - r.n0) as usize * rw) * ch;
-            let (c00, c10, c01, c11) = (at(i, j), at(i1, j), at(i, j1), at(i1, j1));
-            let a = ch - 1;
-            let d = cls.data;
-            if d[c00 + a] == N::ZERO
-                && d[c10 + a] == N::ZERO
-                && d[c01 + a] == N::ZERO
-                && d[c11 + a] == N::ZERO
-            {
+            let at = |m: i64, n: i64| ((m - r.m0) as usize + (n - r.n0) as usize * rw) * CH;
+            let (Some(c00), Some(c10), Some(c01), Some(c11)) = (
+                d.get(at(i, j)..at(i, j) + CH),
+                d.get(at(i1, j)..at(i1, j) + CH),
+                d.get(at(i, j1)..at(i, j1) + CH),
+                d.get(at(i1, j1)..at(i1, j1) + CH),
+            ) else {
+                continue;
+            };
+            if c00[a] == N::ZERO && c10[a] == N::ZERO && c01[a] == N::ZERO && c11[a] == N::ZERO {
                 continue;
             }
-            let (fx, fy) = (N::from_f64(fx as f64, sat), N::from_f64(fy as f64, sat));
-            for c in 0..ch {
-                let top = d[c00 + c].mul_add(d[c10 + c].sub(d[c00 + c], sat), fx, sat);
-                let bot = d[c01 + c].mul_add(d[c11 + c].sub(d[c01 + c], sat), fx, sat);
+            let (fx, fy) = (N::from_f32(fx, sat), N::from_f32(fy, sat));
+            let mut sample = [N::ZERO; CH];
+            for c in 0..CH {
+                let top = c00[c].mul_add(c10[c].sub(c00[c], sat), fx, sat);
+                let bot = c01[c].mul_add(c11[c].sub(c01[c], sat), fx, sat);
                 sample[c] = top.mul_add(bot.sub(top, sat), fy, sat);
             }
-            over(acc, &sample[..ch], sat);
+            over(acc, &sample, sat);
         }
     }
 }

@@ -28,6 +28,10 @@ pub trait Num: Copy + PartialOrd + Default + Debug + Send + Sync + 'static {
     /// Converts with rounding to nearest; out-of-range values saturate (and
     /// are counted), NaN becomes zero (and is counted).
     fn from_f64(x: f64, sat: &mut u32) -> Self;
+    /// Converts from `f32`, with the rounding and saturation of
+    /// [`Num::from_f64`] (the value is exact in `f64`, so the result is the
+    /// same).
+    fn from_f32(x: f32, sat: &mut u32) -> Self;
     /// Converts to `f32` (rounding to nearest for `f64`, exact for [`Q16`]).
     fn to_f32(self) -> f32;
     /// `self + o`.
@@ -91,6 +95,14 @@ macro_rules! float_num {
 
             #[inline(always)]
             fn from_f64(x: f64, sat: &mut u32) -> Self {
+                if x.is_nan() {
+                    *sat += 1;
+                    return 0.0;
+                }
+                x as $t
+            }
+            #[inline(always)]
+            fn from_f32(x: f32, sat: &mut u32) -> Self {
                 if x.is_nan() {
                     *sat += 1;
                     return 0.0;
@@ -244,6 +256,13 @@ impl Num for Q16 {
         } else {
             Q16(scaled as i32)
         }
+    }
+    #[inline(always)]
+    fn from_f32(x: f32, sat: &mut u32) -> Self {
+        // Exact in f64: x * 2^16 + 1/2 has at most 24 significant bits
+        // above the binary point shift, so floor() rounds exactly as
+        // from_f64 does.
+        Self::from_f64(x as f64, sat)
     }
     #[inline(always)]
     fn to_f32(self) -> f32 {

@@ -7,7 +7,6 @@ use crate::num::Num;
 use crate::plan::Rect;
 use crate::render::{final_colour, over, Frame};
 use crate::stats::Stats;
-use crate::transfer::tau_channel;
 
 pub(crate) fn render<N: Num>(
     f: &Frame<N>,
@@ -64,7 +63,6 @@ fn ray<N: Num>(f: &Frame<N>, px: u32, py: u32, acc: &mut [N], stats: &mut Stats,
     let dt = len / n as f64;
     let dt_n = N::from_f64(dt, sat);
     let colour = plan.colour();
-    let ti = tau_channel(colour);
     let early = f.early();
     let grad_off = plan.scene.shading.map_or(0.0, |s| s.offset as f64);
     let inv_2o: [N; 3] = if grad_off > 0.0 {
@@ -72,21 +70,19 @@ fn ray<N: Num>(f: &Frame<N>, px: u32, py: u32, acc: &mut [N], stats: &mut Stats,
     } else {
         [N::ZERO; 3]
     };
-    let mut row = [N::ZERO; 5];
     stats.ray_samples += n;
     for i in 0..n {
         let s = s0 + (i as f64 + 0.5) * dt;
         let x = [0, 1, 2].map(|a| q[a] - s * e[a]);
         let p = plan.to_index(x);
         let d = density(f, p, sat);
-        f.lut.lookup(d, &mut row, sat);
-        let a = N::ONE.sub(row[ti].mul(dt_n, sat).exp_neg(), sat);
+        let (mut rgb, tau) = f.lut.colour_tau(d, sat);
+        let a = N::ONE.sub(tau.mul(dt_n, sat).exp_neg(), sat);
         if a <= N::ZERO {
             continue;
         }
         let mut sample = [N::ZERO; 4];
         if colour {
-            let mut rgb = [row[0], row[1], row[2]];
             if let Some(light) = &f.light {
                 let g: [N; 3] = core::array::from_fn(|ax| {
                     let (mut lo, mut hi) = (p, p);

@@ -41,10 +41,19 @@ impl<'a, N: Num> Frame<'a, N> {
             Method::Raycast => s.step,
             _ => plan.slab_len(),
         };
+        // Unshaded high-resolution sheets composite premultiplied colour
+        // straight from the table.
+        let premultiplied = plan.colour()
+            && s.shading.is_none()
+            && matches!(
+                s.method,
+                Method::Fast | Method::Complete | Method::Intermediate
+            );
         let lut = Lut::build(
             &s.transfer,
             plan.lut_rows,
             plan.colour(),
+            premultiplied,
             slab_len,
             lut_buf,
             &mut sat,

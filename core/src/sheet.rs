@@ -33,6 +33,16 @@ impl<N: Num> Sheet<'_, N> {
     }
 }
 
+impl<'s, N: Num> Sheet<'s, N> {
+    /// `len` samples of row `n` from column `m0` (all inside the region).
+    #[inline(always)]
+    pub fn row(&self, n: i64, m0: i64, len: usize) -> &'s [N] {
+        let r = &self.region;
+        let start = (m0 - r.m0) as usize + (n - r.n0) as usize * r.width();
+        self.data.get(start..start + len).unwrap_or(&[])
+    }
+}
+
 /// The voxels along one sheet axis whose footprints reach samples `lo..=hi`.
 fn voxel_range(lo: i64, hi: i64, half: i64, k: i64, n: usize, boundary: Boundary) -> (i64, i64) {
     let first = (lo - half + k - 1).div_euclid(k);

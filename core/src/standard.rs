@@ -8,7 +8,6 @@ use crate::num::Num;
 use crate::plan::Rect;
 use crate::render::{over, Frame};
 use crate::stats::Stats;
-use crate::transfer::tau_channel;
 
 pub(crate) fn render<N: Num>(
     f: &Frame<N>,
@@ -20,7 +19,6 @@ pub(crate) fn render<N: Num>(
     let plan = f.plan;
     let colour = plan.colour();
     let ch = if colour { 4 } else { 1 };
-    let ti = tau_channel(colour);
     let ax = plan.axes;
     let dims = plan.dims;
     let side = plan.std_side;
@@ -37,7 +35,6 @@ pub(crate) fn render<N: Num>(
         core::array::from_fn(|a| N::from_f64(0.5 / (grad_off as f64 * plan.spacing[a]), &mut 0));
     let early = f.early();
     let mut sat = 0u32;
-    let mut row = [N::ZERO; 5];
     for p in 0..plan.planes {
         let s = plan.plane_z(p) as i64;
         view.fill(N::ZERO);
@@ -48,8 +45,7 @@ pub(crate) fn render<N: Num>(
                 pos[ax.c] = j;
                 pos[ax.a] = s;
                 let d: N = f.vol.density(pos, &mut sat);
-                f.lut.lookup(d, &mut row, &mut sat);
-                let tau = row[ti];
+                let (mut rgb, tau) = f.lut.colour_tau(d, &mut sat);
                 if tau <= N::ZERO {
                     continue;
                 }
@@ -70,7 +66,6 @@ pub(crate) fn render<N: Num>(
                 let mut val = [N::ZERO; 4];
                 val[ch - 1] = tau;
                 if colour {
-                    let mut rgb = [row[0], row[1], row[2]];
                     if let Some(light) = &f.light {
                         let g: [N; 3] = core::array::from_fn(|a| {
                             let (mut lo, mut hi) = (pos, pos);

@@ -106,25 +106,19 @@ pub fn alpha_to_tau(alpha: f64) -> f64 {
     }
 }
 
-/// Lookup table entries: `lut_len` rows of [`Lut::channels`] values.
+/// Lookup table: `len` rows of [`Lut::channels`] values, density `i/(len-1)`.
 ///
-/// With colour: `[r, g, b, tau, a]`; absorption-only: `[tau, a]`. `tau` is
-/// extinction per world unit, `a` the opacity of one full slab
-/// `1 - exp(-tau * slab_len)` — the thickness and view-angle correction
-/// (§4.2.2, `t^(1/cos θ)`) baked in once per frame.
+/// With colour a row is `[c_r, c_g, c_b, a, tau]`, absorption-only `[a,
+/// tau]`. `tau` is the extinction per world unit, `a` the opacity of one
+/// full slab `1 - exp(-tau * slab_len)` — the thickness and view-angle
+/// correction (§4.2.2, `t^(1/cos θ)`) baked in once per frame. When
+/// `premultiplied`, `c = rgb * a` (what an unshaded sheet composites);
+/// otherwise `c = rgb` (to be shaded first).
 #[derive(Clone, Copy, Debug)]
 pub struct Lut<'a, N> {
     rows: &'a [N],
     channels: usize,
-}
-
-/// Index of `tau` in a row.
-pub const fn tau_channel(colour: bool) -> usize {
-    if colour {
-        3
-    } else {
-        0
-    }
+    premultiplied: bool,
 }
 
 impl<'a, N: Num> Lut<'a, N> {
@@ -142,6 +136,7 @@ impl<'a, N: Num> Lut<'a, N> {
         tf: &TransferFunction,
         len: usize,
         colour: bool,
+        premultiplied: bool,
         slab_len: f64,
         out: &'a mut [N],
         sat: &mut u32,
@@ -153,7 +148,8 @@ impl<'a, N: Num> Lut<'a, N> {
             let v = tf.eval(d);
             let tau = alpha_to_tau(v[3]);
             let a = -libm::expm1(-tau * slab_len);
-            let vals = [v[0], v[1], v[2], tau, a];
+            let m = if premultiplied { a } else { 1.0 };
+            let vals = [v[0] * m, v[1] * m, v[2] * m, a, tau];
             let src = if colour { &vals[..] } else { &vals[3..] };
             for (o, s) in row.iter_mut().zip(src) {
                 *o = N::from_f64(*s, sat);
@@ -162,19 +158,39 @@ impl<'a, N: Num> Lut<'a, N> {
         Lut {
             rows: out,
             channels: ch,
+            premultiplied,
         }
     }
 
-    /// The interpolated row at density `d`, written to `out[..channels]`.
+    /// Whether colours are stored premultiplied by the slab opacity.
+    pub fn premultiplied(&self) -> bool {
+        self.premultiplied
+    }
+
+    /// The first `C` values of the row interpolated at density `d`.
     #[inline(always)]
-    pub fn lookup(&self, d: N, out: &mut [N; 5], sat: &mut u32) {
+    pub fn lookup<const C: usize>(&self, d: N, sat: &mut u32) -> [N; C] {
         let ch = self.channels;
         let rows = self.rows.len() / ch;
         let (i, f) = d.table_pos(rows - 1);
-        let lo = &self.rows[i * ch..i * ch + ch];
-        let hi = &self.rows[(i + 1) * ch..(i + 1) * ch + ch];
-        for c in 0..ch {
+        let lo = &self.rows[i * ch..][..C];
+        let hi = &self.rows[(i + 1) * ch..][..C];
+        let mut out = [N::ZERO; C];
+        for c in 0..C {
             out[c] = lo[c].mul_add(hi[c].sub(lo[c], sat), f, sat);
+        }
+        out
+    }
+
+    /// Colour (zero without colour channels) and extinction at density `d`.
+    #[inline(always)]
+    pub fn colour_tau(&self, d: N, sat: &mut u32) -> ([N; 3], N) {
+        if self.channels == 5 {
+            let r: [N; 5] = self.lookup(d, sat);
+            ([r[0], r[1], r[2]], r[4])
+        } else {
+            let r: [N; 2] = self.lookup(d, sat);
+            ([N::ZERO; 3], r[1])
         }
     }
 }
@@ -215,12 +231,12 @@ mod tests {
     fn lut_hits_nodes_exactly() {
         let tf = TransferFunction::new(&[pt(0.0, 0.0), pt(1.0, 0.5)]).unwrap();
         let mut buf = [0f32; 5 * 256];
-        let lut = Lut::build(&tf, 256, true, 2.0, &mut buf, &mut 0);
-        let mut row = [0f32; 5];
-        lut.lookup(f32::from_unorm8(128), &mut row, &mut 0);
+        let lut = Lut::build(&tf, 256, true, false, 2.0, &mut buf, &mut 0);
+        let row: [f32; 5] = lut.lookup(f32::from_unorm8(128), &mut 0);
         let a = tf.eval(128.0 / 255.0)[3];
         let tau = alpha_to_tau(a);
-        assert!((row[3] as f64 - tau).abs() < 1e-6);
-        assert!((row[4] as f64 - (1.0 - (1.0 - a) * (1.0 - a))).abs() < 1e-6);
+        assert!((row[4] as f64 - tau).abs() < 1e-6);
+        assert!((row[3] as f64 - (1.0 - (1.0 - a) * (1.0 - a))).abs() < 1e-6);
+        assert!((row[0] as f64 - 128.0 / 255.0).abs() < 1e-6);
     }
 }

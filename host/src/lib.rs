@@ -1,1 +1,17 @@
+//! # hisplat-host
+//!
+//! The std side of hisplat: built-in phantoms, PNG images, the error metric,
+//! multi-threaded frame rendering over the core's tiles, and the `hisplat`
+//! command line (`src/main.rs`).
 
+#![warn(missing_docs)]
+
+pub mod frame;
+pub mod image;
+pub mod metrics;
+pub mod phantom;
+pub mod scene;
+
+pub use frame::{bands, render, render_as, Numeric, Rendered};
+pub use image::Image;
+pub use metrics::{compare, ImageError};

@@ -1,1 +1,286 @@
-fn main() {}
+//! The `hisplat` command line.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use hisplat_core::{Boundary, Camera, Method, Plan, Samples, Scene, Shading, Splat, Volume};
+use hisplat_host::scene::{kernel_name, parse_kernel, parse_tf, RIPPLES_TF};
+use hisplat_host::{bands, compare, phantom, render_as, Image, Numeric};
+
+#[derive(Parser)]
+#[command(
+    name = "hisplat",
+    version,
+    about = "High-resolution splatting volume renderer"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a volume to a PNG (the built-in ripples phantom by default).
+    Render(Box<RenderArgs>),
+    /// Compare two PNG images: mean/max absolute error and RMSE (0–255).
+    Compare {
+        /// First image.
+        a: PathBuf,
+        /// Second image.
+        b: PathBuf,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum MethodArg {
+    Raycast,
+    Standard,
+    Fast,
+    Complete,
+    Intermediate,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum SplatArg {
+    /// Separable passes for the high-resolution methods, per-voxel for
+    /// standard splatting.
+    Auto,
+    PerVoxel,
+    Separable,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum BoundaryArg {
+    Zero,
+    Periodic,
+}
+
+#[derive(Clone, Copy, ValueEnum, PartialEq)]
+enum OnOff {
+    On,
+    Off,
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    /// Built-in phantom: ripples[:N] (Marschner–Lobb, N³, default 41) or sphere[:N].
+    #[arg(long, default_value = "ripples:41")]
+    phantom: String,
+    /// Rendering method.
+    #[arg(long, value_enum, default_value = "complete")]
+    method: MethodArg,
+    /// Reconstruction kernel: box, tent, quadratic, cubic, gaussian[:R:SIGMA], catmull-rom.
+    #[arg(long, default_value = "tent")]
+    kernel: String,
+    /// Numeric type of the pipeline (f64 is a host-only reference).
+    #[arg(long, value_enum, default_value = "f32")]
+    numeric: Numeric,
+    /// Ray-casting step in voxel units.
+    #[arg(long, default_value_t = 0.5)]
+    step: f64,
+    /// Intermediate planes per slice spacing (method intermediate).
+    #[arg(long, default_value_t = 4)]
+    slices: u32,
+    /// Transfer function: "d,r,g,b,a;…" with alpha per unit length.
+    #[arg(long, default_value = RIPPLES_TF)]
+    tf_points: String,
+    /// Camera azimuth in degrees (about +y).
+    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+    azimuth: f64,
+    /// Camera elevation in degrees.
+    #[arg(long, default_value_t = 35.0, allow_negative_numbers = true)]
+    elevation: f64,
+    /// Zoom (1 fits the volume diagonal to the image).
+    #[arg(long, default_value_t = 1.3)]
+    zoom: f64,
+    /// Image size WxH.
+    #[arg(long, default_value = "256x256")]
+    size: String,
+    /// Sheet samples per voxel (0: about one per pixel).
+    #[arg(long, default_value_t = 0)]
+    sheet_res: u32,
+    /// What kernels see outside the volume.
+    #[arg(long, value_enum, default_value = "zero")]
+    boundary: BoundaryArg,
+    /// Headlight shading.
+    #[arg(long, value_enum, default_value = "on")]
+    shading: OnOff,
+    /// Central-difference offset for gradients, in voxels.
+    #[arg(long, default_value_t = 1.0)]
+    gradient_offset: f32,
+    /// X-ray mode: absorption only, image = 1 - transmittance.
+    #[arg(long)]
+    absorption_only: bool,
+    /// Per-voxel or separable splatting.
+    #[arg(long, value_enum, default_value = "auto")]
+    splat: SplatArg,
+    /// Rows of the transfer-function table.
+    #[arg(long, default_value_t = 1024)]
+    lut_len: u32,
+    /// Standard splatting: footprint-table samples per voxel.
+    #[arg(long, default_value_t = 8)]
+    footprint_res: u32,
+    /// Stop a ray once its transmittance is below this (0: never).
+    #[arg(long, default_value_t = 0.0)]
+    early_termination: f32,
+    /// Render this many times and report the median time.
+    #[arg(long, default_value_t = 1)]
+    repeat: u32,
+    /// Threads (0: all cores). The image does not depend on it.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// Rows per tile.
+    #[arg(long, default_value_t = 16)]
+    tile_rows: u32,
+    /// Output PNG.
+    #[arg(long, short, default_value = "out.png")]
+    output: PathBuf,
+    /// Write statistics as JSON here.
+    #[arg(long)]
+    stats: Option<PathBuf>,
+    /// Compare the output against this PNG (error in the statistics).
+    #[arg(long)]
+    reference: Option<PathBuf>,
+}
+
+fn method_name(m: MethodArg) -> String {
+    m.to_possible_value()
+        .map_or_else(String::new, |v| v.get_name().to_owned())
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("size `{s}` is not WxH"))?;
+    let p = |v: &str| {
+        v.parse::<u32>()
+            .map_err(|_| format!("size `{s}` is not WxH"))
+    };
+    Ok((p(w)?, p(h)?))
+}
+
+fn run_render(a: &RenderArgs) -> Result<(), String> {
+    let ph = phantom::by_name(&a.phantom)?;
+    let (width, height) = parse_size(&a.size)?;
+    let method = match a.method {
+        MethodArg::Raycast => Method::Raycast,
+        MethodArg::Standard => Method::Standard,
+        MethodArg::Fast => Method::Fast,
+        MethodArg::Complete => Method::Complete,
+        MethodArg::Intermediate => Method::Intermediate,
+    };
+    let kernel = parse_kernel(&a.kernel)?;
+    let mut scene = Scene::new(method, parse_tf(&a.tf_points)?);
+    scene.kernel = kernel;
+    scene.camera = Camera {
+        azimuth: a.azimuth,
+        elevation: a.elevation,
+        zoom: a.zoom,
+    };
+    scene.width = width;
+    scene.height = height;
+    scene.step = a.step;
+    scene.slices = a.slices;
+    scene.sheet_res = a.sheet_res;
+    scene.shading = (a.shading == OnOff::On).then(|| Shading {
+        offset: a.gradient_offset,
+        ..Shading::default()
+    });
+    scene.absorption_only = a.absorption_only;
+    scene.splat = match a.splat {
+        SplatArg::Auto => scene.splat,
+        SplatArg::PerVoxel => Splat::PerVoxel,
+        SplatArg::Separable => Splat::Separable,
+    };
+    scene.lut_len = a.lut_len;
+    scene.footprint_res = a.footprint_res;
+    scene.early_termination = a.early_termination;
+    let vol = Volume::new(Samples::F32(&ph.data), ph.dims)
+        .map_err(|e| e.to_string())?
+        .with_boundary(match a.boundary {
+            BoundaryArg::Zero => Boundary::Zero,
+            BoundaryArg::Periodic => Boundary::Periodic,
+        });
+    let plan = Plan::new(&scene, vol.dims(), vol.spacing()).map_err(|e| format!("scene: {e}"))?;
+    let threads = if a.threads == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        a.threads
+    };
+    let tiles = bands(width, height, a.tile_rows);
+    let mut times = Vec::new();
+    let mut last = None;
+    for _ in 0..a.repeat.max(1) {
+        let r = render_as(a.numeric, &plan, vol, &tiles, threads)
+            .map_err(|e| format!("render: {e}"))?;
+        times.push(r.time_ms);
+        last = Some(r);
+    }
+    let r = last.expect("at least one render");
+    times.sort_by(f64::total_cmp);
+    let median = times[times.len() / 2];
+    r.image.write_png(&a.output)?;
+    let error = match &a.reference {
+        Some(p) => Some(compare(&r.image, &Image::read_png(p)?)?),
+        None => None,
+    };
+    eprintln!(
+        "{}: {}x{} {} {} {} in {:.1} ms (median of {}), {} splats, {} sheet samples{}",
+        a.output.display(),
+        width,
+        height,
+        method_name(a.method),
+        kernel_name(kernel),
+        a.numeric.name(),
+        median,
+        times.len(),
+        r.stats.splats,
+        r.stats.sheet_samples,
+        error.map_or(String::new(), |e| format!(", mean error {:.3}", e.mean_abs)),
+    );
+    if let Some(path) = &a.stats {
+        let json = serde_json::json!({
+            "method": method_name(a.method),
+            "kernel": kernel_name(kernel),
+            "numeric": a.numeric.name(),
+            "width": width,
+            "height": height,
+            "sheet_res": plan.sheet_res(),
+            "planes": plan.planes(),
+            "threads": threads,
+            "time_ms": median,
+            "times_ms": times,
+            "splats": r.stats.splats,
+            "sheet_samples": r.stats.sheet_samples,
+            "ray_samples": r.stats.ray_samples,
+            "saturations": r.stats.saturations,
+            "error": error,
+        });
+        let text = serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?;
+        std::fs::write(path, text + "\n").map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Render(a) => run_render(a),
+        Command::Compare { a, b } => Image::read_png(a)
+            .and_then(|ia| Image::read_png(b).and_then(|ib| compare(&ia, &ib)))
+            .map(|e| {
+                println!(
+                    "mean_abs {:.4} max_abs {:.0} rmse {:.4}",
+                    e.mean_abs, e.max_abs, e.rmse
+                )
+            }),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("hisplat: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,73 @@
+//! 8-bit RGB images and PNG files.
+
+use std::fs::File;
+use std::io::{BufReader, BufWriter};
+use std::path::Path;
+
+/// An 8-bit RGB image, rows top to bottom.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Image {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `3 * width * height` bytes.
+    pub rgb: Vec<u8>,
+}
+
+impl Image {
+    /// A black image.
+    pub fn new(width: u32, height: u32) -> Self {
+        Image {
+            width,
+            height,
+            rgb: vec![0; 3 * width as usize * height as usize],
+        }
+    }
+
+    /// Writes a PNG.
+    pub fn write_png(&self, path: &Path) -> Result<(), String> {
+        let f = File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut enc = png::Encoder::new(BufWriter::new(f), self.width, self.height);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut w = enc
+            .write_header()
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        w.write_image_data(&self.rgb)
+            .map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Reads an 8-bit PNG (grey, RGB or RGBA; alpha is dropped).
+    pub fn read_png(path: &Path) -> Result<Image, String> {
+        let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+        let f = File::open(path).map_err(|e| err(&e))?;
+        let mut dec = png::Decoder::new(BufReader::new(f));
+        dec.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
+        let mut reader = dec.read_info().map_err(|e| err(&e))?;
+        let size = reader
+            .output_buffer_size()
+            .ok_or_else(|| err(&"image too large"))?;
+        let mut buf = vec![0; size];
+        let info = reader.next_frame(&mut buf).map_err(|e| err(&e))?;
+        let px = info.width as usize * info.height as usize;
+        let rgb = match info.color_type {
+            png::ColorType::Rgb => buf[..3 * px].to_vec(),
+            png::ColorType::Rgba => buf[..4 * px]
+                .chunks_exact(4)
+                .flat_map(|c| [c[0], c[1], c[2]])
+                .collect(),
+            png::ColorType::Grayscale => buf[..px].iter().flat_map(|&g| [g, g, g]).collect(),
+            png::ColorType::GrayscaleAlpha => buf[..2 * px]
+                .chunks_exact(2)
+                .flat_map(|c| [c[0]; 3])
+                .collect(),
+            png::ColorType::Indexed => return Err(err(&"indexed PNG was not expanded")),
+        };
+        Ok(Image {
+            width: info.width,
+            height: info.height,
+            rgb,
+        })
+    }
+}
