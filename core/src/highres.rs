@@ -1,18 +1,26 @@
 //! High-resolution splatting (fast, complete, intermediate) for one tile:
 //! for every plane front to back, reconstruct the density sheet over the
-//! region the tile reads, classify (and shade) it, then warp it bilinearly
-//! into the tile and composite (Alg 5, Fig 4.5).
+//! region the tile reads, then warp it bilinearly into the tile and
+//! composite (Alg 5, Fig 4.5).
+//!
+//! Two orders of classification ([`Classify`]):
+//! - `Pixel` (default): densities (and, when shading, gradients) are
+//!   interpolated to the pixel, then classified and shaded there. Steep
+//!   transfer functions and narrow highlights stay sharp.
+//! - `Sheet` (the thesis's order): every sheet sample is classified and
+//!   shaded, and the premultiplied colours are interpolated to the pixel.
 
 use crate::footprint::taps;
 use crate::num::Num;
-use crate::plan::{Memory, Plan, Rect, Region};
+use crate::plan::{Classify, Memory, Plan, Rect, Region};
 use crate::render::{over, Frame};
 use crate::sheet::{reconstruct, Sheet};
 use crate::stats::Stats;
 
 /// Sheet region the plane `p` is reconstructed over: what the tile reads,
 /// and with shading also what the neighbouring planes read (their z
-/// gradients look here) grown by the gradient offset.
+/// gradients look here), grown by the gradient offset — past the sheet's
+/// edge too, so gradients there see what the kernel sees outside the box.
 fn density_region<N: Num>(f: &Frame<N>, tile: Rect, p: usize) -> Region {
     let plan = f.plan;
     let need = |q: usize| plan.needed(tile, plan.plane_z(q));
@@ -26,11 +34,7 @@ fn density_region<N: Num>(f: &Frame<N>, tile: Rect, p: usize) -> Region {
     if p + 1 < plan.planes {
         r = r.union(need(p + 1));
     }
-    r.grow(
-        plan.grad_offset as i64,
-        plan.sheet[0] as i64,
-        plan.sheet[1] as i64,
-    )
+    r.grow(plan.grad_offset as i64)
 }
 
 pub(crate) fn render<N: Num>(
@@ -43,21 +47,16 @@ pub(crate) fn render<N: Num>(
 ) {
     let plan = f.plan;
     let (sheets, rest) = rest.split_at_mut(mem.sheets);
-    let (classified, scratch) = rest.split_at_mut(mem.classified);
+    let (classified, rest) = rest.split_at_mut(mem.classified);
+    let (gradients, scratch) = rest.split_at_mut(mem.gradients);
     let scratch = &mut scratch[..mem.scratch];
     let ring = if f.light.is_some() { 3 } else { 1 };
-    let slot_len = mem.sheets / ring;
     let mut sat = 0u32;
     let mut slots = Slots {
         sheets,
-        regions: [Region {
-            m0: 0,
-            m1: -1,
-            n0: 0,
-            n1: -1,
-        }; 3],
+        regions: [Region::EMPTY; 3],
         ring,
-        slot_len,
+        slot_len: mem.sheets / ring,
     };
     for p in 0..plan.planes {
         if ring == 1 {
@@ -75,20 +74,33 @@ pub(crate) fn render<N: Num>(
         if need.is_empty() {
             continue;
         }
-        let sheet_at = |q: usize| slots.get(q);
-        let nbr = if ring == 3 {
-            let prev = (p > 0).then(|| (sheet_at(p - 1), plan.plane_z(p - 1)));
-            let next = (p + 1 < plan.planes).then(|| (sheet_at(p + 1), plan.plane_z(p + 1)));
-            Some((prev, next))
-        } else {
-            None
-        };
-        classify(f, z, need, sheet_at(p), nbr, classified, &mut sat);
-        let cls = Sheet {
-            data: classified,
-            region: need,
-        };
-        composite(f, tile, z, &cls, accum, &mut sat);
+        let cur = slots.get(p);
+        let grad = (ring == 3).then(|| {
+            let prev = (p > 0).then(|| (slots.get(p - 1), plan.plane_z(p - 1)));
+            let next = (p + 1 < plan.planes).then(|| (slots.get(p + 1), plan.plane_z(p + 1)));
+            Gradient::new(plan, z, cur, prev, next, &mut sat)
+        });
+        let slab = Slab::new(plan, z, &mut sat);
+        match plan.scene.classify {
+            Classify::Sheet => {
+                classify_sheet(f, slab, need, cur, grad.as_ref(), classified, &mut sat);
+                let cls = Sheet {
+                    data: classified,
+                    region: need,
+                };
+                composite_classified(f, tile, z, &cls, accum, &mut sat);
+            }
+            Classify::Pixel => {
+                let g = grad.as_ref().map(|g| {
+                    g.fill(need, gradients, &mut sat);
+                    Sheet {
+                        data: &gradients[..],
+                        region: need,
+                    }
+                });
+                composite_densities(f, tile, z, slab, &cur, g.as_ref(), accum, &mut sat);
+            }
+        }
     }
     stats.saturations += sat as u64;
 }
@@ -131,46 +143,45 @@ impl<N: Num> Slots<'_, N> {
     }
 }
 
-type Neighbour<'s, N> = Option<(Sheet<'s, N>, f64)>;
+/// How a plane's slab turns extinction into opacity: interior slabs take the
+/// table's precomputed opacity, the first and last are clipped to the box
+/// and use their own length.
+#[derive(Clone, Copy)]
+struct Slab<N> {
+    clipped_len: Option<N>,
+}
 
-/// Classifies (and shades) the sheet samples of `need` into `out`:
-/// premultiplied `[r a, g a, b a, a]` per sample, or `[a]` without colour.
-#[inline(never)]
-fn classify<N: Num>(
-    f: &Frame<N>,
-    z: f64,
-    need: Region,
-    cur: Sheet<N>,
-    nbr: Option<(Neighbour<N>, Neighbour<N>)>,
-    out: &mut [N],
-    sat: &mut u32,
-) {
-    let plan = f.plan;
-    // End slabs are clipped to the box: their opacity comes from the
-    // extinction and their own length, interior ones straight from the table.
-    let (lo, hi) = plan.slab(z);
-    let end = if (hi - lo) < plan.plane_step {
-        Some(N::from_f64(
-            (hi - lo) * plan.spacing[plan.axes.a] / plan.cos_theta,
-            sat,
-        ))
-    } else {
-        None
-    };
-    let grad = nbr.map(|n| Gradient::new(plan, z, n, sat));
-    let width = need.width();
-    let mut rows = out.chunks_exact_mut(width * if plan.colour() { 4 } else { 1 });
-    for n in need.n0..=need.n1 {
-        let Some(dst) = rows.next() else { return };
-        let row = cur.row(n, need.m0, width);
-        if !plan.colour() {
-            for (o, &d) in dst.iter_mut().zip(row) {
-                let [a, tau]: [N; 2] = f.lut.lookup(d, sat);
-                *o = end.map_or(a, |len| opacity(tau, len, sat));
-            }
-        } else if f.lut.premultiplied() {
-            for (o, &d) in dst.chunks_exact_mut(4).zip(row) {
-                if let Some(len) = end {
+impl<N: Num> Slab<N> {
+    fn new(plan: &Plan, z: f64, sat: &mut u32) -> Self {
+        let (lo, hi) = plan.slab(z);
+        let clipped_len = ((hi - lo) < plan.plane_step)
+            .then(|| N::from_f64((hi - lo) * plan.spacing[plan.axes.a] / plan.cos_theta, sat));
+        Slab { clipped_len }
+    }
+
+    /// Classifies density `d`: premultiplied `[r a, g a, b a, a]` (shaded
+    /// with gradient `g` when given), or `[a]` in absorption-only mode.
+    #[inline(always)]
+    fn classify<const CH: usize>(
+        self,
+        f: &Frame<N>,
+        d: N,
+        g: Option<[N; 3]>,
+        sat: &mut u32,
+    ) -> [N; CH] {
+        let mut out = [N::ZERO; CH];
+        if CH == 1 {
+            let [a, tau]: [N; 2] = f.lut.lookup(d, sat);
+            out[0] = self.clipped_len.map_or(a, |len| opacity(tau, len, sat));
+            return out;
+        }
+        if f.lut.premultiplied() {
+            match self.clipped_len {
+                None => {
+                    let v: [N; 4] = f.lut.lookup(d, sat);
+                    out[..4].copy_from_slice(&v);
+                }
+                Some(len) => {
                     // Rescale the premultiplied colour to the clipped opacity.
                     let v: [N; 5] = f.lut.lookup(d, sat);
                     let a = opacity(v[4], len, sat);
@@ -179,33 +190,29 @@ fn classify<N: Num>(
                     } else {
                         N::ZERO
                     };
-                    o.copy_from_slice(&[
+                    out[..4].copy_from_slice(&[
                         v[0].mul(scale, sat),
                         v[1].mul(scale, sat),
                         v[2].mul(scale, sat),
                         a,
                     ]);
-                } else {
-                    let v: [N; 4] = f.lut.lookup(d, sat);
-                    o.copy_from_slice(&v);
                 }
             }
-        } else {
-            for (i, (o, &d)) in dst.chunks_exact_mut(4).zip(row).enumerate() {
-                let v: [N; 5] = f.lut.lookup(d, sat);
-                let a = end.map_or(v[3], |len| opacity(v[4], len, sat));
-                let mut rgb = [v[0], v[1], v[2]];
-                if let (Some(light), Some(g)) = (&f.light, &grad) {
-                    light.apply(&mut rgb, g.at(&cur, need.m0 + i as i64, n, d, sat), sat);
-                }
-                o.copy_from_slice(&[
-                    rgb[0].mul(a, sat),
-                    rgb[1].mul(a, sat),
-                    rgb[2].mul(a, sat),
-                    a,
-                ]);
-            }
+            return out;
         }
+        let v: [N; 5] = f.lut.lookup(d, sat);
+        let a = self.clipped_len.map_or(v[3], |len| opacity(v[4], len, sat));
+        let mut rgb = [v[0], v[1], v[2]];
+        if let (Some(light), Some(g)) = (&f.light, g) {
+            light.apply(&mut rgb, g, sat);
+        }
+        out[..4].copy_from_slice(&[
+            rgb[0].mul(a, sat),
+            rgb[1].mul(a, sat),
+            rgb[2].mul(a, sat),
+            a,
+        ]);
+        out
     }
 }
 
@@ -215,100 +222,152 @@ fn opacity<N: Num>(tau: N, len: N, sat: &mut u32) -> N {
     N::ONE.sub(tau.mul(len, sat).exp_neg(), sat)
 }
 
+/// The thesis's order: classifies (and shades) the sheet samples of `need`
+/// into `out` (premultiplied `[r a, g a, b a, a]`, or `[a]`).
+#[inline(never)]
+fn classify_sheet<N: Num>(
+    f: &Frame<N>,
+    slab: Slab<N>,
+    need: Region,
+    cur: Sheet<N>,
+    grad: Option<&Gradient<N>>,
+    out: &mut [N],
+    sat: &mut u32,
+) {
+    let width = need.width();
+    let colour = f.plan.colour();
+    let mut rows = out.chunks_exact_mut(width * if colour { 4 } else { 1 });
+    for n in need.n0..=need.n1 {
+        let Some(dst) = rows.next() else { return };
+        let row = cur.row(n, need.m0, width);
+        if colour {
+            for (i, (o, &d)) in dst.chunks_exact_mut(4).zip(row).enumerate() {
+                let g = grad.map(|g| g.at(need.m0 + i as i64, n, sat));
+                o.copy_from_slice(&slab.classify::<4>(f, d, g, sat));
+            }
+        } else {
+            for (o, &d) in dst.iter_mut().zip(row) {
+                *o = slab.classify::<1>(f, d, None, sat)[0];
+            }
+        }
+    }
+}
+
 /// Central differences on the sheets: in-plane with the plan's offset, and
 /// across the neighbouring planes (one-sided at the first and last).
 struct Gradient<'s, N> {
     axes: [usize; 3],
     offset: i64,
-    size: [i64; 2],
     inv_in_plane: [N; 2],
-    spacing_k: [f64; 2],
+    cur: Sheet<'s, N>,
     prev: Option<Sheet<'s, N>>,
     next: Option<Sheet<'s, N>>,
     inv_z: N,
 }
 
+type Neighbour<'s, N> = Option<(Sheet<'s, N>, f64)>;
+
 impl<'s, N: Num> Gradient<'s, N> {
     fn new(
         plan: &Plan,
         z: f64,
-        (prev, next): (Neighbour<'s, N>, Neighbour<'s, N>),
+        cur: Sheet<'s, N>,
+        prev: Neighbour<'s, N>,
+        next: Neighbour<'s, N>,
         sat: &mut u32,
     ) -> Self {
         let ax = plan.axes;
         let off = plan.grad_offset as i64;
-        let spacing_k = [
-            plan.spacing[ax.b] / plan.k as f64,
-            plan.spacing[ax.c] / plan.k as f64,
-        ];
+        let step = [ax.b, ax.c].map(|a| plan.spacing[a] / plan.k as f64);
         let zp = prev.map_or(z, |p| p.1);
         let zn = next.map_or(z, |n| n.1);
         let dz = (zn - zp) * plan.spacing[ax.a];
         Gradient {
             axes: [ax.b, ax.c, ax.a],
             offset: off,
-            size: [plan.sheet[0] as i64, plan.sheet[1] as i64],
-            inv_in_plane: spacing_k.map(|s| N::from_f64(1.0 / (2.0 * off as f64 * s), sat)),
-            spacing_k,
+            inv_in_plane: step.map(|s| N::from_f64(1.0 / (2.0 * off as f64 * s), sat)),
+            cur,
             prev: prev.map(|p| p.0),
             next: next.map(|n| n.0),
             inv_z: N::from_f64(if dz != 0.0 { 1.0 / dz } else { 0.0 }, sat),
         }
     }
 
-    fn at(&self, cur: &Sheet<N>, m: i64, n: i64, d: N, sat: &mut u32) -> [N; 3] {
+    /// The world-space gradient at sheet sample `(m, n)`.
+    #[inline(always)]
+    fn at(&self, m: i64, n: i64, sat: &mut u32) -> [N; 3] {
+        let (c, o) = (&self.cur, self.offset);
         let mut g = [N::ZERO; 3];
-        for (axis, (pos, size)) in [(m, self.size[0]), (n, self.size[1])]
-            .into_iter()
-            .enumerate()
-        {
-            let lo = (pos - self.offset).max(0);
-            let hi = (pos + self.offset).min(size - 1);
-            let (a, b) = if axis == 0 {
-                (cur.get(lo, n), cur.get(hi, n))
-            } else {
-                (cur.get(m, lo), cur.get(m, hi))
-            };
-            let inv = if hi - lo == 2 * self.offset {
-                self.inv_in_plane[axis]
-            } else if hi > lo {
-                N::from_f64(1.0 / ((hi - lo) as f64 * self.spacing_k[axis]), sat)
-            } else {
-                N::ZERO
-            };
-            g[self.axes[axis]] = b.sub(a, sat).mul(inv, sat);
-        }
+        g[self.axes[0]] = c
+            .get(m + o, n)
+            .sub(c.get(m - o, n), sat)
+            .mul(self.inv_in_plane[0], sat);
+        g[self.axes[1]] = c
+            .get(m, n + o)
+            .sub(c.get(m, n - o), sat)
+            .mul(self.inv_in_plane[1], sat);
+        let d = c.get(m, n);
         let p = self.prev.map_or(d, |s| s.get(m, n));
         let q = self.next.map_or(d, |s| s.get(m, n));
         g[self.axes[2]] = q.sub(p, sat).mul(self.inv_z, sat);
         g
     }
-}
 
-/// Warps the classified sheet into the tile (bilinear) and composites it.
-fn composite<N: Num>(
-    f: &Frame<N>,
-    tile: Rect,
-    z: f64,
-    cls: &Sheet<N>,
-    accum: &mut [N],
-    sat: &mut u32,
-) {
-    if f.plan.colour() {
-        composite_ch::<N, 4>(f, tile, z, cls, accum, sat)
-    } else {
-        composite_ch::<N, 1>(f, tile, z, cls, accum, sat)
+    /// Gradients of every sample of `need` into `out` (3 per sample).
+    #[inline(never)]
+    fn fill(&self, need: Region, out: &mut [N], sat: &mut u32) {
+        let mut o = out.chunks_exact_mut(3);
+        for n in need.n0..=need.n1 {
+            for m in need.m0..=need.m1 {
+                if let Some(dst) = o.next() {
+                    dst.copy_from_slice(&self.at(m, n, sat));
+                }
+            }
+        }
     }
 }
 
-#[inline(never)]
-fn composite_ch<N: Num, const CH: usize>(
+/// One pixel's bilinear footprint on the sheet: the lower corner, the
+/// upper corner (clamped to the sheet) and the weights.
+struct Bilinear<N> {
+    lo: (i64, i64),
+    hi: (i64, i64),
+    fx: N,
+    fy: N,
+}
+
+impl<N: Num> Bilinear<N> {
+    /// The four samples' offsets (in samples) in a row-major `region`.
+    #[inline(always)]
+    fn idx(&self, r: &Region) -> [usize; 4] {
+        let w = r.width();
+        let at = |m: i64, n: i64| (m - r.m0) as usize + (n - r.n0) as usize * w;
+        let ((i, j), (i1, j1)) = (self.lo, self.hi);
+        [at(i, j), at(i1, j), at(i, j1), at(i1, j1)]
+    }
+
+    /// Interpolates channel `c` of the `CH`-channel samples at `idx`.
+    #[inline(always)]
+    fn lerp<const CH: usize>(&self, data: &[N], idx: &[usize; 4], c: usize, sat: &mut u32) -> N {
+        let v = |k: usize| data.get(idx[k] * CH + c).copied().unwrap_or(N::ZERO);
+        let top = v(0).mul_add(v(1).sub(v(0), sat), self.fx, sat);
+        let bot = v(2).mul_add(v(3).sub(v(2), sat), self.fx, sat);
+        top.mul_add(bot.sub(top, sat), self.fy, sat)
+    }
+}
+
+/// Calls `body(accumulator, footprint)` for every pixel of `tile` whose ray
+/// meets the sheet at plane `z` (and is not terminated) and whose footprint
+/// lies in `region`.
+#[inline(always)]
+fn for_each_pixel<N: Num, const CH: usize>(
     f: &Frame<N>,
     tile: Rect,
     z: f64,
-    cls: &Sheet<N>,
+    region: Region,
     accum: &mut [N],
     sat: &mut u32,
+    mut body: impl FnMut(&mut [N], &Bilinear<N>, &mut u32),
 ) {
     let plan = f.plan;
     let [wu, wv] = plan.warp;
@@ -318,10 +377,7 @@ fn composite_ch<N: Num, const CH: usize>(
     let (sw, sh) = ((plan.sheet[0] - 1) as f32, (plan.sheet[1] - 1) as f32);
     let (last_m, last_n) = (plan.sheet[0] as i64 - 1, plan.sheet[1] as i64 - 1);
     let early = f.early();
-    let r = cls.region;
-    let rw = r.width();
-    let d = cls.data;
-    let a = CH - 1;
+    let r = region;
     for py in tile.y..tile.y + tile.h {
         let au = ub + py as f32 * uy;
         let av = vb + py as f32 * vy;
@@ -338,7 +394,7 @@ fn composite_ch<N: Num, const CH: usize>(
                 continue;
             };
             if let Some(e) = early {
-                if acc[a] < e {
+                if acc[CH - 1] < e {
                     continue;
                 }
             }
@@ -349,27 +405,113 @@ fn composite_ch<N: Num, const CH: usize>(
             if i < r.m0 || i1 > r.m1 || j < r.n0 || j1 > r.n1 {
                 continue; // unreachable with the plan's margins
             }
-            let at = |m: i64, n: i64| ((m - r.m0) as usize + (n - r.n0) as usize * rw) * CH;
-            let (Some(c00), Some(c10), Some(c01), Some(c11)) = (
-                d.get(at(i, j)..at(i, j) + CH),
-                d.get(at(i1, j)..at(i1, j) + CH),
-                d.get(at(i, j1)..at(i, j1) + CH),
-                d.get(at(i1, j1)..at(i1, j1) + CH),
-            ) else {
-                continue;
+            let b = Bilinear {
+                lo: (i, j),
+                hi: (i1, j1),
+                fx: N::from_f32(fx, sat),
+                fy: N::from_f32(fy, sat),
             };
-            if c00[a] == N::ZERO && c10[a] == N::ZERO && c01[a] == N::ZERO && c11[a] == N::ZERO {
-                continue;
+            body(acc, &b, sat);
+        }
+    }
+}
+
+/// `Classify::Sheet`: interpolate the classified sheet and composite.
+fn composite_classified<N: Num>(
+    f: &Frame<N>,
+    tile: Rect,
+    z: f64,
+    cls: &Sheet<N>,
+    accum: &mut [N],
+    sat: &mut u32,
+) {
+    fn go<N: Num, const CH: usize>(
+        f: &Frame<N>,
+        tile: Rect,
+        z: f64,
+        cls: &Sheet<N>,
+        accum: &mut [N],
+        sat: &mut u32,
+    ) {
+        let d = cls.data;
+        let alpha = |k: usize| d.get(k * CH + CH - 1).copied().unwrap_or(N::ZERO);
+        for_each_pixel::<N, CH>(f, tile, z, cls.region, accum, sat, |acc, b, sat| {
+            let idx = b.idx(&cls.region);
+            if idx.iter().all(|&k| alpha(k) == N::ZERO) {
+                return; // transparent: nothing to add
             }
-            let (fx, fy) = (N::from_f32(fx, sat), N::from_f32(fy, sat));
             let mut sample = [N::ZERO; CH];
-            for c in 0..CH {
-                let top = c00[c].mul_add(c10[c].sub(c00[c], sat), fx, sat);
-                let bot = c01[c].mul_add(c11[c].sub(c01[c], sat), fx, sat);
-                sample[c] = top.mul_add(bot.sub(top, sat), fy, sat);
+            for (c, s) in sample.iter_mut().enumerate() {
+                *s = b.lerp::<CH>(d, &idx, c, sat);
             }
             over(acc, &sample, sat);
-        }
+        });
+    }
+    if f.plan.colour() {
+        go::<N, 4>(f, tile, z, cls, accum, sat)
+    } else {
+        go::<N, 1>(f, tile, z, cls, accum, sat)
+    }
+}
+
+/// `Classify::Pixel`: interpolate density (and gradient), classify, shade
+/// and composite per pixel.
+#[allow(clippy::too_many_arguments)]
+fn composite_densities<N: Num>(
+    f: &Frame<N>,
+    tile: Rect,
+    z: f64,
+    slab: Slab<N>,
+    cur: &Sheet<N>,
+    grad: Option<&Sheet<N>>,
+    accum: &mut [N],
+    sat: &mut u32,
+) {
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
+    fn go<N: Num, const CH: usize>(
+        f: &Frame<N>,
+        tile: Rect,
+        z: f64,
+        slab: Slab<N>,
+        cur: &Sheet<N>,
+        grad: Option<&Sheet<N>>,
+        accum: &mut [N],
+        sat: &mut u32,
+    ) {
+        let (lo, hi) = f.lut.visible();
+        let d = cur.data;
+        // Gradients cover `need`, the densities a larger region: the walker
+        // keeps to the smaller one.
+        let region = grad.map_or(cur.region, |g| g.region);
+        for_each_pixel::<N, CH>(f, tile, z, region, accum, sat, |acc, b, sat| {
+            let idx = b.idx(&cur.region);
+            let v = |k: usize| d.get(idx[k]).copied().unwrap_or(N::ZERO);
+            let (v0, v1, v2, v3) = (v(0), v(1), v(2), v(3));
+            // Bilinear values lie between the corners: if all corners are on
+            // one side of the visible density range, the pixel sees nothing.
+            let dmin = v0.min(v1).min(v2.min(v3));
+            let dmax = v0.max(v1).max(v2.max(v3));
+            if dmax <= lo || dmin >= hi {
+                return;
+            }
+            let dens = b.lerp::<1>(d, &idx, 0, sat);
+            let g = grad.map(|g| {
+                let gi = b.idx(&g.region);
+                let mut v = [N::ZERO; 3];
+                for (c, o) in v.iter_mut().enumerate() {
+                    *o = b.lerp::<3>(g.data, &gi, c, sat);
+                }
+                v
+            });
+            let sample = slab.classify::<CH>(f, dens, g, sat);
+            over(acc, &sample, sat);
+        });
+    }
+    if f.plan.colour() {
+        go::<N, 4>(f, tile, z, slab, cur, grad, accum, sat)
+    } else {
+        go::<N, 1>(f, tile, z, slab, cur, grad, accum, sat)
     }
 }
 

@@ -96,8 +96,8 @@ pub use kernel::{Kernel, MAX_RADIUS};
 pub use num::{Num, Q16};
 pub use output::{draw_tile, to_rgb8, to_u8, DrawError};
 pub use plan::{
-    Axes, Memory, Method, Plan, Rect, Scene, Shading, Splat, MAX_IMAGE_SIDE, MAX_RAY_SAMPLES,
-    MAX_RES,
+    Axes, Classify, Memory, Method, Plan, Rect, Scene, Shading, Splat, MAX_IMAGE_SIDE,
+    MAX_RAY_SAMPLES, MAX_RES,
 };
 pub use render::Frame;
 pub use stats::Stats;

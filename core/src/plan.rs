@@ -44,6 +44,18 @@ pub enum Splat {
     Separable,
 }
 
+/// Where high-resolution splatting classifies (and shades): see the
+/// `highres` module docs.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Classify {
+    /// Interpolate densities and gradients to the pixel, classify there.
+    #[default]
+    Pixel,
+    /// Classify every sheet sample, interpolate colours (the thesis).
+    Sheet,
+}
+
 /// Phong-style headlight shading.
 #[derive(Clone, Copy, PartialEq, Debug)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -101,6 +113,8 @@ pub struct Scene {
     pub absorption_only: bool,
     /// Per-voxel or separable splatting.
     pub splat: Splat,
+    /// Classify per pixel or per sheet sample (high-resolution methods).
+    pub classify: Classify,
     /// Rows of the transfer-function table.
     pub lut_len: u32,
     /// [`Method::Standard`]: footprint-table samples per world unit.
@@ -133,8 +147,9 @@ impl Scene {
             } else {
                 Splat::Separable
             },
+            classify: Classify::Pixel,
             lut_len: 1024,
-            footprint_res: 16,
+            footprint_res: 8,
             early_termination: 0.0,
             background: [0.0; 3],
         }
@@ -176,6 +191,12 @@ pub(crate) struct Region {
 }
 
 impl Region {
+    pub const EMPTY: Region = Region {
+        m0: 0,
+        m1: -1,
+        n0: 0,
+        n1: -1,
+    };
     pub fn is_empty(&self) -> bool {
         self.m1 < self.m0 || self.n1 < self.n0
     }
@@ -199,15 +220,16 @@ impl Region {
             n1: self.n1.max(o.n1),
         }
     }
-    pub fn grow(self, d: i64, w: i64, h: i64) -> Region {
+    /// Grows by `d` samples on every side (past the sheet's edge, too).
+    pub fn grow(self, d: i64) -> Region {
         if self.is_empty() {
             return self;
         }
         Region {
-            m0: (self.m0 - d).max(0),
-            m1: (self.m1 + d).min(w - 1),
-            n0: (self.n0 - d).max(0),
-            n1: (self.n1 + d).min(h - 1),
+            m0: self.m0 - d,
+            m1: self.m1 + d,
+            n0: self.n0 - d,
+            n1: self.n1 + d,
         }
     }
 }
@@ -226,8 +248,12 @@ pub struct Memory {
     pub accum: usize,
     /// Density sheets (a ring of three when shading needs z-gradients).
     pub sheets: usize,
-    /// Classified (premultiplied colour and opacity) sheet.
+    /// Classified (premultiplied colour and opacity) sheet, for
+    /// [`Classify::Sheet`].
     pub classified: usize,
+    /// Gradient sheet (three components), for shading with
+    /// [`Classify::Pixel`].
+    pub gradients: usize,
     /// Separable-pass scratch (z-combined slice and the first pass).
     pub scratch: usize,
     /// [`Method::Standard`]'s view-aligned sheet of optical depth and colour.
@@ -241,7 +267,7 @@ impl Memory {
     }
     /// Length of one tile's work buffer.
     pub fn work(&self) -> usize {
-        self.accum + self.sheets + self.classified + self.scratch + self.view_sheet
+        self.accum + self.sheets + self.classified + self.gradients + self.scratch + self.view_sheet
     }
 }
 
@@ -345,6 +371,12 @@ impl Plan {
                 return Err(Error::BadParameter("shading offset"));
             }
         }
+        let mut scene = s.clone();
+        if scene.absorption_only {
+            // Nothing to shade without colour: no gradient sheets either.
+            scene.shading = None;
+        }
+        let s = &scene;
         if s.method == Method::Standard && s.splat == Splat::Separable {
             return Err(Error::Unsupported(
                 "standard splatting's view-dependent footprint is not separable",
@@ -445,7 +477,7 @@ impl Plan {
         checked_mul(std_side, std_side)?;
 
         Ok(Plan {
-            scene: s.clone(),
+            scene: scene.clone(),
             dims,
             spacing,
             basis,
@@ -564,8 +596,8 @@ impl Plan {
                 + libm::fabs(aff.dy) * (h - 1) as f64
                 + libm::fabs(aff.dz) * extra_z;
             // floor(hi)+2 - (floor(lo)-1) + 1 <= ext + 5.
-            let n = libm::ceil(ext) as usize + 5 + 2 * grow;
-            n.min(full)
+            let n = libm::ceil(ext) as usize + 5;
+            n.min(full) + 2 * grow
         };
         [
             bound(&self.warp[0], self.sheet[0]),
@@ -616,7 +648,12 @@ impl Plan {
                 let (dens, need) = self.sheet_bounds(w, h);
                 let ring = if self.scene.shading.is_some() { 3 } else { 1 };
                 m.sheets = checked_mul(ring, checked_mul(dens[0], dens[1])?)?;
-                m.classified = checked_mul(acc_ch, checked_mul(need[0], need[1])?)?;
+                let need_len = checked_mul(need[0], need[1])?;
+                match self.scene.classify {
+                    Classify::Sheet => m.classified = checked_mul(acc_ch, need_len)?,
+                    Classify::Pixel if ring == 3 => m.gradients = checked_mul(3, need_len)?,
+                    Classify::Pixel => {}
+                }
                 if self.scene.splat == Splat::Separable {
                     let ni = self.voxel_bound(dens[0]);
                     let nj = self.voxel_bound(dens[1]);

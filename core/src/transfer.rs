@@ -93,6 +93,10 @@ impl TransferFunction {
     }
 }
 
+fn last_f(rows: usize) -> f64 {
+    (rows - 1) as f64
+}
+
 /// `-ln(1 - alpha)`, with alpha = 1 mapped to [`TAU_MAX`].
 pub fn alpha_to_tau(alpha: f64) -> f64 {
     if !(alpha > 0.0) {
@@ -119,6 +123,7 @@ pub struct Lut<'a, N> {
     rows: &'a [N],
     channels: usize,
     premultiplied: bool,
+    visible: (N, N),
 }
 
 impl<'a, N: Num> Lut<'a, N> {
@@ -155,11 +160,44 @@ impl<'a, N: Num> Lut<'a, N> {
                 *o = N::from_f64(*s, sat);
             }
         }
+        // Densities at or below `lo` (or at or above `hi`) interpolate
+        // between rows that are both transparent.
+        let rows = out.len() / ch;
+        let opaque = |r: &[N]| r[ch - 2] > N::ZERO || r[ch - 1] > N::ZERO;
+        let first = out.chunks_exact(ch).position(opaque);
+        let last = out.chunks_exact(ch).rposition(opaque);
+        let visible = match (first, last) {
+            (Some(a), Some(b)) => (
+                N::from_f64(a.saturating_sub(1) as f64 / last_f(rows), sat),
+                N::from_f64((b + 1).min(rows - 1) as f64 / last_f(rows), sat),
+            ),
+            _ => (N::ONE, N::ZERO),
+        };
+        // The end rows extend to all densities beyond them.
+        let visible = (
+            if first == Some(0) {
+                N::from_f64(-1.0, sat)
+            } else {
+                visible.0
+            },
+            if last == Some(rows - 1) {
+                N::from_f64(2.0, sat)
+            } else {
+                visible.1
+            },
+        );
         Lut {
             rows: out,
             channels: ch,
             premultiplied,
+            visible,
         }
+    }
+
+    /// `(lo, hi)`: every density `d <= lo` or `d >= hi` is transparent
+    /// (`lo >= hi` when the whole table is).
+    pub fn visible(&self) -> (N, N) {
+        self.visible
     }
 
     /// Whether colours are stored premultiplied by the slab opacity.

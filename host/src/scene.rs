@@ -1,7 +1,7 @@
 //! Scene description on the host: parsing of kernels and transfer functions,
 //! and the defaults that give a good picture of the ripples phantom.
 
-use hisplat_core::{ControlPoint, Kernel, TransferFunction};
+use hisplat_core::{Camera, ControlPoint, Kernel, Method, Scene, Shading, TransferFunction};
 
 /// The default transfer function for the ripples phantom: a surface-like
 /// band of opacity around the 0.5 iso-value (alpha 0.9 per unit at 0.5,
@@ -9,6 +9,48 @@ use hisplat_core::{ControlPoint, Kernel, TransferFunction};
 /// as the thesis's Fig 4.13 does. `alpha(0) = 0`, as comparisons require.
 pub const RIPPLES_TF: &str =
     "0,0,0,0,0;0.42,0.2,0.3,0.8,0;0.5,1,0.7,0.3,0.9;0.58,0.9,0.9,0.9,0;1,0,0,0,0";
+
+/// The ray-casting step of the reference image (DESIGN.md §7).
+pub const REFERENCE_STEP: f64 = 0.05;
+/// Transfer-function rows of the reference image: fine enough that the
+/// table is not what limits its accuracy.
+pub const REFERENCE_LUT_LEN: u32 = 1 << 16;
+
+/// The ripples scene the CLI renders by default: surface-like transfer
+/// function, shaded, `az 20°, el 35°`, zoom 1.3.
+pub fn ripples_scene(method: Method, width: u32, height: u32) -> Scene {
+    let mut s = Scene::new(
+        method,
+        parse_tf(RIPPLES_TF).expect("built-in transfer function"),
+    );
+    s.width = width;
+    s.height = height;
+    s.camera = Camera {
+        azimuth: 20.0,
+        elevation: 35.0,
+        zoom: 1.3,
+    };
+    s.shading = Some(Shading::default());
+    s
+}
+
+/// The reference for `scene`: ray casting in f64 (the caller picks the
+/// numeric type) with step 0.05 and the same kernel, camera, transfer
+/// function, shading and boundary.
+pub fn reference_of(scene: &Scene) -> Scene {
+    let mut r = scene.clone();
+    r.method = Method::Raycast;
+    r.step = REFERENCE_STEP;
+    r.lut_len = REFERENCE_LUT_LEN;
+    r.early_termination = 0.0;
+    r.splat = hisplat_core::Splat::PerVoxel;
+    r
+}
+
+/// A smooth surface-like transfer function for accuracy comparisons: a wide
+/// band of opacity (0.3–0.7, peak alpha 0.25 per unit at 0.5).
+pub const SMOOTH_SURFACE_TF: &str =
+    "0,0,0,0,0;0.3,0.2,0.3,0.8,0;0.5,1,0.7,0.3,0.25;0.7,0.9,0.9,0.9,0;1,0,0,0,0";
 
 /// Parses `d,r,g,b,a;d,r,g,b,a;…`.
 pub fn parse_tf(s: &str) -> Result<TransferFunction, String> {

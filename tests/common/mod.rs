@@ -1,0 +1,39 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use hisplat_core::{Num, Plan, Rect, Samples, Scene, Volume};
+use hisplat_host::{bands, phantom, render, ImageError, Rendered};
+
+/// Threads for the tests: both cores (results do not depend on it).
+pub const THREADS: usize = 2;
+
+/// The ripples phantom of DESIGN.md §7 (41³ unless told).
+pub fn ripples(n: usize) -> phantom::Phantom {
+    phantom::ripples(n)
+}
+
+/// Renders a full frame of `scene` over `ph` in `N`, in 32-row bands.
+pub fn render_phantom<N: Num>(scene: &Scene, ph: &phantom::Phantom) -> Rendered {
+    let vol = Volume::new(Samples::F32(&ph.data), ph.dims).unwrap();
+    render_tiles::<N>(scene, vol, &bands(scene.width, scene.height, 32))
+}
+
+/// Renders `tiles` of `scene` over `vol` in `N`.
+pub fn render_tiles<N: Num>(scene: &Scene, vol: Volume, tiles: &[Rect]) -> Rendered {
+    let plan = Plan::new(scene, vol.dims(), vol.spacing()).unwrap();
+    render::<N>(&plan, vol, tiles, THREADS).unwrap()
+}
+
+/// The error metric between two renders (8-bit images).
+pub fn error(a: &Rendered, b: &Rendered) -> ImageError {
+    hisplat_host::compare(&a.image, &b.image).unwrap()
+}
+
+/// The largest difference of the linear colours.
+pub fn max_linear_diff(a: &Rendered, b: &Rendered) -> f32 {
+    a.linear
+        .iter()
+        .zip(&b.linear)
+        .flat_map(|(x, y)| (0..3).map(move |c| (x[c] - y[c]).abs()))
+        .fold(0.0, f32::max)
+}
