@@ -116,7 +116,7 @@ pub(crate) fn build_view_footprint<N: Num>(plan: &Plan, out: &mut [N], sat: &mut
             let step = 2.0 * reach / PIECES as f64;
             for p in 0..PIECES {
                 let lo = -reach + p as f64 * step;
-                sum += gauss_legendre(&h3, lo, lo + step);
+                sum += gauss_legendre(h3, lo, lo + step);
             }
             out[j * side + i] = N::from_f64(sum, sat);
         }

@@ -98,7 +98,7 @@ pub(crate) fn render<N: Num>(
                         region: need,
                     }
                 });
-                composite_densities(f, tile, z, slab, &cur, g.as_ref(), accum, &mut sat);
+                composite_densities(f, tile, z, slab, &cur, g.as_ref(), need, accum, &mut sat);
             }
         }
     }
@@ -357,9 +357,10 @@ impl<N: Num> Bilinear<N> {
 }
 
 /// Calls `body(accumulator, footprint)` for every pixel of `tile` whose ray
-/// meets the sheet at plane `z` (and is not terminated) and whose footprint
-/// lies in `region`.
+/// meets the sheet at plane `z`, is not terminated, whose footprint lies in
+/// `region` and whose lower corner `(i, j)` is not `skip`ped.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn for_each_pixel<N: Num, const CH: usize>(
     f: &Frame<N>,
     tile: Rect,
@@ -367,6 +368,7 @@ fn for_each_pixel<N: Num, const CH: usize>(
     region: Region,
     accum: &mut [N],
     sat: &mut u32,
+    skip: impl Fn(i64, i64) -> bool,
     mut body: impl FnMut(&mut [N], &Bilinear<N>, &mut u32),
 ) {
     let plan = f.plan;
@@ -389,6 +391,12 @@ fn for_each_pixel<N: Num, const CH: usize>(
             if !(u >= 0.0 && u <= sw && v >= 0.0 && v <= sh) {
                 continue;
             }
+            let (i, j) = (u as i64, v as i64);
+            let i1 = (i + 1).min(last_m);
+            let j1 = (j + 1).min(last_n);
+            if i < r.m0 || i1 > r.m1 || j < r.n0 || j1 > r.n1 || skip(i, j) {
+                continue; // (outside the region: unreachable with the plan's margins)
+            }
             let acc_i = (row0 + (px - tile.x) as usize) * CH;
             let Some(acc) = accum.get_mut(acc_i..acc_i + CH) else {
                 continue;
@@ -398,18 +406,11 @@ fn for_each_pixel<N: Num, const CH: usize>(
                     continue;
                 }
             }
-            let (i, j) = (u as i64, v as i64);
-            let (fx, fy) = (u - i as f32, v - j as f32);
-            let i1 = (i + 1).min(last_m);
-            let j1 = (j + 1).min(last_n);
-            if i < r.m0 || i1 > r.m1 || j < r.n0 || j1 > r.n1 {
-                continue; // unreachable with the plan's margins
-            }
             let b = Bilinear {
                 lo: (i, j),
                 hi: (i1, j1),
-                fx: N::from_f32(fx, sat),
-                fy: N::from_f32(fy, sat),
+                fx: N::from_f32(u - i as f32, sat),
+                fy: N::from_f32(v - j as f32, sat),
             };
             body(acc, &b, sat);
         }
@@ -435,7 +436,8 @@ fn composite_classified<N: Num>(
     ) {
         let d = cls.data;
         let alpha = |k: usize| d.get(k * CH + CH - 1).copied().unwrap_or(N::ZERO);
-        for_each_pixel::<N, CH>(f, tile, z, cls.region, accum, sat, |acc, b, sat| {
+        let skip = |_, _| false;
+        for_each_pixel::<N, CH>(f, tile, z, cls.region, accum, sat, skip, |acc, b, sat| {
             let idx = b.idx(&cls.region);
             if idx.iter().all(|&k| alpha(k) == N::ZERO) {
                 return; // transparent: nothing to add
@@ -464,6 +466,7 @@ fn composite_densities<N: Num>(
     slab: Slab<N>,
     cur: &Sheet<N>,
     grad: Option<&Sheet<N>>,
+    need: Region,
     accum: &mut [N],
     sat: &mut u32,
 ) {
@@ -476,25 +479,34 @@ fn composite_densities<N: Num>(
         slab: Slab<N>,
         cur: &Sheet<N>,
         grad: Option<&Sheet<N>>,
+        need: Region,
         accum: &mut [N],
         sat: &mut u32,
     ) {
-        let (lo, hi) = f.lut.visible();
         let d = cur.data;
+        let (lo, hi) = f.lut.visible();
+        let (cr, cw) = (cur.region, cur.region.width());
+        let (last_m, last_n) = (f.plan.sheet[0] as i64 - 1, f.plan.sheet[1] as i64 - 1);
+        // Bilinear values lie between the corners: when all four are on one
+        // side of the visible density range the pixel sees nothing.
+        let skip = |i: i64, j: i64| {
+            let at = |m: i64, n: i64| {
+                d.get((m - cr.m0) as usize + (n - cr.n0) as usize * cw)
+                    .copied()
+            };
+            let (i1, j1) = ((i + 1).min(last_m), (j + 1).min(last_n));
+            let (Some(a), Some(b), Some(c), Some(e)) = (at(i, j), at(i1, j), at(i, j1), at(i1, j1))
+            else {
+                return true;
+            };
+            let dmin = a.min(b).min(c.min(e));
+            let dmax = a.max(b).max(c.max(e));
+            dmax <= lo || dmin >= hi
+        };
         // Gradients cover `need`, the densities a larger region: the walker
         // keeps to the smaller one.
-        let region = grad.map_or(cur.region, |g| g.region);
-        for_each_pixel::<N, CH>(f, tile, z, region, accum, sat, |acc, b, sat| {
+        for_each_pixel::<N, CH>(f, tile, z, need, accum, sat, skip, |acc, b, sat| {
             let idx = b.idx(&cur.region);
-            let v = |k: usize| d.get(idx[k]).copied().unwrap_or(N::ZERO);
-            let (v0, v1, v2, v3) = (v(0), v(1), v(2), v(3));
-            // Bilinear values lie between the corners: if all corners are on
-            // one side of the visible density range, the pixel sees nothing.
-            let dmin = v0.min(v1).min(v2.min(v3));
-            let dmax = v0.max(v1).max(v2.max(v3));
-            if dmax <= lo || dmin >= hi {
-                return;
-            }
             let dens = b.lerp::<1>(d, &idx, 0, sat);
             let g = grad.map(|g| {
                 let gi = b.idx(&g.region);
@@ -509,9 +521,9 @@ fn composite_densities<N: Num>(
         });
     }
     if f.plan.colour() {
-        go::<N, 4>(f, tile, z, slab, cur, grad, accum, sat)
+        go::<N, 4>(f, tile, z, slab, cur, grad, need, accum, sat)
     } else {
-        go::<N, 1>(f, tile, z, slab, cur, grad, accum, sat)
+        go::<N, 1>(f, tile, z, slab, cur, grad, need, accum, sat)
     }
 }
 

@@ -71,6 +71,10 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+// `!(x > 0.0)` is how the core says "not positive, or NaN" on purpose.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Index loops over several parallel fixed-size arrays read better than zips.
+#![allow(clippy::needless_range_loop)]
 
 mod camera;
 mod error;

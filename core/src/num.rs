@@ -315,7 +315,7 @@ impl Num for Q16 {
         // exp(-x) = 2^-(x log2 e) = 2^-n * 2^-f with n integer, f in [0,1).
         // x*log2(e) in Q32 (exact enough: log2 e in Q32 has 32 bits).
         const LOG2E_Q32: i64 = 6_196_328_019; // round(log2(e) * 2^32)
-        let y = self.0 as i64 * LOG2E_Q32 >> 16; // Q32
+        let y = (self.0 as i64 * LOG2E_Q32) >> 16; // Q32
         let n = y >> 32; // at most 17
         let f = y & 0xFFFF_FFFF; // Q32 in [0, 1)
                                  // 2^-f = e^(-t), t = f ln 2 in [0, 0.694). Taylor to t^9 (error

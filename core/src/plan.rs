@@ -200,9 +200,11 @@ impl Region {
     pub fn is_empty(&self) -> bool {
         self.m1 < self.m0 || self.n1 < self.n0
     }
+    #[inline(always)]
     pub fn width(&self) -> usize {
         (self.m1 - self.m0 + 1).max(0) as usize
     }
+    #[inline(always)]
     pub fn height(&self) -> usize {
         (self.n1 - self.n0 + 1).max(0) as usize
     }
