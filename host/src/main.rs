@@ -130,8 +130,9 @@ struct RenderArgs {
     /// Threads (0: all cores). The image does not depend on it.
     #[arg(long, default_value_t = 0)]
     threads: usize,
-    /// Rows per tile.
-    #[arg(long, default_value_t = 16)]
+    /// Rows per tile (0: one band per thread). Every tile reconstructs the
+    /// sheet region it sees, so small tiles repeat work at oblique views.
+    #[arg(long, default_value_t = 0)]
     tile_rows: u32,
     /// Output PNG.
     #[arg(long, short, default_value = "out.png")]
@@ -208,7 +209,12 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
     } else {
         a.threads
     };
-    let tiles = bands(width, height, a.tile_rows);
+    let rows = if a.tile_rows == 0 {
+        height.div_ceil(threads as u32)
+    } else {
+        a.tile_rows
+    };
+    let tiles = bands(width, height, rows);
     let mut times = Vec::new();
     let mut last = None;
     for _ in 0..a.repeat.max(1) {
