@@ -75,3 +75,30 @@ fn fast_box_equals_the_exact_piecewise_constant_integral() {
         assert!(worst < 2e-6, "k = {k}: {worst}");
     }
 }
+
+/// Axis-aligned with the tent kernel, density is exactly linear between two
+/// slices along every ray: pre-integrated segments are then exact up to the
+/// table's interpolation, where one sample per slab is not.
+#[test]
+fn preintegrated_segments_are_exact_for_linear_density_along_the_ray() {
+    use hisplat_host::scene::{reference_of, ripples_scene, SMOOTH_SURFACE_TF};
+    let ph = ripples(41);
+    let mut s = ripples_scene(Method::Fast, 96, 96);
+    s.transfer = parse_tf(SMOOTH_SURFACE_TF).unwrap();
+    s.camera = Camera {
+        azimuth: 0.0,
+        elevation: 0.0,
+        zoom: 1.3,
+    };
+    s.shading = None;
+    s.absorption_only = true;
+    let reference = render_phantom::<f64>(&reference_of(&s), &ph);
+    let point = error(&render_phantom::<f32>(&s, &ph), &reference).mean_abs;
+    s.preintegration = Some(256);
+    let segments = error(&render_phantom::<f32>(&s, &ph), &reference).mean_abs;
+    eprintln!("X-ray, axis-aligned: one sample per slab {point:.4}, pre-integrated {segments:.4}");
+    assert!(
+        segments < 0.02 && segments < 0.2 * point,
+        "{segments} vs {point}"
+    );
+}

@@ -52,7 +52,7 @@ fn tiles_and_threads_do_not_change_a_bit() {
         Method::Complete,
         Method::Intermediate,
     ] {
-        for variant in 0..4 {
+        for variant in 0..5 {
             let mut s = ripples_scene(method, 29, 23);
             s.camera = Camera {
                 azimuth: 33.0,
@@ -65,6 +65,14 @@ fn tiles_and_threads_do_not_change_a_bit() {
                 0 => {}
                 1 => s.shading = None,
                 2 => s.absorption_only = true,
+                3 if matches!(
+                    method,
+                    Method::Fast | Method::Complete | Method::Intermediate
+                ) =>
+                {
+                    s.preintegration = Some(33);
+                }
+                3 => continue,
                 _ => {
                     s.classify = Classify::Sheet;
                     if method != Method::Standard {

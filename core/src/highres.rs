@@ -98,7 +98,8 @@ pub(crate) fn render<N: Num>(
                         region: need,
                     }
                 });
-                composite_densities(f, tile, z, slab, &cur, g.as_ref(), need, accum, &mut sat);
+                let at = Plane { p, z, slab, need };
+                composite_densities(f, tile, at, &cur, g.as_ref(), accum, &mut sat);
             }
         }
     }
@@ -334,6 +335,8 @@ struct Bilinear<N> {
     hi: (i64, i64),
     fx: N,
     fy: N,
+    /// The sheet coordinates themselves.
+    uv: (f32, f32),
 }
 
 impl<N: Num> Bilinear<N> {
@@ -361,11 +364,12 @@ impl<N: Num> Bilinear<N> {
 /// `region` and whose lower corner `(i, j)` is not `skip`ped.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn for_each_pixel<N: Num, const CH: usize>(
+fn for_each_pixel<N: Num>(
     f: &Frame<N>,
     tile: Rect,
     z: f64,
     region: Region,
+    stride: usize,
     accum: &mut [N],
     sat: &mut u32,
     skip: impl Fn(i64, i64) -> bool,
@@ -379,6 +383,7 @@ fn for_each_pixel<N: Num, const CH: usize>(
     let (sw, sh) = ((plan.sheet[0] - 1) as f32, (plan.sheet[1] - 1) as f32);
     let (last_m, last_n) = (plan.sheet[0] as i64 - 1, plan.sheet[1] as i64 - 1);
     let early = f.early();
+    let t_index = if plan.colour() { 3 } else { 0 };
     let r = region;
     for py in tile.y..tile.y + tile.h {
         let au = ub + py as f32 * uy;
@@ -397,12 +402,12 @@ fn for_each_pixel<N: Num, const CH: usize>(
             if i < r.m0 || i1 > r.m1 || j < r.n0 || j1 > r.n1 || skip(i, j) {
                 continue; // (outside the region: unreachable with the plan's margins)
             }
-            let acc_i = (row0 + (px - tile.x) as usize) * CH;
-            let Some(acc) = accum.get_mut(acc_i..acc_i + CH) else {
+            let acc_i = (row0 + (px - tile.x) as usize) * stride;
+            let Some(acc) = accum.get_mut(acc_i..acc_i + stride) else {
                 continue;
             };
             if let Some(e) = early {
-                if acc[CH - 1] < e {
+                if acc[t_index] < e {
                     continue;
                 }
             }
@@ -411,6 +416,7 @@ fn for_each_pixel<N: Num, const CH: usize>(
                 hi: (i1, j1),
                 fx: N::from_f32(u - i as f32, sat),
                 fy: N::from_f32(v - j as f32, sat),
+                uv: (u, v),
             };
             body(acc, &b, sat);
         }
@@ -437,17 +443,27 @@ fn composite_classified<N: Num>(
         let d = cls.data;
         let alpha = |k: usize| d.get(k * CH + CH - 1).copied().unwrap_or(N::ZERO);
         let skip = |_, _| false;
-        for_each_pixel::<N, CH>(f, tile, z, cls.region, accum, sat, skip, |acc, b, sat| {
-            let idx = b.idx(&cls.region);
-            if idx.iter().all(|&k| alpha(k) == N::ZERO) {
-                return; // transparent: nothing to add
-            }
-            let mut sample = [N::ZERO; CH];
-            for (c, s) in sample.iter_mut().enumerate() {
-                *s = b.lerp::<CH>(d, &idx, c, sat);
-            }
-            over(acc, &sample, sat);
-        });
+        for_each_pixel(
+            f,
+            tile,
+            z,
+            cls.region,
+            CH,
+            accum,
+            sat,
+            skip,
+            |acc, b, sat| {
+                let idx = b.idx(&cls.region);
+                if idx.iter().all(|&k| alpha(k) == N::ZERO) {
+                    return; // transparent: nothing to add
+                }
+                let mut sample = [N::ZERO; CH];
+                for (c, s) in sample.iter_mut().enumerate() {
+                    *s = b.lerp::<CH>(d, &idx, c, sat);
+                }
+                over(acc, &sample, sat);
+            },
+        );
     }
     if f.plan.colour() {
         go::<N, 4>(f, tile, z, cls, accum, sat)
@@ -456,30 +472,35 @@ fn composite_classified<N: Num>(
     }
 }
 
+/// Where a plane is: its index in drawing order, position, slab rule and
+/// the sheet region the tile reads.
+#[derive(Clone, Copy)]
+struct Plane<N> {
+    p: usize,
+    z: f64,
+    slab: Slab<N>,
+    need: Region,
+}
+
 /// `Classify::Pixel`: interpolate density (and gradient), classify, shade
-/// and composite per pixel.
-#[allow(clippy::too_many_arguments)]
+/// and composite per pixel — one sample per slab, or the pre-integrated
+/// segment from the previous plane.
 fn composite_densities<N: Num>(
     f: &Frame<N>,
     tile: Rect,
-    z: f64,
-    slab: Slab<N>,
+    at: Plane<N>,
     cur: &Sheet<N>,
     grad: Option<&Sheet<N>>,
-    need: Region,
     accum: &mut [N],
     sat: &mut u32,
 ) {
     #[inline(never)]
-    #[allow(clippy::too_many_arguments)]
     fn go<N: Num, const CH: usize>(
         f: &Frame<N>,
         tile: Rect,
-        z: f64,
-        slab: Slab<N>,
+        at: Plane<N>,
         cur: &Sheet<N>,
         grad: Option<&Sheet<N>>,
-        need: Region,
         accum: &mut [N],
         sat: &mut u32,
     ) {
@@ -487,6 +508,79 @@ fn composite_densities<N: Num>(
         let (lo, hi) = f.lut.visible();
         let (cr, cw) = (cur.region, cur.region.width());
         let (last_m, last_n) = (f.plan.sheet[0] as i64 - 1, f.plan.sheet[1] as i64 - 1);
+        let gradient = |b: &Bilinear<N>, sat: &mut u32| {
+            grad.map(|g| {
+                let gi = b.idx(&g.region);
+                let mut v = [N::ZERO; 3];
+                for (c, o) in v.iter_mut().enumerate() {
+                    *o = b.lerp::<3>(g.data, &gi, c, sat);
+                }
+                v
+            })
+        };
+        let stride = f.plan.accum_stride();
+        // Gradients cover `need`, the densities a larger region: the walker
+        // keeps to the smaller one.
+        let region = at.need;
+        if let Some(seg) = &f.segments {
+            let plan = f.plan;
+            let (here, before) = (
+                N::from_f64(at.p as f64, sat),
+                N::from_f64(at.p as f64 - 1.0, sat),
+            );
+            // Sheet-coordinate step to the next plane in drawing order, and
+            // the sheet's extent, to clip segments that cross a side face.
+            let dz = if plan.reverse {
+                -plan.plane_step
+            } else {
+                plan.plane_step
+            };
+            let step = [plan.warp[0].dz * dz, plan.warp[1].dz * dz].map(|v| v as f32);
+            let size = [(plan.sheet[0] - 1) as f32, (plan.sheet[1] - 1) as f32];
+            let len = plan.slab_len();
+            let (first, last) = (at.p == 0, at.p + 1 == plan.planes);
+            let never = |_, _| false;
+            for_each_pixel(
+                f,
+                tile,
+                at.z,
+                region,
+                stride,
+                accum,
+                sat,
+                never,
+                |acc, b, sat| {
+                    let dens = b.lerp::<1>(d, &b.idx(&cr), 0, sat);
+                    let (front, seen) = (acc[CH], acc[CH + 1]);
+                    // Every visited pixel records its density for the next segment.
+                    acc[CH] = dens;
+                    acc[CH + 1] = here;
+                    let g = gradient(b, sat);
+                    if seen == before {
+                        if !((front <= lo && dens <= lo) || (front >= hi && dens >= hi)) {
+                            let mut v: [N; CH] = seg.lookup(front, dens, sat);
+                            if let (Some(light), Some(g)) = (&f.light, g) {
+                                let a = v[CH - 1];
+                                light.apply_premultiplied(&mut v[..3], a, g, sat);
+                            }
+                            over(&mut acc[..CH], &v, sat);
+                        }
+                    } else if !first {
+                        // Entered through a side face since the previous plane.
+                        let t = inside_fraction(b.uv, [-step[0], -step[1]], size);
+                        partial(f, &mut acc[..CH], dens, g, t as f64 * len, sat);
+                    }
+                    if !last {
+                        // Leaves through a side face before the next plane?
+                        let t = inside_fraction(b.uv, step, size);
+                        if t < 1.0 {
+                            partial(f, &mut acc[..CH], dens, g, t as f64 * len, sat);
+                        }
+                    }
+                },
+            );
+            return;
+        }
         // Bilinear values lie between the corners: when all four are on one
         // side of the visible density range the pixel sees nothing.
         let skip = |i: i64, j: i64| {
@@ -503,28 +597,72 @@ fn composite_densities<N: Num>(
             let dmax = a.max(b).max(c.max(e));
             dmax <= lo || dmin >= hi
         };
-        // Gradients cover `need`, the densities a larger region: the walker
-        // keeps to the smaller one.
-        for_each_pixel::<N, CH>(f, tile, z, need, accum, sat, skip, |acc, b, sat| {
-            let idx = b.idx(&cur.region);
-            let dens = b.lerp::<1>(d, &idx, 0, sat);
-            let g = grad.map(|g| {
-                let gi = b.idx(&g.region);
-                let mut v = [N::ZERO; 3];
-                for (c, o) in v.iter_mut().enumerate() {
-                    *o = b.lerp::<3>(g.data, &gi, c, sat);
-                }
-                v
-            });
-            let sample = slab.classify::<CH>(f, dens, g, sat);
-            over(acc, &sample, sat);
-        });
+        for_each_pixel(
+            f,
+            tile,
+            at.z,
+            region,
+            stride,
+            accum,
+            sat,
+            skip,
+            |acc, b, sat| {
+                let dens = b.lerp::<1>(d, &b.idx(&cr), 0, sat);
+                let sample = at.slab.classify::<CH>(f, dens, gradient(b, sat), sat);
+                over(acc, &sample, sat);
+            },
+        );
     }
     if f.plan.colour() {
-        go::<N, 4>(f, tile, z, slab, cur, grad, need, accum, sat)
+        go::<N, 4>(f, tile, at, cur, grad, accum, sat)
     } else {
-        go::<N, 1>(f, tile, z, slab, cur, grad, need, accum, sat)
+        go::<N, 1>(f, tile, at, cur, grad, accum, sat)
     }
+}
+
+/// The fraction of the segment from sheet point `uv` (inside `[0, size]`)
+/// to `uv + step` that stays inside the sheet.
+fn inside_fraction(uv: (f32, f32), step: [f32; 2], size: [f32; 2]) -> f32 {
+    let mut t = 1.0f32;
+    for (x, (dx, s)) in [uv.0, uv.1].into_iter().zip(step.into_iter().zip(size)) {
+        let end = x + dx;
+        if end < 0.0 {
+            t = t.min(x / (x - end));
+        } else if end > s {
+            t = t.min((s - x) / (end - x));
+        }
+    }
+    t.clamp(0.0, 1.0)
+}
+
+/// Composites `len` world units of constant density `d` (a segment clipped
+/// by a side face of the box).
+fn partial<N: Num>(f: &Frame<N>, acc: &mut [N], d: N, g: Option<[N; 3]>, len: f64, sat: &mut u32) {
+    if len <= 0.0 {
+        return;
+    }
+    let (mut rgb, tau) = f.lut.colour_tau(d, sat);
+    let a = N::ONE.sub(tau.mul(N::from_f64(len, sat), sat).exp_neg(), sat);
+    if a <= N::ZERO {
+        return;
+    }
+    if acc.len() == 1 {
+        over(acc, &[a], sat);
+        return;
+    }
+    if let (Some(light), Some(g)) = (&f.light, g) {
+        light.apply(&mut rgb, g, sat);
+    }
+    over(
+        acc,
+        &[
+            rgb[0].mul(a, sat),
+            rgb[1].mul(a, sat),
+            rgb[2].mul(a, sat),
+            a,
+        ],
+        sat,
+    );
 }
 
 /// Columns `[x0, x1)` of the tile row whose sheet coordinates may lie in

@@ -86,6 +86,7 @@ mod output;
 mod plan;
 mod raycast;
 mod render;
+mod segment;
 mod shade;
 mod sheet;
 mod standard;

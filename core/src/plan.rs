@@ -115,6 +115,11 @@ pub struct Scene {
     pub splat: Splat,
     /// Classify per pixel or per sheet sample (high-resolution methods).
     pub classify: Classify,
+    /// Pre-integrated segments between consecutive planes (high-resolution
+    /// methods with [`Classify::Pixel`]): the side of the (front, back)
+    /// density table, or `None` for one classification per slab (the
+    /// thesis).
+    pub preintegration: Option<u32>,
     /// Rows of the transfer-function table.
     pub lut_len: u32,
     /// [`Method::Standard`]: footprint-table samples per world unit.
@@ -148,6 +153,7 @@ impl Scene {
                 Splat::Separable
             },
             classify: Classify::Pixel,
+            preintegration: None,
             lut_len: 1024,
             footprint_res: 8,
             early_termination: 0.0,
@@ -246,6 +252,8 @@ pub struct Memory {
     /// Footprint tables (1D at sheet resolution, or the 2D footprint of
     /// [`Method::Standard`]).
     pub footprint: usize,
+    /// Pre-integrated segment table.
+    pub segments: usize,
     /// Per-pixel accumulators of a tile (colour and transmittance).
     pub accum: usize,
     /// Density sheets (a ring of three when shading needs z-gradients).
@@ -265,7 +273,7 @@ pub struct Memory {
 impl Memory {
     /// Length of the shared tables buffer.
     pub fn tables(&self) -> usize {
-        self.lut + self.footprint
+        self.lut + self.footprint + self.segments
     }
     /// Length of one tile's work buffer.
     pub fn work(&self) -> usize {
@@ -379,6 +387,20 @@ impl Plan {
             scene.shading = None;
         }
         let s = &scene;
+        if let Some(side) = s.preintegration {
+            if !(2..=1024).contains(&side) {
+                return Err(Error::BadParameter("preintegration"));
+            }
+            if !matches!(
+                s.method,
+                Method::Fast | Method::Complete | Method::Intermediate
+            ) || s.classify != Classify::Pixel
+            {
+                return Err(Error::Unsupported(
+                    "pre-integration needs a high-resolution method with per-pixel classification",
+                ));
+            }
+        }
         if s.method == Method::Standard && s.splat == Splat::Separable {
             return Err(Error::Unsupported(
                 "standard splatting's view-dependent footprint is not separable",
@@ -454,6 +476,10 @@ impl Plan {
             _ => (dims[a], 1.0),
         };
 
+        if s.preintegration.is_some() && planes > 1 << 14 {
+            // The previous plane's index is kept in the numeric type.
+            return Err(Error::TooLarge);
+        }
         let radius = s.kernel.radius();
         let half_width = libm::ceil(radius * k as f64) as usize;
         let grad_offset = match s.shading {
@@ -540,6 +566,18 @@ impl Plan {
 
     pub(crate) fn colour(&self) -> bool {
         !self.scene.absorption_only
+    }
+
+    /// Values per pixel accumulator: colour and transmittance (or
+    /// transmittance), plus the previous plane's density and index when
+    /// segments are pre-integrated.
+    pub(crate) fn accum_stride(&self) -> usize {
+        let base = if self.colour() { 4 } else { 1 };
+        base + if self.scene.preintegration.is_some() {
+            2
+        } else {
+            0
+        }
     }
 
     /// Position (index units along the slicing axis) of the `p`-th plane in
@@ -637,6 +675,13 @@ impl Plan {
             lut: checked_mul(self.lut_rows, Lut::<f32>::channels(colour))?,
             ..Memory::default()
         };
+        if let Some(side) = self.scene.preintegration {
+            let side = side as usize;
+            m.segments = checked_mul(
+                side * side,
+                crate::segment::Segments::<f32>::channels(colour),
+            )?;
+        }
         match self.scene.method {
             Method::Raycast => {}
             Method::Standard => {
@@ -646,7 +691,7 @@ impl Plan {
             }
             Method::Fast | Method::Complete | Method::Intermediate => {
                 m.footprint = 2 * self.half_width + 1;
-                m.accum = checked_mul(px, acc_ch)?;
+                m.accum = checked_mul(px, self.accum_stride())?;
                 let (dens, need) = self.sheet_bounds(w, h);
                 let ring = if self.scene.shading.is_some() { 3 } else { 1 };
                 m.sheets = checked_mul(ring, checked_mul(dens[0], dens[1])?)?;

@@ -4,6 +4,7 @@ use crate::error::{check_len, Buffer, Error};
 use crate::footprint;
 use crate::num::Num;
 use crate::plan::{Method, Plan, Rect};
+use crate::segment::Segments;
 use crate::shade::Light;
 use crate::stats::Stats;
 use crate::transfer::Lut;
@@ -21,6 +22,7 @@ pub struct Frame<'a, N> {
     pub(crate) lut: Lut<'a, N>,
     pub(crate) footprint: &'a [N],
     pub(crate) light: Option<Light<N>>,
+    pub(crate) segments: Option<Segments<'a, N>>,
     setup_saturations: u32,
 }
 
@@ -34,7 +36,8 @@ impl<'a, N: Num> Frame<'a, N> {
         let mem = plan.memory(1, 1)?;
         check_len(Buffer::Tables, mem.tables(), tables.len())?;
         let (lut_buf, rest) = tables.split_at_mut(mem.lut);
-        let fp = &mut rest[..mem.footprint];
+        let (fp, rest) = rest.split_at_mut(mem.footprint);
+        let seg_buf = &mut rest[..mem.segments];
         let mut sat = 0;
         let s = &plan.scene;
         let slab_len = match s.method {
@@ -45,6 +48,7 @@ impl<'a, N: Num> Frame<'a, N> {
         // straight from the table.
         let premultiplied = plan.colour()
             && s.shading.is_none()
+            && s.preintegration.is_none()
             && matches!(
                 s.method,
                 Method::Fast | Method::Complete | Method::Intermediate
@@ -63,6 +67,16 @@ impl<'a, N: Num> Frame<'a, N> {
             Method::Standard => footprint::build_view_footprint(plan, fp, &mut sat),
             _ => footprint::build_values(s.kernel, plan.k, fp, &mut sat),
         }
+        let segments = s.preintegration.map(|side| {
+            Segments::build(
+                &s.transfer,
+                side as usize,
+                plan.colour(),
+                slab_len,
+                seg_buf,
+                &mut sat,
+            )
+        });
         let light = match (s.shading, plan.colour()) {
             (Some(sh), true) => Some(Light::new(plan, sh, &mut sat)),
             _ => None,
@@ -73,6 +87,7 @@ impl<'a, N: Num> Frame<'a, N> {
             lut,
             footprint: fp,
             light,
+            segments,
             setup_saturations: sat,
         })
     }
@@ -107,10 +122,14 @@ impl<'a, N: Num> Frame<'a, N> {
             return Ok(stats);
         }
         let (accum, rest) = work.split_at_mut(mem.accum);
-        let colour = self.plan.colour();
-        for px in accum.chunks_exact_mut(if colour { 4 } else { 1 }) {
+        let ch = if self.plan.colour() { 4 } else { 1 };
+        for px in accum.chunks_exact_mut(self.plan.accum_stride()) {
             px.fill(N::ZERO);
-            px[px.len() - 1] = N::ONE;
+            px[ch - 1] = N::ONE;
+            if px.len() > ch {
+                // No previous plane yet (plane indices start at 0).
+                px[ch + 1] = N::from_f64(-2.0, &mut 0);
+            }
         }
         match self.plan.scene.method {
             Method::Standard => {
@@ -131,8 +150,11 @@ impl<'a, N: Num> Frame<'a, N> {
     fn emit_accum(&self, tile: Rect, accum: &[N], emit: &mut impl FnMut(u32, u32, [f32; 3])) {
         let colour = self.plan.colour();
         let bg = self.plan.scene.background;
-        let ch = if colour { 4 } else { 1 };
-        for (i, px) in accum.chunks_exact(ch).take(tile.area()).enumerate() {
+        for (i, px) in accum
+            .chunks_exact(self.plan.accum_stride())
+            .take(tile.area())
+            .enumerate()
+        {
             let (x, y) = (tile.x + (i as u32 % tile.w), tile.y + (i as u32 / tile.w));
             emit(x, y, final_colour(colour, px, bg));
         }
@@ -140,7 +162,7 @@ impl<'a, N: Num> Frame<'a, N> {
 }
 
 /// The linear colour of a finished pixel from its accumulator
-/// (`[r, g, b, T]`, or `[T]` in absorption-only mode).
+/// (`[r, g, b, T, …]`, or `[T, …]` in absorption-only mode).
 #[inline]
 pub(crate) fn final_colour<N: Num>(colour: bool, acc: &[N], bg: [f32; 3]) -> [f32; 3] {
     if colour {

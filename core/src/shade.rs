@@ -27,12 +27,32 @@ impl<N: Num> Light<N> {
     }
 
     /// Shades colour `rgb` at a point whose density gradient (world axes)
-    /// is `g`. A zero gradient counts as facing the viewer, without highlight.
+    /// is `g`: `c lit + spec`.
     #[inline]
     pub fn apply(&self, rgb: &mut [N], g: [N; 3], sat: &mut u32) {
+        let (lit, spec) = self.factors(g, sat);
+        for c in rgb.iter_mut() {
+            *c = c.mul(lit, sat).add(spec, sat);
+        }
+    }
+
+    /// Shades premultiplied colour `rgb` of opacity `a`: `c lit + spec a`.
+    #[inline]
+    pub fn apply_premultiplied(&self, rgb: &mut [N], a: N, g: [N; 3], sat: &mut u32) {
+        let (lit, spec) = self.factors(g, sat);
+        let spec = spec.mul(a, sat);
+        for c in rgb.iter_mut() {
+            *c = c.mul(lit, sat).add(spec, sat);
+        }
+    }
+
+    /// `(ambient + diffuse |N·L|, specular |N·H|^n)` for gradient `g`. A
+    /// zero gradient counts as facing the viewer, without highlight.
+    #[inline]
+    fn factors(&self, g: [N; 3], sat: &mut u32) -> (N, N) {
         let abs = |v: N| v.max(N::ZERO.sub(v, &mut 0));
         let gmax = abs(g[0]).max(abs(g[1])).max(abs(g[2]));
-        let (lit, spec) = if gmax == N::ZERO {
+        if gmax == N::ZERO {
             (self.ambient.add(self.diffuse, sat), N::ZERO)
         } else {
             // Scale by the largest component first so the squares cannot
@@ -49,9 +69,6 @@ impl<N: Num> Light<N> {
             let ndl = abs(dot).div(len2.sqrt(), sat).min(N::ONE);
             let lit = self.ambient.mul_add(self.diffuse, ndl, sat);
             (lit, self.specular.mul(powi(ndl, self.shininess, sat), sat))
-        };
-        for c in rgb.iter_mut() {
-            *c = c.mul(lit, sat).add(spec, sat);
         }
     }
 }

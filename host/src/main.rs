@@ -115,6 +115,10 @@ struct RenderArgs {
     /// Per-voxel or separable splatting.
     #[arg(long, value_enum, default_value = "auto")]
     splat: SplatArg,
+    /// Pre-integrate the segments between planes with a SIDE×SIDE table
+    /// (fast, complete, intermediate; 0: one sample per slab, as the thesis).
+    #[arg(long, default_value_t = 0)]
+    preintegration: u32,
     /// Rows of the transfer-function table.
     #[arg(long, default_value_t = 1024)]
     lut_len: u32,
@@ -195,6 +199,7 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
         SplatArg::Separable => Splat::Separable,
     };
     scene.lut_len = a.lut_len;
+    scene.preintegration = (a.preintegration > 0).then_some(a.preintegration);
     scene.footprint_res = a.footprint_res;
     scene.early_termination = a.early_termination;
     let vol = Volume::new(Samples::F32(&ph.data), ph.dims)
