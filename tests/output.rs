@@ -40,7 +40,10 @@ impl<C: PixelColor> OriginDimensions for Framebuffer<C> {
 impl<C: PixelColor> DrawTarget for Framebuffer<C> {
     type Color = C;
     type Error = core::convert::Infallible;
-    fn draw_iter<I: IntoIterator<Item = Pixel<C>>>(&mut self, pixels: I) -> Result<(), Self::Error> {
+    fn draw_iter<I: IntoIterator<Item = Pixel<C>>>(
+        &mut self,
+        pixels: I,
+    ) -> Result<(), Self::Error> {
         for Pixel(p, c) in pixels {
             let i = (p.y as u32 * self.w + p.x as u32) as usize;
             self.px[i] = Some(c);
@@ -50,7 +53,11 @@ impl<C: PixelColor> DrawTarget for Framebuffer<C> {
     }
 }
 
-fn draw_all<C: PixelColor + From<Rgb888>>(s: &Scene, vol: Volume, tile_rows: u32) -> Framebuffer<C> {
+fn draw_all<C: PixelColor + From<Rgb888>>(
+    s: &Scene,
+    vol: Volume,
+    tile_rows: u32,
+) -> Framebuffer<C> {
     let plan = Plan::new(s, vol.dims(), vol.spacing()).unwrap();
     let m = plan.memory(s.width, tile_rows).unwrap();
     let mut tables = vec![0f32; m.tables()];

@@ -314,15 +314,35 @@ impl<'s, N: Num> Gradient<'s, N> {
         g
     }
 
-    /// Gradients of every sample of `need` into `out` (3 per sample).
+    /// Gradients of every sample of `need` into `out` (3 per sample): the
+    /// arithmetic of [`Gradient::at`] on whole rows.
     #[inline(never)]
     fn fill(&self, need: Region, out: &mut [N], sat: &mut u32) {
-        let mut o = out.chunks_exact_mut(3);
+        let (w, o) = (need.width(), self.offset);
+        let wide = w + 2 * o as usize;
+        let mut rows = out.chunks_exact_mut(3 * w);
         for n in need.n0..=need.n1 {
-            for m in need.m0..=need.m1 {
-                if let Some(dst) = o.next() {
-                    dst.copy_from_slice(&self.at(m, n, sat));
+            let Some(dst) = rows.next() else { return };
+            let (c, up, down) = (
+                self.cur.row(n, need.m0 - o, wide),
+                self.cur.row(n + o, need.m0, w),
+                self.cur.row(n - o, need.m0, w),
+            );
+            let cur = self.cur.row(n, need.m0, w);
+            let prev = self.prev.map_or(cur, |s| s.row(n, need.m0, w));
+            let next = self.next.map_or(cur, |s| s.row(n, need.m0, w));
+            if c.len() < wide || [up, down, cur, prev, next].iter().any(|r| r.len() < w) {
+                // Unreachable with the plan's margins; keep `at`'s answer.
+                for (i, g) in dst.chunks_exact_mut(3).enumerate() {
+                    g.copy_from_slice(&self.at(need.m0 + i as i64, n, sat));
                 }
+                continue;
+            }
+            let ou = o as usize;
+            for (i, g) in dst.chunks_exact_mut(3).enumerate() {
+                g[self.axes[0]] = c[i + 2 * ou].sub(c[i], sat).mul(self.inv_in_plane[0], sat);
+                g[self.axes[1]] = up[i].sub(down[i], sat).mul(self.inv_in_plane[1], sat);
+                g[self.axes[2]] = next[i].sub(prev[i], sat).mul(self.inv_z, sat);
             }
         }
     }

@@ -285,6 +285,9 @@ impl Memory {
 pub const MAX_IMAGE_SIDE: u32 = 1 << 15;
 /// Largest sheet resolution and intermediate-plane count.
 pub const MAX_RES: u32 = 64;
+/// Largest sheet side in samples: sheet coordinates are f32, exact to a
+/// small fraction of a sample below this.
+pub const MAX_SHEET_SIDE: usize = 1 << 20;
 /// Most samples along one ray.
 pub const MAX_RAY_SAMPLES: f64 = (1u64 << 24) as f64;
 
@@ -447,6 +450,9 @@ impl Plan {
             checked_mul(dims[c] - 1, k as usize)? + 1,
         ];
         checked_mul(sheet[0], sheet[1])?;
+        if sheet.iter().any(|&n| n > MAX_SHEET_SIDE) {
+            return Err(Error::TooLarge);
+        }
 
         let warp = [b, c].map(|axis| {
             // Derivation in DESIGN notes: X = Q - t e meets the plane X_a =

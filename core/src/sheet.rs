@@ -75,7 +75,11 @@ pub(crate) fn reconstruct<N: Num>(
     stats: &mut Stats,
 ) {
     let (w, h) = (region.width(), region.height());
-    let out = &mut out[..w * h];
+    // The plan sizes every buffer for the largest region; a shorter one is
+    // a bug upstream, answered with an empty sheet rather than a panic.
+    let Some(out) = out.get_mut(..w * h) else {
+        return;
+    };
     out.fill(N::ZERO);
     if region.is_empty() {
         return;
@@ -147,6 +151,9 @@ pub(crate) fn reconstruct<N: Num>(
         Splat::Separable => {
             let ni = (i1 - i0 + 1) as usize;
             let nj = (j1 - j0 + 1) as usize;
+            if scratch.len() < ni * nj + ni * h {
+                return;
+            }
             let (comb, rest) = scratch.split_at_mut(ni * nj);
             let tmp = &mut rest[..ni * h];
             // 1. Combine the slices in reach along z: comb[j][i].

@@ -108,24 +108,25 @@ impl<'a> Volume<'a> {
         self.boundary
     }
 
-    /// Density of the sample at memory index `idx` (`idx` must be in range;
-    /// callers index through [`Volume::index`]).
+    /// Density of the sample at memory index `idx` (0 past the end;
+    /// [`Volume::index`] gives in-range indices).
     #[inline(always)]
     pub fn density_at<N: Num>(&self, idx: usize, sat: &mut u32) -> N {
         match self.samples {
-            Samples::U8(s) => N::from_unorm8(s[idx]),
-            Samples::U16(s) => N::from_unorm16(s[idx]),
-            Samples::F32(s) => N::from_f64(self.window_f32(s[idx]) as f64, sat),
+            Samples::U8(s) => s.get(idx).map_or(N::ZERO, |&v| N::from_unorm8(v)),
+            Samples::U16(s) => s.get(idx).map_or(N::ZERO, |&v| N::from_unorm16(v)),
+            Samples::F32(s) => s
+                .get(idx)
+                .map_or(N::ZERO, |&v| N::from_f32(self.window_f32(v), sat)),
         }
     }
 
-    /// Density of the sample at memory index `idx`, in f64 (for references
-    /// and table building).
+    /// Density of the sample at memory index `idx`, in f64 (0 past the end).
     pub fn density_f64(&self, idx: usize) -> f64 {
         match self.samples {
-            Samples::U8(s) => s[idx] as f64 / 255.0,
-            Samples::U16(s) => s[idx] as f64 / 65535.0,
-            Samples::F32(s) => self.window_f32(s[idx]) as f64,
+            Samples::U8(s) => s.get(idx).map_or(0.0, |&v| v as f64 / 255.0),
+            Samples::U16(s) => s.get(idx).map_or(0.0, |&v| v as f64 / 65535.0),
+            Samples::F32(s) => s.get(idx).map_or(0.0, |&v| self.window_f32(v) as f64),
         }
     }
 

@@ -4,7 +4,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use hisplat_core::{Boundary, Camera, Method, Plan, Samples, Scene, Shading, Splat, Volume};
+use hisplat_core::{
+    Boundary, Camera, Classify, Method, Plan, Samples, Scene, Shading, Splat, Volume,
+};
 use hisplat_host::scene::{kernel_name, parse_kernel, parse_tf, RIPPLES_TF};
 use hisplat_host::{bands, compare, phantom, render_as, Image, Numeric};
 
@@ -48,6 +50,14 @@ enum SplatArg {
     Auto,
     PerVoxel,
     Separable,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ClassifyArg {
+    /// Interpolate densities to the pixel, then classify and shade.
+    Pixel,
+    /// Classify every sheet sample, interpolate colours (the thesis).
+    Sheet,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -115,6 +125,9 @@ struct RenderArgs {
     /// Per-voxel or separable splatting.
     #[arg(long, value_enum, default_value = "auto")]
     splat: SplatArg,
+    /// Where the high-resolution methods classify and shade.
+    #[arg(long, value_enum, default_value = "pixel")]
+    classify: ClassifyArg,
     /// Pre-integrate the segments between planes with a SIDE×SIDE table
     /// (fast, complete, intermediate; 0: one sample per slab, as the thesis).
     #[arg(long, default_value_t = 0)]
@@ -197,6 +210,10 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
         SplatArg::Auto => scene.splat,
         SplatArg::PerVoxel => Splat::PerVoxel,
         SplatArg::Separable => Splat::Separable,
+    };
+    scene.classify = match a.classify {
+        ClassifyArg::Pixel => Classify::Pixel,
+        ClassifyArg::Sheet => Classify::Sheet,
     };
     scene.lut_len = a.lut_len;
     scene.preintegration = (a.preintegration > 0).then_some(a.preintegration);

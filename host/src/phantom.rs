@@ -32,43 +32,36 @@ pub fn ripples_coord(i: usize, n: usize) -> f64 {
     -1.0 + 2.0 * i as f64 / (n - 1) as f64
 }
 
-/// The ripples phantom sampled on an `n³` grid.
-pub fn ripples(n: usize) -> Phantom {
+/// Samples `f(x, y, z)` on the `n³` grid of [`ripples_coord`] (x fastest).
+fn sample_grid(n: usize, f: impl Fn(f64, f64, f64) -> f64) -> Phantom {
     let mut data = Vec::with_capacity(n * n * n);
     for k in 0..n {
         for j in 0..n {
             for i in 0..n {
-                let (x, y, z) = (
+                data.push(f(
                     ripples_coord(i, n),
                     ripples_coord(j, n),
                     ripples_coord(k, n),
-                );
-                data.push(ripples_at(x, y, z) as f32);
+                ) as f32);
             }
         }
     }
     Phantom { dims: [n; 3], data }
 }
 
+/// The ripples phantom sampled on an `n³` grid.
+pub fn ripples(n: usize) -> Phantom {
+    sample_grid(n, ripples_at)
+}
+
 /// A solid ball of density 1 and radius 0.8 (in `[-1, 1]³` coordinates),
 /// with a one-voxel linear rim so it is band-limited.
 pub fn sphere(n: usize) -> Phantom {
-    let mut data = Vec::with_capacity(n * n * n);
     let h = if n > 1 { 2.0 / (n - 1) as f64 } else { 1.0 };
-    for k in 0..n {
-        for j in 0..n {
-            for i in 0..n {
-                let (x, y, z) = (
-                    ripples_coord(i, n),
-                    ripples_coord(j, n),
-                    ripples_coord(k, n),
-                );
-                let r = (x * x + y * y + z * z).sqrt();
-                data.push(((0.8 - r) / h + 0.5).clamp(0.0, 1.0) as f32);
-            }
-        }
-    }
-    Phantom { dims: [n; 3], data }
+    sample_grid(n, |x, y, z| {
+        let r = (x * x + y * y + z * z).sqrt();
+        ((0.8 - r) / h + 0.5).clamp(0.0, 1.0)
+    })
 }
 
 /// A phantom by name: `ripples[:N]` (default 41) or `sphere[:N]` (default 64).
