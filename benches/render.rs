@@ -59,6 +59,12 @@ fn bench_floor(c: &mut Criterion, id: &str, scene: &Scene, dims: [usize; 3]) {
     g.finish();
 }
 
+/// About one sheet sample per pixel: `ceil(voxel / pixel)`.
+fn pixel_matched_k(scene: &Scene, dims: [usize; 3]) -> u32 {
+    let plan = Plan::new(scene, dims, [1.0; 3]).unwrap();
+    (1.0 / plan.pixel_size()).ceil() as u32
+}
+
 fn benches(c: &mut Criterion) {
     let ripples = phantom::ripples(41);
     let vol = Volume::new(Samples::F32(&ripples.data), ripples.dims).unwrap();
@@ -99,7 +105,22 @@ fn benches(c: &mut Criterion) {
         &unshaded,
         vol,
     );
-    bench_floor(c, "ripples41-256", &unshaded, ripples.dims);
+    // The floor at the sheet size of about one sample per pixel (the
+    // thesis's sizing, k = 5 here); with the tent kernel and per-pixel
+    // classification the automatic k is 1, so compare at that k too.
+    let mut matched = unshaded.clone();
+    matched.sheet_res = pixel_matched_k(&unshaded, ripples.dims);
+    for shading in [false, true] {
+        let mut s = matched.clone();
+        s.shading = shading.then(Default::default);
+        let id = format!(
+            "complete/tent/f32/k{}/{}",
+            s.sheet_res,
+            if shading { "shaded" } else { "unshaded" }
+        );
+        bench_frame::<f32>(c, "ripples41-256", id, &s, vol);
+    }
+    bench_floor(c, "ripples41-256", &matched, ripples.dims);
 
     let big = phantom::ripples(128);
     let vol = Volume::new(Samples::F32(&big.data), big.dims).unwrap();
@@ -116,6 +137,14 @@ fn benches(c: &mut Criterion) {
     }
     let mut s = ripples_scene(Method::Complete, 512, 512);
     s.shading = None;
+    s.sheet_res = pixel_matched_k(&s, big.dims);
+    bench_frame::<f32>(
+        c,
+        "ripples128-512",
+        format!("complete/tent/f32/k{}/unshaded", s.sheet_res),
+        &s,
+        vol,
+    );
     bench_floor(c, "ripples128-512", &s, big.dims);
 }
 

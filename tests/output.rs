@@ -111,7 +111,7 @@ fn counters_follow_the_thesis_definitions() {
     let k = 2i64;
     let sheet = (n as i64 - 1) * k + 1;
     let per_axis: i64 = (0..n as i64)
-        .map(|i| ((i * k + k).min(sheet - 1) - (i * k - k).max(0) + 1))
+        .map(|i| (i * k + k).min(sheet - 1) - (i * k - k).max(0) + 1)
         .sum();
     assert_eq!(fast.sheet_samples, (per_axis * per_axis) as u64 * n as u64);
     // Complete with the tent kernel: three slices per interior plane, two at

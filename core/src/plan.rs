@@ -100,8 +100,9 @@ pub struct Scene {
     pub height: u32,
     /// Density → colour and opacity.
     pub transfer: TransferFunction,
-    /// Sheet samples per voxel along the in-slice axes (0: automatic, about
-    /// one sheet sample per pixel).
+    /// Sheet samples per voxel along the in-slice axes (0: automatic — one
+    /// for the tent kernel with per-pixel classification, where it is exact,
+    /// else about one sheet sample per pixel).
     pub sheet_res: u32,
     /// Ray-casting step in world units (voxel units at unit spacing).
     pub step: f64,
@@ -439,11 +440,17 @@ impl Plan {
         // The viewer sits at +a when e_a > 0: the last slice is in front.
         let reverse = e[a] > 0.0;
 
-        let k = if s.sheet_res == 0 {
+        let k = if s.sheet_res != 0 {
+            s.sheet_res
+        } else if s.kernel == Kernel::Tent && s.classify == Classify::Pixel {
+            // In-plane the tent reconstruction is bilinear within each voxel
+            // cell, which is exactly what the warp's bilinear interpolation
+            // of a one-sample-per-voxel sheet computes: k = 1 loses nothing.
+            1
+        } else {
+            // About one sheet sample per pixel.
             let want = libm::ceil(spacing[b].max(spacing[c]) / pixel);
             want.clamp(1.0, 16.0) as u32
-        } else {
-            s.sheet_res
         };
         let sheet = [
             checked_mul(dims[b] - 1, k as usize)? + 1,
