@@ -37,51 +37,103 @@ pub(crate) fn build_values<N: Num>(kernel: Kernel, k: u32, out: &mut [N], sat: &
     }
 }
 
-/// The slice weights of the plane at `z` (index units along the slicing
-/// axis).
-pub(crate) fn taps<N: Num>(plan: &Plan, z: f64, sat: &mut u32) -> Taps<N> {
+/// Half-width (in half-integer steps) of the cumulative table of
+/// `complete`: offsets `|x| <= ceil(R) + 1`.
+fn cum_half(kernel: Kernel) -> i64 {
+    libm::ceil(kernel.radius()) as i64 + 1
+}
+
+/// Length of the per-frame slice-weight table: `fast` keeps `∫h`,
+/// `complete` the cumulative integral `∫_{-∞}^{t/2} h` at every half-integer
+/// `t/2` in reach (slab bounds are half-integers relative to slices),
+/// `intermediate` the point values `h(t/M)`.
+pub(crate) fn z_table_len(plan: &Plan) -> usize {
+    let k = plan.scene.kernel;
+    match plan.scene.method {
+        Method::Fast => 1,
+        Method::Complete => 4 * cum_half(k) as usize + 1,
+        Method::Intermediate => 2 * libm::ceil(k.radius() * plan.scene.slices as f64) as usize + 1,
+        _ => 0,
+    }
+}
+
+/// Fills the slice-weight table (length [`z_table_len`]).
+pub(crate) fn build_z<N: Num>(plan: &Plan, out: &mut [N], sat: &mut u32) {
+    let k = plan.scene.kernel;
+    let half = (out.len() / 2) as i64;
+    for (i, o) in out.iter_mut().enumerate() {
+        let t = i as i64 - half;
+        let v = match plan.scene.method {
+            Method::Fast => k.integral(-k.radius(), k.radius()),
+            Method::Complete => k.cumulative(t as f64 / 2.0),
+            _ => k.eval(t as f64 / plan.scene.slices as f64),
+        };
+        *o = N::from_f64(v, sat);
+    }
+}
+
+/// The slice weights of plane `q` (index along the slicing axis in units of
+/// the plane step, not drawing order), from the slice-weight table `zt`.
+pub(crate) fn taps<N: Num>(plan: &Plan, zt: &[N], q: usize, sat: &mut u32) -> Taps<N> {
     let kernel = plan.scene.kernel;
     let r = kernel.radius();
+    let z = q as f64 * plan.plane_step;
     let mut t = Taps {
         first: 0,
         weights: [N::ZERO; MAX_TAPS],
         len: 0,
     };
-    let mut push = |first: i64, idx: i64, w: f64, t: &mut Taps<N>| {
-        if t.len == 0 {
-            t.first = first;
-        }
-        let slot = (idx - t.first) as usize;
+    let at = |i: i64| zt.get(i as usize).copied().unwrap_or(N::ZERO);
+    let half = (zt.len() / 2) as i64;
+    let set = |first: i64, s: i64, w: N, t: &mut Taps<N>| {
+        t.first = first;
+        let slot = (s - first) as usize;
         if slot < MAX_TAPS {
-            t.weights[slot] = N::from_f64(w, sat);
+            t.weights[slot] = w;
             t.len = slot + 1;
         }
     };
     match plan.scene.method {
-        Method::Fast => {
-            let zk = libm::floor(z + 0.5) as i64;
-            push(zk, zk, kernel.integral(-r, r), &mut t);
-        }
+        Method::Fast => set(q as i64, q as i64, at(0), &mut t),
         Method::Complete => {
             let (lo, hi) = plan.slab(z);
             let first = libm::ceil(lo - r) as i64;
             let last = libm::floor(hi + r) as i64;
+            // Slab bounds are multiples of 1/2: exact table indices.
+            let (lo2, hi2) = (
+                libm::floor(lo * 2.0 + 0.5) as i64,
+                libm::floor(hi * 2.0 + 0.5) as i64,
+            );
+            let clamp = |i: i64| i.clamp(0, 2 * half);
+            let inv = if hi2 > lo2 {
+                N::from_f64(2.0 / (hi2 - lo2) as f64, sat)
+            } else {
+                N::ZERO
+            };
             for s in first..=last {
-                let c = s as f64;
-                let w = if hi > lo {
-                    kernel.integral(lo - c, hi - c) / (hi - lo)
+                let w = if hi2 > lo2 {
+                    let (a, b) = (clamp(hi2 - 2 * s + half), clamp(lo2 - 2 * s + half));
+                    at(a).sub(at(b), sat).mul(inv, sat)
                 } else {
                     // A one-slice-thick volume: the slab degenerates to a plane.
-                    kernel.eval(z - c)
+                    N::from_f64(kernel.eval(z - s as f64), sat)
                 };
-                push(first, s, w, &mut t);
+                set(first, s, w, &mut t);
             }
         }
         _ => {
+            let m = plan.scene.slices as i64;
             let first = libm::ceil(z - r) as i64;
             let last = libm::floor(z + r) as i64;
             for s in first..=last {
-                push(first, s, kernel.eval(z - s as f64), &mut t);
+                // z - s = (q - s M) / M.
+                let i = q as i64 - s * m + half;
+                let w = if (0..=2 * half).contains(&i) {
+                    at(i)
+                } else {
+                    N::ZERO
+                };
+                set(first, s, w, &mut t);
             }
         }
     }

@@ -129,7 +129,7 @@ impl<N: Num> Slots<'_, N> {
         let plan = f.plan;
         let slot = q % self.ring;
         let region = density_region(f, tile, q);
-        let t = taps::<N>(plan, plan.plane_z(q), sat);
+        let t = taps::<N>(plan, f.ztable, plan.plane_index(q), sat);
         let out = &mut self.sheets[slot * self.slot_len..][..self.slot_len];
         reconstruct(plan, &f.vol, f.footprint, &t, region, out, scratch, stats);
         self.regions[slot] = region;
@@ -416,7 +416,9 @@ fn for_each_pixel<N: Num>(
             if !(u >= 0.0 && u <= sw && v >= 0.0 && v <= sh) {
                 continue;
             }
-            let (i, j) = (u as i64, v as i64);
+            // u, v are in [0, 2^20]: an i32 conversion is exact and, unlike
+            // f32 -> i64, a single instruction on 32-bit cores.
+            let (i, j) = (u as i32 as i64, v as i32 as i64);
             let i1 = (i + 1).min(last_m);
             let j1 = (j + 1).min(last_n);
             if i < r.m0 || i1 > r.m1 || j < r.n0 || j1 > r.n1 || skip(i, j) {

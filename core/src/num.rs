@@ -259,10 +259,29 @@ impl Num for Q16 {
     }
     #[inline(always)]
     fn from_f32(x: f32, sat: &mut u32) -> Self {
-        // Exact in f64: x * 2^16 + 1/2 has at most 24 significant bits
-        // above the binary point shift, so floor() rounds exactly as
-        // from_f64 does.
-        Self::from_f64(x as f64, sat)
+        // Single precision only (a Cortex-M4F has no double-precision FPU),
+        // with the rounding of from_f64: v = x * 2^16 is exact; below 2^22,
+        // v + 1/2 is exact too, and from 2^22 on v's ulp is at least 1/2, so
+        // floor(v + 1/2) needs no wider arithmetic (at 2^23 v is integral).
+        if x.is_nan() {
+            *sat += 1;
+            return Q16(0);
+        }
+        let v = x * Q_ONE as f32;
+        let r = if libm::fabsf(v) >= 8_388_608.0 {
+            v
+        } else {
+            libm::floorf(v + 0.5)
+        };
+        if r >= 2_147_483_648.0 {
+            *sat += 1;
+            Q16::MAX
+        } else if r < -2_147_483_648.0 {
+            *sat += 1;
+            Q16::MIN
+        } else {
+            Q16(r as i32)
+        }
     }
     #[inline(always)]
     fn to_f32(self) -> f32 {
@@ -351,7 +370,9 @@ impl Num for Q16 {
         // sqrt(v / 2^16) * 2^16 = sqrt(v * 2^16): integer square root,
         // rounded to nearest.
         let n = (self.0 as u64) << 16;
-        let mut r = libm::sqrt(n as f64) as u64;
+        // A single-precision estimate (good to a few units), then exact
+        // integer correction.
+        let mut r = libm::sqrtf(n as f32) as u64;
         // Exact correction of the float estimate (it may be off by one).
         while r * r > n {
             r -= 1;
@@ -381,13 +402,14 @@ impl Num for Q16 {
             (i, Q16((p & 0xFFFF) as i32))
         }
     }
+    // 32-bit division (a single instruction on Cortex-M4; no 64-bit libcall).
     #[inline(always)]
     fn from_unorm8(v: u8) -> Self {
-        Q16(((v as i64 * Q_ONE + 127) / 255) as i32)
+        Q16(((v as u32 * (1 << 16) + 127) / 255) as i32)
     }
     #[inline(always)]
     fn from_unorm16(v: u16) -> Self {
-        Q16(((v as i64 * Q_ONE + 32767) / 65535) as i32)
+        Q16(((v as u32 * (1 << 16) + 32767) / 65535) as i32)
     }
 }
 
@@ -459,6 +481,21 @@ mod tests {
         assert_eq!(q(0.5).table_pos(4), (2, Q16::ZERO));
         assert_eq!(q(1.0).table_pos(4), (3, Q16::ONE));
         assert_eq!(q(0.375).table_pos(2), (0, q(0.75)));
+    }
+
+    #[test]
+    fn from_f32_rounds_like_from_f64() {
+        let mut x = 1.0e-9f32;
+        while x < 4.0e4 {
+            for v in [x, -x, x * 1.000_001, x + 0.5 / 65536.0] {
+                let (a, b) = (Q16::from_f32(v, &mut 0), Q16::from_f64(v as f64, &mut 0));
+                assert_eq!(a, b, "{v}");
+            }
+            x *= 1.37;
+        }
+        assert_eq!(Q16::from_f32(1e30, &mut 0), Q16::MAX);
+        assert_eq!(Q16::from_f32(-1e30, &mut 0), Q16::MIN);
+        assert_eq!(Q16::from_f32(-32768.0, &mut 0), Q16::MIN);
     }
 
     #[test]

@@ -593,11 +593,20 @@ impl Plan {
         }
     }
 
+    /// Index (along the slicing axis, in plane steps) of the `p`-th plane in
+    /// front-to-back order.
+    pub(crate) fn plane_index(&self, p: usize) -> usize {
+        if self.reverse {
+            self.planes - 1 - p
+        } else {
+            p
+        }
+    }
+
     /// Position (index units along the slicing axis) of the `p`-th plane in
     /// front-to-back order.
     pub(crate) fn plane_z(&self, p: usize) -> f64 {
-        let q = if self.reverse { self.planes - 1 - p } else { p };
-        q as f64 * self.plane_step
+        self.plane_index(p) as f64 * self.plane_step
     }
 
     /// The slab of plane `z`, clipped to the box: `(lo, hi)` in index units.
@@ -703,7 +712,7 @@ impl Plan {
                 m.view_sheet = checked_mul(px, acc_ch)?;
             }
             Method::Fast | Method::Complete | Method::Intermediate => {
-                m.footprint = 2 * self.half_width + 1;
+                m.footprint = 2 * self.half_width + 1 + crate::footprint::z_table_len(self);
                 m.accum = checked_mul(px, self.accum_stride())?;
                 let (dens, need) = self.sheet_bounds(w, h);
                 let ring = if self.scene.shading.is_some() { 3 } else { 1 };

@@ -21,6 +21,8 @@ pub struct Frame<'a, N> {
     pub(crate) vol: Volume<'a>,
     pub(crate) lut: Lut<'a, N>,
     pub(crate) footprint: &'a [N],
+    /// Per-frame slice weights (see `footprint::z_table_len`).
+    pub(crate) ztable: &'a [N],
     pub(crate) light: Option<Light<N>>,
     pub(crate) segments: Option<Segments<'a, N>>,
     setup_saturations: u32,
@@ -62,10 +64,14 @@ impl<'a, N: Num> Frame<'a, N> {
             lut_buf,
             &mut sat,
         );
+        let (fp, zt) = fp.split_at_mut(fp.len() - footprint::z_table_len(plan));
         match s.method {
             Method::Raycast => {}
             Method::Standard => footprint::build_view_footprint(plan, fp, &mut sat),
-            _ => footprint::build_values(s.kernel, plan.k, fp, &mut sat),
+            _ => {
+                footprint::build_values(s.kernel, plan.k, fp, &mut sat);
+                footprint::build_z(plan, zt, &mut sat);
+            }
         }
         let segments = s.preintegration.map(|side| {
             Segments::build(
@@ -86,6 +92,7 @@ impl<'a, N: Num> Frame<'a, N> {
             vol,
             lut,
             footprint: fp,
+            ztable: zt,
             light,
             segments,
             setup_saturations: sat,

@@ -1,0 +1,34 @@
+//! Sizes the firmware's static buffers from the core's plan, so the
+//! firmware holds exactly what the scene needs, fixed at compile time.
+
+use std::{env, fs, path::PathBuf};
+
+#[allow(dead_code)]
+mod scenes {
+    include!("src/scenes.rs");
+}
+
+fn main() {
+    let out = PathBuf::from(env::var("OUT_DIR").unwrap());
+    // cortex-m-rt's link.x includes memory.x from the linker search path.
+    fs::copy("memory.x", out.join("memory.x")).unwrap();
+    println!("cargo:rustc-link-search={}", out.display());
+    println!("cargo:rerun-if-changed=memory.x");
+    println!("cargo:rerun-if-changed=src/scenes.rs");
+
+    let scene = scenes::ripples_scene();
+    let plan = hisplat_core::Plan::new(&scene, [scenes::N; 3], [1.0; 3]).expect("scene plans");
+    let mem = plan
+        .memory(scenes::SIZE, scenes::TILE_ROWS)
+        .expect("memory");
+    fs::write(
+        out.join("sizes.rs"),
+        format!(
+            "/// Shared tables of the ripples scene (elements).\npub const TABLES: usize = {};\n\
+             /// One tile's work buffer (elements).\npub const WORK: usize = {};\n",
+            mem.tables(),
+            mem.work()
+        ),
+    )
+    .unwrap();
+}

@@ -1,0 +1,6 @@
+/* QEMU mps2-an386 (Arm AN386, Cortex-M4): 4 MiB code SRAM at 0, 4 MiB SRAM. */
+MEMORY
+{
+  FLASH : ORIGIN = 0x00000000, LENGTH = 4M
+  RAM   : ORIGIN = 0x20000000, LENGTH = 4M
+}

@@ -1,0 +1,225 @@
+//! hisplat-core on a Cortex-M4F: renders the ripples phantom tile by tile
+//! into an Rgb565 framebuffer from static buffers sized by the core's plan at
+//! compile time, prints each frame's checksum and statistics over
+//! semihosting, and exits with success.
+//!
+//! Run with `cargo run --release` in this folder (QEMU `mps2-an386`).
+
+#![no_std]
+#![no_main]
+
+use core::sync::atomic::{AtomicU32, Ordering};
+
+use cortex_m::peripheral::syst::SystClkSource;
+use cortex_m_rt::{entry, exception};
+use cortex_m_semihosting::{debug, hprintln};
+use embedded_graphics_core::draw_target::DrawTarget;
+use embedded_graphics_core::geometry::{OriginDimensions, Size};
+use embedded_graphics_core::pixelcolor::raw::RawU16;
+use embedded_graphics_core::pixelcolor::Rgb565;
+use embedded_graphics_core::prelude::RawData;
+use embedded_graphics_core::Pixel;
+use hisplat_core::{draw_tile, Frame, Num, Plan, Rect, Samples, Stats, Volume, Q16};
+use panic_semihosting as _;
+
+mod scenes;
+mod sizes {
+    include!(concat!(env!("OUT_DIR"), "/sizes.rs"));
+}
+
+use scenes::{N, SIZE, TILE_ROWS};
+
+/// A framebuffer display: the same `DrawTarget` a real panel driver offers.
+struct Framebuffer {
+    px: &'static mut [u16; (SIZE * SIZE) as usize],
+}
+
+impl OriginDimensions for Framebuffer {
+    fn size(&self) -> Size {
+        Size::new(SIZE, SIZE)
+    }
+}
+
+impl DrawTarget for Framebuffer {
+    type Color = Rgb565;
+    type Error = core::convert::Infallible;
+    fn draw_iter<I: IntoIterator<Item = Pixel<Rgb565>>>(
+        &mut self,
+        pixels: I,
+    ) -> Result<(), Self::Error> {
+        for Pixel(p, c) in pixels {
+            if let (Ok(x), Ok(y)) = (u32::try_from(p.x), u32::try_from(p.y)) {
+                if x < SIZE && y < SIZE {
+                    self.px[(y * SIZE + x) as usize] = RawU16::from(c).into_inner();
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Framebuffer {
+    /// FNV-1a of the pixels as little-endian Rgb565 bytes.
+    fn checksum(&self) -> u32 {
+        scenes::fnv1a(self.px.iter().flat_map(|p| p.to_le_bytes()))
+    }
+}
+
+/// SysTick wraps (24-bit counter at the processor clock).
+static WRAPS: AtomicU32 = AtomicU32::new(0);
+
+#[exception]
+fn SysTick() {
+    WRAPS.fetch_add(1, Ordering::Relaxed);
+}
+
+/// Processor-clock ticks since start (SysTick counts down from 2^24 - 1).
+fn ticks() -> u64 {
+    loop {
+        let w = WRAPS.load(Ordering::Relaxed);
+        let v = cortex_m::peripheral::SYST::get_current();
+        if WRAPS.load(Ordering::Relaxed) == w {
+            return w as u64 * (1 << 24) + (0x00FF_FFFF - v) as u64;
+        }
+    }
+}
+
+const PAINT: u32 = 0x5AFE_C0DE;
+
+extern "C" {
+    static mut __sheap: u32;
+    static _stack_start: u32;
+}
+
+/// Fills the unused stack below the current frame with a pattern.
+fn paint_stack() {
+    let lo = core::ptr::addr_of_mut!(__sheap) as usize;
+    let sp = cortex_m::register::msp::read() as usize - 256;
+    let mut a = (lo + 3) & !3;
+    while a < sp {
+        // SAFETY: [__sheap, sp) is RAM that no static and no live stack
+        // frame uses (the stack grows down towards __sheap).
+        unsafe { core::ptr::write_volatile(a as *mut u32, PAINT) };
+        a += 4;
+    }
+}
+
+/// Bytes of stack used so far: from the top of RAM down to the deepest
+/// word that no longer holds the pattern.
+fn stack_high_water() -> usize {
+    let lo = core::ptr::addr_of_mut!(__sheap) as usize;
+    let top = core::ptr::addr_of!(_stack_start) as usize;
+    let mut a = (lo + 3) & !3;
+    // SAFETY: reads of painted, word-aligned RAM below the stack.
+    while a < top && unsafe { core::ptr::read_volatile(a as *const u32) } == PAINT {
+        a += 4;
+    }
+    top - a
+}
+
+/// Renders one frame tile by tile; returns statistics and ticks.
+fn render<N: Num>(
+    vol: Volume,
+    tables: &mut [N],
+    work: &mut [N],
+    fb: &mut Framebuffer,
+) -> (Stats, u64) {
+    let scene = scenes::ripples_scene();
+    let start = ticks();
+    let plan = match Plan::new(&scene, vol.dims(), vol.spacing()) {
+        Ok(p) => p,
+        Err(e) => fail("plan", e),
+    };
+    let frame = match Frame::new(&plan, vol, tables) {
+        Ok(f) => f,
+        Err(e) => fail("tables", e),
+    };
+    let mut stats = Stats {
+        saturations: frame.setup_saturations() as u64,
+        ..Stats::default()
+    };
+    for y in (0..SIZE).step_by(TILE_ROWS as usize) {
+        let tile = Rect::new(0, y, SIZE, TILE_ROWS.min(SIZE - y));
+        match draw_tile(&frame, tile, work, fb) {
+            Ok(s) => stats += s,
+            Err(e) => fail("tile", e),
+        }
+    }
+    (stats, ticks() - start)
+}
+
+fn fail(what: &str, e: impl core::fmt::Display) -> ! {
+    hprintln!("error: {}: {}", what, e);
+    debug::exit(debug::EXIT_FAILURE);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+fn report(name: &str, fb: &Framebuffer, s: Stats, instructions: u64) {
+    hprintln!(
+        "scene {}: fnv1a {:08x} splats {} sheet_samples {} saturations {} instructions {}",
+        name,
+        fb.checksum(),
+        s.splats,
+        s.sheet_samples,
+        s.saturations,
+        instructions
+    );
+}
+
+#[entry]
+fn main() -> ! {
+    paint_stack();
+    let mut cp = cortex_m::Peripherals::take().unwrap();
+    cp.SYST.set_clock_source(SystClkSource::Core);
+    cp.SYST.set_reload(0x00FF_FFFF);
+    cp.SYST.clear_current();
+    cp.SYST.enable_interrupt();
+    cp.SYST.enable_counter();
+    // The counter starts at 0 and reloads on its first tick.
+    while cortex_m::peripheral::SYST::get_current() == 0 {}
+
+    // Calibration: a loop of exactly two instructions per iteration.
+    let t0 = ticks();
+    let n: u32 = 1_000_000;
+    // SAFETY: a register-only countdown loop.
+    unsafe { core::arch::asm!("1:", "subs {0}, {0}, #1", "bne 1b", inout(reg) n => _) };
+    let per_tick = (2 * n as u64 + (ticks() - t0) / 2) / (ticks() - t0);
+    hprintln!("calibration: {} instructions per SysTick tick", per_tick);
+
+    let volume = cortex_m::singleton!(: [u8; N * N * N] = [0; N * N * N]).unwrap();
+    let fb = cortex_m::singleton!(: [u16; (SIZE * SIZE) as usize] = [0; (SIZE * SIZE) as usize])
+        .unwrap();
+    let mut fb = Framebuffer { px: fb };
+    let t0 = ticks();
+    scenes::ripples_u8(volume);
+    let gen = ticks() - t0;
+    let vol = match Volume::new(Samples::U8(volume), [N; 3]) {
+        Ok(v) => v,
+        Err(e) => fail("volume", e),
+    };
+    hprintln!(
+        "hisplat firmware: ripples {}^3 generated in {} instructions; tables {} + work {} elements",
+        N,
+        gen * per_tick,
+        sizes::TABLES,
+        sizes::WORK
+    );
+
+    let tables = cortex_m::singleton!(: [Q16; sizes::TABLES] = [Q16::ZERO; sizes::TABLES]).unwrap();
+    let work = cortex_m::singleton!(: [Q16; sizes::WORK] = [Q16::ZERO; sizes::WORK]).unwrap();
+    let (s, t) = render::<Q16>(vol, tables, work, &mut fb);
+    report("a (complete, tent, fixed)", &fb, s, t * per_tick);
+
+    let tables = cortex_m::singleton!(: [f32; sizes::TABLES] = [0.0; sizes::TABLES]).unwrap();
+    let work = cortex_m::singleton!(: [f32; sizes::WORK] = [0.0; sizes::WORK]).unwrap();
+    let (s, t) = render::<f32>(vol, tables, work, &mut fb);
+    report("b (complete, tent, f32)", &fb, s, t * per_tick);
+
+    hprintln!("stack high-water mark: {} bytes", stack_high_water());
+    debug::exit(debug::EXIT_SUCCESS);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}

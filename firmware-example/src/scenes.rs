@@ -1,0 +1,67 @@
+// The scenes the firmware renders, shared word for word by the firmware
+// (`src/main.rs`), its build script (which sizes the static buffers from the
+// plan) and the host's bit-exactness test (`tests/firmware.rs`), so all three
+// describe the same frames. Only `hisplat_core` and `libm` are used.
+
+use hisplat_core::{Camera, ControlPoint, Method, Scene, Shading, TransferFunction};
+
+/// Image side (Rgb565 framebuffer).
+pub const SIZE: u32 = 128;
+/// Rows per tile.
+pub const TILE_ROWS: u32 = 8;
+/// Ripples phantom side.
+pub const N: usize = 32;
+
+/// The Marschner–Lobb phantom (DESIGN.md §7) on an `N³` grid as 8-bit
+/// samples, rounded to nearest; computed in f64 with `libm`, so every
+/// platform gets the same bytes.
+pub fn ripples_u8(out: &mut [u8]) {
+    use core::f64::consts::PI;
+    let c = |i: usize| -1.0 + 2.0 * i as f64 / (N - 1) as f64;
+    for (idx, o) in out.iter_mut().enumerate().take(N * N * N) {
+        let (x, y, z) = (c(idx % N), c(idx / N % N), c(idx / (N * N)));
+        let r = libm::sqrt(x * x + y * y);
+        let rho = libm::cos(2.0 * PI * 6.0 * libm::cos(PI * r / 2.0));
+        let f = (1.0 - libm::sin(PI * z / 2.0) + 0.25 * (1.0 + rho)) / 2.5;
+        *o = libm::floor(f * 255.0 + 0.5) as u8;
+    }
+}
+
+/// Scene (a) and (b): complete high-resolution splatting, tent kernel,
+/// shaded, the ripples surface band, 128×128.
+pub fn ripples_scene() -> Scene {
+    let p = |d: f32, rgb: [f32; 3], alpha: f32| ControlPoint {
+        density: d,
+        rgb,
+        alpha,
+    };
+    let tf = TransferFunction::new(&[
+        p(0.0, [0.0; 3], 0.0),
+        p(0.42, [0.2, 0.3, 0.8], 0.0),
+        p(0.5, [1.0, 0.7, 0.3], 0.9),
+        p(0.58, [0.9, 0.9, 0.9], 0.0),
+        p(1.0, [0.0; 3], 0.0),
+    ])
+    .expect("valid transfer function");
+    let mut s = Scene::new(Method::Complete, tf);
+    s.width = SIZE;
+    s.height = SIZE;
+    s.camera = Camera {
+        azimuth: 20.0,
+        elevation: 35.0,
+        zoom: 1.3,
+    };
+    s.shading = Some(Shading::default());
+    s.lut_len = 256;
+    s
+}
+
+/// FNV-1a (32-bit) over bytes.
+pub fn fnv1a(bytes: impl IntoIterator<Item = u8>) -> u32 {
+    let mut h: u32 = 0x811c_9dc5;
+    for b in bytes {
+        h ^= b as u32;
+        h = h.wrapping_mul(0x0100_0193);
+    }
+    h
+}
