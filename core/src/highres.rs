@@ -75,6 +75,11 @@ pub(crate) fn render<N: Num>(
             continue;
         }
         let cur = slots.get(p);
+        if plan.scene.classify == Classify::Pixel && f.segments.is_none() && !cur.may_show(f, need)
+        {
+            // Every pixel's four corners lie in `need`: none would show.
+            continue;
+        }
         let grad = (ring == 3).then(|| {
             let prev = (p > 0).then(|| (slots.get(p - 1), plan.plane_z(p - 1)));
             let next = (p + 1 < plan.planes).then(|| (slots.get(p + 1), plan.plane_z(p + 1)));

@@ -43,6 +43,30 @@ impl<'s, N: Num> Sheet<'s, N> {
     }
 }
 
+impl<N: Num> Sheet<'_, N> {
+    /// Whether any density in `region` lies inside the transfer function's
+    /// visible range — if none does, no bilinear value over it can.
+    pub fn may_show(&self, f: &crate::render::Frame<N>, region: Region) -> bool {
+        let (lo, hi) = f.lut.visible();
+        let w = region.width();
+        let (mut below, mut above) = (true, true);
+        for n in region.n0..=region.n1 {
+            let row = self.row(n, region.m0, w);
+            if row.len() < w {
+                return true; // outside the computed region: assume visible
+            }
+            for &d in row {
+                below &= d <= lo;
+                above &= d >= hi;
+            }
+            if !below && !above {
+                return true;
+            }
+        }
+        !below && !above
+    }
+}
+
 /// The voxels along one sheet axis whose footprints reach samples `lo..=hi`.
 fn voxel_range(lo: i64, hi: i64, half: i64, k: i64, n: usize, boundary: Boundary) -> (i64, i64) {
     let first = (lo - half + k - 1).div_euclid(k);
@@ -164,13 +188,27 @@ pub(crate) fn reconstruct<N: Num>(
                     continue;
                 }
                 let s = taps.first + t as i64;
+                stats.splats += (ni * nj) as u64;
+                if vol.boundary() == Boundary::Zero {
+                    // Rows inside the volume (i and j are clipped to it): one
+                    // strided line per row; slices outside contribute zero.
+                    if s < 0 || s >= plan.dims[ax.a] as i64 {
+                        continue;
+                    }
+                    let step = vol.stride(ax.b);
+                    for (jj, row) in comb.chunks_exact_mut(ni).enumerate() {
+                        if let Some(first) = vol.index(pos(i0, j0 + jj as i64, s)) {
+                            vol.add_line(first, step, wz, row, &mut sat);
+                        }
+                    }
+                    continue;
+                }
                 for (jj, row) in comb.chunks_exact_mut(ni).enumerate() {
                     for (ii, o) in row.iter_mut().enumerate() {
                         let d: N = vol.density(pos(i0 + ii as i64, j0 + jj as i64, s), &mut sat);
                         *o = o.mul_add(d, wz, &mut sat);
                     }
                 }
-                stats.splats += (ni * nj) as u64;
             }
             // 2. Along the sheet rows' axis: tmp[n][i] = Σ_j comb[j][i] h(n/k - j).
             tmp.fill(N::ZERO);

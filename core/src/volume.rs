@@ -165,6 +165,51 @@ impl<'a> Volume<'a> {
         Some(q[0] + self.dims[0] * (q[1] + self.dims[1] * q[2]))
     }
 
+    /// Memory stride of one step along `axis`.
+    pub(crate) fn stride(&self, axis: usize) -> usize {
+        match axis {
+            0 => 1,
+            1 => self.dims[0],
+            _ => self.dims[0] * self.dims[1],
+        }
+    }
+
+    /// `acc[i] += w * density(first + i * stride)` for every `i` (all
+    /// indices in range), with the sample type decided once for the line.
+    #[inline]
+    pub(crate) fn add_line<N: Num>(
+        &self,
+        first: usize,
+        stride: usize,
+        w: N,
+        acc: &mut [N],
+        sat: &mut u32,
+    ) {
+        let idx = |i: usize| first + i * stride;
+        match self.samples {
+            Samples::U8(s) => {
+                for (i, a) in acc.iter_mut().enumerate() {
+                    let d = s.get(idx(i)).map_or(N::ZERO, |&v| N::from_unorm8(v));
+                    *a = a.mul_add(d, w, sat);
+                }
+            }
+            Samples::U16(s) => {
+                for (i, a) in acc.iter_mut().enumerate() {
+                    let d = s.get(idx(i)).map_or(N::ZERO, |&v| N::from_unorm16(v));
+                    *a = a.mul_add(d, w, sat);
+                }
+            }
+            Samples::F32(s) => {
+                for (i, a) in acc.iter_mut().enumerate() {
+                    let d = s
+                        .get(idx(i))
+                        .map_or(N::ZERO, |&v| N::from_f32(self.window_f32(v), sat));
+                    *a = a.mul_add(d, w, sat);
+                }
+            }
+        }
+    }
+
     /// Density at integer position `p` with the boundary rule (0 outside).
     #[inline(always)]
     pub fn density<N: Num>(&self, p: [i64; 3], sat: &mut u32) -> N {
