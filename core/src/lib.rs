@@ -29,6 +29,8 @@
 //!
 //! Methods ([`Method`]): `Raycast` (reference), `Standard` (Westover),
 //! `Fast`, `Complete` and `Intermediate` high-resolution splatting.
+//! [`wavelet`] holds periodic wavelet transforms (1D and the 3D non-standard
+//! decomposition in Mallat layout) over caller buffers.
 //!
 //! ## Numbers
 //!
@@ -93,6 +95,7 @@ mod standard;
 mod stats;
 mod transfer;
 mod volume;
+pub mod wavelet;
 
 pub use camera::{Basis, Camera};
 pub use error::{Buffer, Error};
