@@ -31,11 +31,11 @@ fn filters_equal_pywt() {
         let w = family(name);
         let lo = floats(&v[name]["dec_lo"]);
         let hi = floats(&v[name]["dec_hi"]);
-        assert_eq!(lo.len(), w.dec_lo().len());
-        for (a, b) in lo.iter().zip(w.dec_lo()) {
+        assert_eq!(lo.len(), w.dec_lo().unwrap().len());
+        for (a, b) in lo.iter().zip(w.dec_lo().unwrap()) {
             assert!((a - b).abs() < 1e-15, "{name} dec_lo");
         }
-        for (a, b) in hi.iter().zip(w.dec_hi()) {
+        for (a, b) in hi.iter().zip(w.dec_hi().unwrap()) {
             assert!((a - b).abs() < 1e-15, "{name} dec_hi");
         }
     }
@@ -134,6 +134,79 @@ fn three_d_level_two_equals_pywt_wavedecn_in_mallat_layout() {
     }
 }
 
+const BSPLINES: [(&str, Wavelet); 3] = [
+    ("m2", Wavelet::BSpline2),
+    ("m3", Wavelet::BSpline3),
+    ("m4", Wavelet::BSpline4),
+];
+
+#[test]
+fn bspline_filters_equal_the_closed_forms_and_the_reference_duals() {
+    let v = vectors();
+    for (m, w) in BSPLINES {
+        let e = &v["bspline"][m];
+        let bank = w.bank();
+        for (got, want) in [(bank.p, floats(&e["p"])), (bank.q, floats(&e["q"]))] {
+            assert_eq!(got.len(), want.len(), "{m}");
+            for (a, b) in got.iter().zip(&want) {
+                assert!((a - b).abs() < 1e-15, "{m}: {a} vs {b}");
+            }
+        }
+        // The reference lists the infinite duals down to ~1e-10; ours are
+        // computed by core/build.rs and go on to the rounding floor.
+        for (taps, key) in [(bank.a, "a_infinite"), (bank.b, "b_infinite")] {
+            for (k, want) in e[key].as_object().unwrap() {
+                let i = k.parse::<i64>().unwrap() - bank.a0;
+                let got = if (0..taps.len() as i64).contains(&i) {
+                    taps[i as usize]
+                } else {
+                    0.0
+                };
+                assert!(
+                    (got - want.as_f64().unwrap()).abs() < 1e-14,
+                    "{m} {key}[{k}]"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn bspline_analysis_is_exact_for_every_period() {
+    // Folding the infinite duals modulo N inverts the periodic synthesis at
+    // every even length — the thesis's 8-tap filters fail from N = 16 on.
+    let mut seed = 7u64;
+    for (m, w) in BSPLINES {
+        for n in (2..=70).step_by(2) {
+            let x: Vec<f64> = (0..n)
+                .map(|_| {
+                    seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+                    (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+                })
+                .collect();
+            let (mut c, mut back) = (vec![0f64; n], vec![0f64; n]);
+            analyze(w, &x, &mut c, &mut 0).unwrap();
+            synthesize(w, &c, &mut back, &mut 0).unwrap();
+            let e = back
+                .iter()
+                .zip(&x)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(e < 1e-13, "{m} N = {n}: {e}");
+            // And the other way round: analysis of a synthesis returns the
+            // coefficients (the bank is a true inverse pair).
+            synthesize(w, &x, &mut back, &mut 0).unwrap();
+            analyze(w, &back, &mut c, &mut 0).unwrap();
+            let e = c
+                .iter()
+                .zip(&x)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(e < 1e-13, "{m} N = {n} (coefficients): {e}");
+        }
+    }
+}
+
 #[test]
 fn perfect_reconstruction_at_every_level_and_shape() {
     let mut seed = 12345u64;
@@ -141,7 +214,13 @@ fn perfect_reconstruction_at_every_level_and_shape() {
         seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
         (seed >> 11) as f64 / (1u64 << 53) as f64
     };
-    for w in [Wavelet::Haar, Wavelet::Daub4] {
+    for w in [
+        Wavelet::Haar,
+        Wavelet::Daub4,
+        Wavelet::BSpline2,
+        Wavelet::BSpline3,
+        Wavelet::BSpline4,
+    ] {
         for (dims, levels) in [
             ([16, 8, 4], 2),
             ([32, 32, 32], 5),
@@ -168,8 +247,12 @@ fn perfect_reconstruction_at_every_level_and_shape() {
                 .zip(&orig)
                 .map(|(a, b)| (*a as f64 - b).abs())
                 .fold(0.0, f64::max);
+            // The B-spline duals are not orthonormal: they amplify f32
+            // rounding somewhat more than Haar and Daubechies-4 do.
+            let bound32 = if w.dec_lo().is_some() { 2e-6 } else { 1e-5 };
+            eprintln!("{w:?} {dims:?} L{levels}: f64 {e64:.1e} f32 {e32:.1e}");
             assert!(
-                e64 < 1e-13 && e32 < 2e-6,
+                e64 < 1e-13 && e32 < bound32,
                 "{w:?} {dims:?} L{levels}: {e64} {e32}"
             );
         }

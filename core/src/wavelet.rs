@@ -1,25 +1,40 @@
-//! Orthogonal wavelet transforms with periodic boundaries (thesis §3.3.5,
-//! signal repetition), in one dimension and as the 3D non-standard
-//! decomposition (Alg 4) in the Mallat (octree) layout of DESIGN.md §5.
+//! Wavelet transforms with periodic boundaries (thesis §3.3.5, signal
+//! repetition), in one dimension and as the 3D non-standard decomposition
+//! (Alg 4) in the Mallat (octree) layout of DESIGN.md §5.
 //!
-//! Conventions are pywt's `mode="periodization"`: one analysis level maps a
-//! signal `x` of even length `n` to
-//! `a[k] = Σ_j lo[j] x[(2k + L/2 - j) mod n]` and
-//! `d[k] = Σ_j hi[j] x[(2k + L/2 - j) mod n]` (`L` the filter length),
-//! stored as `[a, d]`; sums run over `j` ascending. Synthesis is the
-//! transpose (the filters are orthonormal), so it reconstructs to rounding.
+//! Every family is a two-channel filter bank in one form. One analysis level
+//! maps a signal `x` of even length `n` to
+//! `c_l = Σ_i a_i x[(2l + a0 + i) mod n]`, `d_l = Σ_i b_i x[(2l + a0 + i) mod n]`,
+//! stored as `[c, d]`, and synthesis is
+//! `x[(2l + p0 + i) mod n] += p_i c_l + q_i d_l`; sums run over `i`
+//! ascending.
+//!
+//! - Haar and Daubechies-4 are orthonormal: `a_i = dec_lo[L-1-i]`,
+//!   `a0 = 1 - L/2`, synthesis the transpose (`p = a`, `q = b`). This is
+//!   pywt's `mode="periodization"` exactly.
+//! - The semi-orthogonal cardinal B-spline wavelets of order m = 2, 3, 4
+//!   (§3.4.2) synthesise with the refinement and wavelet sequences `p`, `q`
+//!   of eq 3.31–3.32 and analyse with their infinite duals `a`, `b` (built by
+//!   `core/build.rs` from the polyphase inverse). Folding the infinite duals
+//!   modulo `n` is the exact inverse for every period `n`, so reconstruction
+//!   is perfect to rounding at every length — unlike the thesis's printed
+//!   8-tap filters, the exact inverse of one 8×8 matrix only.
+//!
 //! A 3D level transforms every line of the current approximation block along
 //! x, then y, then z, leaving the approximation in the low corner — exactly
 //! `pywt.coeffs_to_array(pywt.wavedecn(v, w, "periodization", level))` with
-//! array axes (x, y, z). Every dimension must be divisible by `2^levels`.
+//! array axes (x, y, z) for the orthogonal families. Every dimension must be
+//! divisible by `2^levels` (any such size, power of two or not); other sizes
+//! are refused with [`Error::BadParameter`].
 //!
-//! The semi-orthogonal B-spline families of §3.4.2 follow in their own
-//! issue; this module is the orthogonal half.
+//! Cost: the B-spline duals are long (109, 172 and 233 taps for m = 2, 3,
+//! 4, down to the rounding floor), so analysis costs that many
+//! multiply-adds per coefficient; synthesis uses the short `p`, `q`.
 
 use crate::error::{check_len, Buffer, Error};
 use crate::num::Num;
 
-/// Orthogonal wavelet families.
+/// Wavelet families.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Wavelet {
@@ -27,74 +42,150 @@ pub enum Wavelet {
     Haar,
     /// Daubechies with four taps (pywt `db2`).
     Daub4,
+    /// Semi-orthogonal linear B-spline wavelet (order m = 2).
+    BSpline2,
+    /// Semi-orthogonal quadratic B-spline wavelet (order m = 3).
+    BSpline3,
+    /// Semi-orthogonal cubic B-spline wavelet (order m = 4).
+    BSpline4,
 }
 
 const SQRT_HALF: f64 = core::f64::consts::FRAC_1_SQRT_2;
+const HAAR: [f64; 2] = [SQRT_HALF, SQRT_HALF];
+// (1 ∓ √3, 3 ∓ √3, 3 ± √3, 1 ± √3) / (4√2), pywt's order.
+const DB2: [f64; 4] = [
+    -0.129_409_522_551_260_37,
+    0.224_143_868_042_013_4,
+    0.836_516_303_737_807_9,
+    0.482_962_913_144_534_16,
+];
+
+mod generated {
+    include!(concat!(env!("OUT_DIR"), "/bspline.rs"));
+}
+use generated::*;
+
+/// A filter bank in the module's general form (see the module docs).
+#[derive(Clone, Copy, Debug)]
+pub struct Bank {
+    /// Analysis low-pass taps `a_i`, at offsets `a0 + i`.
+    pub a: &'static [f64],
+    /// Analysis high-pass taps `b_i`, at offsets `a0 + i`.
+    pub b: &'static [f64],
+    /// Offset of the first analysis tap.
+    pub a0: i64,
+    /// Synthesis scaling taps `p_i`, at offsets `p0 + i`.
+    pub p: &'static [f64],
+    /// Synthesis wavelet taps `q_i`, at offsets `p0 + i`.
+    pub q: &'static [f64],
+    /// Offset of the first synthesis tap.
+    pub p0: i64,
+}
+
+const HAAR_A: [f64; 2] = [HAAR[1], HAAR[0]];
+const HAAR_B: [f64; 2] = [SQRT_HALF, -SQRT_HALF];
+const DB2_A: [f64; 4] = [DB2[3], DB2[2], DB2[1], DB2[0]];
+const DB2_B: [f64; 4] = [DB2[0], -DB2[1], DB2[2], -DB2[3]];
 
 impl Wavelet {
-    /// The low-pass analysis filter, pywt's `dec_lo`.
-    pub fn dec_lo(&self) -> &'static [f64] {
+    /// The low-pass analysis filter of the orthogonal families, pywt's
+    /// `dec_lo` (`None` for the B-splines, whose analysis is `bank().a`).
+    pub fn dec_lo(&self) -> Option<&'static [f64]> {
         match self {
-            Wavelet::Haar => &[SQRT_HALF, SQRT_HALF],
-            // (1 ∓ √3, 3 ∓ √3, 3 ± √3, 1 ± √3) / (4√2), pywt's order.
-            Wavelet::Daub4 => &[
-                -0.129_409_522_551_260_37,
-                0.224_143_868_042_013_4,
-                0.836_516_303_737_807_9,
-                0.482_962_913_144_534_16,
-            ],
+            Wavelet::Haar => Some(&HAAR),
+            Wavelet::Daub4 => Some(&DB2),
+            _ => None,
         }
     }
 
-    /// The high-pass analysis filter: `hi[j] = (-1)^(j+1) lo[L-1-j]`,
-    /// pywt's `dec_hi`.
-    pub fn dec_hi(&self) -> [f64; MAX_TAPS] {
-        let lo = self.dec_lo();
+    /// The high-pass analysis filter of the orthogonal families:
+    /// `hi[j] = (-1)^(j+1) lo[L-1-j]`, pywt's `dec_hi`.
+    pub fn dec_hi(&self) -> Option<[f64; 4]> {
+        let lo = self.dec_lo()?;
         let l = lo.len();
-        let mut hi = [0.0; MAX_TAPS];
+        let mut hi = [0.0; 4];
         for (j, h) in hi.iter_mut().enumerate().take(l) {
             let v = lo[l - 1 - j];
             *h = if j % 2 == 0 { -v } else { v };
         }
-        hi
+        Some(hi)
     }
 
-    fn taps(&self) -> usize {
-        self.dec_lo().len()
+    /// The filter bank.
+    pub fn bank(&self) -> Bank {
+        let ortho = |a: &'static [f64], b: &'static [f64], a0| Bank {
+            a,
+            b,
+            a0,
+            p: a,
+            q: b,
+            p0: a0,
+        };
+        let spline = |a, b, a0, p, q| Bank {
+            a,
+            b,
+            a0,
+            p,
+            q,
+            p0: 0,
+        };
+        match self {
+            Wavelet::Haar => ortho(&HAAR_A, &HAAR_B, 0),
+            Wavelet::Daub4 => ortho(&DB2_A, &DB2_B, -1),
+            Wavelet::BSpline2 => spline(&A2, &B2, AB2_FIRST, &P2, &Q2),
+            Wavelet::BSpline3 => spline(&A3, &B3, AB3_FIRST, &P3, &Q3),
+            Wavelet::BSpline4 => spline(&A4, &B4, AB4_FIRST, &P4, &Q4),
+        }
     }
 }
 
-/// Longest filter.
-pub const MAX_TAPS: usize = 4;
+/// Longest filter of any family.
+pub const MAX_TAPS: usize = 256;
 
 /// The filters converted once to the numeric type.
 struct Filters<N> {
-    lo: [N; MAX_TAPS],
-    hi: [N; MAX_TAPS],
-    len: usize,
+    a: [N; MAX_TAPS],
+    b: [N; MAX_TAPS],
+    na: usize,
+    a0: i64,
+    p: [N; MAX_TAPS],
+    q: [N; MAX_TAPS],
+    np: usize,
+    nq: usize,
+    p0: i64,
 }
 
 impl<N: Num> Filters<N> {
     fn new(w: Wavelet, sat: &mut u32) -> Self {
-        let (lo, hi) = (w.dec_lo(), w.dec_hi());
+        let bank = w.bank();
         let mut f = Filters {
-            lo: [N::ZERO; MAX_TAPS],
-            hi: [N::ZERO; MAX_TAPS],
-            len: w.taps(),
+            a: [N::ZERO; MAX_TAPS],
+            b: [N::ZERO; MAX_TAPS],
+            na: bank.a.len().min(MAX_TAPS),
+            a0: bank.a0,
+            p: [N::ZERO; MAX_TAPS],
+            q: [N::ZERO; MAX_TAPS],
+            np: bank.p.len().min(MAX_TAPS),
+            nq: bank.q.len().min(MAX_TAPS),
+            p0: bank.p0,
         };
-        for j in 0..f.len {
-            f.lo[j] = N::from_f64(lo[j], sat);
-            f.hi[j] = N::from_f64(hi[j], sat);
-        }
+        let conv = |dst: &mut [N; MAX_TAPS], src: &[f64], sat: &mut u32| {
+            for (d, s) in dst.iter_mut().zip(src) {
+                *d = N::from_f64(*s, sat);
+            }
+        };
+        conv(&mut f.a, bank.a, sat);
+        conv(&mut f.b, bank.b, sat);
+        conv(&mut f.p, bank.p, sat);
+        conv(&mut f.q, bank.q, sat);
         f
     }
 }
 
-/// The signal index that tap `j` of output `k` reads.
+/// `(2l + offset) mod n`, for any sign of `offset`.
 #[inline(always)]
-fn at(k: usize, j: usize, half_len: usize, n: usize) -> usize {
-    // 2k + L/2 - j (mod n), kept non-negative.
-    (2 * k + half_len + n * MAX_TAPS - j) % n
+fn start(l: usize, offset: i64, n: usize) -> usize {
+    (2 * l as i64 + offset).rem_euclid(n as i64) as usize
 }
 
 fn check_line(len: usize, out: usize) -> Result<(), Error> {
@@ -118,15 +209,19 @@ pub fn analyze<N: Num>(w: Wavelet, x: &[N], out: &mut [N], sat: &mut u32) -> Res
 fn analyze_line<N: Num>(f: &Filters<N>, x: &[N], out: &mut [N], sat: &mut u32) {
     let n = x.len();
     let h = n / 2;
-    for k in 0..h {
-        let (mut a, mut d) = (N::ZERO, N::ZERO);
-        for j in 0..f.len {
-            let v = x[at(k, j, f.len / 2, n)];
-            a = a.mul_add(f.lo[j], v, sat);
-            d = d.mul_add(f.hi[j], v, sat);
+    for l in 0..h {
+        let (mut c, mut d) = (N::ZERO, N::ZERO);
+        let mut j = start(l, f.a0, n);
+        for i in 0..f.na {
+            c = c.mul_add(f.a[i], x[j], sat);
+            d = d.mul_add(f.b[i], x[j], sat);
+            j += 1;
+            if j == n {
+                j = 0;
+            }
         }
-        out[k] = a;
-        out[h + k] = d;
+        out[l] = c;
+        out[h + l] = d;
     }
 }
 
@@ -142,14 +237,17 @@ fn synthesize_line<N: Num>(f: &Filters<N>, c: &[N], out: &mut [N], sat: &mut u32
     let n = c.len();
     let h = n / 2;
     out[..n].fill(N::ZERO);
-    // The transpose of analysis: every coefficient adds back along the
-    // samples its taps read, in k then j order.
-    for k in 0..h {
-        for j in 0..f.len {
-            let i = at(k, j, f.len / 2, n);
-            out[i] = out[i]
-                .mul_add(f.lo[j], c[k], sat)
-                .mul_add(f.hi[j], c[h + k], sat);
+    // Every coefficient adds its function back, in l then i order.
+    for l in 0..h {
+        for (taps, len, coef) in [(&f.p, f.np, c[l]), (&f.q, f.nq, c[h + l])] {
+            let mut j = start(l, f.p0, n);
+            for t in taps.iter().take(len) {
+                out[j] = out[j].mul_add(*t, coef, sat);
+                j += 1;
+                if j == n {
+                    j = 0;
+                }
+            }
         }
     }
 }
@@ -268,7 +366,7 @@ mod tests {
     #[test]
     fn filters_are_orthonormal_and_match_the_closed_form() {
         for w in [Wavelet::Haar, Wavelet::Daub4] {
-            let (lo, hi) = (w.dec_lo(), w.dec_hi());
+            let (lo, hi) = (w.dec_lo().unwrap(), w.dec_hi().unwrap());
             let dot = |a: &[f64], b: &[f64], s: usize| {
                 a.iter().skip(s).zip(b).map(|(x, y)| x * y).sum::<f64>()
             };
@@ -289,7 +387,7 @@ mod tests {
             (3.0 + s3) / c,
             (1.0 + s3) / c,
         ];
-        for (a, b) in Wavelet::Daub4.dec_lo().iter().zip(closed) {
+        for (a, b) in Wavelet::Daub4.dec_lo().unwrap().iter().zip(closed) {
             assert!((a - b).abs() < 1e-15);
         }
     }
