@@ -41,6 +41,9 @@ pub enum Error {
     BadTransferFunction,
     /// A tile that is empty or reaches outside the image.
     BadTile,
+    /// A byte image (e.g. a compressed volume) that is malformed; the text
+    /// says what is wrong.
+    BadFormat(&'static str),
     /// A method that does not support the requested option (e.g. the
     /// separable path with a non-separable footprint).
     Unsupported(&'static str),
@@ -65,6 +68,7 @@ impl fmt::Display for Error {
                  colours and alpha in [0, 1]",
             ),
             Error::BadTile => f.write_str("tile is empty or outside the image"),
+            Error::BadFormat(what) => write!(f, "malformed data: {what}"),
             Error::Unsupported(what) => write!(f, "unsupported: {what}"),
         }
     }

@@ -79,6 +79,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod camera;
+pub mod compress;
 mod error;
 mod footprint;
 mod highres;
@@ -91,6 +92,7 @@ mod render;
 mod segment;
 mod shade;
 mod sheet;
+pub mod sparse;
 mod standard;
 mod stats;
 mod transfer;

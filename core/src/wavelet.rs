@@ -25,7 +25,7 @@
 //! `pywt.coeffs_to_array(pywt.wavedecn(v, w, "periodization", level))` with
 //! array axes (x, y, z) for the orthogonal families. Every dimension must be
 //! divisible by `2^levels` (any such size, power of two or not); other sizes
-//! are refused with [`Error::BadParameter`].
+//! are refused with [`Error::Unsupported`].
 //!
 //! Cost: the B-spline duals are long (109, 172 and 233 taps for m = 2, 3,
 //! 4, down to the rounding floor), so analysis costs that many
@@ -193,7 +193,9 @@ fn check_line(len: usize, out: usize) -> Result<(), Error> {
         return Err(Error::ZeroSize);
     }
     if !len.is_multiple_of(2) {
-        return Err(Error::BadParameter("wavelet signal length must be even"));
+        return Err(Error::Unsupported(
+            "odd signal lengths (periodic transforms need even lengths)",
+        ));
     }
     check_len(Buffer::Work, len, out)
 }
@@ -267,9 +269,7 @@ fn check_volume(dims: [usize; 3], levels: u32, data: usize, scratch: usize) -> R
     }
     let block = 1usize << levels;
     if dims.iter().any(|&d| d % block != 0) {
-        return Err(Error::BadParameter(
-            "every dimension must be divisible by 2^levels",
-        ));
+        return Err(Error::Unsupported("sizes not divisible by 2^levels"));
     }
     let n = dims[0]
         .checked_mul(dims[1])

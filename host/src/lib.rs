@@ -9,8 +9,10 @@
 pub mod frame;
 pub mod image;
 pub mod metrics;
+pub mod npy;
 pub mod phantom;
 pub mod scene;
+pub mod wavelets;
 
 pub use frame::{bands, render, render_as, Numeric, Rendered};
 pub use image::Image;

@@ -8,7 +8,7 @@ use hisplat_core::{
     Boundary, Camera, Classify, Method, Plan, Samples, Scene, Shading, Splat, Volume,
 };
 use hisplat_host::scene::{kernel_name, parse_kernel, parse_tf, RIPPLES_TF};
-use hisplat_host::{bands, compare, phantom, render_as, Image, Numeric};
+use hisplat_host::{bands, compare, npy, phantom, render_as, wavelets, Image, Numeric};
 
 #[derive(Parser)]
 #[command(
@@ -25,6 +25,11 @@ struct Cli {
 enum Command {
     /// Render a volume to a PNG (the built-in ripples phantom by default).
     Render(Box<RenderArgs>),
+    /// Wavelet-transform a volume into Mallat-layout coefficients (.npy,
+    /// float64, shape (nz, ny, nx)), or back with --inverse.
+    Wavelet(WaveletArgs),
+    /// Compress a volume's wavelet coefficients into a .hwv file.
+    Compress(CompressArgs),
     /// Compare two PNG images: mean/max absolute error and RMSE (0–255).
     Compare {
         /// First image.
@@ -32,6 +37,115 @@ enum Command {
         /// Second image.
         b: PathBuf,
     },
+}
+
+/// Where a volume comes from.
+#[derive(clap::Args)]
+struct Source {
+    /// Built-in phantom (its side must be divisible by 2^levels).
+    #[arg(long, default_value = "ripples:32")]
+    phantom: String,
+    /// A .npy volume instead of the phantom.
+    #[arg(long)]
+    input: Option<PathBuf>,
+}
+
+impl Source {
+    fn load(&self) -> Result<([usize; 3], Vec<f64>), String> {
+        match &self.input {
+            Some(p) => npy::read_f64(p),
+            None => {
+                let ph = phantom::by_name(&self.phantom)?;
+                Ok((ph.dims, ph.data.iter().map(|&v| v as f64).collect()))
+            }
+        }
+    }
+}
+
+#[derive(clap::Args)]
+struct WaveletArgs {
+    #[command(flatten)]
+    source: Source,
+    /// haar, daub4, bspline2, bspline3 or bspline4 (B-spline order m).
+    #[arg(long, default_value = "bspline2")]
+    wavelet: String,
+    /// Decomposition levels.
+    #[arg(long, default_value_t = 3)]
+    levels: u32,
+    /// Treat the input as coefficients and reconstruct the volume.
+    #[arg(long)]
+    inverse: bool,
+    /// Output .npy.
+    #[arg(long, short)]
+    output: PathBuf,
+}
+
+#[derive(clap::Args)]
+struct CompressArgs {
+    #[command(flatten)]
+    source: Source,
+    /// haar, daub4, bspline2, bspline3 or bspline4.
+    #[arg(long, default_value = "bspline2")]
+    wavelet: String,
+    /// Decomposition levels.
+    #[arg(long, default_value_t = 3)]
+    levels: u32,
+    /// Drop detail coefficients below this magnitude.
+    #[arg(long, conflicts_with = "keep")]
+    threshold: Option<f64>,
+    /// Keep at most this fraction of the coefficients (greedy by magnitude).
+    #[arg(long)]
+    keep: Option<f64>,
+    /// Output .hwv.
+    #[arg(long, short)]
+    output: PathBuf,
+    /// Write the compression statistics as JSON here.
+    #[arg(long)]
+    stats: Option<PathBuf>,
+}
+
+fn run_wavelet(a: &WaveletArgs) -> Result<(), String> {
+    let (dims, data) = a.source.load()?;
+    let w = wavelets::parse_wavelet(&a.wavelet)?;
+    let out = wavelets::transform(dims, &data, w, a.levels, a.inverse)?;
+    npy::write_f64(&a.output, dims, &out)?;
+    eprintln!(
+        "{}: {}x{}x{} {}",
+        a.output.display(),
+        dims[0],
+        dims[1],
+        dims[2],
+        if a.inverse { "volume" } else { "coefficients" }
+    );
+    Ok(())
+}
+
+fn run_compress(a: &CompressArgs) -> Result<(), String> {
+    let (dims, data) = a.source.load()?;
+    let w = wavelets::parse_wavelet(&a.wavelet)?;
+    let how = match (a.threshold, a.keep) {
+        (Some(t), None) => wavelets::Drop::Threshold(t),
+        (None, Some(f)) => wavelets::Drop::Keep(f),
+        _ => return Err("give --threshold T or --keep FRACTION".into()),
+    };
+    let (bytes, r) = wavelets::compress(dims, &data, w, a.levels, how)?;
+    std::fs::write(&a.output, &bytes).map_err(|e| format!("{}: {e}", a.output.display()))?;
+    eprintln!(
+        "{}: kept {} of {} ({:.2} %), {} bytes, L-inf bound {:.4}, error mean {:.2e} max {:.2e}",
+        a.output.display(),
+        r.kept,
+        r.total,
+        100.0 * r.retained,
+        r.bytes,
+        r.linf_bound,
+        r.mean_abs_error,
+        r.max_abs_error
+    );
+    if let Some(p) = &a.stats {
+        let text = serde_json::to_string_pretty(&r).map_err(|e| e.to_string())?;
+        std::fs::write(p, text + "\n").map_err(|e| format!("{}: {e}", p.display()))?;
+    }
+    Ok(())
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -295,6 +409,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Render(a) => run_render(a),
+        Command::Wavelet(a) => run_wavelet(a),
+        Command::Compress(a) => run_compress(a),
         Command::Compare { a, b } => Image::read_png(a)
             .and_then(|ia| Image::read_png(b).and_then(|ib| compare(&ia, &ib)))
             .map(|e| {

@@ -1,0 +1,161 @@
+//! Whole-volume wavelet work on the host: transforms and compression with
+//! the measured reconstruction error.
+
+use hisplat_core::compress::{keep_fraction, threshold, BasisMax, Compression};
+use hisplat_core::sparse::{encode, encoded_len, Sparse};
+use hisplat_core::wavelet::{decompose, recompose, scratch_len, Wavelet};
+use serde::Serialize;
+
+/// A wavelet family by its CLI name.
+pub fn parse_wavelet(s: &str) -> Result<Wavelet, String> {
+    Ok(match s {
+        "haar" => Wavelet::Haar,
+        "daub4" => Wavelet::Daub4,
+        "bspline2" => Wavelet::BSpline2,
+        "bspline3" => Wavelet::BSpline3,
+        "bspline4" => Wavelet::BSpline4,
+        _ => {
+            return Err(format!(
+                "unknown wavelet `{s}` (haar, daub4, bspline2, bspline3, bspline4)"
+            ))
+        }
+    })
+}
+
+/// Forward (`inverse = false`) or inverse transform of a whole volume.
+pub fn transform(
+    dims: [usize; 3],
+    data: &[f64],
+    w: Wavelet,
+    levels: u32,
+    inverse: bool,
+) -> Result<Vec<f64>, String> {
+    let mut out = data.to_vec();
+    let mut scratch = vec![0.0; scratch_len(dims)];
+    let r = if inverse {
+        recompose(w, &mut out, dims, levels, &mut scratch, &mut 0)
+    } else {
+        decompose(w, &mut out, dims, levels, &mut scratch, &mut 0)
+    };
+    r.map_err(|e| {
+        format!(
+            "wavelet transform of a {}x{}x{} volume: {e}",
+            dims[0], dims[1], dims[2]
+        )
+    })?;
+    Ok(out)
+}
+
+/// How to drop coefficients.
+#[derive(Clone, Copy, Debug)]
+pub enum Drop {
+    /// Drop details with `|d| < t`.
+    Threshold(f64),
+    /// Keep at most this fraction of all coefficients.
+    Keep(f64),
+}
+
+/// What a compression did.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Report {
+    /// Coefficients kept (approximation included).
+    pub kept: usize,
+    /// All coefficients.
+    pub total: usize,
+    /// `kept / total`.
+    pub retained: f64,
+    /// L∞ bound of the dropped part.
+    pub linf_bound: f64,
+    /// Measured mean absolute reconstruction error (density units).
+    pub mean_abs_error: f64,
+    /// Measured largest absolute reconstruction error.
+    pub max_abs_error: f64,
+    /// Size of the compressed file in bytes.
+    pub bytes: usize,
+}
+
+/// Compresses a volume: transform, drop, encode (`.hwv` bytes), and measure
+/// the reconstruction from exactly what was encoded.
+pub fn compress(
+    dims: [usize; 3],
+    data: &[f64],
+    w: Wavelet,
+    levels: u32,
+    how: Drop,
+) -> Result<(Vec<u8>, Report), String> {
+    let mut c = transform(dims, data, w, levels, false)?;
+    let mut scratch = vec![0.0; 2 * dims.iter().copied().max().unwrap_or(0)];
+    let basis = BasisMax::new(w, dims, levels, &mut scratch).map_err(|e| e.to_string())?;
+    let stats: Compression = match how {
+        Drop::Threshold(t) => threshold(&mut c, &basis, t),
+        Drop::Keep(f) => keep_fraction(&mut c, &basis, f),
+    }
+    .map_err(|e| e.to_string())?;
+    // What is stored is f32.
+    let stored: Vec<f32> = c.iter().map(|&v| v as f32).collect();
+    let mut bytes = vec![0u8; encoded_len(&stored)];
+    let n = encode(&stored, dims, w, levels, &mut bytes).map_err(|e| e.to_string())?;
+    bytes.truncate(n);
+    let back = decode(&bytes)?.1;
+    let (mut sum, mut max) = (0.0, 0.0f64);
+    for (a, b) in back.iter().zip(data) {
+        let e = (a - b).abs();
+        sum += e;
+        max = max.max(e);
+    }
+    let report = Report {
+        kept: stats.kept,
+        total: stats.total,
+        retained: stats.retained(),
+        linf_bound: stats.linf_bound,
+        mean_abs_error: sum / data.len().max(1) as f64,
+        max_abs_error: max,
+        bytes: n,
+    };
+    Ok((bytes, report))
+}
+
+/// Reconstructs the volume a `.hwv` byte image holds.
+pub fn decode(bytes: &[u8]) -> Result<([usize; 3], Vec<f64>), String> {
+    let s = Sparse::parse(bytes).map_err(|e| e.to_string())?;
+    let dims = s.dims();
+    let mut c = vec![0.0f64; dims.iter().product()];
+    s.decode_into(&mut c, &mut 0).map_err(|e| e.to_string())?;
+    Ok((dims, transform(dims, &c, s.wavelet(), s.levels(), true)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::phantom;
+
+    #[test]
+    fn compression_error_stays_within_its_bound() {
+        let p = phantom::ripples(32);
+        let data: Vec<f64> = p.data.iter().map(|&v| v as f64).collect();
+        for w in [Wavelet::Haar, Wavelet::BSpline2, Wavelet::BSpline4] {
+            let (_, exact) = compress(p.dims, &data, w, 3, Drop::Threshold(0.0)).unwrap();
+            // Only the f32 storage separates it from the original.
+            assert!(exact.max_abs_error < 1e-6, "{w:?}: {exact:?}");
+            for how in [Drop::Threshold(0.01), Drop::Keep(0.05)] {
+                let (bytes, r) = compress(p.dims, &data, w, 3, how).unwrap();
+                assert!(
+                    r.max_abs_error <= r.linf_bound + 1e-6,
+                    "{w:?} {how:?}: {r:?}"
+                );
+                assert_eq!(bytes.len(), r.bytes);
+                if let Drop::Keep(f) = how {
+                    assert!(r.retained <= f, "{r:?}");
+                }
+            }
+        }
+        assert!(compress(
+            [41; 3],
+            &vec![0.0; 41 * 41 * 41],
+            Wavelet::Haar,
+            2,
+            Drop::Keep(0.1)
+        )
+        .is_err());
+    }
+}
