@@ -17,6 +17,7 @@
 
 use crate::error::{check_len, Buffer, Error};
 use crate::num::Num;
+use crate::volume::sample_count;
 use crate::wavelet::Wavelet;
 
 const MAGIC: &[u8; 4] = b"HWV1";
@@ -51,13 +52,7 @@ pub fn encode<N: Num>(
     levels: u32,
     out: &mut [u8],
 ) -> Result<usize, Error> {
-    let n = dims[0]
-        .checked_mul(dims[1])
-        .and_then(|v| v.checked_mul(dims[2]))
-        .ok_or(Error::TooLarge)?;
-    if n == 0 {
-        return Err(Error::ZeroSize);
-    }
+    let n = sample_count(dims)?;
     if n > u32::MAX as usize || dims.iter().any(|&d| d > u32::MAX as usize) || levels > 255 {
         return Err(Error::TooLarge);
     }
@@ -105,13 +100,7 @@ impl<'a> Sparse<'a> {
             return Err(Error::BadFormat("not a HWV1 compressed volume (magic)"));
         }
         let dims = [u32_at(bytes, 4), u32_at(bytes, 8), u32_at(bytes, 12)].map(|v| v as usize);
-        if dims.contains(&0) {
-            return Err(Error::ZeroSize);
-        }
-        let n = dims[0]
-            .checked_mul(dims[1])
-            .and_then(|v| v.checked_mul(dims[2]))
-            .ok_or(Error::TooLarge)?;
+        let n = sample_count(dims)?;
         let wavelet = match bytes[16] {
             0 => Wavelet::Haar,
             1 => Wavelet::Daub4,

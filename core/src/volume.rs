@@ -47,16 +47,22 @@ pub struct Volume<'a> {
     boundary: Boundary,
 }
 
+/// Samples in a volume of `dims`: [`Error::ZeroSize`] for an empty
+/// dimension, [`Error::TooLarge`] when the product overflows.
+pub(crate) fn sample_count(dims: [usize; 3]) -> Result<usize, Error> {
+    if dims.contains(&0) {
+        return Err(Error::ZeroSize);
+    }
+    dims[0]
+        .checked_mul(dims[1])
+        .and_then(|v| v.checked_mul(dims[2]))
+        .ok_or(Error::TooLarge)
+}
+
 impl<'a> Volume<'a> {
     /// A volume of `dims` samples (x, y, z) at unit spacing.
     pub fn new(samples: Samples<'a>, dims: [usize; 3]) -> Result<Self, Error> {
-        if dims.contains(&0) {
-            return Err(Error::ZeroSize);
-        }
-        let n = dims[0]
-            .checked_mul(dims[1])
-            .and_then(|v| v.checked_mul(dims[2]))
-            .ok_or(Error::TooLarge)?;
+        let n = sample_count(dims)?;
         // A dimension must also fit comfortably in f64 / i64 index maths.
         if dims.iter().any(|&d| d > (1 << 24)) {
             return Err(Error::TooLarge);

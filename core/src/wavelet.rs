@@ -33,6 +33,7 @@
 
 use crate::error::{check_len, Buffer, Error};
 use crate::num::Num;
+use crate::volume::sample_count;
 
 /// Wavelet families.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -261,9 +262,7 @@ pub fn scratch_len(dims: [usize; 3]) -> usize {
 }
 
 fn check_volume(dims: [usize; 3], levels: u32, data: usize, scratch: usize) -> Result<(), Error> {
-    if dims.contains(&0) {
-        return Err(Error::ZeroSize);
-    }
+    let n = sample_count(dims)?;
     if levels == 0 || levels >= usize::BITS {
         return Err(Error::BadParameter("wavelet levels"));
     }
@@ -271,10 +270,6 @@ fn check_volume(dims: [usize; 3], levels: u32, data: usize, scratch: usize) -> R
     if dims.iter().any(|&d| d % block != 0) {
         return Err(Error::Unsupported("sizes not divisible by 2^levels"));
     }
-    let n = dims[0]
-        .checked_mul(dims[1])
-        .and_then(|v| v.checked_mul(dims[2]))
-        .ok_or(Error::TooLarge)?;
     check_len(Buffer::Samples, n, data)?;
     check_len(Buffer::Work, scratch_len(dims), scratch)
 }
