@@ -6,6 +6,7 @@
 
 #![warn(missing_docs)]
 
+pub mod files;
 pub mod frame;
 pub mod image;
 pub mod metrics;

@@ -8,7 +8,7 @@ use hisplat_core::{
     Boundary, Camera, Classify, Method, Plan, Samples, Scene, Shading, Splat, Volume,
 };
 use hisplat_host::scene::{kernel_name, parse_kernel, parse_tf, RIPPLES_TF};
-use hisplat_host::{bands, compare, npy, phantom, render_as, wavelets, Image, Numeric};
+use hisplat_host::{bands, compare, files, npy, phantom, render_as, wavelets, Image, Numeric};
 
 #[derive(Parser)]
 #[command(
@@ -191,6 +191,25 @@ struct RenderArgs {
     /// Built-in phantom: ripples[:N] (Marschner–Lobb, N³, default 41) or sphere[:N].
     #[arg(long, default_value = "ripples:41")]
     phantom: String,
+    /// A volume file instead of the phantom: .nii, .nii.gz, .hdr/.img,
+    /// .nrrd, .nhdr, .mhd/.mha, .npy, or raw with --dims and --type.
+    #[arg(long)]
+    input: Option<PathBuf>,
+    /// Raw files: dimensions X,Y,Z.
+    #[arg(long)]
+    dims: Option<String>,
+    /// Raw files: sample type (u8, i8, u16, i16, u32, i32, f32, f64).
+    #[arg(long = "type")]
+    sample_type: Option<String>,
+    /// Raw files: big-endian samples.
+    #[arg(long)]
+    big_endian: bool,
+    /// Raw files: spacing X,Y,Z (other formats carry their own).
+    #[arg(long)]
+    spacing: Option<String>,
+    /// Density window LO,HI for non-8/16-bit data (default: the data range).
+    #[arg(long, allow_hyphen_values = true)]
+    window: Option<String>,
     /// Rendering method.
     #[arg(long, value_enum, default_value = "complete")]
     method: MethodArg,
@@ -276,6 +295,64 @@ struct RenderArgs {
     reference: Option<PathBuf>,
 }
 
+/// Parses `N` comma-separated values.
+fn parse_list<T: std::str::FromStr>(s: &str, n: usize, flag: &str) -> Result<Vec<T>, String> {
+    let v: Vec<T> = s
+        .split(',')
+        .map(|x| x.trim().parse::<T>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("{flag} `{s}`: expected {n} comma-separated numbers"))?;
+    if v.len() != n {
+        return Err(format!(
+            "{flag} `{s}`: expected {n} comma-separated numbers"
+        ));
+    }
+    Ok(v)
+}
+
+/// The volume to render: a file (`--input`) or the phantom.
+fn load_input(a: &RenderArgs) -> Result<files::Loaded, String> {
+    let Some(path) = &a.input else {
+        let ph = phantom::by_name(&a.phantom)?;
+        return Ok(files::Loaded {
+            dims: ph.dims,
+            spacing: [1.0; 3],
+            data: files::Data::F32(ph.data),
+            range: (0.0, 1.0),
+            non_finite: 0,
+        });
+    };
+    let raw = match (&a.dims, &a.sample_type) {
+        (Some(d), Some(t)) => {
+            let d = parse_list::<usize>(d, 3, "--dims")?;
+            let spacing = match &a.spacing {
+                Some(s) => {
+                    let v = parse_list::<f64>(s, 3, "--spacing")?;
+                    [v[0], v[1], v[2]]
+                }
+                None => [1.0; 3],
+            };
+            Some(files::RawSpec {
+                dims: [d[0], d[1], d[2]],
+                kind: files::Kind::parse(t)?,
+                big_endian: a.big_endian,
+                spacing,
+            })
+        }
+        (None, None) => None,
+        _ => return Err("raw files need both --dims and --type".into()),
+    };
+    let v = files::load(path, raw)?;
+    if v.non_finite > 0 {
+        eprintln!(
+            "{}: {} NaN or infinite samples: NaN and -Inf render as density 0, +Inf as 1",
+            path.display(),
+            v.non_finite
+        );
+    }
+    Ok(v)
+}
+
 fn method_name(m: MethodArg) -> String {
     m.to_possible_value()
         .map_or_else(String::new, |v| v.get_name().to_owned())
@@ -293,7 +370,7 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 }
 
 fn run_render(a: &RenderArgs) -> Result<(), String> {
-    let ph = phantom::by_name(&a.phantom)?;
+    let loaded = load_input(a)?;
     let (width, height) = parse_size(&a.size)?;
     let method = match a.method {
         MethodArg::Raycast => Method::Raycast,
@@ -333,12 +410,35 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
     scene.preintegration = (a.preintegration > 0).then_some(a.preintegration);
     scene.footprint_res = a.footprint_res;
     scene.early_termination = a.early_termination;
-    let vol = Volume::new(Samples::F32(&ph.data), ph.dims)
-        .map_err(|e| e.to_string())?
-        .with_boundary(match a.boundary {
-            BoundaryArg::Zero => Boundary::Zero,
-            BoundaryArg::Periodic => Boundary::Periodic,
-        });
+    let samples = match &loaded.data {
+        files::Data::U8(v) => Samples::U8(v),
+        files::Data::U16(v) => Samples::U16(v),
+        files::Data::F32(v) => Samples::F32(v),
+    };
+    let window = match &a.window {
+        Some(w) => {
+            let v = parse_list::<f32>(w, 2, "--window")?;
+            (v[0], v[1])
+        }
+        None => loaded.range,
+    };
+    let mut vol = Volume::new(samples, loaded.dims)
+        .and_then(|v| v.with_spacing(loaded.spacing))
+        .map_err(|e| e.to_string())?;
+    if matches!(loaded.data, files::Data::F32(_)) {
+        let (lo, hi) = if window.1 > window.0 {
+            window
+        } else {
+            (window.0, window.0 + 1.0)
+        };
+        vol = vol
+            .with_window(lo, hi)
+            .map_err(|e| format!("--window: {e}"))?;
+    }
+    let vol = vol.with_boundary(match a.boundary {
+        BoundaryArg::Zero => Boundary::Zero,
+        BoundaryArg::Periodic => Boundary::Periodic,
+    });
     let plan = Plan::new(&scene, vol.dims(), vol.spacing()).map_err(|e| format!("scene: {e}"))?;
     let threads = if a.threads == 0 {
         std::thread::available_parallelism().map_or(1, |n| n.get())

@@ -69,9 +69,7 @@ pub fn read_f64(path: &Path) -> Result<([usize; 3], Vec<f64>), String> {
             "only little-endian float64 or float32 arrays are supported",
         ));
     };
-    if field("'fortran_order':")?.trim_start().starts_with("True") {
-        return Err(err("Fortran-order arrays are not supported"));
-    }
+    let fortran = field("'fortran_order':")?.trim_start().starts_with("True");
     let shape = field("'shape':")?;
     let inner = shape
         .trim_start()
@@ -102,7 +100,7 @@ pub fn read_f64(path: &Path) -> Result<([usize; 3], Vec<f64>), String> {
             n * width
         )));
     }
-    let values = if width == 8 {
+    let values: Vec<f64> = if width == 8 {
         body.chunks_exact(8)
             .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
             .collect()
@@ -111,7 +109,21 @@ pub fn read_f64(path: &Path) -> Result<([usize; 3], Vec<f64>), String> {
             .map(|c| f32::from_le_bytes(c.try_into().unwrap()) as f64)
             .collect()
     };
-    Ok(([dims[2], dims[1], dims[0]], values))
+    if !fortran {
+        return Ok(([dims[2], dims[1], dims[0]], values));
+    }
+    // Element (i0, i1, i2) of shape (nz, ny, nx) sits at i0 + nz (i1 + ny i2)
+    // in Fortran order; the volume wants i2 + nx (i1 + ny i0).
+    let (d0, d1, d2) = (dims[0], dims[1], dims[2]);
+    let mut c = vec![0.0; n];
+    for i2 in 0..d2 {
+        for i1 in 0..d1 {
+            for i0 in 0..d0 {
+                c[i2 + d2 * (i1 + d1 * i0)] = values[i0 + d0 * (i1 + d1 * i2)];
+            }
+        }
+    }
+    Ok(([dims[2], dims[1], dims[0]], c))
 }
 
 #[cfg(test)]
