@@ -7,7 +7,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use hisplat_core::{
     Boundary, Camera, Classify, Method, Plan, Samples, Scene, Shading, Splat, Volume,
 };
-use hisplat_host::scene::{kernel_name, parse_kernel, parse_tf, RIPPLES_TF};
+use hisplat_host::scene::{kernel_name, load_tf, parse_kernel, parse_tf, RIPPLES_TF};
 use hisplat_host::{bands, compare, files, npy, phantom, render_as, wavelets, Image, Numeric};
 
 #[derive(Parser)]
@@ -36,6 +36,19 @@ enum Command {
         a: PathBuf,
         /// Second image.
         b: PathBuf,
+        /// Write a contrast-enhanced difference image here (largest
+        /// difference = white).
+        #[arg(long)]
+        diff: Option<PathBuf>,
+    },
+    /// Describe a volume file: dimensions, type, spacing, range, histogram,
+    /// and the buffers a render would need.
+    Info {
+        /// The volume file.
+        file: PathBuf,
+        /// Image size the buffer sizes are computed for.
+        #[arg(long, default_value = "512x512")]
+        size: String,
     },
 }
 
@@ -226,8 +239,15 @@ struct RenderArgs {
     #[arg(long, default_value_t = 4)]
     slices: u32,
     /// Transfer function: "d,r,g,b,a;…" with alpha per unit length.
-    #[arg(long, default_value = RIPPLES_TF)]
+    #[arg(long, default_value = RIPPLES_TF, conflicts_with = "tf")]
     tf_points: String,
+    /// Transfer function by preset (ripples-surface, ct-bone, ct-skin,
+    /// mri-head, xray) or a JSON file of [d, r, g, b, a] points.
+    #[arg(long)]
+    tf: Option<String>,
+    /// Background colour R,G,B in [0, 1].
+    #[arg(long, default_value = "0,0,0")]
+    background: String,
     /// Camera azimuth in degrees (about +y).
     #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
     azimuth: f64,
@@ -380,7 +400,13 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
         MethodArg::Intermediate => Method::Intermediate,
     };
     let kernel = parse_kernel(&a.kernel)?;
-    let mut scene = Scene::new(method, parse_tf(&a.tf_points)?);
+    let tf = match &a.tf {
+        Some(spec) => load_tf(spec)?,
+        None => parse_tf(&a.tf_points)?,
+    };
+    let mut scene = Scene::new(method, tf);
+    let bg = parse_list::<f32>(&a.background, 3, "--background")?;
+    scene.background = [bg[0], bg[1], bg[2]];
     scene.kernel = kernel;
     scene.camera = Camera {
         azimuth: a.azimuth,
@@ -505,20 +531,99 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
     Ok(())
 }
 
+fn run_compare(
+    a: &std::path::Path,
+    b: &std::path::Path,
+    diff: Option<&std::path::Path>,
+) -> Result<(), String> {
+    let (ia, ib) = (Image::read_png(a)?, Image::read_png(b)?);
+    let e = compare(&ia, &ib)?;
+    println!(
+        "mean_abs {:.4} max_abs {:.0} rmse {:.4}",
+        e.mean_abs, e.max_abs, e.rmse
+    );
+    if let Some(p) = diff {
+        let (img, gain) = hisplat_host::metrics::difference(&ia, &ib)?;
+        img.write_png(p)?;
+        eprintln!("{}: differences × {gain:.1}", p.display());
+    }
+    Ok(())
+}
+
+fn run_info(file: &std::path::Path, size: &str) -> Result<(), String> {
+    let v = files::load(file, None)?;
+    let (w, h) = parse_size(size)?;
+    let kind = match &v.data {
+        files::Data::U8(_) => "u8",
+        files::Data::U16(_) => "u16",
+        files::Data::F32(_) => "f32 (converted)",
+    };
+    println!("{}", file.display());
+    println!(
+        "  dimensions {} x {} x {}   spacing {:.4} {:.4} {:.4}   samples {}",
+        v.dims[0], v.dims[1], v.dims[2], v.spacing[0], v.spacing[1], v.spacing[2], kind
+    );
+    println!(
+        "  range {} .. {}   non-finite {}",
+        v.range.0, v.range.1, v.non_finite
+    );
+    let values: Vec<f32> = match &v.data {
+        files::Data::U8(d) => d.iter().map(|&x| x as f32).collect(),
+        files::Data::U16(d) => d.iter().map(|&x| x as f32).collect(),
+        files::Data::F32(d) => d.iter().copied().filter(|x| x.is_finite()).collect(),
+    };
+    let mut sorted = values.clone();
+    sorted.sort_by(f32::total_cmp);
+    let pct = |p: f64| {
+        sorted
+            .get(((sorted.len().max(1) - 1) as f64 * p) as usize)
+            .copied()
+            .unwrap_or(0.0)
+    };
+    println!(
+        "  percentiles 1% {}  50% {}  99% {}",
+        pct(0.01),
+        pct(0.5),
+        pct(0.99)
+    );
+    let (lo, hi) = v.range;
+    let mut bins = [0usize; 10];
+    for x in &values {
+        let t = if hi > lo { (x - lo) / (hi - lo) } else { 0.0 };
+        bins[((t * 10.0) as usize).min(9)] += 1;
+    }
+    let top = bins.iter().copied().max().unwrap_or(1).max(1);
+    for (i, b) in bins.iter().enumerate() {
+        let from = lo + (hi - lo) * i as f32 / 10.0;
+        println!("  {:>12.4} {:>10} {}", from, b, "#".repeat(b * 40 / top));
+    }
+    let scene = Scene::new(Method::Complete, parse_tf(RIPPLES_TF)?);
+    let mut s = scene;
+    s.width = w;
+    s.height = h;
+    s.shading = Some(Shading::default());
+    let plan = Plan::new(&s, v.dims, v.spacing).map_err(|e| e.to_string())?;
+    for rows in [h, 16] {
+        let m = plan.memory(w, rows.min(h)).map_err(|e| e.to_string())?;
+        println!(
+            "  complete, shaded, {w}x{h}, tiles of {w}x{}: tables {} + work {} elements ({} KiB in f32)",
+            rows.min(h),
+            m.tables(),
+            m.work(),
+            (m.tables() + m.work()) * 4 / 1024
+        );
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Render(a) => run_render(a),
         Command::Wavelet(a) => run_wavelet(a),
         Command::Compress(a) => run_compress(a),
-        Command::Compare { a, b } => Image::read_png(a)
-            .and_then(|ia| Image::read_png(b).and_then(|ib| compare(&ia, &ib)))
-            .map(|e| {
-                println!(
-                    "mean_abs {:.4} max_abs {:.0} rmse {:.4}",
-                    e.mean_abs, e.max_abs, e.rmse
-                )
-            }),
+        Command::Compare { a, b, diff } => run_compare(a, b, diff.as_deref()),
+        Command::Info { file, size } => run_info(file, size),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

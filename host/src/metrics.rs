@@ -48,6 +48,33 @@ pub fn compare_values(a: impl Iterator<Item = f64>, b: impl Iterator<Item = f64>
     }
 }
 
+/// A contrast-enhanced difference image (the thesis's Fig 4.15): per pixel
+/// the largest channel difference, scaled so the largest difference in the
+/// image is white; returns the image and the gain used.
+pub fn difference(a: &Image, b: &Image) -> Result<(Image, f64), String> {
+    compare(a, b)?;
+    let d: Vec<u8> = a
+        .rgb
+        .chunks_exact(3)
+        .zip(b.rgb.chunks_exact(3))
+        .map(|(p, q)| (0..3).map(|c| p[c].abs_diff(q[c])).max().unwrap_or(0))
+        .collect();
+    let top = d.iter().copied().max().unwrap_or(0);
+    let gain = if top == 0 { 1.0 } else { 255.0 / top as f64 };
+    let rgb = d
+        .iter()
+        .flat_map(|&v| [((v as f64 * gain).round().min(255.0)) as u8; 3])
+        .collect();
+    Ok((
+        Image {
+            width: a.width,
+            height: a.height,
+            rgb,
+        },
+        gain,
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -69,5 +96,8 @@ mod tests {
         assert_eq!(e.max_abs, 6.0);
         assert!((e.rmse - 6.0f64.sqrt()).abs() < 1e-12);
         assert!(compare(&a, &Image::new(1, 1)).is_err());
+        let (d, gain) = difference(&a, &b).unwrap();
+        assert_eq!(gain, 255.0 / 6.0);
+        assert_eq!(d.rgb, vec![255, 255, 255, 0, 0, 0]);
     }
 }

@@ -77,6 +77,80 @@ pub fn parse_tf(s: &str) -> Result<TransferFunction, String> {
     TransferFunction::new(&pts).map_err(|e| e.to_string())
 }
 
+/// Named transfer functions: `(name, d,r,g,b,a;…, what it is for)`.
+/// Densities are in the normalised range; for CT in Hounsfield units use
+/// `--window -1024,3071` (then HU = -1024 + 4095 d).
+pub const PRESETS: [(&str, &str, &str); 5] = [
+    ("ripples-surface", RIPPLES_TF, "the Marschner–Lobb iso-surface band"),
+    (
+        "ct-bone",
+        "0,0,0,0,0;0.33,0,0,0,0;0.36,0.9,0.8,0.6,0.3;0.5,1,0.95,0.85,0.9;1,1,1,1,0.95",
+        "bone above ~300 HU with --window -1024,3071",
+    ),
+    (
+        "ct-skin",
+        "0,0,0,0,0;0.21,0,0,0,0;0.23,0.9,0.6,0.45,0.6;0.27,0.9,0.6,0.45,0;0.33,0,0,0,0;0.36,1,1,0.9,0.6;1,1,1,1,0.9",
+        "skin (~-100 HU) and bone with --window -1024,3071",
+    ),
+    (
+        "mri-head",
+        "0,0,0,0,0;0.12,0,0,0,0;0.2,0.8,0.55,0.45,0.15;0.45,0.95,0.85,0.75,0.4;1,1,1,1,0.6",
+        "soft tissue of a T1 head over its data range",
+    ),
+    ("xray", "0,1,1,1,0;1,1,1,1,0.3", "linear attenuation for --absorption-only"),
+];
+
+/// A transfer function from a preset name, a JSON file (an array of
+/// `{"d":…, "r":…, "g":…, "b":…, "a":…}` or of `[d, r, g, b, a]`), or the
+/// `d,r,g,b,a;…` text form.
+pub fn load_tf(spec: &str) -> Result<TransferFunction, String> {
+    if let Some((_, points, _)) = PRESETS.iter().find(|(n, _, _)| *n == spec) {
+        return parse_tf(points);
+    }
+    if spec.ends_with(".json") {
+        let text = std::fs::read_to_string(spec).map_err(|e| format!("{spec}: {e}"))?;
+        let v: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| format!("{spec}: {e}"))?;
+        let arr = v
+            .as_array()
+            .ok_or_else(|| format!("{spec}: expected a JSON array of control points"))?;
+        let mut pts = Vec::new();
+        for (i, p) in arr.iter().enumerate() {
+            let num = |x: Option<&serde_json::Value>| x.and_then(|x| x.as_f64()).map(|x| x as f32);
+            let vals = match p {
+                serde_json::Value::Array(a) if a.len() == 5 => {
+                    a.iter().map(|x| num(Some(x))).collect::<Option<Vec<_>>>()
+                }
+                serde_json::Value::Object(_) => ["d", "r", "g", "b", "a"]
+                    .iter()
+                    .map(|k| num(p.get(*k)))
+                    .collect(),
+                _ => None,
+            }
+            .ok_or_else(|| {
+                format!(
+                    "{spec}: point {} is not [d, r, g, b, a] or {{d, r, g, b, a}}",
+                    i + 1
+                )
+            })?;
+            pts.push(ControlPoint {
+                density: vals[0],
+                rgb: [vals[1], vals[2], vals[3]],
+                alpha: vals[4],
+            });
+        }
+        return TransferFunction::new(&pts).map_err(|e| format!("{spec}: {e}"));
+    }
+    if spec.contains(',') {
+        return parse_tf(spec);
+    }
+    let names: Vec<&str> = PRESETS.iter().map(|p| p.0).collect();
+    Err(format!(
+        "unknown transfer function `{spec}` (presets: {}; or a .json file, or d,r,g,b,a;…)",
+        names.join(", ")
+    ))
+}
+
 /// Parses a kernel name: `box|tent|quadratic|cubic|catmull-rom|gaussian`
 /// (`gaussian:RADIUS:SIGMA` sets the parameters).
 pub fn parse_kernel(s: &str) -> Result<Kernel, String> {
@@ -121,6 +195,30 @@ pub fn kernel_name(k: Kernel) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn presets_and_json_files_load() {
+        for (name, _, _) in PRESETS {
+            assert!(load_tf(name).is_ok(), "{name}");
+        }
+        let dir = std::env::temp_dir().join(format!("hisplat-tf-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("tf.json");
+        std::fs::write(&p, r#"[[0,0,0,0,0], {"d":1,"r":1,"g":0.5,"b":0,"a":0.8}]"#).unwrap();
+        let tf = load_tf(p.to_str().unwrap()).unwrap();
+        assert_eq!(tf.points().len(), 2);
+        assert_eq!(tf.points()[1].rgb, [1.0, 0.5, 0.0]);
+        std::fs::write(&p, r#"[[0,0,0,0]]"#).unwrap();
+        assert!(load_tf(p.to_str().unwrap())
+            .unwrap_err()
+            .contains("point 1"));
+        std::fs::write(&p, r#"[[0.5,0,0,0,0],[0.2,0,0,0,0]]"#).unwrap();
+        assert!(load_tf(p.to_str().unwrap())
+            .unwrap_err()
+            .contains("ascending"));
+        assert!(load_tf("ct-bones").unwrap_err().contains("presets"));
+        std::fs::remove_dir_all(&dir).ok();
+    }
 
     #[test]
     fn parses_and_rejects() {
