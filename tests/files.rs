@@ -169,3 +169,22 @@ fn non_finite_samples_are_counted_and_excluded_from_the_range() {
     assert_eq!((l.non_finite, l.range), (2, (-3.0, 1.0)));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn every_writer_round_trips_through_its_reader() {
+    let dir = std::env::temp_dir().join(format!("hisplat-rt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = hisplat_host::phantom::shepp_logan(12);
+    let spacing = [0.5, 1.0, 2.5];
+    for ext in ["npy", "nrrd", "mhd", "nii"] {
+        let f = dir.join(format!("v.{ext}"));
+        hisplat_host::files::save(&f, p.dims, spacing, &p.data).unwrap();
+        let v = load(&f, None).unwrap();
+        assert_eq!(v.dims, p.dims, "{ext}");
+        if ext != "npy" {
+            assert_eq!(v.spacing, spacing, "{ext}");
+        }
+        assert_eq!(v.data, Data::F32(p.data.clone()), "{ext}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -41,6 +41,14 @@ enum Command {
         #[arg(long)]
         diff: Option<PathBuf>,
     },
+    /// Write a built-in phantom to a volume file (.npy, .nrrd, .mhd, .nii).
+    Phantom {
+        /// ripples[:N], sphere[:N], shepp-logan[:N] or shells[:N].
+        name: String,
+        /// Output file; the extension picks the format.
+        #[arg(long, short)]
+        output: PathBuf,
+    },
     /// Describe a volume file: dimensions, type, spacing, range, histogram,
     /// and the buffers a render would need.
     Info {
@@ -624,6 +632,18 @@ fn main() -> ExitCode {
         Command::Compress(a) => run_compress(a),
         Command::Compare { a, b, diff } => run_compare(a, b, diff.as_deref()),
         Command::Info { file, size } => run_info(file, size),
+        Command::Phantom { name, output } => phantom::by_name(name).and_then(|p| {
+            files::save(output, p.dims, [1.0; 3], &p.data)?;
+            eprintln!(
+                "{}: {} {}x{}x{}",
+                output.display(),
+                name,
+                p.dims[0],
+                p.dims[1],
+                p.dims[2]
+            );
+            Ok(())
+        }),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -64,7 +64,73 @@ pub fn sphere(n: usize) -> Phantom {
     })
 }
 
-/// A phantom by name: `ripples[:N]` (default 41) or `sphere[:N]` (default 64).
+/// The modified 3D Shepp–Logan head (Toft; the ellipsoids of Schabel's
+/// `phantom3d`): `(A, a, b, c, x0, y0, z0, phi, theta, psi)`, angles in
+/// degrees, densities summed inside each ellipsoid.
+const SHEPP_LOGAN: [[f64; 10]; 10] = [
+    [1.0, 0.69, 0.92, 0.81, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [-0.8, 0.6624, 0.874, 0.78, 0.0, -0.0184, 0.0, 0.0, 0.0, 0.0],
+    [-0.2, 0.11, 0.31, 0.22, 0.22, 0.0, 0.0, -18.0, 0.0, 10.0],
+    [-0.2, 0.16, 0.41, 0.28, -0.22, 0.0, 0.0, 18.0, 0.0, 10.0],
+    [0.1, 0.21, 0.25, 0.41, 0.0, 0.35, -0.15, 0.0, 0.0, 0.0],
+    [0.1, 0.046, 0.046, 0.05, 0.0, 0.1, 0.25, 0.0, 0.0, 0.0],
+    [0.1, 0.046, 0.046, 0.05, 0.0, -0.1, 0.25, 0.0, 0.0, 0.0],
+    [0.1, 0.046, 0.023, 0.05, -0.08, -0.605, 0.0, 0.0, 0.0, 0.0],
+    [0.1, 0.023, 0.023, 0.02, 0.0, -0.606, 0.0, 0.0, 0.0, 0.0],
+    [0.1, 0.023, 0.046, 0.02, 0.06, -0.605, 0.0, 0.0, 0.0, 0.0],
+];
+
+/// The 3D Shepp–Logan head phantom on an `n³` grid over `[-1, 1]³`
+/// (densities 0 … 1).
+pub fn shepp_logan(n: usize) -> Phantom {
+    sample_grid(n, |x, y, z| {
+        let mut v = 0.0;
+        for e in &SHEPP_LOGAN {
+            let [a0, a, b, c, x0, y0, z0, phi, theta, psi] = *e;
+            let (phi, theta, psi) = (phi.to_radians(), theta.to_radians(), psi.to_radians());
+            let (cf, sf, ct, st, cp, sp) = (
+                phi.cos(),
+                phi.sin(),
+                theta.cos(),
+                theta.sin(),
+                psi.cos(),
+                psi.sin(),
+            );
+            // Euler rotation of the grid point (z-x-z), then the ellipsoid test.
+            let xr = (cp * cf - ct * sf * sp) * x + (cp * sf + ct * cf * sp) * y + sp * st * z;
+            let yr = (-sp * cf - ct * sf * cp) * x + (-sp * sf + ct * cf * cp) * y + cp * st * z;
+            let zr = st * sf * x - st * cf * y + ct * z;
+            let q = ((xr - x0) / a).powi(2) + ((yr - y0) / b).powi(2) + ((zr - z0) / c).powi(2);
+            if q <= 1.0 {
+                v += a0;
+            }
+        }
+        v.clamp(0.0, 1.0)
+    })
+}
+
+/// Fine detail that exposes blur: three thin spherical shells (radii 0.3,
+/// 0.55, 0.8; Gaussian profile of 0.6 voxel) and three thin rods along the
+/// axes.
+pub fn shells(n: usize) -> Phantom {
+    let h = if n > 1 { 2.0 / (n - 1) as f64 } else { 1.0 };
+    let w = 0.6 * h;
+    sample_grid(n, |x, y, z| {
+        let r = (x * x + y * y + z * z).sqrt();
+        let shells: f64 = [0.3, 0.55, 0.8]
+            .iter()
+            .map(|r0| (-((r - r0) / w).powi(2)).exp())
+            .sum();
+        let rods = [(y, z), (x, z), (x, y)]
+            .iter()
+            .map(|(a, b)| (-((a * a + b * b) / (w * w))).exp())
+            .sum::<f64>();
+        (shells + rods).min(1.0)
+    })
+}
+
+/// A phantom by name: `ripples[:N]` (default 41), `sphere[:N]` (64),
+/// `shepp-logan[:N]` (64) or `shells[:N]` (64).
 pub fn by_name(spec: &str) -> Result<Phantom, String> {
     let (name, n) = match spec.split_once(':') {
         Some((name, n)) => {
@@ -85,8 +151,10 @@ pub fn by_name(spec: &str) -> Result<Phantom, String> {
     match name {
         "ripples" => Ok(ripples(check(n.unwrap_or(41))?)),
         "sphere" => Ok(sphere(check(n.unwrap_or(64))?)),
+        "shepp-logan" => Ok(shepp_logan(check(n.unwrap_or(64))?)),
+        "shells" => Ok(shells(check(n.unwrap_or(64))?)),
         _ => Err(format!(
-            "unknown phantom `{name}` (known: ripples[:N], sphere[:N])"
+            "unknown phantom `{name}` (known: ripples[:N], sphere[:N], shepp-logan[:N], shells[:N])"
         )),
     }
 }
@@ -105,6 +173,26 @@ mod tests {
         assert!(p.data.iter().all(|&v| (0.0..=1.0).contains(&v)));
         assert_eq!(ripples_coord(0, 9), -1.0);
         assert_eq!(ripples_coord(8, 9), 1.0);
+    }
+
+    #[test]
+    fn shepp_logan_has_its_known_structure() {
+        let p = shepp_logan(65);
+        let at = |x: usize, y: usize, z: usize| p.data[x + 65 * (y + 65 * z)];
+        // Centre: skull 1 - brain 0.8 = 0.2; outside the skull: 0.
+        assert!((at(32, 32, 32) - 0.2).abs() < 1e-6);
+        assert_eq!(at(0, 0, 0), 0.0);
+        // The skull rim along x at |x| just below 0.69 stays 1.
+        assert!(
+            (at(10, 32, 32) - 1.0).abs() < 1e-6,
+            "x = -0.6875: skull only"
+        );
+        assert!(
+            (at(11, 32, 32) - 0.2).abs() < 1e-6,
+            "x = -0.656: inside the brain too"
+        );
+        let s = shells(33);
+        assert!(s.data.iter().all(|v| (0.0..=1.0).contains(v)));
     }
 
     #[test]
