@@ -8,7 +8,9 @@ use hisplat_core::{
     Boundary, Camera, Classify, Method, Plan, Samples, Scene, Shading, Splat, Volume,
 };
 use hisplat_host::scene::{kernel_name, load_tf, parse_kernel, parse_tf, RIPPLES_TF};
-use hisplat_host::{bands, compare, files, npy, phantom, render_as, wavelets, Image, Numeric};
+use hisplat_host::{
+    bands, compare, files, npy, phantom, render_as, wavelets, Image, Numeric, Rendered,
+};
 
 #[derive(Parser)]
 #[command(
@@ -397,110 +399,153 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((p(w)?, p(h)?))
 }
 
-fn run_render(a: &RenderArgs) -> Result<(), String> {
-    let loaded = load_input(a)?;
-    let (width, height) = parse_size(&a.size)?;
-    let method = match a.method {
+/// A render request parsed once: the scene, the loaded volume and how to
+/// run it. `render` and `tradeoff` both start from one.
+struct Job {
+    scene: Scene,
+    loaded: files::Loaded,
+    window: Option<(f32, f32)>,
+    boundary: Boundary,
+    threads: usize,
+    tile_rows: u32,
+}
+
+impl Job {
+    fn new(a: &RenderArgs) -> Result<Job, String> {
+        let loaded = load_input(a)?;
+        let (width, height) = parse_size(&a.size)?;
+        let tf = match &a.tf {
+            Some(spec) => load_tf(spec)?,
+            None => parse_tf(&a.tf_points)?,
+        };
+        let mut scene = Scene::new(method_of(a.method), tf);
+        let bg = parse_list::<f32>(&a.background, 3, "--background")?;
+        scene.background = [bg[0], bg[1], bg[2]];
+        scene.kernel = parse_kernel(&a.kernel)?;
+        scene.camera = Camera {
+            azimuth: a.azimuth,
+            elevation: a.elevation,
+            zoom: a.zoom,
+        };
+        scene.width = width;
+        scene.height = height;
+        scene.step = a.step;
+        scene.slices = a.slices;
+        scene.sheet_res = a.sheet_res;
+        scene.shading = (a.shading == OnOff::On).then(|| Shading {
+            offset: a.gradient_offset,
+            ..Shading::default()
+        });
+        scene.absorption_only = a.absorption_only;
+        scene.splat = match a.splat {
+            SplatArg::Auto => scene.splat,
+            SplatArg::PerVoxel => Splat::PerVoxel,
+            SplatArg::Separable => Splat::Separable,
+        };
+        scene.classify = match a.classify {
+            ClassifyArg::Pixel => Classify::Pixel,
+            ClassifyArg::Sheet => Classify::Sheet,
+        };
+        scene.lut_len = a.lut_len;
+        scene.preintegration = (a.preintegration > 0).then_some(a.preintegration);
+        scene.footprint_res = a.footprint_res;
+        scene.early_termination = a.early_termination;
+        let window = match &a.window {
+            Some(w) => {
+                let v = parse_list::<f32>(w, 2, "--window")?;
+                Some((v[0], v[1]))
+            }
+            None => None,
+        };
+        let threads = if a.threads == 0 {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        } else {
+            a.threads
+        };
+        Ok(Job {
+            scene,
+            loaded,
+            window,
+            boundary: match a.boundary {
+                BoundaryArg::Zero => Boundary::Zero,
+                BoundaryArg::Periodic => Boundary::Periodic,
+            },
+            threads,
+            tile_rows: a.tile_rows,
+        })
+    }
+
+    fn volume(&self) -> Result<Volume<'_>, String> {
+        let l = &self.loaded;
+        let samples = match &l.data {
+            files::Data::U8(v) => Samples::U8(v),
+            files::Data::U16(v) => Samples::U16(v),
+            files::Data::F32(v) => Samples::F32(v),
+        };
+        let mut vol = Volume::new(samples, l.dims)
+            .and_then(|v| v.with_spacing(l.spacing))
+            .map_err(|e| e.to_string())?;
+        if matches!(l.data, files::Data::F32(_)) {
+            let (lo, hi) = self.window.unwrap_or(l.range);
+            let (lo, hi) = if hi > lo { (lo, hi) } else { (lo, lo + 1.0) };
+            vol = vol
+                .with_window(lo, hi)
+                .map_err(|e| format!("--window: {e}"))?;
+        }
+        Ok(vol.with_boundary(self.boundary))
+    }
+
+    /// Renders `scene` `repeat` times; the last frame, the sorted times and
+    /// the plan.
+    fn render(
+        &self,
+        scene: &Scene,
+        numeric: Numeric,
+        repeat: u32,
+    ) -> Result<(Rendered, Vec<f64>, Plan), String> {
+        let vol = self.volume()?;
+        let plan =
+            Plan::new(scene, vol.dims(), vol.spacing()).map_err(|e| format!("scene: {e}"))?;
+        let rows = if self.tile_rows == 0 {
+            scene.height.div_ceil(self.threads as u32)
+        } else {
+            self.tile_rows
+        };
+        let tiles = bands(scene.width, scene.height, rows);
+        let mut times = Vec::new();
+        let mut last = None;
+        for _ in 0..repeat.max(1) {
+            let r = render_as(numeric, &plan, vol, &tiles, self.threads)
+                .map_err(|e| format!("render: {e}"))?;
+            times.push(r.time_ms);
+            last = Some(r);
+        }
+        times.sort_by(f64::total_cmp);
+        Ok((last.expect("at least one render"), times, plan))
+    }
+}
+
+fn method_of(m: MethodArg) -> Method {
+    match m {
         MethodArg::Raycast => Method::Raycast,
         MethodArg::Standard => Method::Standard,
         MethodArg::Fast => Method::Fast,
         MethodArg::Complete => Method::Complete,
         MethodArg::Intermediate => Method::Intermediate,
-    };
-    let kernel = parse_kernel(&a.kernel)?;
-    let tf = match &a.tf {
-        Some(spec) => load_tf(spec)?,
-        None => parse_tf(&a.tf_points)?,
-    };
-    let mut scene = Scene::new(method, tf);
-    let bg = parse_list::<f32>(&a.background, 3, "--background")?;
-    scene.background = [bg[0], bg[1], bg[2]];
-    scene.kernel = kernel;
-    scene.camera = Camera {
-        azimuth: a.azimuth,
-        elevation: a.elevation,
-        zoom: a.zoom,
-    };
-    scene.width = width;
-    scene.height = height;
-    scene.step = a.step;
-    scene.slices = a.slices;
-    scene.sheet_res = a.sheet_res;
-    scene.shading = (a.shading == OnOff::On).then(|| Shading {
-        offset: a.gradient_offset,
-        ..Shading::default()
-    });
-    scene.absorption_only = a.absorption_only;
-    scene.splat = match a.splat {
-        SplatArg::Auto => scene.splat,
-        SplatArg::PerVoxel => Splat::PerVoxel,
-        SplatArg::Separable => Splat::Separable,
-    };
-    scene.classify = match a.classify {
-        ClassifyArg::Pixel => Classify::Pixel,
-        ClassifyArg::Sheet => Classify::Sheet,
-    };
-    scene.lut_len = a.lut_len;
-    scene.preintegration = (a.preintegration > 0).then_some(a.preintegration);
-    scene.footprint_res = a.footprint_res;
-    scene.early_termination = a.early_termination;
-    let samples = match &loaded.data {
-        files::Data::U8(v) => Samples::U8(v),
-        files::Data::U16(v) => Samples::U16(v),
-        files::Data::F32(v) => Samples::F32(v),
-    };
-    let window = match &a.window {
-        Some(w) => {
-            let v = parse_list::<f32>(w, 2, "--window")?;
-            (v[0], v[1])
-        }
-        None => loaded.range,
-    };
-    let mut vol = Volume::new(samples, loaded.dims)
-        .and_then(|v| v.with_spacing(loaded.spacing))
-        .map_err(|e| e.to_string())?;
-    if matches!(loaded.data, files::Data::F32(_)) {
-        let (lo, hi) = if window.1 > window.0 {
-            window
-        } else {
-            (window.0, window.0 + 1.0)
-        };
-        vol = vol
-            .with_window(lo, hi)
-            .map_err(|e| format!("--window: {e}"))?;
     }
-    let vol = vol.with_boundary(match a.boundary {
-        BoundaryArg::Zero => Boundary::Zero,
-        BoundaryArg::Periodic => Boundary::Periodic,
-    });
-    let plan = Plan::new(&scene, vol.dims(), vol.spacing()).map_err(|e| format!("scene: {e}"))?;
-    let threads = if a.threads == 0 {
-        std::thread::available_parallelism().map_or(1, |n| n.get())
-    } else {
-        a.threads
-    };
-    let rows = if a.tile_rows == 0 {
-        height.div_ceil(threads as u32)
-    } else {
-        a.tile_rows
-    };
-    let tiles = bands(width, height, rows);
-    let mut times = Vec::new();
-    let mut last = None;
-    for _ in 0..a.repeat.max(1) {
-        let r = render_as(a.numeric, &plan, vol, &tiles, threads)
-            .map_err(|e| format!("render: {e}"))?;
-        times.push(r.time_ms);
-        last = Some(r);
-    }
-    let r = last.expect("at least one render");
-    times.sort_by(f64::total_cmp);
+}
+
+fn run_render(a: &RenderArgs) -> Result<(), String> {
+    let job = Job::new(a)?;
+    let (r, times, plan) = job.render(&job.scene, a.numeric, a.repeat)?;
     let median = times[times.len() / 2];
     r.image.write_png(&a.output)?;
     let error = match &a.reference {
         Some(p) => Some(compare(&r.image, &Image::read_png(p)?)?),
         None => None,
     };
+    let (width, height) = (job.scene.width, job.scene.height);
+    let kernel = job.scene.kernel;
     eprintln!(
         "{}: {}x{} {} {} {} in {:.1} ms (median of {}), {} splats, {} sheet samples{}",
         a.output.display(),
@@ -524,7 +569,7 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
             "height": height,
             "sheet_res": plan.sheet_res(),
             "planes": plan.planes(),
-            "threads": threads,
+            "threads": job.threads,
             "time_ms": median,
             "times_ms": times,
             "splats": r.stats.splats,
