@@ -13,6 +13,7 @@ pub mod metrics;
 pub mod npy;
 pub mod phantom;
 pub mod scene;
+pub mod tradeoff;
 pub mod wavelets;
 
 pub use frame::{bands, render, render_as, Numeric, Rendered};

@@ -7,7 +7,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use hisplat_core::{
     Boundary, Camera, Classify, Method, Plan, Samples, Scene, Shading, Splat, Volume,
 };
-use hisplat_host::scene::{kernel_name, load_tf, parse_kernel, parse_tf, RIPPLES_TF};
+use hisplat_host::scene::{kernel_name, load_tf, parse_kernel, parse_tf, reference_of, RIPPLES_TF};
 use hisplat_host::{
     bands, compare, files, npy, phantom, render_as, wavelets, Image, Numeric, Rendered,
 };
@@ -27,6 +27,11 @@ struct Cli {
 enum Command {
     /// Render a volume to a PNG (the built-in ripples phantom by default).
     Render(Box<RenderArgs>),
+    /// Speed against accuracy: render the scene with every method and knob,
+    /// time each (median of --repeat, at least 3), measure the error against
+    /// the f64 reference, and write tradeoff.csv, tradeoff.svg (Pareto front
+    /// marked) and contact.png into the --output directory.
+    Tradeoff(Box<RenderArgs>),
     /// Wavelet-transform a volume into Mallat-layout coefficients (.npy,
     /// float64, shape (nz, ny, nx)), or back with --inverse.
     Wavelet(WaveletArgs),
@@ -584,6 +589,77 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
     Ok(())
 }
 
+fn run_tradeoff(a: &RenderArgs) -> Result<(), String> {
+    use hisplat_host::tradeoff::{contact_sheet, csv, pareto, svg, variants, Row};
+    let dir = &a.output;
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let job = Job::new(a)?;
+    eprintln!("reference: ray casting in f64, step 0.05 …");
+    let (reference, _, _) = job.render(&reference_of(&job.scene), Numeric::F64, 1)?;
+    reference.image.write_png(&dir.join("reference.png"))?;
+    let vs = variants(&job.scene);
+    let (mut rows, mut images) = (Vec::new(), Vec::new());
+    for (i, v) in vs.iter().enumerate() {
+        let (r, times, _) = job.render(&v.scene, v.numeric, a.repeat.max(3))?;
+        let e = compare(&r.image, &reference.image)?;
+        let t = times[times.len() / 2];
+        eprintln!(
+            "[{:>2}/{}] {:<34} {:>9.1} ms   mean error {:.3}",
+            i + 1,
+            vs.len(),
+            v.label,
+            t,
+            e.mean_abs
+        );
+        rows.push(Row {
+            label: v.label.clone(),
+            time_ms: t,
+            mean_abs: e.mean_abs,
+            max_abs: e.max_abs,
+            rmse: e.rmse,
+        });
+        images.push(r.image);
+    }
+    let front = pareto(&rows);
+    let write = |name: &str, text: String| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))
+    };
+    write("tradeoff.csv", csv(&rows, &front))?;
+    let title = format!(
+        "{} {}x{}, az {} el {}, {} threads",
+        a.input
+            .as_ref()
+            .map_or(a.phantom.clone(), |p| p.display().to_string()),
+        job.scene.width,
+        job.scene.height,
+        a.azimuth,
+        a.elevation,
+        job.threads
+    );
+    write("tradeoff.svg", svg(&rows, &front, &title))?;
+    contact_sheet(&images, 4).write_png(&dir.join("contact.png"))?;
+    eprintln!("Pareto front (fastest first):");
+    let mut best: Vec<&Row> = rows
+        .iter()
+        .zip(&front)
+        .filter(|(_, f)| **f)
+        .map(|(r, _)| r)
+        .collect();
+    best.sort_by(|x, y| x.time_ms.total_cmp(&y.time_ms));
+    for r in best {
+        eprintln!(
+            "  {:<34} {:>9.1} ms   mean error {:.3}",
+            r.label, r.time_ms, r.mean_abs
+        );
+    }
+    eprintln!(
+        "wrote {}/tradeoff.csv, tradeoff.svg, contact.png (row-major in CSV order), reference.png",
+        dir.display()
+    );
+    Ok(())
+}
+
 fn run_compare(
     a: &std::path::Path,
     b: &std::path::Path,
@@ -673,6 +749,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Render(a) => run_render(a),
+        Command::Tradeoff(a) => run_tradeoff(a),
         Command::Wavelet(a) => run_wavelet(a),
         Command::Compress(a) => run_compress(a),
         Command::Compare { a, b, diff } => run_compare(a, b, diff.as_deref()),
