@@ -141,11 +141,11 @@ pub(crate) fn taps<N: Num>(plan: &Plan, zt: &[N], q: usize, sat: &mut u32) -> Ta
 }
 
 /// Builds standard splatting's footprint: `F(x, y) = ∫ h3(x r + y u + t e) dt`
-/// on a `side × side` grid of `res` samples per world unit centred on the
+/// on a `side × side` grid of `plan.std_res` samples per world unit centred on the
 /// voxel, with `h3(w) = h(w_x/s_x) h(w_y/s_y) h(w_z/s_z)`.
 pub(crate) fn build_view_footprint<N: Num>(plan: &Plan, out: &mut [N], sat: &mut u32) {
     let side = plan.std_side;
-    let res = plan.scene.footprint_res as f64;
+    let res = plan.std_res;
     let c = (side / 2) as f64;
     let kernel = plan.scene.kernel;
     let b = plan.basis;

@@ -123,7 +123,8 @@ pub struct Scene {
     pub preintegration: Option<u32>,
     /// Rows of the transfer-function table.
     pub lut_len: u32,
-    /// [`Method::Standard`]: footprint-table samples per world unit.
+    /// [`Method::Standard`]: footprint-table samples per voxel (of the
+    /// finest spacing).
     pub footprint_res: u32,
     /// Stop a pixel once its transmittance falls below this (0: never).
     pub early_termination: f32,
@@ -335,6 +336,8 @@ pub struct Plan {
     pub(crate) lut_rows: usize,
     pub(crate) std_side: usize,
     pub(crate) std_half: f64,
+    /// Footprint-table samples per world unit.
+    pub(crate) std_res: f64,
 }
 
 fn checked_mul(a: usize, b: usize) -> Result<usize, Error> {
@@ -507,11 +510,14 @@ impl Plan {
             }
         }
 
-        // Standard: the footprint table covers the kernel's bounding sphere.
+        // Standard: the footprint table covers the kernel's bounding sphere,
+        // sampled per voxel of the finest spacing (so scaling the spacing
+        // scales the table with it).
+        let std_res = s.footprint_res as f64 / spacing[0].min(spacing[1]).min(spacing[2]);
         let rs = [0, 1, 2].map(|i| radius * spacing[i]);
         let std_half = libm::sqrt(dot(rs, rs));
         let std_side = if s.method == Method::Standard {
-            2 * (libm::ceil(std_half * s.footprint_res as f64) as usize) + 1
+            2 * (libm::ceil(std_half * std_res) as usize) + 1
         } else {
             0
         };
@@ -536,6 +542,7 @@ impl Plan {
             lut_rows: s.lut_len as usize,
             std_side,
             std_half,
+            std_res,
         })
     }
 

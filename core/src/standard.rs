@@ -23,7 +23,7 @@ pub(crate) fn render<N: Num>(
     let dims = plan.dims;
     let side = plan.std_side;
     let centre = (side / 2) as f32;
-    let scale = (plan.pixel * plan.scene.footprint_res as f64) as f32;
+    let scale = (plan.pixel * plan.std_res) as f32;
     let reach = plan.std_half / plan.pixel;
     let (w, h) = (plan.scene.width as f64, plan.scene.height as f64);
     let (x_end, y_end) = ((tile.x + tile.w - 1) as f64, (tile.y + tile.h - 1) as f64);
