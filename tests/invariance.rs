@@ -123,3 +123,57 @@ fn halving_spacing_and_doubling_extinction_changes_nothing() {
         assert!(d < 1e-4, "{method:?}: {d}");
     }
 }
+
+#[test]
+fn swapping_axes_with_the_view_mirrors_the_image() {
+    // V'(i, j, k) = V(k, j, i) is a reflection of the world (x <-> z): the
+    // view direction e maps to (e_z, e_y, e_x), i.e. azimuth 90° - az, and
+    // the image's right vector flips, so the image comes out mirrored.
+    // The slicing axis follows the material: z in one render, the swapped
+    // volume's x (the same samples) in the other.
+    let n = 17;
+    let ph = ripples(n);
+    let swapped: Vec<f32> = (0..ph.data.len())
+        .map(|idx| {
+            let (i, j, k) = (idx % n, idx / n % n, idx / (n * n));
+            ph.data[k + n * (j + n * i)]
+        })
+        .collect();
+    let (w, h) = (36u32, 30u32);
+    for method in METHODS {
+        let mut s = ripples_scene(method, w, h);
+        s.transfer = parse_tf(SMOOTH_SURFACE_TF).unwrap();
+        s.camera = Camera {
+            azimuth: 21.0,
+            elevation: 14.0,
+            zoom: 1.1,
+        };
+        s.step = 0.25;
+        let a = render_tiles::<f64>(
+            &s,
+            Volume::new(Samples::F32(&ph.data), ph.dims).unwrap(),
+            &[s_full(&s)],
+        );
+        s.camera.azimuth = 90.0 - 21.0;
+        let b = render_tiles::<f64>(
+            &s,
+            Volume::new(Samples::F32(&swapped), ph.dims).unwrap(),
+            &[s_full(&s)],
+        );
+        let d = pixel_diff(&a, &b, |i| {
+            let (x, y) = (i % w as usize, i / w as usize);
+            (w as usize - 1 - x) + w as usize * y
+        });
+        // Both renders slice along the same material axis (z here, x after
+        // the swap), so every method must agree: exactly up to f64 rounding
+        // for ray casting, up to the f32 sheet/footprint coordinates for the
+        // splatting methods.
+        eprintln!("{method:?}: {d:e}");
+        let bound = if method == Method::Raycast {
+            1e-9
+        } else {
+            1e-5
+        };
+        assert!(d < bound, "{method:?}: {d}");
+    }
+}
