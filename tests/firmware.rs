@@ -7,7 +7,8 @@
 use embedded_graphics_core::pixelcolor::raw::RawU16;
 use embedded_graphics_core::pixelcolor::{Rgb565, Rgb888};
 use embedded_graphics_core::prelude::RawData;
-use hisplat_core::{to_rgb8, Frame, Num, Plan, Rect, Samples, Stats, Volume, Q16};
+use hisplat_core::{to_rgb8, Fast32, Frame, Num, Plan, Rect, Samples, Stats, Volume, Q16};
+use hisplat_host::scene::reference_of;
 
 #[allow(dead_code)]
 mod scenes {
@@ -15,8 +16,12 @@ mod scenes {
 }
 
 /// The line the firmware prints for a scene (without the device-only
-/// instruction count).
+/// instruction count), and the 8-bit image.
 fn render<N: Num>(name: &str) -> String {
+    render_image::<N>(name).0
+}
+
+fn render_image<N: Num>(name: &str) -> (String, Vec<u8>) {
     let mut volume = vec![0u8; scenes::N * scenes::N * scenes::N];
     scenes::ripples_u8(&mut volume);
     let vol = Volume::new(Samples::U8(&volume), [scenes::N; 3]).unwrap();
@@ -27,6 +32,7 @@ fn render<N: Num>(name: &str) -> String {
     let mut work = vec![N::ZERO; m.work()];
     let frame = Frame::new(&plan, vol, &mut tables).unwrap();
     let mut fb = vec![0u16; (scenes::SIZE * scenes::SIZE) as usize];
+    let mut rgb = vec![0u8; 3 * fb.len()];
     let mut stats = Stats {
         saturations: frame.setup_saturations() as u64,
         ..Stats::default()
@@ -36,18 +42,20 @@ fn render<N: Num>(name: &str) -> String {
         stats += frame
             .render_tile(tile, &mut work, |x, y, c| {
                 let [r, g, b] = to_rgb8(c);
+                rgb[3 * (y * scenes::SIZE + x) as usize..][..3].copy_from_slice(&[r, g, b]);
                 let px = Rgb565::from(Rgb888::new(r, g, b));
                 fb[(y * scenes::SIZE + x) as usize] = RawU16::from(px).into_inner();
             })
             .unwrap();
     }
-    format!(
+    let line = format!(
         "scene {name}: fnv1a {:08x} splats {} sheet_samples {} saturations {}",
         scenes::fnv1a(fb.iter().flat_map(|p| p.to_le_bytes())),
         stats.splats,
         stats.sheet_samples,
         stats.saturations
-    )
+    );
+    (line, rgb)
 }
 
 #[test]
@@ -61,5 +69,51 @@ fn host_renders_the_bytes_the_firmware_printed() {
     assert_eq!(
         lines.next(),
         Some(render::<f32>("b (complete, tent, f32)").as_str())
+    );
+    assert_eq!(
+        lines.next(),
+        Some(render::<Fast32>("b' (complete, tent, f32 + micromath)").as_str())
+    );
+    assert_eq!(lines.next(), None, "every firmware scene is checked");
+}
+
+/// The math-backend trade of the firmware scene, measured on the host (the
+/// device renders the same bytes): mean error of each numeric type against
+/// the f64 ray-cast reference.
+#[test]
+fn math_backends_against_the_f64_reference() {
+    let mut volume = vec![0u8; scenes::N * scenes::N * scenes::N];
+    scenes::ripples_u8(&mut volume);
+    let vol = Volume::new(Samples::U8(&volume), [scenes::N; 3]).unwrap();
+    let reference = {
+        let s = reference_of(&scenes::ripples_scene());
+        let plan = Plan::new(&s, vol.dims(), vol.spacing()).unwrap();
+        hisplat_host::render::<f64>(&plan, vol, &[plan.full_frame()], 2)
+            .unwrap()
+            .image
+            .rgb
+    };
+    let err = |rgb: &[u8]| {
+        rgb.iter()
+            .zip(&reference)
+            .map(|(a, b)| (*a as f64 - *b as f64).abs())
+            .sum::<f64>()
+            / rgb.len() as f64
+    };
+    let (fixed, f32_, fast) = (
+        err(&render_image::<Q16>("a").1),
+        err(&render_image::<f32>("b").1),
+        err(&render_image::<Fast32>("b'").1),
+    );
+    eprintln!(
+        "mean error vs f64 reference: fixed {fixed:.3}, f32 {f32_:.3}, f32 + micromath {fast:.3}"
+    );
+    assert!(
+        (fixed - f32_).abs() < 0.05,
+        "fixed point tracks f32: {fixed} vs {f32_}"
+    );
+    assert!(
+        fast >= f32_ - 0.05 && fast < f32_ + 5.0,
+        "micromath: {fast} vs {f32_}"
     );
 }

@@ -103,7 +103,7 @@ pub use camera::{Basis, Camera};
 pub use error::{Buffer, Error};
 pub use footprint::MAX_TAPS;
 pub use kernel::{Kernel, MAX_RADIUS};
-pub use num::{Num, Q16};
+pub use num::{Fast32, Num, Q16};
 pub use output::{draw_tile, to_rgb8, to_u8, DrawError};
 pub use plan::{
     Axes, Classify, Memory, Method, Plan, Rect, Scene, Shading, Splat, MAX_IMAGE_SIDE,

@@ -187,6 +187,78 @@ macro_rules! float_num {
 float_num!(f32, "f32", libm::expf, libm::sqrtf);
 float_num!(f64, "f64", libm::exp, libm::sqrt);
 
+/// f32 with `micromath`'s approximate `exp` and `sqrt` (called by path,
+/// not through an extension trait): an explicit, opt-in speed-for-accuracy
+/// choice. Every other operation is plain f32, so it is as deterministic as
+/// [`f32`] and bit-identical across targets.
+#[derive(Clone, Copy, PartialEq, PartialOrd, Default, Debug)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Fast32(pub f32);
+
+impl Num for Fast32 {
+    const ZERO: Self = Fast32(0.0);
+    const ONE: Self = Fast32(1.0);
+    const NAME: &'static str = "f32-micromath";
+
+    #[inline(always)]
+    fn from_f64(x: f64, sat: &mut u32) -> Self {
+        Fast32(f32::from_f64(x, sat))
+    }
+    #[inline(always)]
+    fn from_f32(x: f32, sat: &mut u32) -> Self {
+        Fast32(<f32 as Num>::from_f32(x, sat))
+    }
+    #[inline(always)]
+    fn to_f32(self) -> f32 {
+        self.0
+    }
+    #[inline(always)]
+    fn add(self, o: Self, sat: &mut u32) -> Self {
+        Fast32(self.0.add(o.0, sat))
+    }
+    #[inline(always)]
+    fn sub(self, o: Self, sat: &mut u32) -> Self {
+        Fast32(self.0.sub(o.0, sat))
+    }
+    #[inline(always)]
+    fn mul(self, o: Self, sat: &mut u32) -> Self {
+        Fast32(self.0.mul(o.0, sat))
+    }
+    #[inline(always)]
+    fn div(self, o: Self, sat: &mut u32) -> Self {
+        Fast32(self.0.div(o.0, sat))
+    }
+    #[inline(always)]
+    fn exp_neg(self) -> Self {
+        if self.0 > 0.0 {
+            Fast32(micromath::F32(-self.0).exp().0)
+        } else {
+            Fast32(1.0)
+        }
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        if self.0 > 0.0 {
+            Fast32(micromath::F32(self.0).sqrt().0)
+        } else {
+            Fast32(0.0)
+        }
+    }
+    #[inline(always)]
+    fn table_pos(self, last: usize) -> (usize, Self) {
+        let (i, f) = self.0.table_pos(last);
+        (i, Fast32(f))
+    }
+    #[inline(always)]
+    fn from_unorm8(v: u8) -> Self {
+        Fast32(f32::from_unorm8(v))
+    }
+    #[inline(always)]
+    fn from_unorm16(v: u16) -> Self {
+        Fast32(f32::from_unorm16(v))
+    }
+}
+
 /// Signed fixed point, format Q15.16: an `i32` holding `value * 65536`.
 ///
 /// Range `[-32768, 32768 - 2^-16]`, resolution `2^-16 ≈ 1.5e-5` (1/256 of an
@@ -496,6 +568,24 @@ mod tests {
         assert_eq!(Q16::from_f32(1e30, &mut 0), Q16::MAX);
         assert_eq!(Q16::from_f32(-1e30, &mut 0), Q16::MIN);
         assert_eq!(Q16::from_f32(-32768.0, &mut 0), Q16::MIN);
+    }
+
+    #[test]
+    fn fast32_is_f32_but_for_its_approximations() {
+        let (a, b) = (Fast32(0.3), Fast32(0.7));
+        assert_eq!(a.mul_add(a, b, &mut 0).0, 0.3f32 + 0.3 * 0.7);
+        for x in [0.1f32, 1.0, 3.0] {
+            let e = Fast32(x).exp_neg().0 as f64;
+            assert!(
+                (e - libm::exp(-x as f64)).abs() < 0.01 * libm::exp(-x as f64) + 1e-3,
+                "exp(-{x}) = {e}"
+            );
+            let s = Fast32(x).sqrt().0 as f64;
+            assert!(
+                (s - libm::sqrt(x as f64)).abs() < 0.07 * libm::sqrt(x as f64),
+                "sqrt({x}) = {s}"
+            );
+        }
     }
 
     #[test]

@@ -19,7 +19,7 @@ use embedded_graphics_core::pixelcolor::raw::RawU16;
 use embedded_graphics_core::pixelcolor::Rgb565;
 use embedded_graphics_core::prelude::RawData;
 use embedded_graphics_core::Pixel;
-use hisplat_core::{draw_tile, Frame, Num, Plan, Rect, Samples, Stats, Volume, Q16};
+use hisplat_core::{draw_tile, Fast32, Frame, Num, Plan, Rect, Samples, Stats, Volume, Q16};
 use panic_semihosting as _;
 
 mod scenes;
@@ -216,6 +216,12 @@ fn main() -> ! {
     let work = cortex_m::singleton!(: [f32; sizes::WORK] = [0.0; sizes::WORK]).unwrap();
     let (s, t) = render::<f32>(vol, tables, work, &mut fb);
     report("b (complete, tent, f32)", &fb, s, t * per_tick);
+
+    let tables =
+        cortex_m::singleton!(: [Fast32; sizes::TABLES] = [Fast32(0.0); sizes::TABLES]).unwrap();
+    let work = cortex_m::singleton!(: [Fast32; sizes::WORK] = [Fast32(0.0); sizes::WORK]).unwrap();
+    let (s, t) = render::<Fast32>(vol, tables, work, &mut fb);
+    report("b' (complete, tent, f32 + micromath)", &fb, s, t * per_tick);
 
     hprintln!("stack high-water mark: {} bytes", stack_high_water());
     debug::exit(debug::EXIT_SUCCESS);
