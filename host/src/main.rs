@@ -325,6 +325,13 @@ struct RenderArgs {
     /// Write statistics as JSON here.
     #[arg(long)]
     stats: Option<PathBuf>,
+    /// Read options from a JSON scene file ({"flag": value, …}, as written by
+    /// --write-json); flags given on the command line win.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Write every effective option of this render as a JSON scene file.
+    #[arg(long)]
+    write_json: Option<PathBuf>,
     /// Compare the output against this PNG (error in the statistics).
     #[arg(long)]
     reference: Option<PathBuf>,
@@ -745,8 +752,102 @@ fn run_info(file: &std::path::Path, size: &str) -> Result<(), String> {
     Ok(())
 }
 
+/// Expands `--json FILE` into the flags it holds, before parsing; flags the
+/// command line gives itself are not overridden.
+fn expand_json(args: Vec<String>) -> Result<Vec<String>, String> {
+    let Some(at) = args.iter().position(|a| a == "--json") else {
+        return Ok(args);
+    };
+    let file = args.get(at + 1).ok_or("--json needs a file")?;
+    let text = std::fs::read_to_string(file).map_err(|e| format!("{file}: {e}"))?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| format!("{file}: {e}"))?;
+    let obj = v
+        .as_object()
+        .ok_or_else(|| format!("{file}: expected a JSON object of options"))?;
+    // Short aliases (e.g. -o) come from the CLI's own definition.
+    let cmd = <Cli as clap::CommandFactory>::command();
+    let short_of = |long: &str| {
+        cmd.get_subcommands()
+            .flat_map(|c| c.get_arguments())
+            .find(|a| a.get_long() == Some(long))
+            .and_then(|a| a.get_short())
+            .map(|c| format!("-{c}"))
+    };
+    let given = |key: &str| {
+        let long = format!("--{key}");
+        let short = short_of(key);
+        args.iter()
+            .any(|a| a == &long || a.starts_with(&format!("{long}=")) || Some(a) == short.as_ref())
+    };
+    let mut extra = Vec::new();
+    for (key, value) in obj {
+        let flag = format!("--{key}");
+        if given(key) || key == "json" || key == "write-json" {
+            continue;
+        }
+        match value {
+            serde_json::Value::Bool(true) => extra.push(flag),
+            serde_json::Value::Bool(false) | serde_json::Value::Null => {}
+            serde_json::Value::String(s) => extra.extend([flag, s.clone()]),
+            serde_json::Value::Number(n) => extra.extend([flag, n.to_string()]),
+            _ => {
+                return Err(format!(
+                    "{file}: option `{key}` must be a string, number or boolean"
+                ))
+            }
+        }
+    }
+    let mut out = args[..at].to_vec();
+    out.extend(extra);
+    out.extend_from_slice(&args[at + 2..]);
+    Ok(out)
+}
+
+/// Every option of the `render` subcommand as `{flag: value}`.
+fn options_json(m: &clap::ArgMatches) -> serde_json::Value {
+    let mut map = serde_json::Map::new();
+    for id in m.ids() {
+        let key = id.as_str().replace('_', "-");
+        if key == "json" || key == "write-json" {
+            continue;
+        }
+        let Ok(Some(raw)) = m.try_get_raw(id.as_str()) else {
+            continue;
+        };
+        let vals: Vec<String> = raw.map(|v| v.to_string_lossy().into_owned()).collect();
+        let value = match vals.as_slice() {
+            [one] if one == "true" => serde_json::Value::Bool(true),
+            [one] if one == "false" => serde_json::Value::Bool(false),
+            [one] => serde_json::Value::String(one.clone()),
+            _ => continue,
+        };
+        map.insert(key, value);
+    }
+    serde_json::Value::Object(map)
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let args = match expand_json(std::env::args().collect()) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("hisplat: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let matches = <Cli as clap::CommandFactory>::command().get_matches_from(args);
+    let cli = match <Cli as clap::FromArgMatches>::from_arg_matches(&matches) {
+        Ok(c) => c,
+        Err(e) => e.exit(),
+    };
+    if let (Command::Render(a), Some(("render", m))) = (&cli.command, matches.subcommand()) {
+        if let Some(path) = &a.write_json {
+            let text = serde_json::to_string_pretty(&options_json(m)).unwrap_or_default() + "\n";
+            if let Err(e) = std::fs::write(path, text) {
+                eprintln!("hisplat: {}: {e}", path.display());
+                return ExitCode::FAILURE;
+            }
+        }
+    }
     let result = match &cli.command {
         Command::Render(a) => run_render(a),
         Command::Tradeoff(a) => run_tradeoff(a),
@@ -773,5 +874,45 @@ fn main() -> ExitCode {
             eprintln!("hisplat: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scene_files_expand_into_flags_and_explicit_flags_win() {
+        let dir = std::env::temp_dir().join(format!("hisplat-json-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("s.json");
+        std::fs::write(&f, r#"{"method": "fast", "azimuth": 40, "shading": "off", "absorption-only": true, "big-endian": false, "output": "a.png"}"#).unwrap();
+        let args: Vec<String> = [
+            "hisplat",
+            "render",
+            "--json",
+            f.to_str().unwrap(),
+            "-o",
+            "b.png",
+            "--azimuth",
+            "7",
+        ]
+        .map(String::from)
+        .to_vec();
+        let out = expand_json(args).unwrap();
+        let cli = <Cli as clap::Parser>::try_parse_from(&out).unwrap();
+        let Command::Render(a) = cli.command else {
+            panic!("not render")
+        };
+        assert!(matches!(a.method, MethodArg::Fast));
+        assert_eq!(a.azimuth, 7.0, "the command line wins");
+        assert_eq!(a.output, PathBuf::from("b.png"), "-o counts as --output");
+        assert!(a.absorption_only && !a.big_endian);
+        std::fs::write(&f, r#"{"size": [1, 2]}"#).unwrap();
+        let args = ["hisplat", "render", "--json", f.to_str().unwrap()]
+            .map(String::from)
+            .to_vec();
+        assert!(expand_json(args).unwrap_err().contains("size"));
+        std::fs::remove_dir_all(&dir).ok();
     }
 }
