@@ -90,16 +90,23 @@ impl Source {
     }
 }
 
+/// Which transform: family and depth.
 #[derive(clap::Args)]
-struct WaveletArgs {
-    #[command(flatten)]
-    source: Source,
+struct Transform {
     /// haar, daub4, bspline2, bspline3 or bspline4 (B-spline order m).
     #[arg(long, default_value = "bspline2")]
     wavelet: String,
     /// Decomposition levels.
     #[arg(long, default_value_t = 3)]
     levels: u32,
+}
+
+#[derive(clap::Args)]
+struct WaveletArgs {
+    #[command(flatten)]
+    source: Source,
+    #[command(flatten)]
+    transform: Transform,
     /// Treat the input as coefficients and reconstruct the volume.
     #[arg(long)]
     inverse: bool,
@@ -112,12 +119,8 @@ struct WaveletArgs {
 struct CompressArgs {
     #[command(flatten)]
     source: Source,
-    /// haar, daub4, bspline2, bspline3 or bspline4.
-    #[arg(long, default_value = "bspline2")]
-    wavelet: String,
-    /// Decomposition levels.
-    #[arg(long, default_value_t = 3)]
-    levels: u32,
+    #[command(flatten)]
+    transform: Transform,
     /// Drop detail coefficients below this magnitude.
     #[arg(long, conflicts_with = "keep")]
     threshold: Option<f64>,
@@ -134,8 +137,8 @@ struct CompressArgs {
 
 fn run_wavelet(a: &WaveletArgs) -> Result<(), String> {
     let (dims, data) = a.source.load()?;
-    let w = wavelets::parse_wavelet(&a.wavelet)?;
-    let out = wavelets::transform(dims, &data, w, a.levels, a.inverse)?;
+    let w = wavelets::parse_wavelet(&a.transform.wavelet)?;
+    let out = wavelets::transform(dims, &data, w, a.transform.levels, a.inverse)?;
     npy::write_f64(&a.output, dims, &out)?;
     eprintln!(
         "{}: {}x{}x{} {}",
@@ -150,13 +153,13 @@ fn run_wavelet(a: &WaveletArgs) -> Result<(), String> {
 
 fn run_compress(a: &CompressArgs) -> Result<(), String> {
     let (dims, data) = a.source.load()?;
-    let w = wavelets::parse_wavelet(&a.wavelet)?;
+    let w = wavelets::parse_wavelet(&a.transform.wavelet)?;
     let how = match (a.threshold, a.keep) {
         (Some(t), None) => wavelets::Drop::Threshold(t),
         (None, Some(f)) => wavelets::Drop::Keep(f),
         _ => return Err("give --threshold T or --keep FRACTION".into()),
     };
-    let (bytes, r) = wavelets::compress(dims, &data, w, a.levels, how)?;
+    let (bytes, r) = wavelets::compress(dims, &data, w, a.transform.levels, how)?;
     std::fs::write(&a.output, &bytes).map_err(|e| format!("{}: {e}", a.output.display()))?;
     eprintln!(
         "{}: kept {} of {} ({:.2} %), {} bytes, L-inf bound {:.4}, error mean {:.2e} max {:.2e}",
