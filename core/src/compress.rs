@@ -190,7 +190,7 @@ pub fn keep_fraction<N: Num>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::wavelet::{decompose, recompose, scratch_len};
+    use crate::wavelet::{decompose, recompose};
 
     fn volume(n: usize) -> [f64; 512] {
         core::array::from_fn(|i| {
@@ -248,7 +248,6 @@ mod tests {
                     assert_eq!(stats.kept, 8, "only the approximation remains");
                 }
             }
-            let _ = scratch_len([8; 3]);
         }
     }
 

@@ -75,7 +75,9 @@ pub(crate) fn render<N: Num>(
             continue;
         }
         let cur = slots.get(p);
-        if plan.scene.classify == Classify::Pixel && f.segments.is_none() && !cur.may_show(f, need)
+        if plan.scene.classify == Classify::Pixel
+            && f.segments.is_none()
+            && !cur.may_show(f.lut.visible(), need)
         {
             // Every pixel's four corners lie in `need`: none would show.
             continue;

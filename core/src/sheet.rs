@@ -44,10 +44,10 @@ impl<'s, N: Num> Sheet<'s, N> {
 }
 
 impl<N: Num> Sheet<'_, N> {
-    /// Whether any density in `region` lies inside the transfer function's
-    /// visible range — if none does, no bilinear value over it can.
-    pub fn may_show(&self, f: &crate::render::Frame<N>, region: Region) -> bool {
-        let (lo, hi) = f.lut.visible();
+    /// Whether any density in `region` lies inside the visible range
+    /// `(lo, hi)` (see `Lut::visible`) — if none does, no bilinear value over
+    /// the region can.
+    pub fn may_show(&self, (lo, hi): (N, N), region: Region) -> bool {
         let w = region.width();
         let (mut below, mut above) = (true, true);
         for n in region.n0..=region.n1 {

@@ -93,10 +93,6 @@ impl TransferFunction {
     }
 }
 
-fn last_f(rows: usize) -> f64 {
-    (rows - 1) as f64
-}
-
 /// `-ln(1 - alpha)`, with alpha = 1 mapped to [`TAU_MAX`].
 pub fn alpha_to_tau(alpha: f64) -> f64 {
     if !(alpha > 0.0) {
@@ -166,26 +162,16 @@ impl<'a, N: Num> Lut<'a, N> {
         let opaque = |r: &[N]| r[ch - 2] > N::ZERO || r[ch - 1] > N::ZERO;
         let first = out.chunks_exact(ch).position(opaque);
         let last = out.chunks_exact(ch).rposition(opaque);
-        let visible = match (first, last) {
+        let density = |row: usize| row as f64 / (rows - 1) as f64;
+        // The end rows extend to every density beyond them.
+        let (lo, hi) = match (first, last) {
             (Some(a), Some(b)) => (
-                N::from_f64(a.saturating_sub(1) as f64 / last_f(rows), sat),
-                N::from_f64((b + 1).min(rows - 1) as f64 / last_f(rows), sat),
+                if a == 0 { -1.0 } else { density(a - 1) },
+                if b == rows - 1 { 2.0 } else { density(b + 1) },
             ),
-            _ => (N::ONE, N::ZERO),
+            _ => (1.0, 0.0),
         };
-        // The end rows extend to all densities beyond them.
-        let visible = (
-            if first == Some(0) {
-                N::from_f64(-1.0, sat)
-            } else {
-                visible.0
-            },
-            if last == Some(rows - 1) {
-                N::from_f64(2.0, sat)
-            } else {
-                visible.1
-            },
-        );
+        let visible = (N::from_f64(lo, sat), N::from_f64(hi, sat));
         Lut {
             rows: out,
             channels: ch,

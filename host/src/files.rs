@@ -244,16 +244,20 @@ fn decode(
     inter: f64,
 ) -> Res<Loaded> {
     let n = count(path, dims)?;
-    if bytes.len() < n * kind.size() {
+    // Every format's data must be exactly what its header describes.
+    if bytes.len() != n * kind.size() {
         return fail(
             path,
-            format!("{} data bytes, {} needed", bytes.len(), n * kind.size()),
+            format!(
+                "{} data bytes, but {dims:?} samples of {kind:?} need {}",
+                bytes.len(),
+                n * kind.size()
+            ),
         );
     }
     if spacing.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
         return fail(path, format!("spacing {spacing:?} is not positive"));
     }
-    let b = &bytes[..n * kind.size()];
     let word = |c: &[u8]| -> u64 {
         let mut v = 0u64;
         if big {
@@ -269,10 +273,11 @@ fn decode(
     };
     let scaled = slope != 1.0 || inter != 0.0;
     let data = match kind {
-        Kind::U8 if !scaled => Data::U8(b.to_vec()),
-        Kind::U16 if !scaled => Data::U16(b.chunks_exact(2).map(|c| word(c) as u16).collect()),
+        Kind::U8 if !scaled => Data::U8(bytes.to_vec()),
+        Kind::U16 if !scaled => Data::U16(bytes.chunks_exact(2).map(|c| word(c) as u16).collect()),
         _ => Data::F32(
-            b.chunks_exact(kind.size())
+            bytes
+                .chunks_exact(kind.size())
                 .map(|c| {
                     let w = word(c);
                     let v = match kind {
@@ -319,16 +324,6 @@ fn nifti(path: &Path) -> Res<Loaded> {
     let n = count(path, dims)?;
     if single {
         let data = bytes.get(offset..).unwrap_or(&[]);
-        if data.len() != n * kind.size() {
-            return fail(
-                path,
-                format!(
-                    "{} data bytes after offset {offset}, {} needed",
-                    data.len(),
-                    n * kind.size()
-                ),
-            );
-        }
         decode(path, dims, spacing, kind, big, data, slope, inter)
     } else {
         let img = PathBuf::from(path).with_extension("img");
@@ -539,12 +534,6 @@ fn nrrd(path: &Path) -> Res<Loaded> {
             )
         }
     };
-    if data.len() != need {
-        return fail(
-            path,
-            format!("{} data bytes, but sizes and type need {need}", data.len()),
-        );
-    }
     decode(path, dims, spacing, kind, big, &data, 1.0, 0.0)
 }
 
@@ -609,18 +598,7 @@ fn metaimage(path: &Path) -> Res<Loaded> {
     let n = count(path, dims)?;
     let file = get(&f, "elementdatafile").unwrap_or("");
     if file.eq_ignore_ascii_case("LOCAL") {
-        let data = &bytes[text_end..];
-        if data.len() != n * kind.size() {
-            return fail(
-                path,
-                format!(
-                    "{} data bytes, but DimSize and type need {}",
-                    data.len(),
-                    n * kind.size()
-                ),
-            );
-        }
-        return decode(path, dims, spacing, kind, big, data, 1.0, 0.0);
+        return decode(path, dims, spacing, kind, big, &bytes[text_end..], 1.0, 0.0);
     }
     let p = path.parent().unwrap_or(Path::new(".")).join(file);
     let data = read_limited(&p, n * kind.size())?;
