@@ -5,20 +5,13 @@
 mod common;
 
 use common::*;
-use hisplat_core::{Camera, Kernel, Method, Scene, Splat, Q16};
-use hisplat_host::scene::{parse_tf, reference_of, ripples_scene, SMOOTH_SURFACE_TF};
+use hisplat_core::{Kernel, Method, Scene, Splat, Q16};
+use hisplat_host::scene::reference_of;
 
 const SIZE: u32 = 128;
 
 fn scene(m: Method, az: f64, el: f64) -> Scene {
-    let mut s = ripples_scene(m, SIZE, SIZE);
-    s.transfer = parse_tf(SMOOTH_SURFACE_TF).unwrap();
-    s.camera = Camera {
-        azimuth: az,
-        elevation: el,
-        zoom: 1.3,
-    };
-    s
+    smooth_scene(m, SIZE, SIZE, (az, el, 1.3))
 }
 
 /// Mean errors of (standard, fast, complete) against the reference.
@@ -62,13 +55,7 @@ fn at_the_body_diagonal_high_resolution_splatting_still_beats_standard() {
 #[test]
 fn fixed_point_tracks_f32() {
     let ph = ripples(41);
-    for method in [
-        Method::Raycast,
-        Method::Standard,
-        Method::Fast,
-        Method::Complete,
-        Method::Intermediate,
-    ] {
+    for method in METHODS {
         for shading in [false, true] {
             let mut s = scene(method, 20.0, 35.0);
             if !shading {

@@ -4,20 +4,13 @@
 mod common;
 
 use common::*;
-use hisplat_core::{Camera, Method};
-use hisplat_host::scene::{parse_tf, ripples_scene, SMOOTH_SURFACE_TF};
+use hisplat_core::Method;
 
 #[test]
 fn raycast_and_intermediate_converge_together() {
     let ph = ripples(41);
     let scene = |m| {
-        let mut s = ripples_scene(m, 96, 96);
-        s.transfer = parse_tf(SMOOTH_SURFACE_TF).unwrap();
-        s.camera = Camera {
-            azimuth: 25.0,
-            elevation: 30.0,
-            zoom: 1.3,
-        };
+        let mut s = smooth_scene(m, 96, 96, (25.0, 30.0, 1.3));
         s.sheet_res = 8;
         s
     };

@@ -35,7 +35,7 @@ fn fnv1a(bytes: &[u8]) -> u32 {
 }
 
 fn render_sum<N: Num>(s: &Scene, vol: Volume) -> (u32, hisplat_host::Rendered) {
-    let r = render_tiles::<N>(s, vol, &[hisplat_core::Rect::new(0, 0, s.width, s.height)]);
+    let r = render_tiles::<N>(s, vol, &[full_frame(s)]);
     (fnv1a(&r.image.rgb), r)
 }
 
@@ -75,11 +75,7 @@ fn golden_images_are_unchanged() {
                         "xray" => s.absorption_only = true,
                         _ => {}
                     }
-                    let reference = render_tiles::<f64>(
-                        &reference_of(&s),
-                        vol,
-                        &[hisplat_core::Rect::new(0, 0, 32, 32)],
-                    );
+                    let reference = render_tiles::<f64>(&reference_of(&s), vol, &[full_frame(&s)]);
                     for numeric in ["f32", "fixed"] {
                         let (sum, r) = if numeric == "f32" {
                             render_sum::<f32>(&s, vol)

@@ -45,13 +45,7 @@ fn check<N: Num>(s: &Scene, vol: Volume) {
 fn tiles_and_threads_do_not_change_a_bit() {
     let ph = ripples(17);
     let vol = Volume::new(Samples::F32(&ph.data), ph.dims).unwrap();
-    for method in [
-        Method::Raycast,
-        Method::Standard,
-        Method::Fast,
-        Method::Complete,
-        Method::Intermediate,
-    ] {
+    for method in METHODS {
         for variant in 0..5 {
             let mut s = ripples_scene(method, 29, 23);
             s.camera = Camera {

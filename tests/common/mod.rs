@@ -37,3 +37,30 @@ pub fn max_linear_diff(a: &Rendered, b: &Rendered) -> f32 {
         .flat_map(|(x, y)| (0..3).map(move |c| (x[c] - y[c]).abs()))
         .fold(0.0, f32::max)
 }
+
+/// Every rendering method.
+pub const METHODS: [hisplat_core::Method; 5] = [
+    hisplat_core::Method::Raycast,
+    hisplat_core::Method::Standard,
+    hisplat_core::Method::Fast,
+    hisplat_core::Method::Complete,
+    hisplat_core::Method::Intermediate,
+];
+
+/// The ripples scene with the smooth surface-like transfer function used
+/// for accuracy claims, at `w × h` from `(azimuth, elevation, zoom)`.
+pub fn smooth_scene(method: hisplat_core::Method, w: u32, h: u32, view: (f64, f64, f64)) -> Scene {
+    let mut s = hisplat_host::scene::ripples_scene(method, w, h);
+    s.transfer = hisplat_host::scene::parse_tf(hisplat_host::scene::SMOOTH_SURFACE_TF).unwrap();
+    s.camera = hisplat_core::Camera {
+        azimuth: view.0,
+        elevation: view.1,
+        zoom: view.2,
+    };
+    s
+}
+
+/// The whole image of `scene` as one tile.
+pub fn full_frame(scene: &Scene) -> Rect {
+    Rect::new(0, 0, scene.width, scene.height)
+}
