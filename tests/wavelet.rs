@@ -16,6 +16,11 @@ fn floats(v: &Value) -> Vec<f64> {
         .collect()
 }
 
+/// The largest `|a_i - b_i|`.
+fn max_diff(a: impl Iterator<Item = f64>, b: &[f64]) -> f64 {
+    a.zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
+
 fn family(name: &str) -> Wavelet {
     match name {
         "haar" => Wavelet::Haar,
@@ -187,21 +192,13 @@ fn bspline_analysis_is_exact_for_every_period() {
             let (mut c, mut back) = (vec![0f64; n], vec![0f64; n]);
             analyze(w, &x, &mut c, &mut 0).unwrap();
             synthesize(w, &c, &mut back, &mut 0).unwrap();
-            let e = back
-                .iter()
-                .zip(&x)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
+            let e = max_diff(back.iter().copied(), &x);
             assert!(e < 1e-13, "{m} N = {n}: {e}");
             // And the other way round: analysis of a synthesis returns the
             // coefficients (the bank is a true inverse pair).
             synthesize(w, &x, &mut back, &mut 0).unwrap();
             analyze(w, &back, &mut c, &mut 0).unwrap();
-            let e = c
-                .iter()
-                .zip(&x)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
+            let e = max_diff(c.iter().copied(), &x);
             assert!(e < 1e-13, "{m} N = {n} (coefficients): {e}");
         }
     }
@@ -233,20 +230,12 @@ fn perfect_reconstruction_at_every_level_and_shape() {
             let mut d = orig.clone();
             decompose(w, &mut d, dims, levels, &mut scratch, &mut 0).unwrap();
             recompose(w, &mut d, dims, levels, &mut scratch, &mut 0).unwrap();
-            let e64 = d
-                .iter()
-                .zip(&orig)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
+            let e64 = max_diff(d.iter().copied(), &orig);
             let mut f: Vec<f32> = orig.iter().map(|&v| v as f32).collect();
             let mut sf = vec![0f32; scratch_len(dims)];
             decompose(w, &mut f, dims, levels, &mut sf, &mut 0).unwrap();
             recompose(w, &mut f, dims, levels, &mut sf, &mut 0).unwrap();
-            let e32 = f
-                .iter()
-                .zip(&orig)
-                .map(|(a, b)| (*a as f64 - b).abs())
-                .fold(0.0, f64::max);
+            let e32 = max_diff(f.iter().map(|&v| v as f64), &orig);
             // The B-spline duals are not orthonormal: they amplify f32
             // rounding somewhat more than Haar and Daubechies-4 do.
             let bound32 = if w.dec_lo().is_some() { 2e-6 } else { 1e-5 };
