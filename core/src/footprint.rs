@@ -51,7 +51,7 @@ pub(crate) fn z_table_len(plan: &Plan) -> usize {
     let k = plan.scene.kernel;
     match plan.scene.method {
         Method::Fast => 1,
-        Method::Complete => 4 * cum_half(k) as usize + 1,
+        Method::Complete | Method::Wavelet => 4 * cum_half(k) as usize + 1,
         Method::Intermediate => 2 * libm::ceil(k.radius() * plan.scene.slices as f64) as usize + 1,
         _ => 0,
     }
@@ -65,7 +65,7 @@ pub(crate) fn build_z<N: Num>(plan: &Plan, out: &mut [N], sat: &mut u32) {
         let t = i as i64 - half;
         let v = match plan.scene.method {
             Method::Fast => k.integral(-k.radius(), k.radius()),
-            Method::Complete => k.cumulative(t as f64 / 2.0),
+            Method::Complete | Method::Wavelet => k.cumulative(t as f64 / 2.0),
             _ => k.eval(t as f64 / plan.scene.slices as f64),
         };
         *o = N::from_f64(v, sat);
@@ -95,7 +95,7 @@ pub(crate) fn taps<N: Num>(plan: &Plan, zt: &[N], q: usize, sat: &mut u32) -> Ta
     };
     match plan.scene.method {
         Method::Fast => set(q as i64, q as i64, at(0), &mut t),
-        Method::Complete => {
+        Method::Complete | Method::Wavelet => {
             let (lo, hi) = plan.slab(z);
             let first = libm::ceil(lo - r) as i64;
             let last = libm::floor(hi + r) as i64;

@@ -12,10 +12,11 @@
 
 use crate::footprint::taps;
 use crate::num::Num;
-use crate::plan::{Classify, Memory, Plan, Rect, Region};
-use crate::render::{over, Frame};
+use crate::plan::{Classify, Memory, Plan, Rect, Region, Splat};
+use crate::render::{over, Frame, Source};
 use crate::sheet::{reconstruct, Sheet};
 use crate::stats::Stats;
+use crate::{octree, synthesis};
 
 /// Sheet region the plane `p` is reconstructed over: what the tile reads,
 /// and with shading also what the neighbouring planes read (their z
@@ -138,7 +139,20 @@ impl<N: Num> Slots<'_, N> {
         let region = density_region(f, tile, q);
         let t = taps::<N>(plan, f.ztable, plan.plane_index(q), sat);
         let out = &mut self.sheets[slot * self.slot_len..][..self.slot_len];
-        reconstruct(plan, &f.vol, f.footprint, &t, region, out, scratch, stats);
+        match (&f.source, plan.pyramid.as_ref()) {
+            (Source::Samples(vol), _) => {
+                reconstruct(plan, vol, f.footprint, &t, region, out, scratch, stats)
+            }
+            (Source::Wavelet { coeffs, tables }, Some(sh)) => match plan.scene.splat {
+                Splat::Separable => synthesis::reconstruct(
+                    plan, sh, tables, coeffs, &t, region, out, scratch, stats,
+                ),
+                Splat::PerVoxel => {
+                    octree::reconstruct(plan, sh, tables, coeffs, &t, region, out, stats)
+                }
+            },
+            (Source::Wavelet { .. }, None) => out.fill(N::ZERO),
+        }
         self.regions[slot] = region;
     }
 

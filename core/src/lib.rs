@@ -85,8 +85,10 @@ mod footprint;
 mod highres;
 mod kernel;
 mod num;
+mod octree;
 mod output;
 mod plan;
+mod pyramid;
 mod raycast;
 mod render;
 mod segment;
@@ -95,6 +97,7 @@ mod sheet;
 pub mod sparse;
 mod standard;
 mod stats;
+mod synthesis;
 mod transfer;
 mod volume;
 pub mod wavelet;
@@ -106,7 +109,7 @@ pub use kernel::{Kernel, MAX_RADIUS};
 pub use num::{Fast32, Num, Q16};
 pub use output::{draw_tile, to_rgb8, to_u8, DrawError};
 pub use plan::{
-    Axes, Classify, Memory, Method, Plan, Rect, Scene, Shading, Splat, MAX_IMAGE_SIDE,
+    Axes, Classify, Levels, Memory, Method, Plan, Rect, Scene, Shading, Splat, MAX_IMAGE_SIDE,
     MAX_RAY_SAMPLES, MAX_RES,
 };
 pub use render::Frame;

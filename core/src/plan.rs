@@ -13,7 +13,11 @@
 use crate::camera::{dot, Basis, Camera};
 use crate::error::Error;
 use crate::kernel::Kernel;
+use crate::pyramid::{Shape, PHI};
+use crate::sparse::check_levels;
+use crate::synthesis;
 use crate::transfer::{Lut, TransferFunction};
+use crate::wavelet::Wavelet;
 
 /// The rendering methods (DESIGN.md §4).
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -31,6 +35,50 @@ pub enum Method {
     Complete,
     /// `M` point-sampled planes per slice spacing (§4.5).
     Intermediate,
+    /// Wavelet splatting of a (compressed) wavelet volume (ch 5): `complete`
+    /// splatting of the function the coefficients describe, periodic in
+    /// every axis like the transform.
+    Wavelet,
+}
+
+/// Which levels of a wavelet volume a [`Method::Wavelet`] scene renders.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Levels {
+    /// The family the volume was transformed with.
+    pub wavelet: Wavelet,
+    /// Decomposition levels of the volume.
+    pub levels: u32,
+    /// Level of detail: leave out this many of the finest detail levels
+    /// (splatting the coarser approximation with its own, wider scaling
+    /// function).
+    pub lod_drop: u32,
+    /// Band-pass: render only the detail coefficients of this level
+    /// (0 = coarsest). Densities are then signed.
+    pub band: Option<u32>,
+}
+
+impl Levels {
+    /// All levels of a `levels`-level `wavelet` volume.
+    pub fn all(wavelet: Wavelet, levels: u32) -> Self {
+        Levels {
+            wavelet,
+            levels,
+            lod_drop: 0,
+            band: None,
+        }
+    }
+}
+
+impl Method {
+    /// Whether the method reconstructs density sheets parallel to the
+    /// slices (the high-resolution methods).
+    pub(crate) fn sheets(&self) -> bool {
+        matches!(
+            self,
+            Method::Fast | Method::Complete | Method::Intermediate | Method::Wavelet
+        )
+    }
 }
 
 /// How a slice is splatted into a sheet.
@@ -112,7 +160,11 @@ pub struct Scene {
     pub shading: Option<Shading>,
     /// X-ray mode: only absorption; the image is `1 - transmittance`.
     pub absorption_only: bool,
-    /// Per-voxel or separable splatting.
+    /// Per-voxel or separable splatting. For [`Method::Wavelet`]:
+    /// `PerVoxel` is the thesis's direct splat of every coefficient found by
+    /// the octree traversal, `Separable` combines each level along the
+    /// slicing axis, synthesises the levels in the sheet's plane and splats
+    /// once at the finest level kept.
     pub splat: Splat,
     /// Classify per pixel or per sheet sample (high-resolution methods).
     pub classify: Classify,
@@ -130,6 +182,9 @@ pub struct Scene {
     pub early_termination: f32,
     /// Background colour behind the volume.
     pub background: [f32; 3],
+    /// The wavelet volume's shape and the levels to render
+    /// ([`Method::Wavelet`] only).
+    pub wavelet: Option<Levels>,
 }
 
 impl Scene {
@@ -160,6 +215,7 @@ impl Scene {
             footprint_res: 8,
             early_termination: 0.0,
             background: [0.0; 3],
+            wavelet: None,
         }
     }
 }
@@ -266,16 +322,19 @@ pub struct Memory {
     /// Gradient sheet (three components), for shading with
     /// [`Classify::Pixel`].
     pub gradients: usize,
-    /// Separable-pass scratch (z-combined slice and the first pass).
+    /// Separable-pass scratch (z-combined slice and the first pass; for
+    /// wavelets the per-level planes of the 2D synthesis).
     pub scratch: usize,
     /// [`Method::Standard`]'s view-aligned sheet of optical depth and colour.
     pub view_sheet: usize,
+    /// [`Method::Wavelet`]'s per-level footprint tables.
+    pub pyramid: usize,
 }
 
 impl Memory {
     /// Length of the shared tables buffer.
     pub fn tables(&self) -> usize {
-        self.lut + self.footprint + self.segments
+        self.lut + self.footprint + self.segments + self.pyramid
     }
     /// Length of one tile's work buffer.
     pub fn work(&self) -> usize {
@@ -338,6 +397,8 @@ pub struct Plan {
     pub(crate) std_half: f64,
     /// Footprint-table samples per world unit.
     pub(crate) std_res: f64,
+    /// [`Method::Wavelet`]'s level structure.
+    pub(crate) pyramid: Option<Shape>,
 }
 
 fn checked_mul(a: usize, b: usize) -> Result<usize, Error> {
@@ -398,11 +459,7 @@ impl Plan {
             if !(2..=1024).contains(&side) {
                 return Err(Error::BadParameter("preintegration"));
             }
-            if !matches!(
-                s.method,
-                Method::Fast | Method::Complete | Method::Intermediate
-            ) || s.classify != Classify::Pixel
-            {
+            if !s.method.sheets() || s.classify != Classify::Pixel {
                 return Err(Error::Unsupported(
                     "pre-integration needs a high-resolution method with per-pixel classification",
                 ));
@@ -523,6 +580,31 @@ impl Plan {
         };
         checked_mul(std_side, std_side)?;
 
+        let pyramid = match (s.method, s.wavelet) {
+            (Method::Wavelet, Some(lv)) => {
+                check_levels(dims, lv.levels)?;
+                let kept = lv.levels.saturating_sub(lv.lod_drop);
+                if lv.lod_drop > lv.levels {
+                    return Err(Error::BadParameter("lod_drop exceeds the levels"));
+                }
+                if lv.band.is_some_and(|b| b >= kept) {
+                    return Err(Error::BadParameter(
+                        "band: no such detail level (0 = coarsest, below levels - lod_drop)",
+                    ));
+                }
+                Some(
+                    Shape::new(&lv, dims, s.splat, k, half_width)
+                        .ok_or(Error::BadParameter("wavelet levels"))?,
+                )
+            }
+            (Method::Wavelet, None) => {
+                return Err(Error::BadParameter(
+                    "a wavelet scene needs the volume's levels (Scene::wavelet)",
+                ))
+            }
+            _ => None,
+        };
+
         Ok(Plan {
             scene: scene.clone(),
             dims,
@@ -543,6 +625,7 @@ impl Plan {
             std_side,
             std_half,
             std_res,
+            pyramid,
         })
     }
 
@@ -718,7 +801,7 @@ impl Plan {
                 m.accum = checked_mul(px, acc_ch)?;
                 m.view_sheet = checked_mul(px, acc_ch)?;
             }
-            Method::Fast | Method::Complete | Method::Intermediate => {
+            _ => {
                 m.footprint = 2 * self.half_width + 1 + crate::footprint::z_table_len(self);
                 m.accum = checked_mul(px, self.accum_stride())?;
                 let (dens, need) = self.sheet_bounds(w, h);
@@ -730,7 +813,12 @@ impl Plan {
                     Classify::Pixel if ring == 3 => m.gradients = checked_mul(3, need_len)?,
                     Classify::Pixel => {}
                 }
-                if self.scene.splat == Splat::Separable {
+                if let Some(sh) = &self.pyramid {
+                    m.pyramid = sh.tables_len();
+                    if self.scene.splat == Splat::Separable {
+                        m.scratch = synthesis::scratch_len(sh, sh.table[sh.fin][PHI].1, dens);
+                    }
+                } else if self.scene.splat == Splat::Separable {
                     let ni = self.voxel_bound(dens[0]);
                     let nj = self.voxel_bound(dens[1]);
                     m.scratch = checked_mul(ni, nj)?

@@ -5,7 +5,7 @@
 use crate::footprint::MAX_TAPS;
 use crate::num::Num;
 use crate::plan::Rect;
-use crate::render::{final_colour, over, Frame};
+use crate::render::{final_colour, over, Frame, Source};
 use crate::stats::Stats;
 
 pub(crate) fn render<N: Num>(
@@ -112,6 +112,9 @@ fn ray<N: Num>(f: &Frame<N>, px: u32, py: u32, acc: &mut [N], stats: &mut Stats,
 
 /// The reconstructed density at index position `p`: `Σ d h(x-i) h(y-j) h(z-k)`.
 fn density<N: Num>(f: &Frame<N>, p: [f64; 3], sat: &mut u32) -> N {
+    let Source::Samples(vol) = &f.source else {
+        return N::ZERO; // the plan routes wavelet volumes elsewhere
+    };
     let kernel = f.plan.scene.kernel;
     let r = kernel.radius();
     let mut first = [0i64; 3];
@@ -146,7 +149,7 @@ fn density<N: Num>(f: &Frame<N>, p: [f64; 3], sat: &mut u32) -> N {
                     first[1] + ty as i64,
                     first[2] + tz as i64,
                 ];
-                let d: N = f.vol.density(pos, sat);
+                let d: N = vol.density(pos, sat);
                 sx = sx.mul_add(d, w[0][tx], sat);
             }
             sy = sy.mul_add(sx, w[1][ty], sat);

@@ -4,12 +4,25 @@ use crate::error::{check_len, Buffer, Error};
 use crate::footprint;
 use crate::num::Num;
 use crate::plan::{Method, Plan, Rect};
+use crate::pyramid::Tables;
 use crate::segment::Segments;
 use crate::shade::Light;
+use crate::sparse::Sparse;
 use crate::stats::Stats;
 use crate::transfer::Lut;
 use crate::volume::Volume;
 use crate::{highres, raycast, standard};
+
+/// What a frame renders: volume samples, or the coefficients of a
+/// (compressed) wavelet volume read in place, with their footprint tables.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Source<'a, N> {
+    Samples(Volume<'a>),
+    Wavelet {
+        coeffs: Sparse<'a>,
+        tables: Tables<'a, N>,
+    },
+}
 
 /// One frame of a plan over a volume: the transfer-function table and the
 /// footprint tables live in the caller's `tables` buffer; tiles are rendered
@@ -18,7 +31,7 @@ use crate::{highres, raycast, standard};
 #[derive(Clone, Copy, Debug)]
 pub struct Frame<'a, N> {
     pub(crate) plan: &'a Plan,
-    pub(crate) vol: Volume<'a>,
+    pub(crate) source: Source<'a, N>,
     pub(crate) lut: Lut<'a, N>,
     pub(crate) footprint: &'a [N],
     /// Per-frame slice weights (see `footprint::z_table_len`).
@@ -35,11 +48,42 @@ impl<'a, N: Num> Frame<'a, N> {
         if vol.dims() != plan.dims || vol.spacing() != plan.spacing {
             return Err(Error::BadParameter("volume does not match the plan"));
         }
+        if plan.scene.method == Method::Wavelet {
+            return Err(Error::BadParameter(
+                "a wavelet plan renders coefficients (Frame::wavelet)",
+            ));
+        }
+        Self::build(plan, Some(vol), None, tables)
+    }
+
+    /// Like [`Frame::new`], for a [`Method::Wavelet`] plan over compressed
+    /// coefficients read in place (their shape must match the plan's
+    /// dimensions and [`crate::Levels`]).
+    pub fn wavelet(plan: &'a Plan, coeffs: Sparse<'a>, tables: &'a mut [N]) -> Result<Self, Error> {
+        let lv = plan.scene.wavelet;
+        if plan.scene.method != Method::Wavelet
+            || coeffs.dims() != plan.dims
+            || lv.is_none_or(|l| l.wavelet != coeffs.wavelet() || l.levels != coeffs.levels())
+        {
+            return Err(Error::BadParameter(
+                "the coefficients do not match the wavelet plan",
+            ));
+        }
+        Self::build(plan, None, Some(coeffs), tables)
+    }
+
+    fn build(
+        plan: &'a Plan,
+        vol: Option<Volume<'a>>,
+        coeffs: Option<Sparse<'a>>,
+        tables: &'a mut [N],
+    ) -> Result<Self, Error> {
         let mem = plan.memory(1, 1)?;
         check_len(Buffer::Tables, mem.tables(), tables.len())?;
         let (lut_buf, rest) = tables.split_at_mut(mem.lut);
         let (fp, rest) = rest.split_at_mut(mem.footprint);
-        let seg_buf = &mut rest[..mem.segments];
+        let (seg_buf, rest) = rest.split_at_mut(mem.segments);
+        let pyr_buf = &mut rest[..mem.pyramid];
         let mut sat = 0;
         let s = &plan.scene;
         let slab_len = match s.method {
@@ -48,13 +92,8 @@ impl<'a, N: Num> Frame<'a, N> {
         };
         // Unshaded high-resolution sheets composite premultiplied colour
         // straight from the table.
-        let premultiplied = plan.colour()
-            && s.shading.is_none()
-            && s.preintegration.is_none()
-            && matches!(
-                s.method,
-                Method::Fast | Method::Complete | Method::Intermediate
-            );
+        let premultiplied =
+            plan.colour() && s.shading.is_none() && s.preintegration.is_none() && s.method.sheets();
         let lut = Lut::build(
             &s.transfer,
             plan.lut_rows,
@@ -87,9 +126,18 @@ impl<'a, N: Num> Frame<'a, N> {
             (Some(sh), true) => Some(Light::new(plan, sh, &mut sat)),
             _ => None,
         };
+        let source = match (vol, coeffs, &plan.pyramid, &s.wavelet) {
+            (Some(vol), ..) => Source::Samples(vol),
+            (None, Some(coeffs), Some(shape), Some(lv)) => {
+                let bank = lv.wavelet.bank();
+                let tables = Tables::build(shape, &bank, fp, pyr_buf, &mut sat);
+                Source::Wavelet { coeffs, tables }
+            }
+            _ => return Err(Error::BadParameter("a frame needs samples or coefficients")),
+        };
         Ok(Frame {
             plan,
-            vol,
+            source,
             lut,
             footprint: fp,
             ztable: zt,

@@ -5,22 +5,29 @@
 //!
 //! | offset | size | field |
 //! |---|---|---|
-//! | 0 | 4 | magic `HWV1` |
+//! | 0 | 4 | magic `HWV2` |
 //! | 4 | 12 | `nx`, `ny`, `nz` (u32 each) |
 //! | 16 | 1 | wavelet: 0 Haar, 1 Daubechies-4, 2/3/4 B-spline m = 2/3/4 |
 //! | 17 | 1 | levels |
 //! | 18 | 2 | reserved, 0 |
 //! | 20 | 4 | `count`, the number of stored coefficients (u32) |
-//! | 24 | 8 × count | entries: Mallat index (u32, strictly ascending, `x + nx (y + ny z)`) and value (f32) |
+//! | 24 | 8 × count | entries: Mallat index (u32, `x + nx (y + ny z)`) and value (f32) |
 //!
+//! Entries are sorted by **band**, then by Mallat index, strictly ascending.
+//! Band 0 is the approximation block `[0, n/2^L)³`; band `1 + g` holds the
+//! detail coefficients of level `g` (0 = coarsest, block side
+//! `s_g = n / 2^(L-g)`). Within a band the index order is (z, y, x), so
+//! the coefficients a renderer needs for one slice — a few z rows of each
+//! band — are found by binary search, wherever the bytes live.
 //! Coefficients that are not stored are zero.
 
+use crate::compress::MAX_LEVELS;
 use crate::error::{check_len, Buffer, Error};
 use crate::num::Num;
 use crate::volume::sample_count;
 use crate::wavelet::Wavelet;
 
-const MAGIC: &[u8; 4] = b"HWV1";
+const MAGIC: &[u8; 4] = b"HWV2";
 const HEADER: usize = 24;
 const ENTRY: usize = 8;
 
@@ -38,6 +45,41 @@ fn u32_at(b: &[u8], at: usize) -> u32 {
     u32::from_le_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]])
 }
 
+/// The `(x, y, z)` Mallat coordinates of index `i` in a `dims` volume.
+#[inline(always)]
+pub(crate) fn coords(i: usize, dims: [usize; 3]) -> [usize; 3] {
+    let plane = dims[0] * dims[1];
+    [i % dims[0], (i / dims[0]) % dims[1], i / plane]
+}
+
+/// The band of Mallat coordinates `c` (see the module docs); `dims` must
+/// be divisible by `2^levels`.
+#[inline(always)]
+pub(crate) fn band_of(c: [usize; 3], dims: [usize; 3], levels: u32) -> usize {
+    let mut band = 0;
+    for a in 0..3 {
+        let q = c[a] / (dims[a] >> levels).max(1);
+        if q > 0 {
+            band = band.max(1 + (usize::BITS - 1 - q.leading_zeros()) as usize);
+        }
+    }
+    band
+}
+
+/// Checks a decomposition's shape: `1..=MAX_LEVELS` levels dividing every
+/// dimension.
+pub(crate) fn check_levels(dims: [usize; 3], levels: u32) -> Result<(), Error> {
+    if levels == 0 || levels as usize > MAX_LEVELS {
+        return Err(Error::BadParameter("wavelet levels (1 to 16)"));
+    }
+    if dims.iter().any(|&d| !d.is_multiple_of(1 << levels)) {
+        return Err(Error::Unsupported(
+            "wavelet volumes need every dimension divisible by 2^levels",
+        ));
+    }
+    Ok(())
+}
+
 /// Bytes needed to encode `coeffs` (its non-zero values).
 pub fn encoded_len<N: Num>(coeffs: &[N]) -> usize {
     HEADER + ENTRY * coeffs.iter().filter(|v| **v != N::ZERO).count()
@@ -53,9 +95,10 @@ pub fn encode<N: Num>(
     out: &mut [u8],
 ) -> Result<usize, Error> {
     let n = sample_count(dims)?;
-    if n > u32::MAX as usize || dims.iter().any(|&d| d > u32::MAX as usize) || levels > 255 {
+    if n > u32::MAX as usize || dims.iter().any(|&d| d > u32::MAX as usize) {
         return Err(Error::TooLarge);
     }
+    check_levels(dims, levels)?;
     check_len(Buffer::Samples, n, coeffs.len())?;
     let len = encoded_len(&coeffs[..n]);
     check_len(Buffer::Work, len, out.len())?;
@@ -69,14 +112,71 @@ pub fn encode<N: Num>(
     out[19] = 0;
     out[20..24].copy_from_slice(&(((len - HEADER) / ENTRY) as u32).to_le_bytes());
     let mut at = HEADER;
-    for (i, v) in coeffs[..n].iter().enumerate() {
-        if *v != N::ZERO {
-            out[at..at + 4].copy_from_slice(&(i as u32).to_le_bytes());
-            out[at + 4..at + 8].copy_from_slice(&v.to_f32().to_le_bytes());
-            at += ENTRY;
+    for band in 0..=levels as usize {
+        for (i, v) in coeffs[..n].iter().enumerate() {
+            if *v != N::ZERO && band_of(coords(i, dims), dims, levels) == band {
+                out[at..at + 4].copy_from_slice(&(i as u32).to_le_bytes());
+                out[at + 4..at + 8].copy_from_slice(&v.to_f32().to_le_bytes());
+                at += ENTRY;
+            }
         }
     }
     Ok(len)
+}
+
+/// Inclusive ranges of Mallat coordinates along one axis, ascending and
+/// disjoint (at most four: two type bits, each possibly wrapping).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Spans {
+    pub r: [(usize, usize); 4],
+    pub n: usize,
+}
+
+impl Spans {
+    /// Appends `(lo, hi)` (callers add them in ascending order), merged
+    /// with the previous span when they touch.
+    pub fn push(&mut self, lo: usize, hi: usize) {
+        if lo > hi {
+            return;
+        }
+        if self.n > 0 && self.r[self.n - 1].1 + 1 >= lo {
+            let last = &mut self.r[self.n - 1];
+            last.1 = last.1.max(hi);
+        } else if self.n < 4 {
+            self.r[self.n] = (lo, hi);
+            self.n += 1;
+        }
+    }
+    /// Adds the positions `w0..=w1` (unwrapped) of a block of side `s`,
+    /// reduced modulo `s`, offset by `base`.
+    pub fn push_window(&mut self, w0: i64, w1: i64, s: usize, base: usize) {
+        if w1 < w0 || s == 0 {
+            return;
+        }
+        if w1 - w0 + 1 >= s as i64 {
+            self.push(base, base + s - 1);
+            return;
+        }
+        let (a, b) = (
+            w0.rem_euclid(s as i64) as usize,
+            w1.rem_euclid(s as i64) as usize,
+        );
+        if a <= b {
+            self.push(base + a, base + b);
+        } else {
+            self.push(base, base + b);
+            self.push(base + a, base + s - 1);
+        }
+    }
+    fn covers(&self, extent: usize) -> bool {
+        self.n == 1 && self.r[0] == (0, extent - 1)
+    }
+    fn count(&self) -> usize {
+        self.r[..self.n].iter().map(|(a, b)| b - a + 1).sum()
+    }
+    fn contains(&self, v: usize) -> bool {
+        self.r[..self.n].iter().any(|&(a, b)| a <= v && v <= b)
+    }
 }
 
 /// A parsed compressed volume borrowing its bytes.
@@ -87,17 +187,20 @@ pub struct Sparse<'a> {
     wavelet: Wavelet,
     levels: u32,
     count: usize,
+    /// First entry of every band (`bands[levels + 1] == count`).
+    bands: [usize; MAX_LEVELS + 2],
 }
 
 impl<'a> Sparse<'a> {
-    /// Checks the header, the size and that indices ascend within the
-    /// volume; afterwards every access is in bounds.
+    /// Checks the header, the size, that every coefficient is finite and
+    /// that entries ascend by (band, index) within the volume; afterwards
+    /// every access is in bounds.
     pub fn parse(bytes: &'a [u8]) -> Result<Self, Error> {
         if bytes.len() < HEADER {
             return Err(Error::BadFormat("shorter than the 24-byte header"));
         }
         if &bytes[..4] != MAGIC {
-            return Err(Error::BadFormat("not a HWV1 compressed volume (magic)"));
+            return Err(Error::BadFormat("not a HWV2 compressed volume (magic)"));
         }
         let dims = [u32_at(bytes, 4), u32_at(bytes, 8), u32_at(bytes, 12)].map(|v| v as usize);
         let n = sample_count(dims)?;
@@ -110,11 +213,7 @@ impl<'a> Sparse<'a> {
             _ => return Err(Error::BadFormat("unknown wavelet id")),
         };
         let levels = bytes[17] as u32;
-        if levels == 0
-            || dims
-                .iter()
-                .any(|&d| levels >= usize::BITS || d % (1 << levels) != 0)
-        {
+        if check_levels(dims, levels).is_err() {
             return Err(Error::BadFormat("levels do not divide the dimensions"));
         }
         let count = u32_at(bytes, 20) as usize;
@@ -124,25 +223,38 @@ impl<'a> Sparse<'a> {
                 "truncated: fewer entries than the header says",
             ));
         }
-        let s = Sparse {
+        let mut s = Sparse {
             bytes,
             dims,
             wavelet,
             levels,
             count,
+            bands: [count; MAX_LEVELS + 2],
         };
-        let mut prev: Option<usize> = None;
+        let mut prev: Option<(usize, usize)> = None;
         for k in 0..count {
             let i = s.index(k);
-            if i >= n || prev.is_some_and(|p| p >= i) {
+            if i >= n {
+                return Err(Error::BadFormat("an index lies outside the volume"));
+            }
+            let key = (band_of(coords(i, dims), dims, levels), i);
+            if prev.is_some_and(|p| p >= key) {
                 return Err(Error::BadFormat(
-                    "indices must ascend strictly within the volume",
+                    "entries must ascend strictly by band, then index",
                 ));
             }
             if !s.value(k).is_finite() {
                 return Err(Error::BadFormat("a coefficient is not finite"));
             }
-            prev = Some(i);
+            let first = prev.map_or(0, |p| p.0 + 1);
+            for b in first..=key.0 {
+                s.bands[b] = k;
+            }
+            prev = Some(key);
+        }
+        let after = prev.map_or(0, |p| p.0 + 1);
+        for b in s.bands.iter_mut().skip(after) {
+            *b = count;
         }
         Ok(s)
     }
@@ -167,6 +279,10 @@ impl<'a> Sparse<'a> {
     pub fn is_empty(&self) -> bool {
         self.count == 0
     }
+    /// Stored coefficients of `band` (0 approximation, `1 + g` level `g`).
+    pub fn band_len(&self, band: usize) -> usize {
+        self.band_range(band).len()
+    }
 
     fn index(&self, k: usize) -> usize {
         u32_at(self.bytes, HEADER + ENTRY * k) as usize
@@ -174,24 +290,129 @@ impl<'a> Sparse<'a> {
     fn value(&self, k: usize) -> f32 {
         f32::from_bits(u32_at(self.bytes, HEADER + ENTRY * k + 4))
     }
+    fn band_range(&self, band: usize) -> core::ops::Range<usize> {
+        if band > self.levels as usize {
+            return 0..0;
+        }
+        self.bands[band]..self.bands[band + 1]
+    }
 
-    /// The stored `(Mallat index, value)` pairs, ascending.
+    /// The stored `(Mallat index, value)` pairs in file order.
     pub fn entries(&self) -> impl Iterator<Item = (usize, f32)> + '_ {
         (0..self.count).map(|k| (self.index(k), self.value(k)))
     }
 
-    /// The coefficient at Mallat index `i` (binary search; 0 if not stored).
-    pub fn get(&self, i: usize) -> f32 {
-        let (mut lo, mut hi) = (0, self.count);
+    /// First entry of `band` whose index is at least `i`.
+    fn seek(&self, band: usize, i: usize) -> usize {
+        let r = self.band_range(band);
+        let (mut lo, mut hi) = (r.start, r.end);
         while lo < hi {
-            let mid = (lo + hi) / 2;
-            match self.index(mid).cmp(&i) {
-                core::cmp::Ordering::Less => lo = mid + 1,
-                core::cmp::Ordering::Greater => hi = mid,
-                core::cmp::Ordering::Equal => return self.value(mid),
+            let mid = lo + (hi - lo) / 2;
+            if self.index(mid) < i {
+                lo = mid + 1;
+            } else {
+                hi = mid;
             }
         }
-        0.0
+        lo
+    }
+
+    /// The coefficient at Mallat index `i` (binary search within its band;
+    /// 0 if not stored).
+    pub fn get(&self, i: usize) -> f32 {
+        if i >= self.dims.iter().product() {
+            return 0.0;
+        }
+        let band = band_of(coords(i, self.dims), self.dims, self.levels);
+        self.get_in(band, i)
+    }
+
+    /// [`Sparse::get`] with the band known.
+    pub(crate) fn get_in(&self, band: usize, i: usize) -> f32 {
+        let k = self.seek(band, i);
+        if k < self.band_range(band).end && self.index(k) == i {
+            self.value(k)
+        } else {
+            0.0
+        }
+    }
+
+    /// Calls `f(coords, value)` for every stored coefficient of `band`
+    /// whose Mallat coordinates lie in `spans` (per axis, each within the
+    /// band's extent), in ascending index order: binary searches for runs
+    /// of whole rows where the spans allow, a filtered scan of the band
+    /// where that is cheaper.
+    pub(crate) fn for_each_in(
+        &self,
+        band: usize,
+        spans: &[Spans; 3],
+        mut f: impl FnMut([usize; 3], f32),
+    ) {
+        let range = self.band_range(band);
+        if range.is_empty() || spans.iter().any(|s| s.n == 0) {
+            return;
+        }
+        let [nx, ny, _] = self.dims;
+        let extent: [usize; 3] = core::array::from_fn(|a| {
+            let s0 = self.dims[a] >> self.levels;
+            if band == 0 {
+                s0
+            } else {
+                s0 << band
+            }
+        });
+        let full = [0, 1].map(|a| spans[a].covers(extent[a]));
+        // Runs: one per z span, per (z, y span) or per (z, y, x span).
+        let runs = match full {
+            [true, true] => spans[2].n,
+            [true, false] => spans[2].count() * spans[1].n,
+            _ => spans[2].count() * spans[1].count() * spans[0].n,
+        };
+        let log = (usize::BITS - range.len().leading_zeros()) as usize;
+        if runs.saturating_mul(log + 2) > range.len() {
+            for k in range {
+                let c = coords(self.index(k), self.dims);
+                if (0..3).all(|a| spans[a].contains(c[a])) {
+                    f(c, self.value(k));
+                }
+            }
+            return;
+        }
+        let end = range.end;
+        let mut run = |lo: usize, hi: usize| {
+            let mut k = self.seek(band, lo);
+            while k < end {
+                let i = self.index(k);
+                if i > hi {
+                    break;
+                }
+                let c = coords(i, self.dims);
+                if spans[0].contains(c[0]) && spans[1].contains(c[1]) {
+                    f(c, self.value(k));
+                }
+                k += 1;
+            }
+        };
+        let at = |x: usize, y: usize, z: usize| x + nx * (y + ny * z);
+        for &(z0, z1) in &spans[2].r[..spans[2].n] {
+            if full == [true, true] {
+                run(at(0, 0, z0), at(nx - 1, ny - 1, z1));
+                continue;
+            }
+            for z in z0..=z1 {
+                for &(y0, y1) in &spans[1].r[..spans[1].n] {
+                    if full[0] {
+                        run(at(0, y0, z), at(nx - 1, y1, z));
+                        continue;
+                    }
+                    for y in y0..=y1 {
+                        for &(x0, x1) in &spans[0].r[..spans[0].n] {
+                            run(at(x0, y, z), at(x1, y, z));
+                        }
+                    }
+                }
+            }
+        }
     }
 
     /// Writes the dense Mallat-layout coefficients into `out`.

@@ -6,7 +6,7 @@
 use crate::camera::dot;
 use crate::num::Num;
 use crate::plan::Rect;
-use crate::render::{over, Frame};
+use crate::render::{over, Frame, Source};
 use crate::stats::Stats;
 
 pub(crate) fn render<N: Num>(
@@ -16,6 +16,9 @@ pub(crate) fn render<N: Num>(
     view: &mut [N],
     stats: &mut Stats,
 ) {
+    let Source::Samples(vol) = &f.source else {
+        return; // the plan routes wavelet volumes elsewhere
+    };
     let plan = f.plan;
     let colour = plan.colour();
     let ch = if colour { 4 } else { 1 };
@@ -44,7 +47,7 @@ pub(crate) fn render<N: Num>(
                 pos[ax.b] = i;
                 pos[ax.c] = j;
                 pos[ax.a] = s;
-                let d: N = f.vol.density(pos, &mut sat);
+                let d: N = vol.density(pos, &mut sat);
                 let (mut rgb, tau) = f.lut.colour_tau(d, &mut sat);
                 if tau <= N::ZERO {
                     continue;
@@ -71,8 +74,8 @@ pub(crate) fn render<N: Num>(
                             let (mut lo, mut hi) = (pos, pos);
                             lo[a] -= grad_off;
                             hi[a] += grad_off;
-                            let dl: N = f.vol.density(lo, &mut sat);
-                            let dh: N = f.vol.density(hi, &mut sat);
+                            let dl: N = vol.density(lo, &mut sat);
+                            let dh: N = vol.density(hi, &mut sat);
                             dh.sub(dl, &mut sat).mul(inv_2o[a], &mut sat)
                         });
                         light.apply(&mut rgb, g, &mut sat);

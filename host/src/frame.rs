@@ -2,6 +2,7 @@
 
 use std::time::Instant;
 
+use hisplat_core::sparse::Sparse;
 use hisplat_core::{to_rgb8, Error, Frame, Num, Plan, Rect, Stats, Volume};
 
 use crate::image::Image;
@@ -44,6 +45,28 @@ pub struct Rendered {
     pub time_ms: f64,
 }
 
+/// What a frame renders: samples, or a compressed wavelet volume
+/// ([`hisplat_core::Method::Wavelet`]).
+#[derive(Clone, Copy, Debug)]
+pub enum Input<'a> {
+    /// Volume samples.
+    Volume(Volume<'a>),
+    /// Wavelet coefficients, read in place.
+    Wavelet(Sparse<'a>),
+}
+
+impl<'a> From<Volume<'a>> for Input<'a> {
+    fn from(v: Volume<'a>) -> Self {
+        Input::Volume(v)
+    }
+}
+
+impl<'a> From<Sparse<'a>> for Input<'a> {
+    fn from(c: Sparse<'a>) -> Self {
+        Input::Wavelet(c)
+    }
+}
+
 /// Horizontal bands of at most `rows` rows covering the image.
 pub fn bands(width: u32, height: u32, rows: u32) -> Vec<Rect> {
     let rows = rows.max(1);
@@ -55,9 +78,9 @@ pub fn bands(width: u32, height: u32, rows: u32) -> Vec<Rect> {
 
 /// Renders `tiles` (which must cover the image without overlap) on
 /// `threads` threads; the result does not depend on the thread count.
-pub fn render<N: Num>(
+pub fn render<'a, N: Num>(
     plan: &Plan,
-    vol: Volume,
+    input: impl Into<Input<'a>>,
     tiles: &[Rect],
     threads: usize,
 ) -> Result<Rendered, Error> {
@@ -67,7 +90,10 @@ pub fn render<N: Num>(
     let max_h = tiles.iter().map(|t| t.h).max().unwrap_or(1);
     let mem = plan.memory(max_w, max_h)?;
     let mut tables = vec![N::ZERO; mem.tables()];
-    let frame = Frame::new(plan, vol, &mut tables)?;
+    let frame = match input.into() {
+        Input::Volume(vol) => Frame::new(plan, vol, &mut tables)?,
+        Input::Wavelet(c) => Frame::wavelet(plan, c, &mut tables)?,
+    };
     let threads = threads.clamp(1, tiles.len().max(1));
     let next = std::sync::atomic::AtomicUsize::new(0);
     type TileOut = (Rect, Vec<[f32; 3]>, Stats);
@@ -121,13 +147,14 @@ pub fn render<N: Num>(
 }
 
 /// [`render`] in the numeric type chosen at run time.
-pub fn render_as(
+pub fn render_as<'a>(
     numeric: Numeric,
     plan: &Plan,
-    vol: Volume,
+    vol: impl Into<Input<'a>>,
     tiles: &[Rect],
     threads: usize,
 ) -> Result<Rendered, Error> {
+    let vol = vol.into();
     match numeric {
         Numeric::F32 => render::<f32>(plan, vol, tiles, threads),
         Numeric::Fixed => render::<hisplat_core::Q16>(plan, vol, tiles, threads),

@@ -1,0 +1,365 @@
+//! Wavelet splatting, the separable path: for one plane,
+//!
+//! 1. combine each level's coefficients along the slicing axis with their
+//!    slab weights into four 2D planes (scaling or wavelet along each sheet
+//!    axis), reading only the rows of the compressed volume in reach;
+//! 2. synthesise the levels in the sheet's plane, coarse to fine — the 2D
+//!    inverse transform, over just the positions the region needs;
+//! 3. splat the result once, with the scaling-function table of the final
+//!    grid (the voxel grid, or a coarser one at a reduced level of detail).
+//!
+//! Each step is linear, so this equals the direct splat of every
+//! coefficient ([`crate::octree`]) up to rounding, with far fewer
+//! operations: the coarse levels' wide footprints are never splatted.
+//! Every value sums its contributions in an order fixed by position, never
+//! by the region, so tiles assemble into exactly the full frame.
+
+use crate::compress::MAX_LEVELS;
+use crate::footprint::Taps;
+use crate::num::Num;
+use crate::plan::{Plan, Region};
+use crate::pyramid::{Shape, Tables, Weights, PHI, PSI};
+use crate::sparse::{Spans, Sparse};
+use crate::stats::Stats;
+
+/// Inclusive unwrapped position range.
+type Range = (i64, i64);
+
+fn len(r: Range) -> usize {
+    (r.1 - r.0 + 1).max(0) as usize
+}
+
+/// Grid-`fin` positions whose splat reaches sheet samples `lo..=hi`.
+fn final_range(sh: &Shape, table_len: usize, lo: i64, hi: i64) -> Range {
+    let step = sh.k * sh.scale(sh.fin);
+    let t0 = sh.table_lo(sh.fin, PHI);
+    let t1 = t0 + table_len as i64 - 1;
+    (
+        (lo - t1 + step - 1).div_euclid(step),
+        (hi - t0).div_euclid(step),
+    )
+}
+
+/// Per grid `first..=fin`, the position ranges along the sheet axes.
+fn ranges(sh: &Shape, table_len: usize, region: Region) -> [[Range; 2]; MAX_LEVELS + 1] {
+    let mut r = [[(0, -1); 2]; MAX_LEVELS + 1];
+    r[sh.fin] = [
+        final_range(sh, table_len, region.m0, region.m1),
+        final_range(sh, table_len, region.n0, region.n1),
+    ];
+    for g in (sh.first..sh.fin).rev() {
+        r[g] = r[g + 1].map(|x| sh.coarser(x));
+    }
+    r
+}
+
+/// Scratch split: the approximation plane, three detail planes and the
+/// two half-synthesised planes, each sized for the largest grid that uses
+/// it (coarse grids can be wider than fine ones: filters add margins).
+struct Split {
+    approx: usize,
+    details: usize,
+    tmp: usize,
+}
+
+impl Split {
+    /// From the (width, height) per grid `first..=fin` and the region's rows.
+    fn new(sh: &Shape, sizes: &[(usize, usize); MAX_LEVELS + 1], rows: usize) -> Split {
+        let (mut approx, mut details, mut tmp) = (0, 0, sizes[sh.fin].0 * rows);
+        for g in sh.first..=sh.fin {
+            let (w, h) = sizes[g];
+            approx = approx.max(w * h);
+            if g < sh.fin {
+                details = details.max(3 * w * h);
+                tmp = tmp.max(2 * sizes[g + 1].0 * h);
+            }
+        }
+        Split {
+            approx,
+            details,
+            tmp,
+        }
+    }
+    fn total(&self) -> usize {
+        self.approx + self.details + self.tmp
+    }
+}
+
+/// Scratch elements for density regions of at most `dens` samples (see
+/// [`reconstruct`]).
+pub(crate) fn scratch_len(sh: &Shape, table_len: usize, dens: [usize; 2]) -> usize {
+    let step = (sh.k * sh.scale(sh.fin)) as usize;
+    let mut sizes = [(0, 0); MAX_LEVELS + 1];
+    let [wf, hf] = dens.map(|d| (d + table_len) / step + 2);
+    sizes[sh.fin] = (wf, hf);
+    for g in (sh.first..sh.fin).rev() {
+        let (w, h) = sizes[g + 1];
+        sizes[g] = (sh.coarser_bound(w), sh.coarser_bound(h));
+    }
+    Split::new(sh, &sizes, dens[1]).total()
+}
+
+/// Reconstructs plane `taps` of the wavelet volume over `region` into
+/// `out` (row-major, `region.width()` a row).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn reconstruct<N: Num>(
+    plan: &Plan,
+    sh: &Shape,
+    tabs: &Tables<N>,
+    coeffs: &Sparse,
+    taps: &Taps<N>,
+    region: Region,
+    out: &mut [N],
+    scratch: &mut [N],
+    stats: &mut Stats,
+) {
+    let (w, h) = (region.width(), region.height());
+    let Some(out) = out.get_mut(..w * h) else {
+        return;
+    };
+    out.fill(N::ZERO);
+    if region.is_empty() {
+        return;
+    }
+    let mut sat = 0u32;
+    let table = tabs.table(sh, sh.fin, PHI);
+    let r = ranges(sh, table.len(), region);
+    let sizes = r.map(|[x, y]| (len(x), len(y)));
+    let split = Split::new(sh, &sizes, h);
+    if scratch.len() < split.total() {
+        return; // the plan sizes scratch for every region: unreachable
+    }
+    let (approx, rest) = scratch.split_at_mut(split.approx);
+    let (details, tmp) = rest.split_at_mut(split.details);
+    let tmp = &mut tmp[..split.tmp];
+    let weights = Weights::new(sh, &tabs.filters, taps, &mut sat);
+    let lv = Level {
+        plan,
+        sh,
+        coeffs,
+        weights: &weights,
+    };
+
+    let g0 = sh.first;
+    approx[..len(r[g0][0]) * len(r[g0][1])].fill(N::ZERO);
+    if sh.approx {
+        lv.combine(0, 0, r[0], approx, &mut [], stats, &mut sat);
+    }
+    for g in sh.first..sh.fin {
+        let area = len(r[g][0]) * len(r[g][1]);
+        let d = &mut details[..3 * area];
+        d.fill(N::ZERO);
+        lv.combine(1 + g, g, r[g], approx, d, stats, &mut sat);
+        synthesize(sh, tabs, r[g], r[g + 1], approx, d, tmp, &mut sat);
+    }
+    splat(
+        sh, table, r[sh.fin], region, approx, tmp, out, stats, &mut sat,
+    );
+    stats.saturations += sat as u64;
+}
+
+/// What combining a level along the slicing axis reads.
+struct Level<'a, N> {
+    plan: &'a Plan,
+    sh: &'a Shape,
+    coeffs: &'a Sparse<'a>,
+    weights: &'a Weights<N>,
+}
+
+impl<N: Num> Level<'_, N> {
+    /// Adds the coefficients of `band` (grid `g`) times their slab weights
+    /// into the four planes over ranges `r`: scaling along both sheet axes
+    /// into `approx`, the other three into `details`.
+    #[allow(clippy::too_many_arguments)]
+    fn combine(
+        &self,
+        band: usize,
+        g: usize,
+        r: [Range; 2],
+        approx: &mut [N],
+        details: &mut [N],
+        stats: &mut Stats,
+        sat: &mut u32,
+    ) {
+        let (sh, ax) = (self.sh, self.plan.axes);
+        let side: [usize; 3] = core::array::from_fn(|a| sh.side(g, a));
+        let win = &self.weights.w[g];
+        let kinds: &[usize] = if band == 0 { &[PHI] } else { &[PHI, PSI] };
+        let mut spans = [Spans::default(); 3];
+        for &kind in kinds {
+            let base = kind * side[ax.a];
+            let (z0, z1) = win[kind].range();
+            spans[ax.a].push_window(z0, z1, side[ax.a], base);
+            for (i, axis) in [ax.b, ax.c].into_iter().enumerate() {
+                spans[axis].push_window(r[i].0, r[i].1, side[axis], kind * side[axis]);
+            }
+        }
+        let (wg, area) = (len(r[0]), len(r[0]) * len(r[1]));
+        self.coeffs.for_each_in(band, &spans, |c, value| {
+            let bit = |a: usize| usize::from(band > 0 && c[a] >= side[a]);
+            let local = |a: usize| c[a] - bit(a) * side[a];
+            let wz = win[bit(ax.a)].images(local(ax.a), side[ax.a], sat);
+            if wz == N::ZERO {
+                return;
+            }
+            let v = N::from_f32(value, sat).mul(wz, sat);
+            let plane = bit(ax.b) + 2 * bit(ax.c);
+            let dst = if plane == 0 {
+                &mut approx[..area]
+            } else {
+                let at = (plane - 1) * area;
+                &mut details[at..at + area]
+            };
+            let first = |l: usize, s: usize, r: Range| r.0 + (l as i64 - r.0).rem_euclid(s as i64);
+            let (sb, sc) = (side[ax.b] as i64, side[ax.c] as i64);
+            let mut y = first(local(ax.c), side[ax.c], r[1]);
+            while y <= r[1].1 {
+                let row = (y - r[1].0) as usize * wg;
+                let mut x = first(local(ax.b), side[ax.b], r[0]);
+                while x <= r[0].1 {
+                    let o = &mut dst[row + (x - r[0].0) as usize];
+                    *o = o.add(v, sat);
+                    stats.splats += 1;
+                    x += sb;
+                }
+                y += sc;
+            }
+        });
+    }
+}
+
+/// `Σ_τ f_τ x[(n - p0 - τ) / 2]` over the taps of matching parity, for the
+/// scaling (`lo`) and wavelet (`hi`) inputs: one synthesis output.
+#[inline(always)]
+fn synth_at<N: Num>(
+    sh: &Shape,
+    tabs: &Tables<N>,
+    n: i64,
+    at: impl Fn(i64) -> (N, N),
+    sat: &mut u32,
+) -> N {
+    let f = &tabs.filters.f;
+    let mut v = N::ZERO;
+    let nt = sh.taps[PHI].max(sh.taps[PSI]);
+    let odd = (n - sh.p0).rem_euclid(2) as usize;
+    for tau in (odd..nt).step_by(2) {
+        let (lo, hi) = at((n - sh.p0 - tau as i64) / 2);
+        if tau < sh.taps[PHI] {
+            v = v.mul_add(f[PHI][tau], lo, sat);
+        }
+        if tau < sh.taps[PSI] {
+            v = v.mul_add(f[PSI][tau], hi, sat);
+        }
+    }
+    v
+}
+
+/// One 2D synthesis level: `approx` and the three `details` planes over
+/// ranges `r` into `approx` over ranges `next` (along the sheet columns
+/// into `tmp`, then along the rows).
+#[allow(clippy::too_many_arguments)]
+fn synthesize<N: Num>(
+    sh: &Shape,
+    tabs: &Tables<N>,
+    r: [Range; 2],
+    next: [Range; 2],
+    approx: &mut [N],
+    details: &[N],
+    tmp: &mut [N],
+    sat: &mut u32,
+) {
+    let (wg, hg) = (len(r[0]), len(r[1]));
+    let wn = len(next[0]);
+    let area = wg * hg;
+    let (lo_rows, hi_rows) = tmp[..2 * wn * hg].split_at_mut(wn * hg);
+    // Positions outside `r` cannot be read (ranges come from `coarser`);
+    // answer zero rather than panic.
+    let get = |plane: &[N], row: usize, l: i64| {
+        let i = l - r[0].0;
+        if i < 0 || i >= wg as i64 {
+            return N::ZERO;
+        }
+        plane.get(row * wg + i as usize).copied().unwrap_or(N::ZERO)
+    };
+    let (d1, rest) = details.split_at(area);
+    let (d2, d3) = rest.split_at(area);
+    for y in 0..hg {
+        for (i, n) in (next[0].0..=next[0].1).enumerate() {
+            lo_rows[y * wn + i] =
+                synth_at(sh, tabs, n, |l| (get(approx, y, l), get(d1, y, l)), sat);
+            hi_rows[y * wn + i] = synth_at(sh, tabs, n, |l| (get(d2, y, l), get(d3, y, l)), sat);
+        }
+    }
+    let col = |rows: &[N], l: i64, i: usize| {
+        let j = l - r[1].0;
+        if j < 0 || j >= hg as i64 {
+            return N::ZERO;
+        }
+        rows[j as usize * wn + i]
+    };
+    for (j, m) in (next[1].0..=next[1].1).enumerate() {
+        for i in 0..wn {
+            approx[j * wn + i] = synth_at(
+                sh,
+                tabs,
+                m,
+                |l| (col(lo_rows, l, i), col(hi_rows, l, i)),
+                sat,
+            );
+        }
+    }
+}
+
+/// Splats the final grid's values `a` (ranges `r`) with the scaling table
+/// into the sheet region: along the rows into `tmp`, then the columns.
+#[allow(clippy::too_many_arguments)]
+fn splat<N: Num>(
+    sh: &Shape,
+    table: &[N],
+    r: [Range; 2],
+    region: Region,
+    a: &[N],
+    tmp: &mut [N],
+    out: &mut [N],
+    stats: &mut Stats,
+    sat: &mut u32,
+) {
+    let (wf, w) = (len(r[0]), region.width());
+    let step = sh.k * sh.scale(sh.fin);
+    let t0 = sh.table_lo(sh.fin, PHI);
+    let t1 = t0 + table.len() as i64 - 1;
+    // The samples `lo..=hi` that position `l`'s table covers.
+    let cover = |l: i64, lo: i64, hi: i64| ((step * l + t0).max(lo), (step * l + t1).min(hi));
+    let tmp = &mut tmp[..wf * region.height()];
+    tmp.fill(N::ZERO);
+    for (jj, src) in a.chunks_exact(wf).take(len(r[1])).enumerate() {
+        let l = r[1].0 + jj as i64;
+        let (na, nb) = cover(l, region.n0, region.n1);
+        for n in na..=nb {
+            let u = table[(n - step * l - t0) as usize];
+            let dst = &mut tmp[(n - region.n0) as usize * wf..][..wf];
+            for (o, c) in dst.iter_mut().zip(src) {
+                *o = o.mul_add(*c, u, sat);
+            }
+        }
+    }
+    for (row, src) in out.chunks_exact_mut(w).zip(tmp.chunks_exact(wf)) {
+        for (ii, &v) in src.iter().enumerate() {
+            if v == N::ZERO {
+                continue;
+            }
+            let l = r[0].0 + ii as i64;
+            let (ma, mb) = cover(l, region.m0, region.m1);
+            if mb < ma {
+                continue;
+            }
+            let from = (ma - step * l - t0) as usize;
+            let vals = &table[from..from + (mb - ma + 1) as usize];
+            let dst = &mut row[(ma - region.m0) as usize..=(mb - region.m0) as usize];
+            stats.sheet_samples += dst.len() as u64;
+            for (o, u) in dst.iter_mut().zip(vals) {
+                *o = o.mul_add(v, *u, sat);
+            }
+        }
+    }
+}

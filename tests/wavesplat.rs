@@ -1,0 +1,267 @@
+//! Wavelet splatting (ch 5) against `complete` splatting of the same
+//! function, both splat paths, tiles, levels of detail and bands.
+
+mod common;
+
+use common::*;
+use hisplat_core::sparse::encode;
+use hisplat_core::sparse::Sparse;
+use hisplat_core::wavelet::Wavelet;
+use hisplat_core::wavelet::{decompose, scratch_len};
+use hisplat_core::{
+    Boundary, Kernel, Levels, Method, Num, Plan, Samples, Scene, Splat, Volume, Q16,
+};
+use hisplat_host::wavelets::{compress, decode, Drop};
+use hisplat_host::{bands, render, Rendered};
+
+/// The ripples phantom (32³) compressed with `w` over `levels` levels.
+fn coded(w: Wavelet, levels: u32, how: Drop) -> (phantom_data::Ph, Vec<u8>) {
+    let p = ripples(32);
+    let data: Vec<f64> = p.data.iter().map(|&v| v as f64).collect();
+    let (bytes, _) = compress(p.dims, &data, w, levels, how).unwrap();
+    (p, bytes)
+}
+
+mod phantom_data {
+    pub type Ph = hisplat_host::phantom::Phantom;
+}
+
+fn scene(method: Method, kernel: Kernel, view: (f64, f64, f64)) -> Scene {
+    let mut s = smooth_scene(method, 128, 128, view);
+    s.kernel = kernel;
+    s
+}
+
+fn wavelet_render<N: Num>(s: &Scene, bytes: &[u8], lv: Levels, tiles: u32) -> Rendered {
+    let c = Sparse::parse(bytes).unwrap();
+    let mut s = s.clone();
+    s.method = Method::Wavelet;
+    s.wavelet = Some(lv);
+    let plan = Plan::new(&s, c.dims(), [1.0; 3]).unwrap();
+    render::<N>(&plan, c, &bands(s.width, s.height, tiles), THREADS).unwrap()
+}
+
+fn complete_render<N: Num>(s: &Scene, p: &phantom_data::Ph) -> Rendered {
+    let mut s = s.clone();
+    s.method = Method::Complete;
+    let vol = Volume::new(Samples::F32(&p.data), p.dims)
+        .unwrap()
+        .with_boundary(Boundary::Periodic);
+    render_tiles::<N>(&s, vol, &bands(s.width, s.height, 32))
+}
+
+#[test]
+fn uncompressed_bspline_wavelets_equal_complete_splatting() {
+    for (w, kernel) in [
+        (Wavelet::BSpline2, Kernel::Tent),
+        (Wavelet::BSpline3, Kernel::Quadratic),
+        (Wavelet::BSpline4, Kernel::Cubic),
+    ] {
+        let (p, bytes) = coded(w, 3, Drop::Threshold(0.0));
+        for view in [(10.0, 5.0, 1.0), (30.0, 30.0, 1.0), (100.0, -20.0, 1.0)] {
+            let s = scene(Method::Complete, kernel, view);
+            let reference = complete_render::<f32>(&s, &p);
+            for splat in [Splat::Separable, Splat::PerVoxel] {
+                let mut s = s.clone();
+                s.splat = splat;
+                let wr = wavelet_render::<f32>(&s, &bytes, Levels::all(w, 3), 32);
+                let e = error(&wr, &reference);
+                assert!(e.mean_abs <= 0.1, "{w:?} {view:?} {splat:?}: {e:?}");
+            }
+        }
+    }
+}
+
+/// A non-cubic test volume (smooth plus detail), its coefficients.
+fn mallat(dims: [usize; 3], w: Wavelet, levels: u32) -> (Vec<f32>, Vec<f64>) {
+    let mut v = Vec::new();
+    for z in 0..dims[2] {
+        for y in 0..dims[1] {
+            for x in 0..dims[0] {
+                let (fx, fy, fz) = (x as f64, y as f64, z as f64);
+                let d = 0.5
+                    + 0.3 * (fx * 0.4).sin() * (fy * 0.3).cos()
+                    + 0.15 * ((fz + fx) * 0.9).sin();
+                v.push(d.clamp(0.0, 1.0) as f32);
+            }
+        }
+    }
+    let mut c: Vec<f64> = v.iter().map(|&d| d as f64).collect();
+    let mut scratch = vec![0.0; scratch_len(dims)];
+    decompose(w, &mut c, dims, levels, &mut scratch, &mut 0).unwrap();
+    (v, c)
+}
+
+fn encoded(c: &[f64], dims: [usize; 3], w: Wavelet, levels: u32) -> Vec<u8> {
+    let c32: Vec<f32> = c.iter().map(|&v| v as f32).collect();
+    let mut bytes = vec![0u8; hisplat_core::sparse::encoded_len(&c32)];
+    encode(&c32, dims, w, levels, &mut bytes).unwrap();
+    bytes
+}
+
+fn sized(s: &Scene, dims: [usize; 3], bytes: &[u8], lv: Levels, rows: u32) -> Rendered {
+    let c = Sparse::parse(bytes).unwrap();
+    assert_eq!(c.dims(), dims);
+    wavelet_render::<f32>(s, bytes, lv, rows)
+}
+
+#[test]
+fn every_family_and_kernel_on_non_cubic_volumes_equals_complete() {
+    let dims = [32, 16, 24];
+    for (w, kernel) in [
+        (Wavelet::Haar, Kernel::Box),
+        (Wavelet::Daub4, Kernel::Tent),
+        (Wavelet::BSpline3, Kernel::CatmullRom),
+    ] {
+        let (v, c) = mallat(dims, w, 3);
+        let bytes = encoded(&c, dims, w, 3);
+        // Slicing along z, x and y.
+        for view in [(5.0, 10.0, 1.2), (80.0, 10.0, 1.2), (20.0, 75.0, 1.2)] {
+            let mut s = scene(Method::Complete, kernel, view);
+            s.shading = Some(Default::default());
+            let vol = Volume::new(Samples::F32(&v), dims)
+                .unwrap()
+                .with_boundary(Boundary::Periodic);
+            let reference = render_tiles::<f32>(&s, vol, &bands(128, 128, 32));
+            for splat in [Splat::Separable, Splat::PerVoxel] {
+                s.splat = splat;
+                let wr = sized(&s, dims, &bytes, Levels::all(w, 3), 32);
+                let e = error(&wr, &reference);
+                assert!(
+                    e.mean_abs <= 0.1,
+                    "{w:?} {kernel:?} {view:?} {splat:?}: {e:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn tiles_threads_and_paths_agree() {
+    let (_, bytes) = coded(Wavelet::BSpline4, 3, Drop::Keep(0.05));
+    let lv = Levels::all(Wavelet::BSpline4, 3);
+    let mut s = scene(Method::Wavelet, Kernel::Cubic, (30.0, 20.0, 1.3));
+    s.shading = Some(Default::default());
+    for splat in [Splat::Separable, Splat::PerVoxel] {
+        s.splat = splat;
+        let whole = wavelet_render::<f32>(&s, &bytes, lv, 128);
+        for rows in [1, 7, 33] {
+            let tiled = wavelet_render::<f32>(&s, &bytes, lv, rows);
+            assert_eq!(whole.linear, tiled.linear, "{splat:?} rows {rows}");
+        }
+        let fixed = wavelet_render::<Q16>(&s, &bytes, lv, 32);
+        let e = error(&fixed, &whole);
+        assert!(
+            e.mean_abs < 0.05 && e.max_abs <= 2.0,
+            "{splat:?} fixed: {e:?}"
+        );
+        assert_eq!(fixed.stats.saturations, 0);
+    }
+    s.splat = Splat::Separable;
+    let a = wavelet_render::<f32>(&s, &bytes, lv, 16);
+    s.splat = Splat::PerVoxel;
+    let b = wavelet_render::<f32>(&s, &bytes, lv, 16);
+    assert!(max_linear_diff(&a, &b) < 1e-4);
+    // The direct path splats only what is stored: 5 % of the coefficients.
+    assert!(b.stats.splats > 0 && b.stats.splats < a.stats.splats);
+}
+
+#[test]
+fn compressed_volumes_render_as_their_reconstruction() {
+    let (_, bytes) = coded(Wavelet::BSpline2, 3, Drop::Keep(0.05));
+    let (dims, back) = decode(&bytes).unwrap();
+    let back: Vec<f32> = back.iter().map(|&v| v as f32).collect();
+    let s = scene(Method::Complete, Kernel::Tent, (30.0, 30.0, 1.0));
+    let vol = Volume::new(Samples::F32(&back), dims)
+        .unwrap()
+        .with_boundary(Boundary::Periodic);
+    let reference = render_tiles::<f32>(&s, vol, &bands(128, 128, 32));
+    let wr = wavelet_render::<f32>(&s, &bytes, Levels::all(Wavelet::BSpline2, 3), 32);
+    let e = error(&wr, &reference);
+    assert!(e.mean_abs <= 0.1, "{e:?}");
+}
+
+/// Zeroes every coefficient outside the bands `keep` (0 approximation,
+/// 1 + g detail level g).
+fn only_bands(c: &[f64], dims: [usize; 3], levels: u32, keep: &[usize]) -> Vec<f64> {
+    let s0 = dims.map(|d| d >> levels);
+    let mut out = c.to_vec();
+    for (i, v) in out.iter_mut().enumerate() {
+        let p = [
+            i % dims[0],
+            (i / dims[0]) % dims[1],
+            i / (dims[0] * dims[1]),
+        ];
+        let band = (0..3)
+            .map(|a| {
+                let q = p[a] / s0[a];
+                if q == 0 {
+                    0
+                } else {
+                    1 + q.ilog2() as usize
+                }
+            })
+            .max()
+            .unwrap();
+        if !keep.contains(&band) {
+            *v = 0.0;
+        }
+    }
+    out
+}
+
+#[test]
+fn levels_of_detail_and_bands_equal_renders_of_the_kept_coefficients() {
+    let dims = [32, 32, 32];
+    let w = Wavelet::BSpline3;
+    let (_, c) = mallat(dims, w, 3);
+    let bytes = encoded(&c, dims, w, 3);
+    let mut s = scene(Method::Wavelet, Kernel::Quadratic, (25.0, 15.0, 1.0));
+    for splat in [Splat::Separable, Splat::PerVoxel] {
+        s.splat = splat;
+        for drop in 1..=3 {
+            let lv = Levels {
+                lod_drop: drop,
+                ..Levels::all(w, 3)
+            };
+            let coarse = wavelet_render::<f32>(&s, &bytes, lv, 32);
+            // The same function through every level, finest details zero.
+            let kept: Vec<usize> = (0..=(3 - drop) as usize).collect();
+            let zeroed = encoded(&only_bands(&c, dims, 3, &kept), dims, w, 3);
+            let full = wavelet_render::<f32>(&s, &zeroed, Levels::all(w, 3), 32);
+            let e = error(&coarse, &full);
+            assert!(e.mean_abs <= 0.1, "{splat:?} drop {drop}: {e:?}");
+        }
+        for band in 0..3 {
+            let lv = Levels {
+                band: Some(band),
+                ..Levels::all(w, 3)
+            };
+            let b = wavelet_render::<f32>(&s, &bytes, lv, 32);
+            let only = encoded(&only_bands(&c, dims, 3, &[1 + band as usize]), dims, w, 3);
+            let full = wavelet_render::<f32>(&s, &only, Levels::all(w, 3), 32);
+            let e = error(&b, &full);
+            assert!(e.mean_abs <= 0.1, "{splat:?} band {band}: {e:?}");
+        }
+    }
+    // Plans refuse what the volume cannot give.
+    for lv in [
+        Levels {
+            lod_drop: 4,
+            ..Levels::all(w, 3)
+        },
+        Levels {
+            band: Some(3),
+            ..Levels::all(w, 3)
+        },
+        Levels {
+            band: Some(2),
+            lod_drop: 1,
+            ..Levels::all(w, 3)
+        },
+        Levels::all(w, 6),
+    ] {
+        s.wavelet = Some(lv);
+        assert!(Plan::new(&s, dims, [1.0; 3]).is_err(), "{lv:?}");
+    }
+}
