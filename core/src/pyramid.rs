@@ -35,7 +35,7 @@ use crate::plan::{Levels, Splat};
 use crate::wavelet::Bank;
 
 /// Longest synthesis filter (B-spline m = 4: 11 taps).
-const MAX_FILTER: usize = 12;
+pub(crate) const MAX_FILTER: usize = 12;
 /// Capacity of one level's window of slab weights (the voxel slices in
 /// reach, at most `footprint::MAX_TAPS`, then about half plus a filter
 /// length per level: 16 at most).

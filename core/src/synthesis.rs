@@ -18,7 +18,7 @@ use crate::compress::MAX_LEVELS;
 use crate::footprint::Taps;
 use crate::num::Num;
 use crate::plan::{Plan, Region};
-use crate::pyramid::{Shape, Tables, Weights, PHI, PSI};
+use crate::pyramid::{Shape, Tables, Weights, MAX_FILTER, PHI, PSI};
 use crate::sparse::{Spans, Sparse};
 use crate::stats::Stats;
 
@@ -228,35 +228,43 @@ impl<N: Num> Level<'_, N> {
     }
 }
 
-/// `Σ_τ f_τ x[(n - p0 - τ) / 2]` over the taps of matching parity, for the
-/// scaling (`lo`) and wavelet (`hi`) inputs: one synthesis output.
+/// Adds the synthesis of one line pair into `out` (positions `o0..`):
+/// coefficient `l` (from `l0`) of `lo` (scaling) and `hi` (wavelet) lands
+/// at `2l + p0 + τ`. Every output sums its inputs in ascending `l`, so the
+/// result at a position never depends on the ranges around it.
 #[inline(always)]
-fn synth_at<N: Num>(
+fn synth_line<N: Num>(
     sh: &Shape,
-    tabs: &Tables<N>,
-    n: i64,
-    at: impl Fn(i64) -> (N, N),
+    f: &[[N; MAX_FILTER]; 2],
+    (lo, hi): (&[N], &[N]),
+    l0: i64,
+    out: &mut [N],
+    o0: i64,
     sat: &mut u32,
-) -> N {
-    let f = &tabs.filters.f;
-    let mut v = N::ZERO;
-    let nt = sh.taps[PHI].max(sh.taps[PSI]);
-    let odd = (n - sh.p0).rem_euclid(2) as usize;
-    for tau in (odd..nt).step_by(2) {
-        let (lo, hi) = at((n - sh.p0 - tau as i64) / 2);
-        if tau < sh.taps[PHI] {
-            v = v.mul_add(f[PHI][tau], lo, sat);
-        }
-        if tau < sh.taps[PSI] {
-            v = v.mul_add(f[PSI][tau], hi, sat);
+) {
+    let [np, nq] = sh.taps;
+    for (i, (&a, &d)) in lo.iter().zip(hi).enumerate() {
+        let base = 2 * (l0 + i as i64) + sh.p0 - o0;
+        for tau in 0..np.max(nq) {
+            let Some(o) = usize::try_from(base + tau as i64)
+                .ok()
+                .and_then(|j| out.get_mut(j))
+            else {
+                continue;
+            };
+            if tau < np && a != N::ZERO {
+                *o = o.mul_add(f[PHI][tau], a, sat);
+            }
+            if tau < nq && d != N::ZERO {
+                *o = o.mul_add(f[PSI][tau], d, sat);
+            }
         }
     }
-    v
 }
 
 /// One 2D synthesis level: `approx` and the three `details` planes over
-/// ranges `r` into `approx` over ranges `next` (along the sheet columns
-/// into `tmp`, then along the rows).
+/// ranges `r` into `approx` over ranges `next` — along the sheet columns
+/// row by row into `tmp`, then along the rows as whole-row updates.
 #[allow(clippy::too_many_arguments)]
 fn synthesize<N: Num>(
     sh: &Shape,
@@ -268,44 +276,57 @@ fn synthesize<N: Num>(
     tmp: &mut [N],
     sat: &mut u32,
 ) {
+    let f = &tabs.filters.f;
     let (wg, hg) = (len(r[0]), len(r[1]));
-    let wn = len(next[0]);
+    let (wn, hn) = (len(next[0]), len(next[1]));
     let area = wg * hg;
     let (lo_rows, hi_rows) = tmp[..2 * wn * hg].split_at_mut(wn * hg);
-    // Positions outside `r` cannot be read (ranges come from `coarser`);
-    // answer zero rather than panic.
-    let get = |plane: &[N], row: usize, l: i64| {
-        let i = l - r[0].0;
-        if i < 0 || i >= wg as i64 {
-            return N::ZERO;
-        }
-        plane.get(row * wg + i as usize).copied().unwrap_or(N::ZERO)
-    };
+    lo_rows.fill(N::ZERO);
+    hi_rows.fill(N::ZERO);
     let (d1, rest) = details.split_at(area);
     let (d2, d3) = rest.split_at(area);
     for y in 0..hg {
-        for (i, n) in (next[0].0..=next[0].1).enumerate() {
-            lo_rows[y * wn + i] =
-                synth_at(sh, tabs, n, |l| (get(approx, y, l), get(d1, y, l)), sat);
-            hi_rows[y * wn + i] = synth_at(sh, tabs, n, |l| (get(d2, y, l), get(d3, y, l)), sat);
-        }
+        let (lo, hi) = (&mut lo_rows[y * wn..][..wn], &mut hi_rows[y * wn..][..wn]);
+        let at = y * wg..(y + 1) * wg;
+        let (a, b) = (&approx[at.clone()], &d1[at.clone()]);
+        synth_line(sh, f, (a, b), r[0].0, lo, next[0].0, sat);
+        synth_line(
+            sh,
+            f,
+            (&d2[at.clone()], &d3[at]),
+            r[0].0,
+            hi,
+            next[0].0,
+            sat,
+        );
     }
-    let col = |rows: &[N], l: i64, i: usize| {
-        let j = l - r[1].0;
-        if j < 0 || j >= hg as i64 {
-            return N::ZERO;
-        }
-        rows[j as usize * wn + i]
-    };
-    for (j, m) in (next[1].0..=next[1].1).enumerate() {
-        for i in 0..wn {
-            approx[j * wn + i] = synth_at(
-                sh,
-                tabs,
-                m,
-                |l| (col(lo_rows, l, i), col(hi_rows, l, i)),
-                sat,
-            );
+    let out = &mut approx[..wn * hn];
+    out.fill(N::ZERO);
+    let [np, nq] = sh.taps;
+    // Accumulators start at +0, so skipping zero terms changes no bit.
+    let zero = |row: &[N]| row.iter().all(|v| *v == N::ZERO);
+    for j in 0..hg {
+        let (lo, hi) = (&lo_rows[j * wn..][..wn], &hi_rows[j * wn..][..wn]);
+        let (skip_lo, skip_hi) = (zero(lo), zero(hi));
+        let base = 2 * (r[1].0 + j as i64) + sh.p0 - next[1].0;
+        for tau in 0..np.max(nq) {
+            let Some(dst) = usize::try_from(base + tau as i64)
+                .ok()
+                .filter(|&m| m < hn)
+                .map(|m| &mut out[m * wn..][..wn])
+            else {
+                continue;
+            };
+            if tau < np && !skip_lo {
+                for (o, &a) in dst.iter_mut().zip(lo) {
+                    *o = o.mul_add(f[PHI][tau], a, sat);
+                }
+            }
+            if tau < nq && !skip_hi {
+                for (o, &d) in dst.iter_mut().zip(hi) {
+                    *o = o.mul_add(f[PSI][tau], d, sat);
+                }
+            }
         }
     }
 }
@@ -324,9 +345,17 @@ fn splat<N: Num>(
     stats: &mut Stats,
     sat: &mut u32,
 ) {
+    if table.is_empty() {
+        return; // not built: unreachable for a planned frame
+    }
     let (wf, w) = (len(r[0]), region.width());
     let step = sh.k * sh.scale(sh.fin);
-    let t0 = sh.table_lo(sh.fin, PHI);
+    // The table without its zero ends (the tent's at k = 1 are two of
+    // three): accumulators start at +0, so skipped zeros change no bit.
+    let first = table.iter().position(|v| *v != N::ZERO).unwrap_or(0);
+    let last = table.iter().rposition(|v| *v != N::ZERO).unwrap_or(0);
+    let table = &table[first..=last.max(first)];
+    let t0 = sh.table_lo(sh.fin, PHI) + first as i64;
     let t1 = t0 + table.len() as i64 - 1;
     // The samples `lo..=hi` that position `l`'s table covers.
     let cover = |l: i64, lo: i64, hi: i64| ((step * l + t0).max(lo), (step * l + t1).min(hi));

@@ -13,6 +13,8 @@ use std::fs;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
+use hisplat_core::{Samples, Volume};
+
 use crate::npy;
 
 /// Most samples a volume may have (4 GiB of f32).
@@ -42,6 +44,37 @@ pub struct Loaded {
     pub range: (f32, f32),
     /// NaN and infinite samples found.
     pub non_finite: usize,
+}
+
+impl Loaded {
+    /// The core's view of the samples: u8 and u16 normalised by their type,
+    /// f32 by `window` (default: the data range).
+    pub fn volume(&self, window: Option<(f32, f32)>) -> Result<Volume<'_>, String> {
+        let samples = match &self.data {
+            Data::U8(v) => Samples::U8(v),
+            Data::U16(v) => Samples::U16(v),
+            Data::F32(v) => Samples::F32(v),
+        };
+        let mut vol = Volume::new(samples, self.dims)
+            .and_then(|v| v.with_spacing(self.spacing))
+            .map_err(|e| e.to_string())?;
+        if matches!(self.data, Data::F32(_)) {
+            let (lo, hi) = window.unwrap_or(self.range);
+            let (lo, hi) = if hi > lo { (lo, hi) } else { (lo, lo + 1.0) };
+            vol = vol
+                .with_window(lo, hi)
+                .map_err(|e| format!("--window: {e}"))?;
+        }
+        Ok(vol)
+    }
+
+    /// Every sample's normalised density (see [`Loaded::volume`]), x fastest.
+    pub fn densities(&self, window: Option<(f32, f32)>) -> Result<Vec<f64>, String> {
+        let vol = self.volume(window)?;
+        Ok((0..self.dims.iter().product())
+            .map(|i| vol.density_f64(i))
+            .collect())
+    }
 }
 
 /// Sample types of raw and header-described data.

@@ -4,9 +4,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
+use hisplat_core::sparse::Sparse;
 use hisplat_core::{
-    Boundary, Camera, Classify, Method, Plan, Samples, Scene, Shading, Splat, Volume,
+    Boundary, Camera, Classify, Levels, Method, Plan, Scene, Shading, Splat, Volume,
 };
+use hisplat_host::frame::Input;
 use hisplat_host::scene::{kernel_name, load_tf, parse_kernel, parse_tf, reference_of, RIPPLES_TF};
 use hisplat_host::{
     bands, compare, files, npy, phantom, render_as, wavelets, Image, Numeric, Rendered,
@@ -73,12 +75,26 @@ struct Source {
     /// Built-in phantom (its side must be divisible by 2^levels).
     #[arg(long, default_value = "ripples:32")]
     phantom: String,
-    /// A .npy volume instead of the phantom.
+    /// A volume file instead of the phantom (wavelet: a .npy; compress: any
+    /// supported format, as normalised densities).
     #[arg(long)]
     input: Option<PathBuf>,
 }
 
 impl Source {
+    /// Normalised densities (u8 / 255, u16 / 65535, floats by their range)
+    /// of a volume file of any supported format, or the phantom's.
+    fn densities(&self) -> Result<([usize; 3], Vec<f64>), String> {
+        match &self.input {
+            Some(p) => {
+                let l = files::load(p, None)?;
+                Ok((l.dims, l.densities(None)?))
+            }
+            None => self.load(),
+        }
+    }
+
+    /// The values as stored (for transforms to compare with pywt).
     fn load(&self) -> Result<([usize; 3], Vec<f64>), String> {
         match &self.input {
             Some(p) => npy::read_f64(p),
@@ -152,7 +168,7 @@ fn run_wavelet(a: &WaveletArgs) -> Result<(), String> {
 }
 
 fn run_compress(a: &CompressArgs) -> Result<(), String> {
-    let (dims, data) = a.source.load()?;
+    let (dims, data) = a.source.densities()?;
     let w = wavelets::parse_wavelet(&a.transform.wavelet)?;
     let how = match (a.threshold, a.keep) {
         (Some(t), None) => wavelets::Drop::Threshold(t),
@@ -179,13 +195,16 @@ fn run_compress(a: &CompressArgs) -> Result<(), String> {
     Ok(())
 }
 
-#[derive(Clone, Copy, ValueEnum)]
+#[derive(Clone, Copy, ValueEnum, PartialEq)]
 enum MethodArg {
     Raycast,
     Standard,
     Fast,
     Complete,
     Intermediate,
+    /// Wavelet splatting of a .hwv file (--input) or of the volume
+    /// compressed on the fly (--wavelet, --levels, --threshold/--keep).
+    Wavelet,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -223,9 +242,29 @@ struct RenderArgs {
     #[arg(long, default_value = "ripples:41")]
     phantom: String,
     /// A volume file instead of the phantom: .nii, .nii.gz, .hdr/.img,
-    /// .nrrd, .nhdr, .mhd/.mha, .npy, or raw with --dims and --type.
+    /// .nrrd, .nhdr, .mhd/.mha, .npy, or raw with --dims and --type; with
+    /// --method wavelet also a compressed .hwv (rendered in place).
     #[arg(long)]
     input: Option<PathBuf>,
+    /// --method wavelet on a volume: compress it on the fly with this
+    /// family (haar, daub4, bspline2, bspline3, bspline4).
+    #[arg(long, default_value = "bspline2")]
+    wavelet: String,
+    /// --method wavelet on a volume: decomposition levels.
+    #[arg(long, default_value_t = 3)]
+    levels: u32,
+    /// --method wavelet on a volume: drop details below this magnitude.
+    #[arg(long, default_value_t = 0.0)]
+    threshold: f64,
+    /// --method wavelet on a volume: keep at most this fraction instead.
+    #[arg(long)]
+    keep: Option<f64>,
+    /// --method wavelet: leave out the finest L detail levels.
+    #[arg(long, default_value_t = 0)]
+    lod_drop: u32,
+    /// --method wavelet: render only this detail level (0 = coarsest).
+    #[arg(long)]
+    band: Option<u32>,
     /// Raw files: dimensions X,Y,Z.
     #[arg(long)]
     dims: Option<String>,
@@ -418,7 +457,9 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 /// run it. `render` and `tradeoff` both start from one.
 struct Job {
     scene: Scene,
-    loaded: files::Loaded,
+    loaded: Option<files::Loaded>,
+    /// The wavelet volume (`--method wavelet`): `.hwv` bytes.
+    coded: Option<Vec<u8>>,
     window: Option<(f32, f32)>,
     boundary: Boundary,
     threads: usize,
@@ -427,7 +468,14 @@ struct Job {
 
 impl Job {
     fn new(a: &RenderArgs) -> Result<Job, String> {
-        let loaded = load_input(a)?;
+        let hwv = a
+            .input
+            .as_ref()
+            .filter(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("hwv")));
+        let loaded = match hwv {
+            Some(_) => None,
+            None => Some(load_input(a)?),
+        };
         let (width, height) = parse_size(&a.size)?;
         let tf = match &a.tf {
             Some(spec) => load_tf(spec)?,
@@ -477,9 +525,10 @@ impl Job {
         } else {
             a.threads
         };
-        Ok(Job {
+        let mut job = Job {
             scene,
             loaded,
+            coded: None,
             window,
             boundary: match a.boundary {
                 BoundaryArg::Zero => Boundary::Zero,
@@ -487,27 +536,58 @@ impl Job {
             },
             threads,
             tile_rows: a.tile_rows,
-        })
+        };
+        if let Some(path) = hwv {
+            if a.method != MethodArg::Wavelet {
+                return Err(format!(
+                    "{}: a compressed volume renders with --method wavelet",
+                    path.display()
+                ));
+            }
+            let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            Sparse::parse(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+            job.coded = Some(bytes);
+        } else if a.method == MethodArg::Wavelet {
+            job.coded = Some(job.compress(a)?);
+        }
+        if let Some(bytes) = &job.coded {
+            let c = Sparse::parse(bytes).map_err(|e| e.to_string())?;
+            job.scene.wavelet = Some(Levels {
+                wavelet: c.wavelet(),
+                levels: c.levels(),
+                lod_drop: a.lod_drop,
+                band: a.band,
+            });
+        }
+        Ok(job)
+    }
+
+    /// Compresses the loaded volume's densities for `--method wavelet`.
+    fn compress(&self, a: &RenderArgs) -> Result<Vec<u8>, String> {
+        let l = self.loaded.as_ref().ok_or("nothing to compress")?;
+        let (dims, data) = (l.dims, l.densities(self.window)?);
+        let w = wavelets::parse_wavelet(&a.wavelet)?;
+        let how = match a.keep {
+            Some(f) => wavelets::Drop::Keep(f),
+            None => wavelets::Drop::Threshold(a.threshold),
+        };
+        let (bytes, r) = wavelets::compress(dims, &data, w, a.levels, how)?;
+        eprintln!(
+            "compressed on the fly: kept {} of {} coefficients ({:.2} %), mean error {:.2e}",
+            r.kept,
+            r.total,
+            100.0 * r.retained,
+            r.mean_abs_error
+        );
+        Ok(bytes)
     }
 
     fn volume(&self) -> Result<Volume<'_>, String> {
-        let l = &self.loaded;
-        let samples = match &l.data {
-            files::Data::U8(v) => Samples::U8(v),
-            files::Data::U16(v) => Samples::U16(v),
-            files::Data::F32(v) => Samples::F32(v),
-        };
-        let mut vol = Volume::new(samples, l.dims)
-            .and_then(|v| v.with_spacing(l.spacing))
-            .map_err(|e| e.to_string())?;
-        if matches!(l.data, files::Data::F32(_)) {
-            let (lo, hi) = self.window.unwrap_or(l.range);
-            let (lo, hi) = if hi > lo { (lo, hi) } else { (lo, lo + 1.0) };
-            vol = vol
-                .with_window(lo, hi)
-                .map_err(|e| format!("--window: {e}"))?;
-        }
-        Ok(vol.with_boundary(self.boundary))
+        let l = self
+            .loaded
+            .as_ref()
+            .ok_or("a compressed .hwv volume renders only with --method wavelet")?;
+        Ok(l.volume(self.window)?.with_boundary(self.boundary))
     }
 
     /// Renders `scene` `repeat` times; the last frame, the sorted times and
@@ -518,9 +598,20 @@ impl Job {
         numeric: Numeric,
         repeat: u32,
     ) -> Result<(Rendered, Vec<f64>, Plan), String> {
-        let vol = self.volume()?;
-        let plan =
-            Plan::new(scene, vol.dims(), vol.spacing()).map_err(|e| format!("scene: {e}"))?;
+        let input: Input = match (&self.coded, scene.method) {
+            (Some(bytes), Method::Wavelet) => {
+                Sparse::parse(bytes).map_err(|e| e.to_string())?.into()
+            }
+            _ => self.volume()?.into(),
+        };
+        let (dims, spacing) = match input {
+            Input::Volume(v) => (v.dims(), v.spacing()),
+            Input::Wavelet(c) => (
+                c.dims(),
+                self.loaded.as_ref().map_or([1.0; 3], |l| l.spacing),
+            ),
+        };
+        let plan = Plan::new(scene, dims, spacing).map_err(|e| format!("scene: {e}"))?;
         let rows = if self.tile_rows == 0 {
             scene.height.div_ceil(self.threads as u32)
         } else {
@@ -530,7 +621,7 @@ impl Job {
         let mut times = Vec::new();
         let mut last = None;
         for _ in 0..repeat.max(1) {
-            let r = render_as(numeric, &plan, vol, &tiles, self.threads)
+            let r = render_as(numeric, &plan, input, &tiles, self.threads)
                 .map_err(|e| format!("render: {e}"))?;
             times.push(r.time_ms);
             last = Some(r);
@@ -547,6 +638,7 @@ fn method_of(m: MethodArg) -> Method {
         MethodArg::Fast => Method::Fast,
         MethodArg::Complete => Method::Complete,
         MethodArg::Intermediate => Method::Intermediate,
+        MethodArg::Wavelet => Method::Wavelet,
     }
 }
 
