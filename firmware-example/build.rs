@@ -16,18 +16,24 @@ fn main() {
     println!("cargo:rerun-if-changed=memory.x");
     println!("cargo:rerun-if-changed=src/scenes.rs");
 
-    let scene = scenes::ripples_scene();
-    let plan = hisplat_core::Plan::new(&scene, [scenes::N; 3], [1.0; 3]).expect("scene plans");
-    let mem = plan
-        .memory(scenes::SIZE, scenes::TILE_ROWS)
-        .expect("memory");
+    println!("cargo:rerun-if-changed=src/ripples32.hwv");
+    // One pair of buffers serves every scene: the larger of each.
+    let mem = [scenes::ripples_scene(), scenes::wavelet_scene()].map(|scene| {
+        let plan =
+            hisplat_core::Plan::new(&scene, [scenes::N; 3], [1.0; 3]).expect("scene plans");
+        plan.memory(scenes::SIZE, scenes::TILE_ROWS)
+            .expect("memory")
+    });
+    let (tables, work) = (
+        mem.iter().map(|m| m.tables()).max().unwrap(),
+        mem.iter().map(|m| m.work()).max().unwrap(),
+    );
     fs::write(
         out.join("sizes.rs"),
         format!(
-            "/// Shared tables of the ripples scene (elements).\npub const TABLES: usize = {};\n\
+            "/// Shared tables of the largest scene (elements).\npub const TABLES: usize = {};\n\
              /// One tile's work buffer (elements).\npub const WORK: usize = {};\n",
-            mem.tables(),
-            mem.work()
+            tables, work
         ),
     )
     .unwrap();

@@ -8,7 +8,10 @@ use embedded_graphics_core::pixelcolor::raw::RawU16;
 use embedded_graphics_core::pixelcolor::{Rgb565, Rgb888};
 use embedded_graphics_core::prelude::RawData;
 use hisplat_core::{to_rgb8, Fast32, Frame, Num, Plan, Rect, Samples, Stats, Volume, Q16};
+use hisplat_core::sparse::Sparse;
+use hisplat_core::wavelet::Wavelet;
 use hisplat_host::scene::reference_of;
+use hisplat_host::wavelets::{compress, Drop};
 
 #[allow(dead_code)]
 mod scenes {
@@ -25,12 +28,21 @@ fn render_image<N: Num>(name: &str) -> (String, Vec<u8>) {
     let mut volume = vec![0u8; scenes::N * scenes::N * scenes::N];
     scenes::ripples_u8(&mut volume);
     let vol = Volume::new(Samples::U8(&volume), [scenes::N; 3]).unwrap();
-    let scene = scenes::ripples_scene();
+    let wavelet = name.starts_with("c ");
+    let scene = if wavelet {
+        scenes::wavelet_scene()
+    } else {
+        scenes::ripples_scene()
+    };
     let plan = Plan::new(&scene, vol.dims(), vol.spacing()).unwrap();
     let m = plan.memory(scenes::SIZE, scenes::TILE_ROWS).unwrap();
     let mut tables = vec![N::ZERO; m.tables()];
     let mut work = vec![N::ZERO; m.work()];
-    let frame = Frame::new(&plan, vol, &mut tables).unwrap();
+    let frame = if wavelet {
+        Frame::wavelet(&plan, Sparse::parse(scenes::HWV).unwrap(), &mut tables).unwrap()
+    } else {
+        Frame::new(&plan, vol, &mut tables).unwrap()
+    };
     let mut fb = vec![0u16; (scenes::SIZE * scenes::SIZE) as usize];
     let mut rgb = vec![0u8; 3 * fb.len()];
     let mut stats = Stats {
@@ -74,7 +86,22 @@ fn host_renders_the_bytes_the_firmware_printed() {
         lines.next(),
         Some(render::<Fast32>("b' (complete, tent, f32 + micromath)").as_str())
     );
+    assert_eq!(
+        lines.next(),
+        Some(render::<Q16>("c (wavelet from flash, fixed)").as_str())
+    );
     assert_eq!(lines.next(), None, "every firmware scene is checked");
+}
+
+/// Scene (c)'s flash image is what the host's `compress` writes, so the
+/// committed bytes cannot drift from the code.
+#[test]
+fn the_flash_volume_is_the_hosts_compression() {
+    let p = hisplat_host::phantom::ripples(32);
+    let data: Vec<f64> = p.data.iter().map(|&v| v as f64).collect();
+    let (bytes, r) = compress(p.dims, &data, Wavelet::BSpline2, 3, Drop::Keep(0.05)).unwrap();
+    assert!(r.retained <= 0.05);
+    assert!(bytes == scenes::HWV, "re-run the command in scenes::HWV's docs");
 }
 
 /// The math-backend trade of the firmware scene, measured on the host (the

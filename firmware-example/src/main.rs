@@ -19,7 +19,10 @@ use embedded_graphics_core::pixelcolor::raw::RawU16;
 use embedded_graphics_core::pixelcolor::Rgb565;
 use embedded_graphics_core::prelude::RawData;
 use embedded_graphics_core::Pixel;
-use hisplat_core::{draw_tile, Fast32, Frame, Num, Plan, Rect, Samples, Stats, Volume, Q16};
+use hisplat_core::sparse::Sparse;
+use hisplat_core::{
+    draw_tile, Error, Fast32, Frame, Num, Plan, Rect, Samples, Scene, Stats, Volume, Q16,
+};
 use panic_semihosting as _;
 
 mod scenes;
@@ -27,7 +30,7 @@ mod sizes {
     include!(concat!(env!("OUT_DIR"), "/sizes.rs"));
 }
 
-use scenes::{N, SIZE, TILE_ROWS};
+use scenes::{N as N_SIDE, SIZE, TILE_ROWS};
 
 /// A framebuffer display: the same `DrawTarget` a real panel driver offers.
 struct Framebuffer {
@@ -117,22 +120,26 @@ fn stack_high_water() -> usize {
     top - a
 }
 
-/// Renders one frame tile by tile; returns statistics and ticks.
+/// The value, or a reported failure of `what`.
+fn ok<T>(what: &str, r: Result<T, Error>) -> T {
+    r.unwrap_or_else(|e| fail(what, e))
+}
+
+/// Renders one frame of `scene` tile by tile — over the volume samples, or
+/// the compressed coefficients read in place from flash; returns statistics
+/// and ticks (planning and tables included).
 fn render<N: Num>(
-    vol: Volume,
+    scene: &Scene,
+    input: Result<Volume, Sparse>,
     tables: &mut [N],
     work: &mut [N],
     fb: &mut Framebuffer,
 ) -> (Stats, u64) {
-    let scene = scenes::ripples_scene();
     let start = ticks();
-    let plan = match Plan::new(&scene, vol.dims(), vol.spacing()) {
-        Ok(p) => p,
-        Err(e) => fail("plan", e),
-    };
-    let frame = match Frame::new(&plan, vol, tables) {
-        Ok(f) => f,
-        Err(e) => fail("tables", e),
+    let plan = ok("plan", Plan::new(scene, [N_SIDE; 3], [1.0; 3]));
+    let frame = match input {
+        Ok(vol) => ok("tables", Frame::new(&plan, vol, tables)),
+        Err(coeffs) => ok("tables", Frame::wavelet(&plan, coeffs, tables)),
     };
     let mut stats = Stats {
         saturations: frame.setup_saturations() as u64,
@@ -188,20 +195,19 @@ fn main() -> ! {
     let per_tick = (2 * n as u64 + (ticks() - t0) / 2) / (ticks() - t0);
     hprintln!("calibration: {} instructions per SysTick tick", per_tick);
 
-    let volume = cortex_m::singleton!(: [u8; N * N * N] = [0; N * N * N]).unwrap();
+    let volume = cortex_m::singleton!(: [u8; N_SIDE * N_SIDE * N_SIDE] = [0; N_SIDE * N_SIDE * N_SIDE]).unwrap();
     let fb = cortex_m::singleton!(: [u16; (SIZE * SIZE) as usize] = [0; (SIZE * SIZE) as usize])
         .unwrap();
     let mut fb = Framebuffer { px: fb };
     let t0 = ticks();
     scenes::ripples_u8(volume);
     let gen = ticks() - t0;
-    let vol = match Volume::new(Samples::U8(volume), [N; 3]) {
-        Ok(v) => v,
-        Err(e) => fail("volume", e),
-    };
+    let vol = ok("volume", Volume::new(Samples::U8(volume), [N_SIDE; 3]));
+    let coeffs = ok("flash volume", Sparse::parse(scenes::HWV));
+    let scene = scenes::ripples_scene();
     hprintln!(
         "hisplat firmware: ripples {}^3 generated in {} instructions; tables {} + work {} elements",
-        N,
+        N_SIDE,
         gen * per_tick,
         sizes::TABLES,
         sizes::WORK
@@ -209,19 +215,25 @@ fn main() -> ! {
 
     let tables = cortex_m::singleton!(: [Q16; sizes::TABLES] = [Q16::ZERO; sizes::TABLES]).unwrap();
     let work = cortex_m::singleton!(: [Q16; sizes::WORK] = [Q16::ZERO; sizes::WORK]).unwrap();
-    let (s, t) = render::<Q16>(vol, tables, work, &mut fb);
+    let (s, t) = render::<Q16>(&scene, Ok(vol), tables, work, &mut fb);
     report("a (complete, tent, fixed)", &fb, s, t * per_tick);
 
     let tables = cortex_m::singleton!(: [f32; sizes::TABLES] = [0.0; sizes::TABLES]).unwrap();
     let work = cortex_m::singleton!(: [f32; sizes::WORK] = [0.0; sizes::WORK]).unwrap();
-    let (s, t) = render::<f32>(vol, tables, work, &mut fb);
+    let (s, t) = render::<f32>(&scene, Ok(vol), tables, work, &mut fb);
     report("b (complete, tent, f32)", &fb, s, t * per_tick);
 
     let tables =
         cortex_m::singleton!(: [Fast32; sizes::TABLES] = [Fast32(0.0); sizes::TABLES]).unwrap();
     let work = cortex_m::singleton!(: [Fast32; sizes::WORK] = [Fast32(0.0); sizes::WORK]).unwrap();
-    let (s, t) = render::<Fast32>(vol, tables, work, &mut fb);
+    let (s, t) = render::<Fast32>(&scene, Ok(vol), tables, work, &mut fb);
     report("b' (complete, tent, f32 + micromath)", &fb, s, t * per_tick);
+
+    let tables = cortex_m::singleton!(: [Q16; sizes::TABLES] = [Q16::ZERO; sizes::TABLES]).unwrap();
+    let work = cortex_m::singleton!(: [Q16; sizes::WORK] = [Q16::ZERO; sizes::WORK]).unwrap();
+    let wavelet = scenes::wavelet_scene();
+    let (s, t) = render::<Q16>(&wavelet, Err(coeffs), tables, work, &mut fb);
+    report("c (wavelet from flash, fixed)", &fb, s, t * per_tick);
 
     hprintln!("stack high-water mark: {} bytes", stack_high_water());
     debug::exit(debug::EXIT_SUCCESS);

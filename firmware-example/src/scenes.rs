@@ -3,7 +3,8 @@
 // plan) and the host's bit-exactness test (`tests/firmware.rs`), so all three
 // describe the same frames. Only `hisplat_core` and `libm` are used.
 
-use hisplat_core::{Camera, ControlPoint, Method, Scene, Shading, TransferFunction};
+use hisplat_core::wavelet::Wavelet;
+use hisplat_core::{Camera, ControlPoint, Levels, Method, Scene, Shading, TransferFunction};
 
 /// Image side (Rgb565 framebuffer).
 pub const SIZE: u32 = 128;
@@ -53,6 +54,20 @@ pub fn ripples_scene() -> Scene {
     };
     s.shading = Some(Shading::default());
     s.lut_len = 256;
+    s
+}
+
+/// Scene (c)'s volume in flash: the host's ripples 32³ phantom compressed
+/// to 5 % of its B-spline (m = 2) coefficients over three levels, written by
+/// `hisplat compress --phantom ripples:32 --wavelet bspline2 --levels 3
+/// --keep 0.05 -o firmware-example/src/ripples32.hwv`.
+pub const HWV: &[u8] = include_bytes!("ripples32.hwv");
+
+/// Scene (c): wavelet splatting of [`HWV`] in place, otherwise scene (a).
+pub fn wavelet_scene() -> Scene {
+    let mut s = ripples_scene();
+    s.method = Method::Wavelet;
+    s.wavelet = Some(Levels::all(Wavelet::BSpline2, 3));
     s
 }
 
