@@ -19,8 +19,7 @@ fn main() {
     println!("cargo:rerun-if-changed=src/ripples32.hwv");
     // One pair of buffers serves every scene: the larger of each.
     let mem = [scenes::ripples_scene(), scenes::wavelet_scene()].map(|scene| {
-        let plan =
-            hisplat_core::Plan::new(&scene, [scenes::N; 3], [1.0; 3]).expect("scene plans");
+        let plan = hisplat_core::Plan::new(&scene, [scenes::N; 3], [1.0; 3]).expect("scene plans");
         plan.memory(scenes::SIZE, scenes::TILE_ROWS)
             .expect("memory")
     });

@@ -7,9 +7,9 @@
 use embedded_graphics_core::pixelcolor::raw::RawU16;
 use embedded_graphics_core::pixelcolor::{Rgb565, Rgb888};
 use embedded_graphics_core::prelude::RawData;
-use hisplat_core::{to_rgb8, Fast32, Frame, Num, Plan, Rect, Samples, Stats, Volume, Q16};
 use hisplat_core::sparse::Sparse;
 use hisplat_core::wavelet::Wavelet;
+use hisplat_core::{to_rgb8, Fast32, Frame, Num, Plan, Rect, Samples, Stats, Volume, Q16};
 use hisplat_host::scene::reference_of;
 use hisplat_host::wavelets::{compress, Drop};
 
@@ -101,7 +101,10 @@ fn the_flash_volume_is_the_hosts_compression() {
     let data: Vec<f64> = p.data.iter().map(|&v| v as f64).collect();
     let (bytes, r) = compress(p.dims, &data, Wavelet::BSpline2, 3, Drop::Keep(0.05)).unwrap();
     assert!(r.retained <= 0.05);
-    assert!(bytes == scenes::HWV, "re-run the command in scenes::HWV's docs");
+    assert!(
+        bytes == scenes::HWV,
+        "re-run the command in scenes::HWV's docs"
+    );
 }
 
 /// The math-backend trade of the firmware scene, measured on the host (the

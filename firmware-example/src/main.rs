@@ -195,7 +195,9 @@ fn main() -> ! {
     let per_tick = (2 * n as u64 + (ticks() - t0) / 2) / (ticks() - t0);
     hprintln!("calibration: {} instructions per SysTick tick", per_tick);
 
-    let volume = cortex_m::singleton!(: [u8; N_SIDE * N_SIDE * N_SIDE] = [0; N_SIDE * N_SIDE * N_SIDE]).unwrap();
+    let volume =
+        cortex_m::singleton!(: [u8; N_SIDE * N_SIDE * N_SIDE] = [0; N_SIDE * N_SIDE * N_SIDE])
+            .unwrap();
     let fb = cortex_m::singleton!(: [u16; (SIZE * SIZE) as usize] = [0; (SIZE * SIZE) as usize])
         .unwrap();
     let mut fb = Framebuffer { px: fb };
