@@ -17,8 +17,9 @@ python3 - <<'PY'
 import nibabel, numpy as np
 v = np.asarray(nibabel.load("data/mni.nii.gz").dataobj)  # (x, y, z)
 c = v[2:194, 4:228, 2:186]
-# .npy in C order with shape (nz, ny, nx): x fastest, the volume order.
-np.save("data/mni-crop.npy", np.ascontiguousarray(c.transpose(2, 1, 0)).astype(np.uint8))
+# .npy (float32: the reader takes float arrays) in C order with shape
+# (nz, ny, nx): x fastest, the volume order.
+np.save("data/mni-crop.npy", np.ascontiguousarray(c.transpose(2, 1, 0)).astype(np.float32))
 print("data/mni.nii.gz", v.shape, "data/mni-crop.npy", c.shape)
 PY
 rm -rf "$tmp"
