@@ -11,19 +11,16 @@ use hisplat_core::wavelet::{decompose, scratch_len};
 use hisplat_core::{
     Boundary, Kernel, Levels, Method, Num, Plan, Samples, Scene, Splat, Volume, Q16,
 };
+use hisplat_host::phantom::Phantom;
 use hisplat_host::wavelets::{compress, decode, Drop};
 use hisplat_host::{bands, render, Rendered};
 
 /// The ripples phantom (32³) compressed with `w` over `levels` levels.
-fn coded(w: Wavelet, levels: u32, how: Drop) -> (phantom_data::Ph, Vec<u8>) {
+fn coded(w: Wavelet, levels: u32, how: Drop) -> (Phantom, Vec<u8>) {
     let p = ripples(32);
     let data: Vec<f64> = p.data.iter().map(|&v| v as f64).collect();
     let (bytes, _) = compress(p.dims, &data, w, levels, how).unwrap();
     (p, bytes)
-}
-
-mod phantom_data {
-    pub type Ph = hisplat_host::phantom::Phantom;
 }
 
 fn scene(method: Method, kernel: Kernel, view: (f64, f64, f64)) -> Scene {
@@ -41,7 +38,7 @@ fn wavelet_render<N: Num>(s: &Scene, bytes: &[u8], lv: Levels, tiles: u32) -> Re
     render::<N>(&plan, c, &bands(s.width, s.height, tiles), THREADS).unwrap()
 }
 
-fn complete_render<N: Num>(s: &Scene, p: &phantom_data::Ph) -> Rendered {
+fn complete_render<N: Num>(s: &Scene, p: &Phantom) -> Rendered {
     let mut s = s.clone();
     s.method = Method::Complete;
     let vol = Volume::new(Samples::F32(&p.data), p.dims)

@@ -138,7 +138,19 @@ impl<N: Num> Slots<'_, N> {
         let slot = q % self.ring;
         let region = density_region(f, tile, q);
         let t = taps::<N>(plan, f.ztable, plan.plane_index(q), sat);
-        let out = &mut self.sheets[slot * self.slot_len..][..self.slot_len];
+        let slot_buf = &mut self.sheets[slot * self.slot_len..][..self.slot_len];
+        // Every reconstruction adds into a cleared sheet of exactly the
+        // region. The plan sizes the slot for the largest region; a shorter
+        // one is a bug upstream, answered with an empty sheet, not a panic.
+        let Some(out) = slot_buf.get_mut(..region.width() * region.height()) else {
+            self.regions[slot] = Region::EMPTY;
+            return;
+        };
+        out.fill(N::ZERO);
+        self.regions[slot] = region;
+        if region.is_empty() {
+            return;
+        }
         match (&f.source, plan.pyramid.as_ref()) {
             (Source::Samples(vol), _) => {
                 reconstruct(plan, vol, f.footprint, &t, region, out, scratch, stats)
@@ -151,9 +163,8 @@ impl<N: Num> Slots<'_, N> {
                     octree::reconstruct(plan, sh, tables, coeffs, &t, region, out, stats)
                 }
             },
-            (Source::Wavelet { .. }, None) => out.fill(N::ZERO),
+            (Source::Wavelet { .. }, None) => {}
         }
-        self.regions[slot] = region;
     }
 
     fn get(&self, q: usize) -> Sheet<'_, N> {

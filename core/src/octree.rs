@@ -15,8 +15,10 @@ use crate::footprint::Taps;
 use crate::num::Num;
 use crate::plan::{Plan, Region};
 use crate::pyramid::{Shape, Tables, Weights};
+use crate::sheet::voxel_range;
 use crate::sparse::Sparse;
 use crate::stats::Stats;
+use crate::volume::Boundary;
 
 /// A traversal frame: a node (grid, unwrapped position per volume axis)
 /// and the next child to visit.
@@ -39,8 +41,8 @@ struct Ctx<'a, N> {
     region: Region,
 }
 
-/// Reconstructs plane `taps` of the wavelet volume over `region` into
-/// `out` (row-major, `region.width()` a row).
+/// Adds plane `taps` of the wavelet volume over the non-empty `region`
+/// into the cleared `out` (row-major, `region.width()` a row).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn reconstruct<N: Num>(
     plan: &Plan,
@@ -52,24 +54,15 @@ pub(crate) fn reconstruct<N: Num>(
     out: &mut [N],
     stats: &mut Stats,
 ) {
-    let (w, h) = (region.width(), region.height());
-    let Some(out) = out.get_mut(..w * h) else {
-        return;
-    };
-    out.fill(N::ZERO);
-    if region.is_empty() || taps.len == 0 {
+    if taps.len == 0 {
         return;
     }
     let mut sat = 0u32;
     let weights = Weights::new(sh, &tabs.filters, taps, &mut sat);
     let ax = plan.axes;
-    // Voxels whose kernel footprint reaches the region's samples.
-    let voxels = |lo: i64, hi: i64| {
-        (
-            (lo - sh.half + sh.k - 1).div_euclid(sh.k),
-            (hi + sh.half).div_euclid(sh.k),
-        )
-    };
+    // Voxels whose kernel footprint reaches the region's samples (every
+    // periodic image: the range is not clipped).
+    let voxels = |lo, hi| voxel_range(lo, hi, sh.half, sh.k, 0, Boundary::Periodic);
     let mut reach = [(0, -1); 3];
     reach[ax.a] = (taps.first, taps.first + taps.len as i64 - 1);
     reach[ax.b] = voxels(region.m0, region.m1);

@@ -68,7 +68,14 @@ impl<N: Num> Sheet<'_, N> {
 }
 
 /// The voxels along one sheet axis whose footprints reach samples `lo..=hi`.
-fn voxel_range(lo: i64, hi: i64, half: i64, k: i64, n: usize, boundary: Boundary) -> (i64, i64) {
+pub(crate) fn voxel_range(
+    lo: i64,
+    hi: i64,
+    half: i64,
+    k: i64,
+    n: usize,
+    boundary: Boundary,
+) -> (i64, i64) {
     let first = (lo - half + k - 1).div_euclid(k);
     let last = (hi + half).div_euclid(k);
     match boundary {
@@ -84,9 +91,10 @@ fn footprint(i: i64, half: i64, k: i64, lo: i64, hi: i64) -> (i64, i64) {
     ((i * k - half).max(lo), (i * k + half).min(hi))
 }
 
-/// Reconstructs the plane with slice weights `taps` over `region` into
-/// `out[..region.width() * region.height()]`. `values` is the 1D footprint
-/// table; `scratch` holds the separable path's intermediate results.
+/// Adds the plane with slice weights `taps` over the non-empty `region`
+/// into the cleared `out` (`region.width() * region.height()` samples).
+/// `values` is the 1D footprint table; `scratch` holds the separable path's
+/// intermediate results.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn reconstruct<N: Num>(
     plan: &Plan,
@@ -99,15 +107,6 @@ pub(crate) fn reconstruct<N: Num>(
     stats: &mut Stats,
 ) {
     let (w, h) = (region.width(), region.height());
-    // The plan sizes every buffer for the largest region; a shorter one is
-    // a bug upstream, answered with an empty sheet rather than a panic.
-    let Some(out) = out.get_mut(..w * h) else {
-        return;
-    };
-    out.fill(N::ZERO);
-    if region.is_empty() {
-        return;
-    }
     let ax = plan.axes;
     let k = plan.k as i64;
     let half = plan.half_width as i64;

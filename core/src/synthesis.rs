@@ -99,8 +99,8 @@ pub(crate) fn scratch_len(sh: &Shape, table_len: usize, dens: [usize; 2]) -> usi
     Split::new(sh, &sizes, dens[1]).total()
 }
 
-/// Reconstructs plane `taps` of the wavelet volume over `region` into
-/// `out` (row-major, `region.width()` a row).
+/// Adds plane `taps` of the wavelet volume over the non-empty `region`
+/// into the cleared `out` (row-major, `region.width()` a row).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn reconstruct<N: Num>(
     plan: &Plan,
@@ -113,14 +113,7 @@ pub(crate) fn reconstruct<N: Num>(
     scratch: &mut [N],
     stats: &mut Stats,
 ) {
-    let (w, h) = (region.width(), region.height());
-    let Some(out) = out.get_mut(..w * h) else {
-        return;
-    };
-    out.fill(N::ZERO);
-    if region.is_empty() {
-        return;
-    }
+    let h = region.height();
     let mut sat = 0u32;
     let table = tabs.table(sh, sh.fin, PHI);
     let r = ranges(sh, table.len(), region);
