@@ -163,7 +163,7 @@ impl<N: Num> Slots<'_, N> {
                     octree::reconstruct(plan, sh, tables, coeffs, &t, region, out, stats)
                 }
             },
-            (Source::Wavelet { .. }, None) => {}
+            (Source::Wavelet { .. }, None) | (Source::Field(_), _) => {}
         }
     }
 

@@ -81,6 +81,7 @@
 mod camera;
 pub mod compress;
 mod error;
+mod field;
 mod footprint;
 mod highres;
 mod kernel;
@@ -104,6 +105,7 @@ pub mod wavelet;
 
 pub use camera::{Basis, Camera};
 pub use error::{Buffer, Error};
+pub use field::Field;
 pub use footprint::MAX_TAPS;
 pub use kernel::{Kernel, MAX_RADIUS};
 pub use num::{Fast32, Num, Q16};

@@ -112,8 +112,10 @@ fn ray<N: Num>(f: &Frame<N>, px: u32, py: u32, acc: &mut [N], stats: &mut Stats,
 
 /// The reconstructed density at index position `p`: `Σ d h(x-i) h(y-j) h(z-k)`.
 fn density<N: Num>(f: &Frame<N>, p: [f64; 3], sat: &mut u32) -> N {
-    let Source::Samples(vol) = &f.source else {
-        return N::ZERO; // the plan routes wavelet volumes elsewhere
+    let vol = match &f.source {
+        Source::Samples(vol) => vol,
+        Source::Field(field) => return N::from_f64(field.density(p), sat),
+        Source::Wavelet { .. } => return N::ZERO, // the plan routes these elsewhere
     };
     let kernel = f.plan.scene.kernel;
     let r = kernel.radius();

@@ -1,6 +1,7 @@
 //! A frame: the shared tables built once, then any number of tiles.
 
 use crate::error::{check_len, Buffer, Error};
+use crate::field::Field;
 use crate::footprint;
 use crate::num::Num;
 use crate::plan::{Method, Plan, Rect};
@@ -18,10 +19,19 @@ use crate::{highres, raycast, standard};
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum Source<'a, N> {
     Samples(Volume<'a>),
+    /// A closed-form field (ray casting only).
+    Field(&'a dyn Field),
     Wavelet {
         coeffs: Sparse<'a>,
         tables: Tables<'a, N>,
     },
+}
+
+/// What the caller handed to a frame's constructor.
+enum Given<'a> {
+    Samples(Volume<'a>),
+    Field(&'a dyn Field),
+    Coeffs(Sparse<'a>),
 }
 
 /// One frame of a plan over a volume: the transfer-function table and the
@@ -53,7 +63,17 @@ impl<'a, N: Num> Frame<'a, N> {
                 "a wavelet plan renders coefficients (Frame::wavelet)",
             ));
         }
-        Self::build(plan, Some(vol), None, tables)
+        Self::build(plan, Given::Samples(vol), tables)
+    }
+
+    /// Like [`Frame::new`], for a [`Method::Raycast`] plan over a
+    /// closed-form [`Field`] on the plan's box (a reference that is not
+    /// limited by the samples).
+    pub fn field(plan: &'a Plan, field: &'a dyn Field, tables: &'a mut [N]) -> Result<Self, Error> {
+        if plan.scene.method != Method::Raycast {
+            return Err(Error::BadParameter("a field is rendered by ray casting"));
+        }
+        Self::build(plan, Given::Field(field), tables)
     }
 
     /// Like [`Frame::new`], for a [`Method::Wavelet`] plan over compressed
@@ -69,15 +89,10 @@ impl<'a, N: Num> Frame<'a, N> {
                 "the coefficients do not match the wavelet plan",
             ));
         }
-        Self::build(plan, None, Some(coeffs), tables)
+        Self::build(plan, Given::Coeffs(coeffs), tables)
     }
 
-    fn build(
-        plan: &'a Plan,
-        vol: Option<Volume<'a>>,
-        coeffs: Option<Sparse<'a>>,
-        tables: &'a mut [N],
-    ) -> Result<Self, Error> {
+    fn build(plan: &'a Plan, given: Given<'a>, tables: &'a mut [N]) -> Result<Self, Error> {
         let mem = plan.memory(1, 1)?;
         check_len(Buffer::Tables, mem.tables(), tables.len())?;
         let (lut_buf, rest) = tables.split_at_mut(mem.lut);
@@ -126,14 +141,17 @@ impl<'a, N: Num> Frame<'a, N> {
             (Some(sh), true) => Some(Light::new(plan, sh, &mut sat)),
             _ => None,
         };
-        let source = match (vol, coeffs, &plan.pyramid, &s.wavelet) {
-            (Some(vol), ..) => Source::Samples(vol),
-            (None, Some(coeffs), Some(shape), Some(lv)) => {
+        let source = match (given, &plan.pyramid, &s.wavelet) {
+            (Given::Samples(vol), ..) => Source::Samples(vol),
+            (Given::Field(field), ..) => Source::Field(field),
+            (Given::Coeffs(coeffs), Some(shape), Some(lv)) => {
                 let bank = lv.wavelet.bank();
                 let tables = Tables::build(shape, &bank, fp, pyr_buf, &mut sat);
                 Source::Wavelet { coeffs, tables }
             }
-            _ => return Err(Error::BadParameter("a frame needs samples or coefficients")),
+            (Given::Coeffs(_), ..) => {
+                return Err(Error::BadParameter("a wavelet frame needs a wavelet plan"))
+            }
         };
         Ok(Frame {
             plan,

@@ -2,8 +2,10 @@
 
 use std::time::Instant;
 
+use rayon::prelude::*;
+
 use hisplat_core::sparse::Sparse;
-use hisplat_core::{to_rgb8, Error, Frame, Num, Plan, Rect, Stats, Volume};
+use hisplat_core::{to_rgb8, Error, Field, Frame, Num, Plan, Rect, Stats, Volume};
 
 use crate::image::Image;
 
@@ -19,6 +21,11 @@ pub enum Numeric {
     Fixed,
     /// 64-bit float (reference).
     F64,
+    /// 32-bit float with `micromath`'s approximate `exp` and `sqrt` (the
+    /// math backend a microcontroller may prefer to `libm`).
+    #[value(name = "f32-micromath")]
+    #[serde(rename = "f32-micromath")]
+    Micromath,
 }
 
 impl Numeric {
@@ -28,6 +35,7 @@ impl Numeric {
             Numeric::F32 => "f32",
             Numeric::Fixed => "fixed",
             Numeric::F64 => "f64",
+            Numeric::Micromath => "f32-micromath",
         }
     }
 }
@@ -53,6 +61,8 @@ pub enum Input<'a> {
     Volume(Volume<'a>),
     /// Wavelet coefficients, read in place.
     Wavelet(Sparse<'a>),
+    /// A closed-form field (ray casting only), e.g. the analytic ripples.
+    Field(&'a dyn Field),
 }
 
 impl<'a> From<Volume<'a>> for Input<'a> {
@@ -84,6 +94,18 @@ pub fn render<'a, N: Num>(
     tiles: &[Rect],
     threads: usize,
 ) -> Result<Rendered, Error> {
+    render_with::<N>(plan, input, tiles, threads, &|| {})
+}
+
+/// [`render`], calling `on_tile` after each tile (from the thread that
+/// rendered it), e.g. to advance a progress bar.
+pub fn render_with<'a, N: Num>(
+    plan: &Plan,
+    input: impl Into<Input<'a>>,
+    tiles: &[Rect],
+    threads: usize,
+    on_tile: &(dyn Fn() + Sync),
+) -> Result<Rendered, Error> {
     let start = Instant::now();
     let (w, h) = (plan.scene().width, plan.scene().height);
     let max_w = tiles.iter().map(|t| t.w).max().unwrap_or(1);
@@ -93,30 +115,27 @@ pub fn render<'a, N: Num>(
     let frame = match input.into() {
         Input::Volume(vol) => Frame::new(plan, vol, &mut tables)?,
         Input::Wavelet(c) => Frame::wavelet(plan, c, &mut tables)?,
+        Input::Field(f) => Frame::field(plan, f, &mut tables)?,
     };
-    let threads = threads.clamp(1, tiles.len().max(1));
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    type TileOut = (Rect, Vec<[f32; 3]>, Stats);
-    let results: Vec<Result<Vec<TileOut>, Error>> = std::thread::scope(|s| {
-        let handles: Vec<_> = (0..threads)
-            .map(|_| {
-                s.spawn(|| {
-                    let mut work = vec![N::ZERO; mem.work()];
-                    let mut out = Vec::new();
-                    loop {
-                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some(&tile) = tiles.get(i) else { break };
-                        let mut px = Vec::with_capacity(tile.area());
-                        let stats = frame.render_tile(tile, &mut work, |_, _, c| px.push(c))?;
-                        out.push((tile, px, stats));
-                    }
-                    Ok(out)
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().expect("render thread panicked"))
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.clamp(1, tiles.len().max(1)))
+        .build()
+        .map_err(|_| Error::BadParameter("cannot start the render threads"))?;
+    // Each worker keeps one work buffer for all the tiles it renders; the
+    // results come back in tile order whatever thread rendered them.
+    type TileOut = Result<(Vec<[f32; 3]>, Stats), Error>;
+    let results: Vec<TileOut> = pool.install(|| {
+        tiles
+            .par_iter()
+            .map_init(
+                || vec![N::ZERO; mem.work()],
+                |work, &tile| {
+                    let mut px = Vec::with_capacity(tile.area());
+                    let stats = frame.render_tile(tile, work, |_, _, c| px.push(c))?;
+                    on_tile();
+                    Ok((px, stats))
+                },
+            )
             .collect()
     });
     let mut linear = vec![[0f32; 3]; w as usize * h as usize];
@@ -124,13 +143,12 @@ pub fn render<'a, N: Num>(
         saturations: frame.setup_saturations() as u64,
         ..Stats::default()
     };
-    for r in results {
-        for (tile, px, s) in r? {
-            stats += s;
-            for (i, c) in px.into_iter().enumerate() {
-                let (x, y) = (tile.x + i as u32 % tile.w, tile.y + i as u32 / tile.w);
-                linear[(y * w + x) as usize] = c;
-            }
+    for (tile, r) in tiles.iter().zip(results) {
+        let (px, s) = r?;
+        stats += s;
+        for (i, c) in px.into_iter().enumerate() {
+            let (x, y) = (tile.x + i as u32 % tile.w, tile.y + i as u32 / tile.w);
+            linear[(y * w + x) as usize] = c;
         }
     }
     let time_ms = start.elapsed().as_secs_f64() * 1e3;
@@ -154,10 +172,25 @@ pub fn render_as<'a>(
     tiles: &[Rect],
     threads: usize,
 ) -> Result<Rendered, Error> {
+    render_as_with(numeric, plan, vol, tiles, threads, &|| {})
+}
+
+/// [`render_with`] in the numeric type chosen at run time.
+pub fn render_as_with<'a>(
+    numeric: Numeric,
+    plan: &Plan,
+    vol: impl Into<Input<'a>>,
+    tiles: &[Rect],
+    threads: usize,
+    on_tile: &(dyn Fn() + Sync),
+) -> Result<Rendered, Error> {
     let vol = vol.into();
     match numeric {
-        Numeric::F32 => render::<f32>(plan, vol, tiles, threads),
-        Numeric::Fixed => render::<hisplat_core::Q16>(plan, vol, tiles, threads),
-        Numeric::F64 => render::<f64>(plan, vol, tiles, threads),
+        Numeric::F32 => render_with::<f32>(plan, vol, tiles, threads, on_tile),
+        Numeric::Fixed => render_with::<hisplat_core::Q16>(plan, vol, tiles, threads, on_tile),
+        Numeric::F64 => render_with::<f64>(plan, vol, tiles, threads, on_tile),
+        Numeric::Micromath => {
+            render_with::<hisplat_core::Fast32>(plan, vol, tiles, threads, on_tile)
+        }
     }
 }

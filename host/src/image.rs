@@ -71,3 +71,30 @@ impl Image {
         })
     }
 }
+
+/// An image is a drawing surface for embedded-graphics (used for plots;
+/// pixels outside are ignored).
+impl embedded_graphics::draw_target::DrawTarget for Image {
+    type Color = embedded_graphics::pixelcolor::Rgb888;
+    type Error = core::convert::Infallible;
+
+    fn draw_iter<I>(&mut self, pixels: I) -> Result<(), Self::Error>
+    where
+        I: IntoIterator<Item = embedded_graphics::Pixel<Self::Color>>,
+    {
+        use embedded_graphics::pixelcolor::RgbColor;
+        for embedded_graphics::Pixel(p, c) in pixels {
+            if p.x >= 0 && p.y >= 0 && (p.x as u32) < self.width && (p.y as u32) < self.height {
+                let i = 3 * (p.y as usize * self.width as usize + p.x as usize);
+                self.rgb[i..i + 3].copy_from_slice(&[c.r(), c.g(), c.b()]);
+            }
+        }
+        Ok(())
+    }
+}
+
+impl embedded_graphics::geometry::OriginDimensions for Image {
+    fn size(&self) -> embedded_graphics::geometry::Size {
+        embedded_graphics::geometry::Size::new(self.width, self.height)
+    }
+}

@@ -12,6 +12,7 @@ pub mod image;
 pub mod metrics;
 pub mod npy;
 pub mod phantom;
+pub mod progress;
 pub mod scene;
 pub mod tradeoff;
 pub mod wavelets;

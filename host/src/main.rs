@@ -5,14 +5,14 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use hisplat_core::sparse::Sparse;
+use hisplat_core::wavelet::Wavelet;
 use hisplat_core::{
-    Boundary, Camera, Classify, Levels, Method, Plan, Scene, Shading, Splat, Volume,
+    Boundary, Camera, Classify, Kernel, Levels, Method, Plan, Scene, Shading, Splat, Volume,
 };
-use hisplat_host::frame::Input;
+use hisplat_host::frame::{render_as_with, Input};
+use hisplat_host::progress::Progress;
 use hisplat_host::scene::{kernel_name, load_tf, parse_kernel, parse_tf, reference_of, RIPPLES_TF};
-use hisplat_host::{
-    bands, compare, files, npy, phantom, render_as, wavelets, Image, Numeric, Rendered,
-};
+use hisplat_host::{bands, compare, files, npy, phantom, wavelets, Image, Numeric, Rendered};
 
 #[derive(Parser)]
 #[command(
@@ -464,6 +464,8 @@ struct Job {
     boundary: Boundary,
     threads: usize,
     tile_rows: u32,
+    /// The phantom's closed form, if it has one (ripples).
+    analytic: Option<phantom::RipplesField>,
 }
 
 impl Job {
@@ -536,6 +538,11 @@ impl Job {
             },
             threads,
             tile_rows: a.tile_rows,
+            analytic: a
+                .input
+                .is_none()
+                .then(|| phantom::field_by_name(&a.phantom))
+                .flatten(),
         };
         if let Some(path) = hwv {
             if a.method != MethodArg::Wavelet {
@@ -564,14 +571,23 @@ impl Job {
 
     /// Compresses the loaded volume's densities for `--method wavelet`.
     fn compress(&self, a: &RenderArgs) -> Result<Vec<u8>, String> {
-        let l = self.loaded.as_ref().ok_or("nothing to compress")?;
-        let (dims, data) = (l.dims, l.densities(self.window)?);
         let w = wavelets::parse_wavelet(&a.wavelet)?;
         let how = match a.keep {
             Some(f) => wavelets::Drop::Keep(f),
             None => wavelets::Drop::Threshold(a.threshold),
         };
-        let (bytes, r) = wavelets::compress(dims, &data, w, a.levels, how)?;
+        self.compress_with(w, a.levels, how)
+    }
+
+    fn compress_with(
+        &self,
+        w: Wavelet,
+        levels: u32,
+        how: wavelets::Drop,
+    ) -> Result<Vec<u8>, String> {
+        let l = self.loaded.as_ref().ok_or("nothing to compress")?;
+        let (dims, data) = (l.dims, l.densities(self.window)?);
+        let (bytes, r) = wavelets::compress(dims, &data, w, levels, how)?;
         eprintln!(
             "compressed on the fly: kept {} of {} coefficients ({:.2} %), mean error {:.2e}",
             r.kept,
@@ -591,12 +607,13 @@ impl Job {
     }
 
     /// Renders `scene` `repeat` times; the last frame, the sorted times and
-    /// the plan.
+    /// the plan. With a `label`, a progress bar counts the tiles.
     fn render(
         &self,
         scene: &Scene,
         numeric: Numeric,
         repeat: u32,
+        label: Option<&str>,
     ) -> Result<(Rendered, Vec<f64>, Plan), String> {
         let input: Input = match (&self.coded, scene.method) {
             (Some(bytes), Method::Wavelet) => {
@@ -604,12 +621,38 @@ impl Job {
             }
             _ => self.volume()?.into(),
         };
+        self.render_input(scene, input, numeric, repeat, label)
+    }
+
+    /// The f64 reference ray cast through the phantom's closed form, when it
+    /// has one (`ripples`), on the sampled volume's box.
+    fn render_analytic(&self, scene: &Scene) -> Result<Option<Rendered>, String> {
+        let Some(field) = &self.analytic else {
+            return Ok(None);
+        };
+        let (r, ..) = self.render_input(
+            &reference_of(scene),
+            Input::Field(field),
+            Numeric::F64,
+            1,
+            Some("analytic reference"),
+        )?;
+        Ok(Some(r))
+    }
+
+    fn render_input(
+        &self,
+        scene: &Scene,
+        input: Input,
+        numeric: Numeric,
+        repeat: u32,
+        label: Option<&str>,
+    ) -> Result<(Rendered, Vec<f64>, Plan), String> {
+        let sampled = self.loaded.as_ref().map(|l| (l.dims, l.spacing));
         let (dims, spacing) = match input {
             Input::Volume(v) => (v.dims(), v.spacing()),
-            Input::Wavelet(c) => (
-                c.dims(),
-                self.loaded.as_ref().map_or([1.0; 3], |l| l.spacing),
-            ),
+            Input::Wavelet(c) => (c.dims(), sampled.map_or([1.0; 3], |s| s.1)),
+            Input::Field(_) => sampled.ok_or("a field needs the box of a volume")?,
         };
         let plan = Plan::new(scene, dims, spacing).map_err(|e| format!("scene: {e}"))?;
         let rows = if self.tile_rows == 0 {
@@ -620,8 +663,15 @@ impl Job {
         let tiles = bands(scene.width, scene.height, rows);
         let mut times = Vec::new();
         let mut last = None;
-        for _ in 0..repeat.max(1) {
-            let r = render_as(numeric, &plan, input, &tiles, self.threads)
+        let repeat = repeat.max(1);
+        let progress = label.map(|l| Progress::new(u64::from(repeat) * tiles.len() as u64, l));
+        let on_tile = || {
+            if let Some(p) = &progress {
+                p.inc();
+            }
+        };
+        for _ in 0..repeat {
+            let r = render_as_with(numeric, &plan, input, &tiles, self.threads, &on_tile)
                 .map_err(|e| format!("render: {e}"))?;
             times.push(r.time_ms);
             last = Some(r);
@@ -644,7 +694,7 @@ fn method_of(m: MethodArg) -> Method {
 
 fn run_render(a: &RenderArgs) -> Result<(), String> {
     let job = Job::new(a)?;
-    let (r, times, plan) = job.render(&job.scene, a.numeric, a.repeat)?;
+    let (r, times, plan) = job.render(&job.scene, a.numeric, a.repeat, Some("render"))?;
     let median = times[times.len() / 2];
     r.image.write_png(&a.output)?;
     let error = match &a.reference {
@@ -696,32 +746,86 @@ fn run_tradeoff(a: &RenderArgs) -> Result<(), String> {
     let dir = &a.output;
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let job = Job::new(a)?;
-    eprintln!("reference: ray casting in f64, step 0.05 …");
-    let (reference, _, _) = job.render(&reference_of(&job.scene), Numeric::F64, 1)?;
-    reference.image.write_png(&dir.join("reference.png"))?;
-    let vs = variants(&job.scene);
-    let (mut rows, mut images) = (Vec::new(), Vec::new());
-    for (i, v) in vs.iter().enumerate() {
-        let (r, times, _) = job.render(&v.scene, v.numeric, a.repeat.max(3))?;
-        let e = compare(&r.image, &reference.image)?;
-        let t = times[times.len() / 2];
+    // One f64 reference per kernel (DESIGN.md §7: the same kernel).
+    let mut references: Vec<(Kernel, Rendered)> = Vec::new();
+    let mut reference_for = |scene: &Scene| -> Result<Image, String> {
+        if let Some((_, r)) = references.iter().find(|(k, _)| *k == scene.kernel) {
+            return Ok(r.image.clone());
+        }
         eprintln!(
-            "[{:>2}/{}] {:<34} {:>9.1} ms   mean error {:.3}",
+            "reference: ray casting in f64, step 0.05, {} kernel …",
+            kernel_name(scene.kernel)
+        );
+        let (r, _, _) = job.render(&reference_of(scene), Numeric::F64, 1, Some("reference"))?;
+        let image = r.image.clone();
+        references.push((scene.kernel, r));
+        Ok(image)
+    };
+    let reference = reference_for(&job.scene)?;
+    reference.write_png(&dir.join("reference.png"))?;
+    let analytic = job.render_analytic(&job.scene)?;
+    if let Some(r) = &analytic {
+        r.image.write_png(&dir.join("analytic.png"))?;
+        let e = compare(&reference, &r.image)?;
+        eprintln!(
+            "analytic reference (ray cast through the closed form): the sampled reference is {:.3} from it",
+            e.mean_abs
+        );
+    }
+    let dims = job.loaded.as_ref().map_or([0; 3], |l| l.dims);
+    let vs = variants(&job.scene, dims);
+    let (mut rows, mut images) = (Vec::new(), Vec::new());
+    let progress = Progress::new(vs.len() as u64, "tradeoff");
+    let mut coded = Vec::new(); // compressed volumes, one per coding
+    for (i, v) in vs.iter().enumerate() {
+        let repeat = a.repeat.max(3);
+        let (r, times, _) = match v.coding {
+            None => job.render(&v.scene, v.numeric, repeat, None)?,
+            Some(c) => {
+                if !coded.iter().any(|(k, _)| *k == c) {
+                    let how = wavelets::Drop::Keep(c.keep);
+                    coded.push((c, job.compress_with(c.wavelet, c.levels, how)?));
+                }
+                let bytes = &coded.iter().find(|(k, _)| *k == c).expect("just added").1;
+                let coeffs = Sparse::parse(bytes).map_err(|e| e.to_string())?;
+                let mut scene = v.scene.clone();
+                scene.wavelet = Some(Levels {
+                    wavelet: c.wavelet,
+                    levels: c.levels,
+                    lod_drop: 0,
+                    band: None,
+                });
+                job.render_input(&scene, coeffs.into(), v.numeric, repeat, None)?
+            }
+        };
+        let reference = reference_for(&v.scene)?;
+        let e = compare(&r.image, &reference)?;
+        let t = times[times.len() / 2];
+        let analytic_mean_abs = match &analytic {
+            Some(ar) => Some(compare(&r.image, &ar.image)?.mean_abs),
+            None => None,
+        };
+        progress.inc();
+        progress.println(format!(
+            "[{:>2}/{}] {:<34} {:>9.1} ms   mean error {:.3}{}",
             i + 1,
             vs.len(),
             v.label,
             t,
-            e.mean_abs
-        );
+            e.mean_abs,
+            analytic_mean_abs.map_or(String::new(), |a| format!("   vs analytic {a:.3}"))
+        ));
         rows.push(Row {
             label: v.label.clone(),
             time_ms: t,
             mean_abs: e.mean_abs,
             max_abs: e.max_abs,
             rmse: e.rmse,
+            analytic_mean_abs,
         });
         images.push(r.image);
     }
+    progress.finish();
     let front = pareto(&rows);
     let write = |name: &str, text: String| {
         let p = dir.join(name);
@@ -740,6 +844,7 @@ fn run_tradeoff(a: &RenderArgs) -> Result<(), String> {
         job.threads
     );
     write("tradeoff.svg", svg(&rows, &front, &title))?;
+    hisplat_host::tradeoff::png(&rows, &front, &title).write_png(&dir.join("tradeoff.png"))?;
     contact_sheet(&images, 4).write_png(&dir.join("contact.png"))?;
     eprintln!("Pareto front (fastest first):");
     let mut best: Vec<&Row> = rows
@@ -756,7 +861,7 @@ fn run_tradeoff(a: &RenderArgs) -> Result<(), String> {
         );
     }
     eprintln!(
-        "wrote {}/tradeoff.csv, tradeoff.svg, contact.png (row-major in CSV order), reference.png",
+        "wrote {}/tradeoff.csv, tradeoff.svg, tradeoff.png, contact.png (row-major in CSV order), reference.png",
         dir.display()
     );
     Ok(())

@@ -24,6 +24,37 @@ pub fn ripples_at(x: f64, y: f64, z: f64) -> f64 {
     (1.0 - (PI * z / 2.0).sin() + a * (1.0 + rho)) / (2.0 * (1.0 + a))
 }
 
+/// The ripples function on the box of an `n³` grid, in closed form: the
+/// reference that is not limited by the samples.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RipplesField {
+    /// Samples per side of the grid whose box the field fills.
+    pub n: usize,
+}
+
+impl hisplat_core::Field for RipplesField {
+    fn density(&self, p: [f64; 3]) -> f64 {
+        let c = |t: f64| {
+            if self.n < 2 {
+                0.0
+            } else {
+                -1.0 + 2.0 * t / (self.n - 1) as f64
+            }
+        };
+        ripples_at(c(p[0]), c(p[1]), c(p[2]))
+    }
+}
+
+/// The closed form of a phantom given by name, where there is one
+/// (`ripples[:N]`).
+pub fn field_by_name(spec: &str) -> Option<RipplesField> {
+    let (name, n) = spec.split_once(':').unwrap_or((spec, "41"));
+    (name == "ripples")
+        .then(|| n.parse().ok())
+        .flatten()
+        .map(|n| RipplesField { n })
+}
+
 /// Grid coordinate `x_i = -1 + 2i/(n-1)` (both ends included).
 pub fn ripples_coord(i: usize, n: usize) -> f64 {
     if n < 2 {
@@ -173,6 +204,12 @@ mod tests {
         assert!(p.data.iter().all(|&v| (0.0..=1.0).contains(&v)));
         assert_eq!(ripples_coord(0, 9), -1.0);
         assert_eq!(ripples_coord(8, 9), 1.0);
+        // The field agrees with the samples at grid points.
+        use hisplat_core::Field;
+        let f = RipplesField { n: 9 };
+        let (i, j, k) = (2, 7, 5);
+        let at = f.density([i as f64, j as f64, k as f64]);
+        assert!((at - p.data[i + 9 * (j + 9 * k)] as f64).abs() < 1e-6);
     }
 
     #[test]
@@ -201,5 +238,8 @@ mod tests {
         assert!(by_name("ripples:x").is_err());
         assert!(by_name("ripples:0").is_err());
         assert!(by_name("teapot").is_err());
+        assert_eq!(field_by_name("ripples"), Some(RipplesField { n: 41 }));
+        assert_eq!(field_by_name("ripples:9"), Some(RipplesField { n: 9 }));
+        assert_eq!(field_by_name("sphere:9"), None);
     }
 }
