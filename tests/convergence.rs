@@ -34,3 +34,32 @@ fn raycast_and_intermediate_converge_together() {
         "they should nearly agree at L = 1/8, M = 8: {last}"
     );
 }
+
+/// On a volume with sharp structure along every axis (thin shells), shaded
+/// intermediate-slice splatting approaches the f64 reference as M grows,
+/// because its z gradient spans the shading offset like the ray caster's
+/// (M planes), not the neighbouring plane 1/M away. Measured, 64², az 30
+/// el 30: M = 2, 4, 8 → 5.93, 3.20, 1.27 (with the neighbouring-plane
+/// difference: 6.54, 3.91, 2.38 — an MRI head at an axis view even got
+/// worse with M: 0.80, 0.91, 1.35 against 0.50 for `complete`).
+#[test]
+fn shaded_intermediate_converges_on_sharp_structure() {
+    let ph = hisplat_host::phantom::shells(48);
+    let mut scene = hisplat_host::scene::ripples_scene(Method::Raycast, 64, 64);
+    scene.camera.azimuth = 30.0;
+    scene.camera.elevation = 30.0;
+    let reference = render_phantom::<f64>(&hisplat_host::scene::reference_of(&scene), &ph);
+    let errors: Vec<f64> = [2, 4, 8]
+        .iter()
+        .map(|&m| {
+            let mut s = scene.clone();
+            s.method = Method::Intermediate;
+            s.slices = m;
+            error(&render_phantom::<f32>(&s, &ph), &reference).mean_abs
+        })
+        .collect();
+    assert!(
+        errors[1] < 0.6 * errors[0] && errors[2] < 0.5 * errors[1],
+        "errors for M = 2, 4, 8: {errors:?}"
+    );
+}

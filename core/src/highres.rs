@@ -28,13 +28,10 @@ fn density_region<N: Num>(f: &Frame<N>, tile: Rect, p: usize) -> Region {
     if f.light.is_none() {
         return need(p);
     }
-    let mut r = need(p);
-    if p > 0 {
-        r = r.union(need(p - 1));
-    }
-    if p + 1 < plan.planes {
-        r = r.union(need(p + 1));
-    }
+    // Plane p is read by the planes whose z difference reaches it.
+    let reach = plan.grad_reach;
+    let last = (p + reach).min(plan.planes - 1);
+    let r = (p.saturating_sub(reach)..=last).fold(Region::EMPTY, |r, q| r.union(need(q)));
     r.grow(plan.grad_offset as i64)
 }
 
@@ -51,24 +48,20 @@ pub(crate) fn render<N: Num>(
     let (classified, rest) = rest.split_at_mut(mem.classified);
     let (gradients, scratch) = rest.split_at_mut(mem.gradients);
     let scratch = &mut scratch[..mem.scratch];
-    let ring = if f.light.is_some() { 3 } else { 1 };
+    let ring = if f.light.is_some() { plan.ring() } else { 1 };
+    let reach = (ring - 1) / 2;
     let mut sat = 0u32;
     let mut slots = Slots {
         sheets,
-        regions: [Region::EMPTY; 3],
+        regions: [Region::EMPTY; RING],
         ring,
         slot_len: mem.sheets / ring,
     };
     for p in 0..plan.planes {
-        if ring == 1 {
-            slots.build(f, tile, p, scratch, stats, &mut sat);
-        } else {
-            if p == 0 {
-                slots.build(f, tile, 0, scratch, stats, &mut sat);
-            }
-            if p + 1 < plan.planes {
-                slots.build(f, tile, p + 1, scratch, stats, &mut sat);
-            }
+        // Keep planes p - reach ..= p + reach: build what is new.
+        let first = if p == 0 { 0 } else { p + reach };
+        for q in first..=(p + reach).min(plan.planes - 1) {
+            slots.build(f, tile, q, scratch, stats, &mut sat);
         }
         let z = plan.plane_z(p);
         let need = plan.needed(tile, z);
@@ -83,9 +76,10 @@ pub(crate) fn render<N: Num>(
             // Every pixel's four corners lie in `need`: none would show.
             continue;
         }
-        let grad = (ring == 3).then(|| {
-            let prev = (p > 0).then(|| (slots.get(p - 1), plan.plane_z(p - 1)));
-            let next = (p + 1 < plan.planes).then(|| (slots.get(p + 1), plan.plane_z(p + 1)));
+        let grad = (ring > 1).then(|| {
+            let (lo, hi) = (p.saturating_sub(reach), (p + reach).min(plan.planes - 1));
+            let prev = (lo < p).then(|| (slots.get(lo), plan.plane_z(lo)));
+            let next = (hi > p).then(|| (slots.get(hi), plan.plane_z(hi)));
             Gradient::new(plan, z, cur, prev, next, &mut sat)
         });
         let slab = Slab::new(plan, z, &mut sat);
@@ -114,11 +108,14 @@ pub(crate) fn render<N: Num>(
     stats.saturations += sat as u64;
 }
 
-/// The density sheets: one slot, or a ring of three (previous, current,
-/// next plane) for z-gradients.
+/// Most density sheets kept at once.
+const RING: usize = 2 * crate::plan::MAX_GRAD_REACH + 1;
+
+/// The density sheets: one slot, or a ring of `2 reach + 1` (the plane and
+/// the planes its z gradient reads) for z-gradients.
 struct Slots<'s, N> {
     sheets: &'s mut [N],
-    regions: [Region; 3],
+    regions: [Region; RING],
     ring: usize,
     slot_len: usize,
 }

@@ -111,8 +111,8 @@ pub use kernel::{Kernel, MAX_RADIUS};
 pub use num::{Fast32, Num, Q16};
 pub use output::{draw_tile, to_rgb8, to_u8, DrawError};
 pub use plan::{
-    Axes, Classify, Levels, Memory, Method, Plan, Rect, Scene, Shading, Splat, MAX_IMAGE_SIDE,
-    MAX_RAY_SAMPLES, MAX_RES,
+    Axes, Classify, Levels, Memory, Method, Plan, Rect, Scene, Shading, Splat, MAX_GRAD_REACH,
+    MAX_IMAGE_SIDE, MAX_RAY_SAMPLES, MAX_RES,
 };
 pub use render::Frame;
 pub use stats::Stats;

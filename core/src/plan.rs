@@ -346,6 +346,10 @@ impl Memory {
 pub const MAX_IMAGE_SIDE: u32 = 1 << 15;
 /// Largest sheet resolution and intermediate-plane count.
 pub const MAX_RES: u32 = 64;
+
+/// Most planes between a plane and its z-gradient neighbours (an offset of
+/// more than this many intermediate planes is shortened to it).
+pub const MAX_GRAD_REACH: usize = 8;
 /// Largest sheet side in samples: sheet coordinates are f32, exact to a
 /// small fraction of a sample below this.
 pub const MAX_SHEET_SIDE: usize = 1 << 20;
@@ -392,6 +396,9 @@ pub struct Plan {
     pub(crate) plane_step: f64,
     pub(crate) half_width: usize,
     pub(crate) grad_offset: usize,
+    /// Planes between a plane and the neighbours of its z central
+    /// difference (0 without shading; see [`Plan::grad_reach`]).
+    pub(crate) grad_reach: usize,
     pub(crate) lut_rows: usize,
     pub(crate) std_side: usize,
     pub(crate) std_half: f64,
@@ -548,6 +555,18 @@ impl Plan {
             ),
             _ => (dims[a], 1.0),
         };
+        // The z difference spans the shading offset, as the ray caster's
+        // does: with M intermediate planes per slice that is M·offset
+        // planes, not the neighbouring plane 1/M away (whose difference is
+        // the kernel's local slope: noisy on real data, Catmull-Rom's and
+        // the tent's kinks included).
+        let grad_reach = match s.shading {
+            Some(sh) => {
+                let r = libm::floor(sh.offset as f64 / plane_step + 0.5);
+                (r.clamp(1.0, MAX_GRAD_REACH as f64)) as usize
+            }
+            None => 0,
+        };
 
         if s.preintegration.is_some() && planes > 1 << 14 {
             // The previous plane's index is kept in the numeric type.
@@ -621,6 +640,7 @@ impl Plan {
             plane_step,
             half_width,
             grad_offset,
+            grad_reach,
             lut_rows: s.lut_len as usize,
             std_side,
             std_half,
@@ -757,11 +777,18 @@ impl Plan {
         ]
     }
 
+    /// Density sheets kept at once: the plane and, for z gradients, the
+    /// `grad_reach` planes either side.
+    pub(crate) fn ring(&self) -> usize {
+        2 * self.grad_reach + 1
+    }
+
     /// Sheet regions (density, classified) bounds for a tile size.
     pub(crate) fn sheet_bounds(&self, w: u32, h: u32) -> ([usize; 2], [usize; 2]) {
         let need = self.region_bound(w, h, 0.0, 0);
         let dens = if self.scene.shading.is_some() {
-            self.region_bound(w, h, 2.0 * self.plane_step, self.grad_offset)
+            let span = 2.0 * self.grad_reach as f64 * self.plane_step;
+            self.region_bound(w, h, span, self.grad_offset)
         } else {
             need
         };
@@ -805,12 +832,12 @@ impl Plan {
                 m.footprint = 2 * self.half_width + 1 + crate::footprint::z_table_len(self);
                 m.accum = checked_mul(px, self.accum_stride())?;
                 let (dens, need) = self.sheet_bounds(w, h);
-                let ring = if self.scene.shading.is_some() { 3 } else { 1 };
+                let ring = self.ring();
                 m.sheets = checked_mul(ring, checked_mul(dens[0], dens[1])?)?;
                 let need_len = checked_mul(need[0], need[1])?;
                 match self.scene.classify {
                     Classify::Sheet => m.classified = checked_mul(acc_ch, need_len)?,
-                    Classify::Pixel if ring == 3 => m.gradients = checked_mul(3, need_len)?,
+                    Classify::Pixel if ring > 1 => m.gradients = checked_mul(3, need_len)?,
                     Classify::Pixel => {}
                 }
                 if let Some(sh) = &self.pyramid {

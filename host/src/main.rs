@@ -14,6 +14,15 @@ use hisplat_host::progress::Progress;
 use hisplat_host::scene::{kernel_name, load_tf, parse_kernel, parse_tf, reference_of, RIPPLES_TF};
 use hisplat_host::{bands, compare, files, npy, phantom, wavelets, Image, Numeric, Rendered};
 
+/// `println!` that stops quietly when standard output is closed (`hisplat
+/// info f | head`) instead of panicking.
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+
 #[derive(Parser)]
 #[command(
     name = "hisplat",
@@ -66,6 +75,19 @@ enum Command {
         /// Image size the buffer sizes are computed for.
         #[arg(long, default_value = "512x512")]
         size: String,
+    },
+    /// Put PNG images side by side (a contact sheet), in the order given;
+    /// each cell is the size of the first image.
+    Montage {
+        /// The images.
+        #[arg(required = true)]
+        images: Vec<PathBuf>,
+        /// Images per row.
+        #[arg(long, default_value_t = 4)]
+        cols: usize,
+        /// Output PNG.
+        #[arg(long, short)]
+        output: PathBuf,
     },
 }
 
@@ -874,9 +896,11 @@ fn run_compare(
 ) -> Result<(), String> {
     let (ia, ib) = (Image::read_png(a)?, Image::read_png(b)?);
     let e = compare(&ia, &ib)?;
-    println!(
+    say!(
         "mean_abs {:.4} max_abs {:.0} rmse {:.4}",
-        e.mean_abs, e.max_abs, e.rmse
+        e.mean_abs,
+        e.max_abs,
+        e.rmse
     );
     if let Some(p) = diff {
         let (img, gain) = hisplat_host::metrics::difference(&ia, &ib)?;
@@ -894,14 +918,22 @@ fn run_info(file: &std::path::Path, size: &str) -> Result<(), String> {
         files::Data::U16(_) => "u16",
         files::Data::F32(_) => "f32 (converted)",
     };
-    println!("{}", file.display());
-    println!(
+    say!("{}", file.display());
+    say!(
         "  dimensions {} x {} x {}   spacing {:.4} {:.4} {:.4}   samples {}",
-        v.dims[0], v.dims[1], v.dims[2], v.spacing[0], v.spacing[1], v.spacing[2], kind
+        v.dims[0],
+        v.dims[1],
+        v.dims[2],
+        v.spacing[0],
+        v.spacing[1],
+        v.spacing[2],
+        kind
     );
-    println!(
+    say!(
         "  range {} .. {}   non-finite {}",
-        v.range.0, v.range.1, v.non_finite
+        v.range.0,
+        v.range.1,
+        v.non_finite
     );
     let values: Vec<f32> = match &v.data {
         files::Data::U8(d) => d.iter().map(|&x| x as f32).collect(),
@@ -916,7 +948,7 @@ fn run_info(file: &std::path::Path, size: &str) -> Result<(), String> {
             .copied()
             .unwrap_or(0.0)
     };
-    println!(
+    say!(
         "  percentiles 1% {}  50% {}  99% {}",
         pct(0.01),
         pct(0.5),
@@ -931,7 +963,7 @@ fn run_info(file: &std::path::Path, size: &str) -> Result<(), String> {
     let top = bins.iter().copied().max().unwrap_or(1).max(1);
     for (i, b) in bins.iter().enumerate() {
         let from = lo + (hi - lo) * i as f32 / 10.0;
-        println!("  {:>12.4} {:>10} {}", from, b, "#".repeat(b * 40 / top));
+        say!("  {:>12.4} {:>10} {}", from, b, "#".repeat(b * 40 / top));
     }
     let scene = Scene::new(Method::Complete, parse_tf(RIPPLES_TF)?);
     let mut s = scene;
@@ -941,7 +973,7 @@ fn run_info(file: &std::path::Path, size: &str) -> Result<(), String> {
     let plan = Plan::new(&s, v.dims, v.spacing).map_err(|e| e.to_string())?;
     for rows in [h, 16] {
         let m = plan.memory(w, rows.min(h)).map_err(|e| e.to_string())?;
-        println!(
+        say!(
             "  complete, shaded, {w}x{h}, tiles of {w}x{}: tables {} + work {} elements ({} KiB in f32)",
             rows.min(h),
             m.tables(),
@@ -1055,6 +1087,15 @@ fn main() -> ExitCode {
         Command::Compress(a) => run_compress(a),
         Command::Compare { a, b, diff } => run_compare(a, b, diff.as_deref()),
         Command::Info { file, size } => run_info(file, size),
+        Command::Montage {
+            images,
+            cols,
+            output,
+        } => images
+            .iter()
+            .map(|p| Image::read_png(p))
+            .collect::<Result<Vec<_>, _>>()
+            .and_then(|all| hisplat_host::tradeoff::contact_sheet(&all, *cols).write_png(output)),
         Command::Phantom { name, output } => phantom::by_name(name).and_then(|p| {
             files::save(output, p.dims, [1.0; 3], &p.data)?;
             eprintln!(
