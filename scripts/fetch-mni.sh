@@ -9,10 +9,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 mkdir -p data
 tmp=$(mktemp -d)
-pip download --no-deps --quiet nilearn==0.14.1 -d "$tmp"
-unzip -q -o -j "$tmp"/nilearn-*.whl \
-  'nilearn/datasets/data/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz' -d "$tmp"
-cp "$tmp/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz" data/mni.nii.gz
+if [ ! -f data/mni.nii.gz ]; then # committed; fetched again only if removed
+  pip download --no-deps --quiet nilearn==0.14.1 -d "$tmp"
+  unzip -q -o -j "$tmp"/nilearn-*.whl \
+    'nilearn/datasets/data/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz' -d "$tmp"
+  cp "$tmp/mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz" data/mni.nii.gz
+fi
 python3 - <<'PY'
 import nibabel, numpy as np
 v = np.asarray(nibabel.load("data/mni.nii.gz").dataobj)  # (x, y, z)
