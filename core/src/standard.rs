@@ -39,7 +39,13 @@ pub(crate) fn render<N: Num>(
     let early = f.early();
     let mut sat = 0u32;
     for p in 0..plan.planes {
-        let s = plan.plane_z(p) as i64;
+        let z = plan.plane_z(p);
+        let s = z as i64;
+        // The first and last slabs are clipped to the box (half thick; a
+        // one-slice box holds no medium), as for every splatting method.
+        let (lo, hi) = plan.slab(z);
+        let thickness = (hi - lo) / plan.plane_step;
+        let clip = (thickness < 1.0).then(|| N::from_f64(thickness, &mut sat));
         view.fill(N::ZERO);
         for j in 0..dims[ax.c] as i64 {
             for i in 0..dims[ax.b] as i64 {
@@ -48,7 +54,10 @@ pub(crate) fn render<N: Num>(
                 pos[ax.c] = j;
                 pos[ax.a] = s;
                 let d: N = vol.density(pos, &mut sat);
-                let (mut rgb, tau) = f.lut.colour_tau(d, &mut sat);
+                let (mut rgb, mut tau) = f.lut.colour_tau(d, &mut sat);
+                if let Some(t) = clip {
+                    tau = tau.mul(t, &mut sat);
+                }
                 if tau <= N::ZERO {
                     continue;
                 }
