@@ -2,10 +2,11 @@
 //!
 //! The std side of hisplat: built-in phantoms, PNG images, the error metric,
 //! multi-threaded frame rendering over the core's tiles, and the `hisplat`
-//! command line (`src/main.rs`).
+//! command line ([`cli`]).
 
 #![warn(missing_docs)]
 
+pub mod cli;
 pub mod files;
 pub mod frame;
 pub mod image;
