@@ -1,0 +1,163 @@
+//! The core's entry points with arbitrary scenes, volumes and buffer
+//! lengths: `Plan::new`, `Plan::memory`, `Frame::new` and `render_tile`
+//! return a typed error or an image whose colours are finite — no panic,
+//! whatever the numbers (NaN, infinities, zero sizes, short buffers).
+#![no_main]
+
+use arbitrary::Arbitrary;
+use hisplat_core::{
+    Camera, Classify, ControlPoint, Frame, Kernel, Method, Num, Plan, Rect, Samples, Scene, Splat,
+    TransferFunction, Volume, Q16,
+};
+use libfuzzer_sys::fuzz_target;
+
+#[derive(Arbitrary, Debug)]
+struct Case {
+    method: u8,
+    kernel: u8,
+    fixed: bool,
+    dims: [u8; 3],
+    spacing: [f64; 3],
+    samples: Vec<u16>,
+    camera: (f64, f64, f64),
+    size: (u8, u8),
+    tile: (u8, u8, u8, u8),
+    step: f64,
+    slices: u8,
+    sheet_res: u8,
+    points: Vec<(f32, [f32; 3], f32)>,
+    shaded: bool,
+    offset: f32,
+    absorption_only: bool,
+    per_voxel: bool,
+    classify_sheet: bool,
+    preintegration: u8,
+    early_termination: f32,
+    lut_len: u16,
+    footprint_res: u8,
+    short_tables: u16,
+    short_work: u16,
+}
+
+fn run<N: Num>(c: &Case, scene: &Scene, vol: Volume) {
+    let Ok(plan) = Plan::new(scene, vol.dims(), vol.spacing()) else {
+        return;
+    };
+    let (x, y, w, h) = c.tile;
+    let tile = Rect::new(x as u32, y as u32, w as u32, h as u32);
+    let Ok(m) = plan.memory(tile.w.max(1), tile.h.max(1)) else {
+        return;
+    };
+    if m.tables() + m.work() > 1 << 22 {
+        return;
+    }
+    // Buffers as needed, or short by an arbitrary amount.
+    let mut tables = vec![N::ZERO; m.tables().saturating_sub(c.short_tables as usize % 3)];
+    let mut work = vec![N::ZERO; m.work().saturating_sub(c.short_work as usize % 3)];
+    let Ok(frame) = Frame::new(&plan, vol, &mut tables) else {
+        return;
+    };
+    let _ = frame.render_tile(tile, &mut work, |_, _, rgb| {
+        assert!(rgb.iter().all(|v| v.is_finite()), "colour {rgb:?}");
+    });
+}
+
+fuzz_target!(|c: Case| {
+    let dims = c.dims.map(|d| d as usize % 9);
+    let n: usize = dims.iter().product();
+    // Short sample lists repeat, so most inputs reach the renderer.
+    let samples: Vec<u16> = (0..n)
+        .map(|i| {
+            c.samples
+                .get(i % c.samples.len().max(1))
+                .copied()
+                .unwrap_or(0)
+        })
+        .collect();
+    let Ok(vol) = Volume::new(Samples::U16(&samples), dims) else {
+        return;
+    };
+    let Ok(vol) = vol.with_spacing(c.spacing) else {
+        return;
+    };
+    let pts: Vec<ControlPoint> = c
+        .points
+        .iter()
+        .take(8)
+        .map(|&(density, rgb, alpha)| ControlPoint {
+            density,
+            rgb,
+            alpha,
+        })
+        .collect();
+    // An invalid list is refused (that is tested); fall back to a valid
+    // ramp with the first point's colour and opacity to go on.
+    let tf = TransferFunction::new(&pts).unwrap_or_else(|_| {
+        let (rgb, alpha) = c.points.first().map_or(([1.0; 3], 0.5), |p| (p.1, p.2));
+        let at = |density, alpha| ControlPoint {
+            density,
+            rgb,
+            alpha,
+        };
+        TransferFunction::new(&[at(0.0, 0.0), at(1.0, alpha)])
+            .or_else(|_| TransferFunction::new(&[at(0.0, 0.0), at(1.0, 0.5)]))
+            .unwrap_or_else(|_| {
+                let plain = |density, alpha| ControlPoint {
+                    density,
+                    rgb: [1.0; 3],
+                    alpha,
+                };
+                TransferFunction::new(&[plain(0.0, 0.0), plain(1.0, 0.5)]).expect("a valid ramp")
+            })
+    });
+    let methods = [
+        Method::Raycast,
+        Method::Standard,
+        Method::Fast,
+        Method::Complete,
+        Method::Intermediate,
+    ];
+    let kernels = [
+        Kernel::Box,
+        Kernel::Tent,
+        Kernel::Quadratic,
+        Kernel::Cubic,
+        Kernel::GAUSSIAN,
+        Kernel::CatmullRom,
+    ];
+    let mut s = Scene::new(methods[c.method as usize % 5], tf);
+    s.kernel = kernels[c.kernel as usize % kernels.len()];
+    s.camera = Camera {
+        azimuth: c.camera.0,
+        elevation: c.camera.1,
+        zoom: c.camera.2,
+    };
+    s.width = c.size.0 as u32;
+    s.height = c.size.1 as u32;
+    s.step = c.step;
+    s.slices = c.slices as u32;
+    s.sheet_res = c.sheet_res as u32;
+    if c.shaded {
+        if let Some(sh) = &mut s.shading {
+            sh.offset = c.offset;
+        }
+    } else {
+        s.shading = None;
+    }
+    s.absorption_only = c.absorption_only;
+    if c.per_voxel {
+        s.splat = Splat::PerVoxel;
+    }
+    if c.classify_sheet {
+        s.classify = Classify::Sheet;
+    }
+    s.preintegration = (c.preintegration > 0).then_some(c.preintegration as u32);
+    s.early_termination = c.early_termination;
+    s.lut_len = c.lut_len as u32;
+    s.footprint_res = c.footprint_res as u32;
+    if c.fixed {
+        run::<Q16>(&c, &s, vol);
+    } else {
+        run::<f32>(&c, &s, vol);
+    }
+});

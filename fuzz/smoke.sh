@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# A short run of every fuzz target (CI runs this; longer runs: raise SECONDS_EACH).
+# Starts from the committed seeds in fuzz/seeds/<target> (valid files of
+# every format, .hwv volumes, scene files); new corpus entries go to a
+# temporary directory, crashes to fuzz/artifacts/<target>/ and fail the run.
+# Stable toolchain: no sanitizer (-s none); the core forbids unsafe code.
+set -euo pipefail
+cd "$(dirname "$0")"
+secs=${SECONDS_EACH:-15}
+command -v cargo-fuzz >/dev/null || cargo install cargo-fuzz --locked --quiet
+cargo fuzz build -s none -O
+for t in files hwv scene render; do
+  corpus=$(mktemp -d)
+  log="$corpus.log"
+  rc=0
+  cargo fuzz run -s none -O "$t" "$corpus" "seeds/$t" -- \
+    -max_total_time="$secs" -rss_limit_mb=2048 >"$log" 2>&1 || rc=$?
+  echo "$t: $(grep -E '^#[0-9]+.*DONE' "$log" | tail -1)"
+  if [ "$rc" -ne 0 ]; then
+    tail -40 "$log"
+    echo "fuzz target $t failed (rc $rc); the input is in fuzz/artifacts/$t/"
+    exit 1
+  fi
+  rm -rf "$corpus" "$log"
+done
