@@ -17,20 +17,25 @@ fn main() {
     println!("cargo:rerun-if-changed=src/scenes.rs");
 
     println!("cargo:rerun-if-changed=src/ripples32.hwv");
-    // One pair of buffers serves every scene: the larger of each.
-    let mem = [scenes::ripples_scene(), scenes::wavelet_scene()].map(|scene| {
-        let plan = hisplat_core::Plan::new(&scene, [scenes::N; 3], [1.0; 3]).expect("scene plans");
+    // Buffers sized for the scenes built (cargo features): the larger of each.
+    let on = |f: &str| env::var_os(format!("CARGO_FEATURE_SCENE_{f}")).is_some();
+    let mut built = Vec::new();
+    if on("A") || on("B") {
+        built.push(scenes::ripples_scene());
+    }
+    if on("C") {
+        built.push(scenes::wavelet_scene());
+    }
+    let mem = built.iter().map(|scene| {
+        let plan = hisplat_core::Plan::new(scene, [scenes::N; 3], [1.0; 3]).expect("scene plans");
         plan.memory(scenes::SIZE, scenes::TILE_ROWS)
             .expect("memory")
     });
-    let (tables, work) = (
-        mem.iter().map(|m| m.tables()).max().unwrap(),
-        mem.iter().map(|m| m.work()).max().unwrap(),
-    );
+    let (tables, work) = mem.fold((0, 0), |(t, w), m| (t.max(m.tables()), w.max(m.work())));
     fs::write(
         out.join("sizes.rs"),
         format!(
-            "/// Shared tables of the largest scene (elements).\npub const TABLES: usize = {};\n\
+            "/// Shared tables of the largest scene built (elements).\npub const TABLES: usize = {};\n\
              /// One tile's work buffer (elements).\npub const WORK: usize = {};\n",
             tables, work
         ),

@@ -29,6 +29,7 @@ pub fn to_rgb8(c: [f32; 3]) -> [u8; 3] {
 
 /// Rendering into a display failed.
 #[derive(Clone, Copy, PartialEq, Debug)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum DrawError<E> {
     /// The core refused the tile.
     Render(Error),

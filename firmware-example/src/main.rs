@@ -12,7 +12,7 @@ use core::sync::atomic::{AtomicU32, Ordering};
 
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::{entry, exception};
-use cortex_m_semihosting::{debug, hprintln};
+use cortex_m_semihosting::debug;
 use embedded_graphics_core::draw_target::DrawTarget;
 use embedded_graphics_core::geometry::{OriginDimensions, Size};
 use embedded_graphics_core::pixelcolor::raw::RawU16;
@@ -20,11 +20,38 @@ use embedded_graphics_core::pixelcolor::Rgb565;
 use embedded_graphics_core::prelude::RawData;
 use embedded_graphics_core::Pixel;
 use hisplat_core::sparse::Sparse;
-use hisplat_core::{
-    draw_tile, Error, Fast32, Frame, Num, Plan, Rect, Samples, Scene, Stats, Volume, Q16,
-};
+#[cfg(feature = "scene-b")]
+use hisplat_core::Fast32;
+#[cfg(any(feature = "scene-a", feature = "scene-c"))]
+use hisplat_core::Q16;
+use hisplat_core::{draw_tile, Error, Frame, Num, Plan, Rect, Samples, Scene, Stats, Volume};
+#[cfg(feature = "text")]
 use panic_semihosting as _;
 
+/// `hprintln!` with the `text` feature; nothing without (defmt carries the
+/// same facts).
+macro_rules! say {
+    ($($t:tt)*) => {
+        #[cfg(feature = "text")]
+        cortex_m_semihosting::hprintln!($($t)*);
+    };
+}
+
+/// Without text output a panic is logged through defmt and ends the run
+/// with failure.
+#[cfg(not(feature = "text"))]
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    defmt::error!("panic");
+    debug::exit(debug::EXIT_FAILURE);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+mod log;
+// Shared with the host's test; a build of some scenes leaves some unused.
+#[allow(dead_code)]
 mod scenes;
 mod sizes {
     include!(concat!(env!("OUT_DIR"), "/sizes.rs"));
@@ -86,6 +113,9 @@ fn ticks() -> u64 {
         }
     }
 }
+
+// Log lines carry the processor-clock tick they were written at.
+defmt::timestamp!("{=u64}", ticks());
 
 const PAINT: u32 = 0x5AFE_C0DE;
 
@@ -155,8 +185,9 @@ fn render<N: Num>(
     (stats, ticks() - start)
 }
 
-fn fail(what: &str, e: impl core::fmt::Display) -> ! {
-    hprintln!("error: {}: {}", what, e);
+fn fail(what: &str, e: impl core::fmt::Display + defmt::Format) -> ! {
+    defmt::error!("{=str}: {}", what, e);
+    say!("error: {}: {}", what, e);
     debug::exit(debug::EXIT_FAILURE);
     loop {
         cortex_m::asm::wfi();
@@ -164,7 +195,17 @@ fn fail(what: &str, e: impl core::fmt::Display) -> ! {
 }
 
 fn report(name: &str, fb: &Framebuffer, s: Stats, instructions: u64) {
-    hprintln!(
+    defmt::info!(
+        "scene {=str}: fnv1a {=u32:08x}, {=u64} splats, {=u64} sheet samples, {=u64} saturations, {=u64} instructions, stack high-water {=usize} bytes",
+        name,
+        fb.checksum(),
+        s.splats,
+        s.sheet_samples,
+        s.saturations,
+        instructions,
+        stack_high_water()
+    );
+    say!(
         "scene {}: fnv1a {:08x} splats {} sheet_samples {} saturations {} instructions {}",
         name,
         fb.checksum(),
@@ -193,7 +234,11 @@ fn main() -> ! {
     // SAFETY: a register-only countdown loop.
     unsafe { core::arch::asm!("1:", "subs {0}, {0}, #1", "bne 1b", inout(reg) n => _) };
     let per_tick = (2 * n as u64 + (ticks() - t0) / 2) / (ticks() - t0);
-    hprintln!("calibration: {} instructions per SysTick tick", per_tick);
+    say!("calibration: {} instructions per SysTick tick", per_tick);
+    defmt::info!(
+        "calibration: {=u64} instructions per SysTick tick",
+        per_tick
+    );
 
     let volume =
         cortex_m::singleton!(: [u8; N_SIDE * N_SIDE * N_SIDE] = [0; N_SIDE * N_SIDE * N_SIDE])
@@ -204,40 +249,65 @@ fn main() -> ! {
     let t0 = ticks();
     scenes::ripples_u8(volume);
     let gen = ticks() - t0;
+    #[cfg_attr(not(any(feature = "scene-a", feature = "scene-b")), allow(unused))]
     let vol = ok("volume", Volume::new(Samples::U8(volume), [N_SIDE; 3]));
-    let coeffs = ok("flash volume", Sparse::parse(scenes::HWV));
-    let scene = scenes::ripples_scene();
-    hprintln!(
+    say!(
         "hisplat firmware: ripples {}^3 generated in {} instructions; tables {} + work {} elements",
         N_SIDE,
         gen * per_tick,
         sizes::TABLES,
         sizes::WORK
     );
+    defmt::info!(
+        "ripples {=usize}^3 generated in {=u64} instructions; buffers: tables {=usize} + work {=usize} elements",
+        N_SIDE,
+        gen * per_tick,
+        sizes::TABLES,
+        sizes::WORK
+    );
 
-    let tables = cortex_m::singleton!(: [Q16; sizes::TABLES] = [Q16::ZERO; sizes::TABLES]).unwrap();
-    let work = cortex_m::singleton!(: [Q16; sizes::WORK] = [Q16::ZERO; sizes::WORK]).unwrap();
-    let (s, t) = render::<Q16>(&scene, Ok(vol), tables, work, &mut fb);
-    report("a (complete, tent, fixed)", &fb, s, t * per_tick);
+    #[cfg(feature = "scene-a")]
+    {
+        let tables =
+            cortex_m::singleton!(: [Q16; sizes::TABLES] = [Q16::ZERO; sizes::TABLES]).unwrap();
+        let work = cortex_m::singleton!(: [Q16; sizes::WORK] = [Q16::ZERO; sizes::WORK]).unwrap();
+        let scene = scenes::ripples_scene();
+        let (s, t) = render::<Q16>(&scene, Ok(vol), tables, work, &mut fb);
+        report("a (complete, tent, fixed)", &fb, s, t * per_tick);
+    }
 
-    let tables = cortex_m::singleton!(: [f32; sizes::TABLES] = [0.0; sizes::TABLES]).unwrap();
-    let work = cortex_m::singleton!(: [f32; sizes::WORK] = [0.0; sizes::WORK]).unwrap();
-    let (s, t) = render::<f32>(&scene, Ok(vol), tables, work, &mut fb);
-    report("b (complete, tent, f32)", &fb, s, t * per_tick);
+    #[cfg(feature = "scene-b")]
+    {
+        let tables = cortex_m::singleton!(: [f32; sizes::TABLES] = [0.0; sizes::TABLES]).unwrap();
+        let work = cortex_m::singleton!(: [f32; sizes::WORK] = [0.0; sizes::WORK]).unwrap();
+        let scene = scenes::ripples_scene();
+        let (s, t) = render::<f32>(&scene, Ok(vol), tables, work, &mut fb);
+        report("b (complete, tent, f32)", &fb, s, t * per_tick);
 
-    let tables =
-        cortex_m::singleton!(: [Fast32; sizes::TABLES] = [Fast32(0.0); sizes::TABLES]).unwrap();
-    let work = cortex_m::singleton!(: [Fast32; sizes::WORK] = [Fast32(0.0); sizes::WORK]).unwrap();
-    let (s, t) = render::<Fast32>(&scene, Ok(vol), tables, work, &mut fb);
-    report("b' (complete, tent, f32 + micromath)", &fb, s, t * per_tick);
+        let tables =
+            cortex_m::singleton!(: [Fast32; sizes::TABLES] = [Fast32(0.0); sizes::TABLES]).unwrap();
+        let work =
+            cortex_m::singleton!(: [Fast32; sizes::WORK] = [Fast32(0.0); sizes::WORK]).unwrap();
+        let (s, t) = render::<Fast32>(&scene, Ok(vol), tables, work, &mut fb);
+        report("b' (complete, tent, f32 + micromath)", &fb, s, t * per_tick);
+    }
 
-    let tables = cortex_m::singleton!(: [Q16; sizes::TABLES] = [Q16::ZERO; sizes::TABLES]).unwrap();
-    let work = cortex_m::singleton!(: [Q16; sizes::WORK] = [Q16::ZERO; sizes::WORK]).unwrap();
-    let wavelet = scenes::wavelet_scene();
-    let (s, t) = render::<Q16>(&wavelet, Err(coeffs), tables, work, &mut fb);
-    report("c (wavelet from flash, fixed)", &fb, s, t * per_tick);
+    #[cfg(feature = "scene-c")]
+    {
+        let coeffs = ok("flash volume", Sparse::parse(scenes::HWV));
+        let tables =
+            cortex_m::singleton!(: [Q16; sizes::TABLES] = [Q16::ZERO; sizes::TABLES]).unwrap();
+        let work = cortex_m::singleton!(: [Q16; sizes::WORK] = [Q16::ZERO; sizes::WORK]).unwrap();
+        let wavelet = scenes::wavelet_scene();
+        let (s, t) = render::<Q16>(&wavelet, Err(coeffs), tables, work, &mut fb);
+        report("c (wavelet from flash, fixed)", &fb, s, t * per_tick);
+    }
 
-    hprintln!("stack high-water mark: {} bytes", stack_high_water());
+    say!("stack high-water mark: {} bytes", stack_high_water());
+    defmt::info!(
+        "done; stack high-water mark {=usize} bytes",
+        stack_high_water()
+    );
     debug::exit(debug::EXIT_SUCCESS);
     loop {
         cortex_m::asm::wfi();

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Scenes (a) and (c) each built alone as an application would ship them:
+# size profile (opt-level "s"), defmt logging only (no text formatting).
+# Runs each under QEMU, decodes its defmt log, checks the frame's checksum
+# against expected.txt (the host's bytes), and the budgets: flash (vectors +
+# .text + .rodata, the compressed volume included) <= 128 KiB, renderer RAM
+# (tables + work buffers + stack high-water mark) <= 64 KiB for (a).
+# Needs defmt-print (cargo install defmt-print) and llvm-size (rustup
+# component add llvm-tools).
+set -euo pipefail
+cd "$(dirname "$0")"
+size=$(find "$(rustc --print sysroot)" -name llvm-size -type f | head -1)
+[ -x "$size" ] || { echo "llvm-size not found: rustup component add llvm-tools"; exit 1; }
+elf_of() { echo "target/thumbv7em-none-eabihf/small/hisplat-firmware"; }
+printf "| scene | flash (bytes) | tables + work (bytes) | stack high-water (bytes) | renderer RAM (bytes) | instructions per frame |\n|---|---|---|---|---|---|\n"
+for s in a c; do
+  cargo build -q --profile small --no-default-features --features "scene-$s"
+  elf=$(elf_of)
+  rm -f defmt.log
+  cargo run -q --profile small --no-default-features --features "scene-$s" >/dev/null
+  log=$(defmt-print -e "$elf" < defmt.log)
+  line=$(grep "INFO  scene $s " <<<"$log")
+  sum=$(grep -oE "fnv1a [0-9a-f]{8}" <<<"$line")
+  grep -q "^scene $s .*$sum " expected.txt || { echo "scene $s: $sum is not the host's (expected.txt)"; exit 1; }
+  flash=$("$size" -A "$elf" | awk '$1==".vector_table"||$1==".text"||$1==".rodata"{t+=$2} END{print t}')
+  elems=$(grep -oE "tables [0-9]+ \+ work [0-9]+" <<<"$log" | awk '{print $2 + $5}')
+  bytes=$((elems * 4))
+  stack=$(grep -oE "stack high-water [0-9]+" <<<"$line" | awk '{print $3}')
+  instr=$(grep -oE "[0-9]+ instructions" <<<"$line" | awk '{print $1}')
+  echo "| $s | $flash | $bytes | $stack | $((bytes + stack)) | $instr |"
+  [ "$flash" -le 131072 ] || { echo "scene $s: flash $flash > 128 KiB"; exit 1; }
+  if [ "$s" = a ] && [ $((bytes + stack)) -gt 65536 ]; then
+    echo "scene a: renderer RAM $((bytes + stack)) > 64 KiB"; exit 1
+  fi
+done
