@@ -1,7 +1,10 @@
 //! Golden images: checksums of the 8-bit output of a set of scenes that
 //! covers every method × {f32, fixed} × {shaded, unshaded, X-ray} × {axis,
-//! diagonal view} × {u8, u16, f32 samples}. They pin the exact bytes, so a
-//! change that moves any pixel is noticed.
+//! diagonal view} × {u8, u16, f32 samples} (wavelet splatting: of a
+//! compressed volume, × {f32, fixed} × modes × views). They pin the exact
+//! bytes, so a change that moves any pixel is noticed. For a reviewer, the
+//! diagonal shaded f32 image of each method is also kept as a PNG
+//! (`tests/data/golden/`) and compared exactly.
 //!
 //! The checksums are recorded from the code. A wrong golden cannot be
 //! blessed silently: every scene must also stay within a stated mean error
@@ -13,9 +16,13 @@
 mod common;
 
 use common::*;
-use hisplat_core::{Camera, Method, Num, Q16};
+use hisplat_core::sparse::Sparse;
+use hisplat_core::wavelet::Wavelet;
+use hisplat_core::{Boundary, Camera, Levels, Method, Num, Plan, Q16};
 use hisplat_core::{Samples, Scene, Volume};
 use hisplat_host::scene::{parse_tf, reference_of, ripples_scene, SMOOTH_SURFACE_TF};
+use hisplat_host::wavelets::{compress, decode, Drop};
+use hisplat_host::{render, Image};
 
 const METHODS: [(Method, &str, f64); 5] = [
     // (method, name, bound on the mean error against the f64 reference:
@@ -39,6 +46,99 @@ fn render_sum<N: Num>(s: &Scene, vol: Volume) -> (u32, hisplat_host::Rendered) {
     (fnv1a(&r.image.rgb), r)
 }
 
+fn wavelet_sum<N: Num>(s: &Scene, c: Sparse) -> (u32, hisplat_host::Rendered) {
+    let plan = Plan::new(s, c.dims(), [1.0; 3]).unwrap();
+    let r = render::<N>(&plan, c, &[full_frame(s)], THREADS).unwrap();
+    (fnv1a(&r.image.rgb), r)
+}
+
+/// The scene of every golden: ripples, smooth TF, 32², at `view`, `mode`.
+fn golden_scene(method: Method, az: f64, el: f64, mode: &str) -> Scene {
+    let mut s = ripples_scene(method, 32, 32);
+    s.transfer = parse_tf(SMOOTH_SURFACE_TF).unwrap();
+    s.camera = Camera {
+        azimuth: az,
+        elevation: el,
+        zoom: 1.3,
+    };
+    s.step = 0.5;
+    s.slices = 2;
+    match mode {
+        "unshaded" => s.shading = None,
+        "xray" => s.absorption_only = true,
+        _ => {}
+    }
+    s
+}
+
+const VIEWS: [(&str, f64, f64); 2] = [
+    ("axis", 0.0, 0.0),
+    ("diagonal", 45.0, 35.264_389_682_754_654),
+];
+
+/// Wavelet goldens: ripples 32³ kept at 20 % of its B-spline (m = 2)
+/// coefficients over two levels; each image is bounded against the f64 ray
+/// caster over the volume those coefficients reconstruct (periodic, as
+/// wavelet splatting repeats the volume).
+fn wavelet_goldens(lines: &mut Vec<String>, pictures: &mut Vec<(String, Image)>) {
+    let p = ripples(32);
+    let data: Vec<f64> = p.data.iter().map(|&v| v as f64).collect();
+    let (bytes, _) = compress(p.dims, &data, Wavelet::BSpline2, 2, Drop::Keep(0.2)).unwrap();
+    let coeffs = Sparse::parse(&bytes).unwrap();
+    let (dims, back) = decode(&bytes).unwrap();
+    let back: Vec<f32> = back.iter().map(|&v| v as f32).collect();
+    let vol = Volume::new(Samples::F32(&back), dims)
+        .unwrap()
+        .with_boundary(Boundary::Periodic);
+    // The largest error measured when recorded, 4.07 (diagonal, X-ray),
+    // plus about 30 % (axis views: 0.16-0.23).
+    let bound = 5.3;
+    for (view, az, el) in VIEWS {
+        for mode in ["shaded", "unshaded", "xray"] {
+            let mut s = golden_scene(Method::Wavelet, az, el, mode);
+            s.wavelet = Some(Levels::all(Wavelet::BSpline2, 2));
+            let reference = render_tiles::<f64>(&reference_of(&s), vol, &[full_frame(&s)]);
+            for numeric in ["f32", "fixed"] {
+                let (sum, r) = if numeric == "f32" {
+                    wavelet_sum::<f32>(&s, coeffs)
+                } else {
+                    wavelet_sum::<Q16>(&s, coeffs)
+                };
+                let e = error(&r, &reference).mean_abs;
+                assert!(
+                    e <= bound,
+                    "wavelet {view} {mode} {numeric}: error {e} > {bound}"
+                );
+                lines.push(format!(
+                    "wavelet {view} {mode} compressed {numeric} {sum:08x}"
+                ));
+                if (view, mode, numeric) == ("diagonal", "shaded", "f32") {
+                    pictures.push(("wavelet".into(), r.image));
+                }
+            }
+        }
+    }
+}
+
+/// Compares (or, when blessing, writes) the reference PNGs exactly.
+fn check_pictures(pictures: &[(String, Image)], bless: bool) {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/golden");
+    for (name, img) in pictures {
+        let path = std::path::PathBuf::from(dir).join(format!("{name}-diagonal-shaded-f32.png"));
+        if bless {
+            std::fs::create_dir_all(dir).unwrap();
+            img.write_png(&path).unwrap();
+            continue;
+        }
+        let want = Image::read_png(&path).expect("a reference PNG (HISPLAT_BLESS=1 records it)");
+        assert!(
+            want == *img,
+            "{}: the image differs from the reference PNG",
+            path.display()
+        );
+    }
+}
+
 #[test]
 fn golden_images_are_unchanged() {
     let ph = ripples(25);
@@ -49,32 +149,17 @@ fn golden_images_are_unchanged() {
         .map(|&v| (v * 65535.0).round() as u16)
         .collect();
     let mut lines = Vec::new();
+    let mut pictures = Vec::new();
     let mut checked = 0;
     for (method, name, bound) in METHODS {
-        for (view, az, el) in [
-            ("axis", 0.0, 0.0),
-            ("diagonal", 45.0, 35.264_389_682_754_654),
-        ] {
+        for (view, az, el) in VIEWS {
             for mode in ["shaded", "unshaded", "xray"] {
                 for (samples, vol) in [
                     ("u8", Volume::new(Samples::U8(&u8s), ph.dims).unwrap()),
                     ("u16", Volume::new(Samples::U16(&u16s), ph.dims).unwrap()),
                     ("f32", Volume::new(Samples::F32(&ph.data), ph.dims).unwrap()),
                 ] {
-                    let mut s = ripples_scene(method, 32, 32);
-                    s.transfer = parse_tf(SMOOTH_SURFACE_TF).unwrap();
-                    s.camera = Camera {
-                        azimuth: az,
-                        elevation: el,
-                        zoom: 1.3,
-                    };
-                    s.step = 0.5;
-                    s.slices = 2;
-                    match mode {
-                        "unshaded" => s.shading = None,
-                        "xray" => s.absorption_only = true,
-                        _ => {}
-                    }
+                    let s = golden_scene(method, az, el, mode);
                     let reference = render_tiles::<f64>(&reference_of(&s), vol, &[full_frame(&s)]);
                     for numeric in ["f32", "fixed"] {
                         let (sum, r) = if numeric == "f32" {
@@ -91,15 +176,21 @@ fn golden_images_are_unchanged() {
                         lines.push(format!(
                             "{name} {view} {mode} {samples} {numeric} {sum:08x}"
                         ));
+                        if (view, mode, samples, numeric) == ("diagonal", "shaded", "u8", "f32") {
+                            pictures.push((name.to_string(), r.image));
+                        }
                     }
                 }
             }
         }
     }
     assert_eq!(checked, 5 * 2 * 3 * 3 * 2);
+    wavelet_goldens(&mut lines, &mut pictures);
     let text = lines.join("\n") + "\n";
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/golden.txt");
-    if std::env::var_os("HISPLAT_BLESS").is_some() {
+    let bless = std::env::var_os("HISPLAT_BLESS").is_some();
+    check_pictures(&pictures, bless);
+    if bless {
         std::fs::write(path, &text).unwrap();
         eprintln!("blessed {} golden checksums into {path}", lines.len());
         return;
