@@ -212,3 +212,55 @@ proptest! {
         }
     }
 }
+
+/// Fixed point at its headroom: a volume 10⁵ world units a side cast with
+/// a step of 5·10⁴ takes per-sample lengths beyond Q15.16's ±32768. The
+/// conversions saturate, are counted, and the image stays the f32 image
+/// (each sample is opaque either way).
+#[test]
+fn fixed_point_saturates_counted_and_sensible() {
+    let data: Vec<u8> = (0..9 * 9 * 9).map(|i| (i * 29 % 256) as u8).collect();
+    let vol = Volume::new(Samples::U8(&data), [9, 9, 9])
+        .unwrap()
+        .with_spacing([1e5; 3])
+        .unwrap();
+    let mut s = scene(
+        Method::Raycast,
+        16,
+        16,
+        Camera::default(),
+        tf(0.5, [0.9, 0.5, 0.2]),
+    );
+    s.camera.azimuth = 20.0;
+    s.step = 5e4;
+    s.shading = None;
+    let plan = Plan::new(&s, vol.dims(), vol.spacing()).unwrap();
+    let stats_and_image = |fixed: bool| {
+        let m = plan.memory(16, 16).unwrap();
+        let mut out = Vec::new();
+        let stats = if fixed {
+            let mut t = vec![Q16::ZERO; m.tables()];
+            let mut w = vec![Q16::ZERO; m.work()];
+            let f = Frame::new(&plan, vol, &mut t).unwrap();
+            f.render_tile(plan.full_frame(), &mut w, |_, _, c| out.push(c))
+                .unwrap()
+        } else {
+            let mut t = vec![0f32; m.tables()];
+            let mut w = vec![0f32; m.work()];
+            let f = Frame::new(&plan, vol, &mut t).unwrap();
+            f.render_tile(plan.full_frame(), &mut w, |_, _, c| out.push(c))
+                .unwrap()
+        };
+        (stats.saturations, out)
+    };
+    let (sat_fixed, fixed) = stats_and_image(true);
+    let (sat_f32, float) = stats_and_image(false);
+    assert_eq!(sat_f32, 0);
+    assert!(sat_fixed > 0, "the lengths must saturate and be counted");
+    let worst = fixed
+        .iter()
+        .zip(&float)
+        .flat_map(|(a, b)| (0..3).map(move |c| (a[c] - b[c]).abs()))
+        .fold(0f32, f32::max);
+    assert!(worst < 2.0 / 255.0, "fixed point strays {worst} from f32");
+}

@@ -262,3 +262,46 @@ fn levels_of_detail_and_bands_equal_renders_of_the_kept_coefficients() {
         assert!(Plan::new(&s, dims, [1.0; 3]).is_err(), "{lv:?}");
     }
 }
+
+/// The wavelet extremes: one level and the most levels a 32³ volume has
+/// (five: a 1³ approximation) render the uncompressed volume like
+/// `complete`; a threshold above every detail keeps only the approximation,
+/// which renders like the full coefficients with every detail level left
+/// out (`--lod-drop L`).
+#[test]
+fn one_level_most_levels_and_a_threshold_above_every_detail() {
+    let p = ripples(32);
+    let data: Vec<f64> = p.data.iter().map(|&v| v as f64).collect();
+    let s = scene(Method::Complete, Kernel::Tent, (30.0, 30.0, 1.0));
+    let reference = complete_render::<f32>(&s, &p);
+    for levels in [1, 5] {
+        let (bytes, r) = compress(
+            p.dims,
+            &data,
+            Wavelet::BSpline2,
+            levels,
+            Drop::Threshold(0.0),
+        )
+        .unwrap();
+        assert!(r.mean_abs_error < 1e-7, "levels {levels}: {r:?}");
+        let wr = wavelet_render::<f32>(&s, &bytes, Levels::all(Wavelet::BSpline2, levels), 32);
+        let e = error(&wr, &reference);
+        assert!(e.mean_abs <= 0.1, "levels {levels}: {e:?}");
+    }
+    let levels = 3;
+    let (_, all) = coded(Wavelet::BSpline2, levels, Drop::Threshold(0.0));
+    let (_, approx) = coded(Wavelet::BSpline2, levels, Drop::Threshold(1e9));
+    let kept = Sparse::parse(&approx).unwrap().len();
+    assert_eq!(
+        kept,
+        (32usize >> levels).pow(3),
+        "only the approximation remains"
+    );
+    let only_approx =
+        wavelet_render::<f32>(&s, &approx, Levels::all(Wavelet::BSpline2, levels), 32);
+    let mut lod = Levels::all(Wavelet::BSpline2, levels);
+    lod.lod_drop = levels;
+    let coarse = wavelet_render::<f32>(&s, &all, lod, 32);
+    let e = error(&only_approx, &coarse);
+    assert!(e.mean_abs <= 0.1, "{e:?}");
+}

@@ -1,0 +1,259 @@
+#!/usr/bin/env python3
+"""hisplat side by side with VTK's CPU ray caster (vtkFixedPointVolumeRayCastMapper).
+
+Renders the same scenes — same volume file, transfer function, orthographic
+camera, image size — with VTK (offscreen, AutoAdjustSampleDistances off,
+explicit sample distance, two threads) and with hisplat's methods, and
+measures each image against the same f64 reference (hisplat ray casting,
+step 0.05, `hisplat compare`: DESIGN.md §7's mean absolute error on 0–255).
+Writes benches/peer/results/<scene>.csv, a plot <scene>.svg and the images.
+
+Not part of `cargo test`. Needs: pip install vtk numpy (VTK 9.x); the
+hisplat binary is built with cargo. Usage:
+
+    python3 benches/peer/vtk_peer.py [--size 512] [--repeat 5] [--scenes ripples,mni]
+
+Conventions bridged (see README.md, "Against VTK"):
+- camera: hisplat's pixel is diag/(max(w,h)·zoom) world units, so VTK's
+  ParallelScale = pixel·h/2; the view direction and up vector are computed
+  from hisplat's azimuth/elevation formula; focal point = volume centre.
+- opacity: both use alpha per world unit (VTK ScalarOpacityUnitDistance=1)
+  corrected per sample as 1-(1-a)^step.
+- classification: both interpolate the scalar (trilinear) and then classify
+  (VTK: InterpolationTypeToLinear); colour contributes c·a.
+- densities: hisplat maps u8 by /255 and float data through --window; the
+  VTK transfer function's control points are scaled by the same window.
+- unshaded emission–absorption: VTK's shading model (ambient/diffuse/
+  specular on its own light kit) differs from hisplat's headlight, so the
+  comparison is made without shading.
+"""
+import argparse, csv, json, math, os, subprocess, sys, tempfile, time
+
+import numpy as np
+import vtk
+from vtk.util import numpy_support
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+OUT = os.path.join(ROOT, "benches", "peer", "results")
+BIN = os.path.join(ROOT, "target", "release", "hisplat")
+
+# d, r, g, b, alpha (per world unit)
+SCENES = {
+    "ripples": dict(
+        volume="ripples.nii", window=(0.0, 1.0), azimuth=30.0, elevation=30.0, zoom=1.3,
+        tf=[(0, 0, 0, 0, 0), (0.3, 0.2, 0.3, 0.8, 0), (0.5, 1, 0.7, 0.3, 0.25),
+            (0.7, 0.9, 0.9, 0.9, 0), (1, 0, 0, 0, 0)],
+    ),
+    "mni": dict(
+        volume=os.path.join(ROOT, "data", "mni.nii.gz"), window=(0.0, 255.0),
+        azimuth=90.0, elevation=0.0, zoom=1.0,
+        tf=[(0, 0, 0, 0, 0), (0.35, 0, 0, 0, 0), (0.45, 0.8, 0.55, 0.45, 0.05),
+            (0.6, 0.95, 0.85, 0.75, 0.4), (1, 1, 1, 1, 0.8)],
+    ),
+}
+# The same head seen from above: hisplat slices along z, the volume's
+# contiguous axis, where the lateral view slices across x (strided reads).
+SCENES["mni-top"] = dict(SCENES["mni"], azimuth=0.0, elevation=0.0)
+
+
+def speedups(rows):
+    """For each VTK setting: the fastest hisplat row at equal or lower error."""
+    out = []
+    for label, t, e in rows:
+        if not label.startswith("vtk"):
+            continue
+        ok = [r for r in rows if r[0].startswith("hisplat") and r[2] <= e]
+        best = min(ok, key=lambda r: r[1]) if ok else None
+        out.append((label, t, e, best))
+    return out
+
+
+def run(cmd):
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit(f"{' '.join(cmd)}\n{r.stderr}")
+    return r
+
+
+def tf_arg(tf):
+    return ";".join(",".join(str(v) for v in p) for p in tf)
+
+
+def basis(az, el):
+    """hisplat's camera (core/src/camera.rs): eye, right, up."""
+    a, e = math.radians(az), math.radians(el)
+    eye = np.array([math.cos(e) * math.sin(a), math.sin(e), math.cos(e) * math.cos(a)])
+    r = np.cross([0.0, 1.0, 0.0], eye)
+    r = r / np.linalg.norm(r) if np.linalg.norm(r) > 1e-12 else np.array([1.0, 0, 0])
+    return eye, r, np.cross(eye, r)
+
+
+def vtk_render(sc, size, step, repeat, threads, png):
+    reader = vtk.vtkNIFTIImageReader()
+    reader.SetFileName(sc["volume"])
+    reader.Update()
+    img = reader.GetOutput()
+    lo, hi = sc["window"]
+    opacity, colour = vtk.vtkPiecewiseFunction(), vtk.vtkColorTransferFunction()
+    for d, r, g, b, a in sc["tf"]:
+        opacity.AddPoint(lo + d * (hi - lo), a)
+        colour.AddRGBPoint(lo + d * (hi - lo), r, g, b)
+    prop = vtk.vtkVolumeProperty()
+    prop.SetScalarOpacity(opacity)
+    prop.SetColor(colour)
+    prop.SetInterpolationTypeToLinear()
+    prop.ShadeOff()
+    prop.SetScalarOpacityUnitDistance(1.0)
+    mapper = vtk.vtkFixedPointVolumeRayCastMapper()
+    mapper.SetInputData(img)
+    mapper.SetAutoAdjustSampleDistances(0)
+    mapper.SetSampleDistance(step)
+    mapper.SetImageSampleDistance(1.0)
+    mapper.SetNumberOfThreads(threads)
+    volume = vtk.vtkVolume()
+    volume.SetMapper(mapper)
+    volume.SetProperty(prop)
+    ren = vtk.vtkRenderer()
+    ren.SetBackground(0, 0, 0)
+    ren.AddVolume(volume)
+    win = vtk.vtkRenderWindow()
+    win.SetOffScreenRendering(1)
+    win.SetSize(size, size)
+    win.AddRenderer(ren)
+    dims = img.GetDimensions()
+    sp = img.GetSpacing()
+    ext = [(dims[i] - 1) * sp[i] for i in range(3)]
+    diag = math.sqrt(sum(e * e for e in ext))
+    pixel = diag / size / sc["zoom"]
+    eye, _, up = basis(sc["azimuth"], sc["elevation"])
+    centre = np.array(img.GetCenter())
+    cam = ren.GetActiveCamera()
+    cam.ParallelProjectionOn()
+    cam.SetFocalPoint(*centre)
+    cam.SetPosition(*(centre + eye * 4 * diag))
+    cam.SetViewUp(*up)
+    cam.SetParallelScale(pixel * size / 2)
+    ren.ResetCameraClippingRange()
+    win.Render()  # warm-up: builds VTK's tables
+    times = []
+    for _ in range(repeat):
+        volume.Modified()
+        t = time.perf_counter()
+        win.Render()
+        times.append((time.perf_counter() - t) * 1e3)
+    grab = vtk.vtkWindowToImageFilter()
+    grab.SetInput(win)
+    grab.SetInputBufferTypeToRGB()
+    grab.ReadFrontBufferOff()
+    grab.Update()
+    w = vtk.vtkPNGWriter()
+    w.SetFileName(png)
+    w.SetInputConnection(grab.GetOutputPort())
+    w.Write()
+    return sorted(times)[len(times) // 2]
+
+
+def hisplat(sc, size, extra, repeat, threads, png, reference=None):
+    cmd = [BIN, "render", "--input", sc["volume"], "--window", "%g,%g" % sc["window"],
+           "--tf-points", tf_arg(sc["tf"]), "--shading", "off",
+           "--azimuth", str(sc["azimuth"]), "--elevation", str(sc["elevation"]),
+           "--zoom", str(sc["zoom"]), "--size", f"{size}x{size}", "--threads", str(threads),
+           "--repeat", str(repeat), "-o", png] + extra
+    stats = png + ".json"
+    cmd += ["--stats", stats] + (["--reference", reference] if reference else [])
+    run(cmd)
+    return json.load(open(stats))
+
+
+def error(a, b):
+    out = run([BIN, "compare", a, b]).stdout.split()
+    return float(out[1])
+
+
+def svg(rows, title, path):
+    w, h, m = 720, 440, 70
+    lt = [math.log10(r[1]) for r in rows]
+    le = [math.log10(max(r[2], 1e-3)) for r in rows]
+    t0, t1 = min(lt) - 0.1, max(lt) + 0.1
+    e0, e1 = min(le) - 0.1, max(le) + 0.1
+    x = lambda v: m + (v - t0) / (t1 - t0) * (w - 2 * m)
+    y = lambda v: h - m - (v - e0) / (e1 - e0) * (h - 2 * m)
+    s = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="11">',
+         '<rect width="100%" height="100%" fill="white"/>',
+         f'<text x="{w/2}" y="22" text-anchor="middle" font-size="14">{title}</text>',
+         f'<line x1="{m}" y1="{h-m}" x2="{w-m}" y2="{h-m}" stroke="black"/>',
+         f'<line x1="{m}" y1="{m}" x2="{m}" y2="{h-m}" stroke="black"/>',
+         f'<text x="{w/2}" y="{h-20}" text-anchor="middle">time per frame (ms, log)</text>',
+         f'<text x="16" y="{h/2}" transform="rotate(-90 16 {h/2})" text-anchor="middle">mean abs error vs f64 reference (log)</text>']
+    for d in range(math.ceil(t0), math.floor(t1) + 1):
+        s.append(f'<text x="{x(d):.1f}" y="{h-m+16}" text-anchor="middle">{10**d:g}</text>')
+    for d in range(math.ceil(e0), math.floor(e1) + 1):
+        s.append(f'<text x="{m-6}" y="{y(d):.1f}" text-anchor="end">{10**d:g}</text>')
+    for (label, t, e), a, b in zip(rows, lt, le):
+        c = "#d33" if label.startswith("vtk") else "#357"
+        s.append(f'<circle cx="{x(a):.1f}" cy="{y(b):.1f}" r="4" fill="{c}"/>'
+                 f'<text x="{x(a)+6:.1f}" y="{y(b)-4:.1f}" fill="{c}">{label}</text>')
+    open(path, "w").write("\n".join(s + ["</svg>"]) + "\n")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--size", type=int, default=512)
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--scenes", default="ripples,mni,mni-top")
+    a = ap.parse_args()
+    os.makedirs(OUT, exist_ok=True)
+    run(["cargo", "build", "--release", "-q", "-p", "hisplat-host"])
+    tmp = tempfile.mkdtemp()
+    if not os.path.exists(os.path.join(tmp, "ripples.nii")):
+        run([BIN, "phantom", "ripples:64", "-o", os.path.join(tmp, "ripples.nii")])
+    vtk.vtkMultiThreader.SetGlobalMaximumNumberOfThreads(a.threads)
+    for name in a.scenes.split(","):
+        sc = dict(SCENES[name])
+        if not os.path.isabs(sc["volume"]):
+            sc["volume"] = os.path.join(tmp, sc["volume"])
+        ref = os.path.join(OUT, f"{name}-reference.png")
+        hisplat(sc, a.size, ["--method", "raycast", "--numeric", "f64", "--step", "0.05",
+                             "--lut-len", "65536"], 1, a.threads, ref)
+        rows = []
+        for step in [1.0, 0.5, 0.25]:
+            png = os.path.join(OUT, f"{name}-vtk-{step}.png")
+            t = vtk_render(sc, a.size, step, a.repeat, a.threads, png)
+            rows.append((f"vtk L={step}", t, error(png, ref)))
+            print(f"{name}: {rows[-1][0]:<44} {t:9.1f} ms  error {rows[-1][2]:.3f}", flush=True)
+        for label, extra in [
+            ("hisplat complete", ["--method", "complete"]),
+            # VTK stops a ray once its 15-bit opacity saturates; this is
+            # hisplat's equivalent (transmittance below 2^-15).
+            ("hisplat complete, early termination", ["--method", "complete", "--early-termination", "3.1e-5"]),
+            ("hisplat intermediate M=2", ["--method", "intermediate", "--slices", "2"]),
+            ("hisplat intermediate M=2, early termination", ["--method", "intermediate", "--slices", "2", "--early-termination", "3.1e-5"]),
+            ("hisplat intermediate M=4", ["--method", "intermediate", "--slices", "4"]),
+            ("hisplat raycast L=0.5", ["--method", "raycast", "--step", "0.5"]),
+        ]:
+            slug = "-".join(label.split()[1:]).replace(",", "").replace("=", "")
+            png = os.path.join(OUT, f"{name}-{slug}.png")
+            st = hisplat(sc, a.size, extra, a.repeat, a.threads, png, ref)
+            rows.append((label, st["time_ms"], st["error"]["mean_abs"]))
+            print(f"{name}: {label:<44} {st['time_ms']:9.1f} ms  error {rows[-1][2]:.3f}", flush=True)
+        with open(os.path.join(OUT, f"{name}.csv"), "w", newline="") as f:
+            wr = csv.writer(f)
+            wr.writerow(["renderer", "time_ms", "mean_abs_error"])
+            wr.writerows([(l, f"{t:.2f}", f"{e:.4f}") for l, t, e in rows])
+        svg(rows, f"{name} {a.size}x{a.size}, {a.threads} threads, unshaded", os.path.join(OUT, f"{name}.svg"))
+        with open(os.path.join(OUT, f"{name}.md"), "w") as f:
+            f.write("| renderer | time (ms) | mean error |\n|---|---|---|\n")
+            for l, t, e in rows:
+                f.write(f"| {l} | {t:.1f} | {e:.3f} |\n")
+            f.write("\n| VTK setting | VTK ms / error | fastest hisplat at equal or lower error | speed-up |\n|---|---|---|---|\n")
+            for l, t, e, best in speedups(rows):
+                if best:
+                    f.write(f"| {l} | {t:.1f} / {e:.3f} | {best[0]}: {best[1]:.1f} / {best[2]:.3f} | {t / best[1]:.2f}x |\n")
+                else:
+                    f.write(f"| {l} | {t:.1f} / {e:.3f} | none | - |\n")
+        print(open(os.path.join(OUT, f"{name}.md")).read(), flush=True)
+
+
+if __name__ == "__main__":
+    main()
