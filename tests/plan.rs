@@ -229,21 +229,8 @@ fn odd_volumes_views_and_sizes_never_panic_and_stay_in_range() {
         [12, 3, 2],
         [5, 5, 5],
     ];
-    let kernels = [
-        Kernel::Box,
-        Kernel::Tent,
-        Kernel::Quadratic,
-        Kernel::Cubic,
-        Kernel::GAUSSIAN,
-        Kernel::CatmullRom,
-    ];
-    let methods = [
-        Method::Raycast,
-        Method::Standard,
-        Method::Fast,
-        Method::Complete,
-        Method::Intermediate,
-    ];
+    let kernels = Kernel::ALL;
+    let methods = Method::ON_SAMPLES;
     let mut rendered = 0;
     for case in 0..400 {
         let dims = g.pick(&dims_set);

@@ -11,13 +11,7 @@ use hisplat_core::{
 };
 use proptest::prelude::*;
 
-const METHODS: [Method; 5] = [
-    Method::Raycast,
-    Method::Standard,
-    Method::Fast,
-    Method::Complete,
-    Method::Intermediate,
-];
+const METHODS: [Method; 5] = Method::ON_SAMPLES;
 
 fn tf(alpha: f32, rgb: [f32; 3]) -> TransferFunction {
     TransferFunction::new(&[

@@ -33,6 +33,16 @@ pub enum Kernel {
 }
 
 impl Kernel {
+    /// Every kernel (the Gaussian with its default parameters).
+    pub const ALL: [Kernel; 6] = [
+        Kernel::Box,
+        Kernel::Tent,
+        Kernel::Quadratic,
+        Kernel::Cubic,
+        Kernel::GAUSSIAN,
+        Kernel::CatmullRom,
+    ];
+
     /// The default Gaussian: radius 2, sigma 0.6.
     pub const GAUSSIAN: Kernel = Kernel::Gaussian {
         radius: 2.0,
@@ -189,14 +199,7 @@ pub(crate) fn gauss_legendre(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
 mod tests {
     use super::*;
 
-    const ALL: [Kernel; 6] = [
-        Kernel::Box,
-        Kernel::Tent,
-        Kernel::Quadratic,
-        Kernel::Cubic,
-        Kernel::GAUSSIAN,
-        Kernel::CatmullRom,
-    ];
+    const ALL: [Kernel; 6] = Kernel::ALL;
 
     #[test]
     fn kernels_have_unit_integral() {

@@ -71,6 +71,16 @@ impl Levels {
 }
 
 impl Method {
+    /// The methods that render volume samples (all but [`Method::Wavelet`],
+    /// which renders coefficients).
+    pub const ON_SAMPLES: [Method; 5] = [
+        Method::Raycast,
+        Method::Standard,
+        Method::Fast,
+        Method::Complete,
+        Method::Intermediate,
+    ];
+
     /// Whether the method reconstructs density sheets parallel to the
     /// slices (the high-resolution methods).
     pub(crate) fn sheets(&self) -> bool {

@@ -110,23 +110,9 @@ fuzz_target!(|c: Case| {
                 TransferFunction::new(&[plain(0.0, 0.0), plain(1.0, 0.5)]).expect("a valid ramp")
             })
     });
-    let methods = [
-        Method::Raycast,
-        Method::Standard,
-        Method::Fast,
-        Method::Complete,
-        Method::Intermediate,
-    ];
-    let kernels = [
-        Kernel::Box,
-        Kernel::Tent,
-        Kernel::Quadratic,
-        Kernel::Cubic,
-        Kernel::GAUSSIAN,
-        Kernel::CatmullRom,
-    ];
-    let mut s = Scene::new(methods[c.method as usize % 5], tf);
-    s.kernel = kernels[c.kernel as usize % kernels.len()];
+    let methods = Method::ON_SAMPLES;
+    let mut s = Scene::new(methods[c.method as usize % methods.len()], tf);
+    s.kernel = Kernel::ALL[c.kernel as usize % Kernel::ALL.len()];
     s.camera = Camera {
         azimuth: c.camera.0,
         elevation: c.camera.1,

@@ -403,24 +403,18 @@ pub fn png(rows: &[Row], front: &[bool], title: &str) -> Image {
         small(black),
         Alignment::Left,
     );
-    for d in decades(ax.t.0, ax.t.1) {
-        let label = format!("{}", 10f64.powf(d));
-        text(
-            &mut img,
-            &label,
-            p(ax.x_log(d), h - m + 16.0),
-            small(black),
-            Alignment::Center,
+    let ticks = decades(ax.t.0, ax.t.1)
+        .map(|d| (d, p(ax.x_log(d), h - m + 16.0), Alignment::Center))
+        .chain(
+            decades(ax.e.0, ax.e.1).map(|d| (d, p(m - 6.0, ax.y_log(d) + 3.0), Alignment::Right)),
         );
-    }
-    for d in decades(ax.e.0, ax.e.1) {
-        let label = format!("{}", 10f64.powf(d));
+    for (d, at, align) in ticks {
         text(
             &mut img,
-            &label,
-            p(m - 6.0, ax.y_log(d) + 3.0),
+            &format!("{}", 10f64.powf(d)),
+            at,
             small(black),
-            Alignment::Right,
+            align,
         );
     }
     let line: Vec<Point> = ax

@@ -38,14 +38,8 @@ pub fn max_linear_diff(a: &Rendered, b: &Rendered) -> f32 {
         .fold(0.0, f32::max)
 }
 
-/// Every rendering method.
-pub const METHODS: [hisplat_core::Method; 5] = [
-    hisplat_core::Method::Raycast,
-    hisplat_core::Method::Standard,
-    hisplat_core::Method::Fast,
-    hisplat_core::Method::Complete,
-    hisplat_core::Method::Intermediate,
-];
+/// Every rendering method over samples.
+pub const METHODS: [hisplat_core::Method; 5] = hisplat_core::Method::ON_SAMPLES;
 
 /// The ripples scene with the smooth surface-like transfer function used
 /// for accuracy claims, at `w × h` from `(azimuth, elevation, zoom)`.
