@@ -103,7 +103,7 @@ proptest! {
         dims in [1..7usize, 1..7usize, 1..7usize],
         camera in camera(),
         alpha in prop_oneof![Just(0.0f32), Just(1e-6), Just(1.0), 0.0..=1.0f32],
-        k in prop_oneof![Just(0u32), Just(1), Just(9)],
+        k in prop_oneof![Just(0u32), Just(1), Just(9), Just(hisplat_core::MAX_RES)],
         size in (1..24u32, 1..24u32),
         tile in (1..24u32, 1..24u32),
         shaded in any::<bool>(),
