@@ -112,3 +112,31 @@ fn only_ray_casting_renders_a_field() {
     let mut tables = vec![0f32; plan.memory(8, 8).unwrap().tables()];
     assert!(Frame::field(&plan, &RipplesField { n: 9 }, &mut tables).is_err());
 }
+
+/// A field that answers NaN, infinities and out-of-range values renders a
+/// finite image: clamped to [0, 1], NaN as 0.
+#[derive(Debug)]
+struct Wild;
+
+impl Field for Wild {
+    fn density(&self, p: [f64; 3]) -> f64 {
+        match (p[0] * 7.0 + p[1] * 3.0) as i64 % 4 {
+            0 => f64::NAN,
+            1 => f64::INFINITY,
+            2 => -1e300,
+            _ => 0.5,
+        }
+    }
+}
+
+#[test]
+fn wild_fields_render_finite_images() {
+    let mut scene = smooth_scene(Method::Raycast, 16, 16, (30.0, 30.0, 1.3));
+    scene.step = 0.5;
+    let r = cast(&scene, [9; 3], [1.0; 3], &Wild);
+    assert!(r
+        .linear
+        .iter()
+        .flatten()
+        .all(|c| c.is_finite() && *c >= 0.0));
+}

@@ -12,6 +12,6 @@ pub trait Field: Sync + core::fmt::Debug {
     /// The density in `[0, 1]` at `p` in index space (sample `i` sits at
     /// `i`, the box is `[0, n-1]` along each axis). Called at points inside
     /// the box and, for central-difference gradients, up to the shading
-    /// offset outside it.
+    /// offset outside it. Values outside `[0, 1]` are clamped, NaN is 0.
     fn density(&self, p: [f64; 3]) -> f64;
 }

@@ -110,11 +110,21 @@ fn ray<N: Num>(f: &Frame<N>, px: u32, py: u32, acc: &mut [N], stats: &mut Stats,
     }
 }
 
+/// A field's density as the renderer takes it: clamped to `[0, 1]`, NaN as
+/// 0 (the rule for volume samples).
+fn clamp_density(d: f64) -> f64 {
+    if d.is_nan() {
+        0.0
+    } else {
+        d.clamp(0.0, 1.0)
+    }
+}
+
 /// The reconstructed density at index position `p`: `Σ d h(x-i) h(y-j) h(z-k)`.
 fn density<N: Num>(f: &Frame<N>, p: [f64; 3], sat: &mut u32) -> N {
     let vol = match &f.source {
         Source::Samples(vol) => vol,
-        Source::Field(field) => return N::from_f64(field.density(p), sat),
+        Source::Field(field) => return N::from_f64(clamp_density(field.density(p)), sat),
         Source::Wavelet { .. } => return N::ZERO, // the plan routes these elsewhere
     };
     let kernel = f.plan.scene.kernel;
