@@ -102,16 +102,21 @@ struct Source {
     /// supported format, as normalised densities).
     #[arg(long)]
     input: Option<PathBuf>,
+    /// Density window LO,HI for float data (compress; default: the finite
+    /// data range), as for `render --window`.
+    #[arg(long)]
+    window: Option<String>,
 }
 
 impl Source {
-    /// Normalised densities (u8 / 255, u16 / 65535, floats by their range)
-    /// of a volume file of any supported format, or the phantom's.
+    /// Normalised densities (u8 / 255, u16 / 65535, floats through
+    /// --window or their range) of a volume file of any supported format,
+    /// or the phantom's.
     fn densities(&self) -> Result<([usize; 3], Vec<f64>), String> {
         match &self.input {
             Some(p) => {
                 let l = files::load(p, None)?;
-                Ok((l.dims, l.densities(None)?))
+                Ok((l.dims, l.densities(parse_window(self.window.as_deref())?)?))
             }
             None => self.load(),
         }
@@ -198,7 +203,10 @@ fn run_compress(a: &CompressArgs) -> Result<(), String> {
         (None, Some(f)) => wavelets::Drop::Keep(f),
         _ => return Err("give --threshold T or --keep FRACTION".into()),
     };
-    let (bytes, r) = wavelets::compress(dims, &data, w, a.transform.levels, how)?;
+    let progress = Progress::new(wavelets::STAGES.len() as u64, "compress");
+    let (bytes, r) =
+        wavelets::compress_with(dims, &data, w, a.transform.levels, how, &|_| progress.inc())?;
+    progress.finish();
     std::fs::write(&a.output, &bytes).map_err(|e| format!("{}: {e}", a.output.display()))?;
     eprintln!(
         "{}: kept {} of {} ({:.2} %), {} bytes, L-inf bound {:.4}, error mean {:.2e} max {:.2e}",
@@ -465,6 +473,12 @@ fn method_name(m: MethodArg) -> String {
         .map_or_else(String::new, |v| v.get_name().to_owned())
 }
 
+/// `--window LO,HI`, if given.
+fn parse_window(w: Option<&str>) -> Result<Option<(f32, f32)>, String> {
+    w.map(|w| parse_list::<f32>(w, 2, "--window").map(|v| (v[0], v[1])))
+        .transpose()
+}
+
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s
         .split_once(['x', 'X'])
@@ -505,13 +519,7 @@ impl Job {
             None => Some(load_input(a)?),
         };
         let scene = scene_of(a)?;
-        let window = match &a.window {
-            Some(w) => {
-                let v = parse_list::<f32>(w, 2, "--window")?;
-                Some((v[0], v[1]))
-            }
-            None => None,
-        };
+        let window = parse_window(a.window.as_deref())?;
         let threads = if a.threads == 0 {
             std::thread::available_parallelism().map_or(1, |n| n.get())
         } else {
@@ -577,7 +585,9 @@ impl Job {
     ) -> Result<Vec<u8>, String> {
         let l = self.loaded.as_ref().ok_or("nothing to compress")?;
         let (dims, data) = (l.dims, l.densities(self.window)?);
-        let (bytes, r) = wavelets::compress(dims, &data, w, levels, how)?;
+        let progress = Progress::new(wavelets::STAGES.len() as u64, "compress");
+        let (bytes, r) = wavelets::compress_with(dims, &data, w, levels, how, &|_| progress.inc())?;
+        progress.finish();
         eprintln!(
             "compressed on the fly: kept {} of {} coefficients ({:.2} %), mean error {:.2e}",
             r.kept,

@@ -83,7 +83,24 @@ pub fn compress(
     levels: u32,
     how: Drop,
 ) -> Result<(Vec<u8>, Report), String> {
+    compress_with(dims, data, w, levels, how, &|_| {})
+}
+
+/// The stages of [`compress_with`], in order.
+pub const STAGES: [&str; 4] = ["transform", "drop", "encode", "measure"];
+
+/// [`compress`], calling `done(stage)` after each of [`STAGES`] (for a
+/// progress bar: large volumes take seconds).
+pub fn compress_with(
+    dims: [usize; 3],
+    data: &[f64],
+    w: Wavelet,
+    levels: u32,
+    how: Drop,
+    done: &dyn Fn(&str),
+) -> Result<(Vec<u8>, Report), String> {
     let mut c = transform(dims, data, w, levels, false)?;
+    done(STAGES[0]);
     let mut scratch = vec![0.0; 2 * dims.iter().copied().max().unwrap_or(0)];
     let basis = BasisMax::new(w, dims, levels, &mut scratch).map_err(|e| e.to_string())?;
     let stats: Compression = match how {
@@ -91,11 +108,13 @@ pub fn compress(
         Drop::Keep(f) => keep_fraction(&mut c, &basis, f),
     }
     .map_err(|e| e.to_string())?;
+    done(STAGES[1]);
     // What is stored is f32.
     let stored: Vec<f32> = c.iter().map(|&v| v as f32).collect();
     let mut bytes = vec![0u8; encoded_len(&stored)];
     let n = encode(&stored, dims, w, levels, &mut bytes).map_err(|e| e.to_string())?;
     bytes.truncate(n);
+    done(STAGES[2]);
     let back = decode(&bytes)?.1;
     let (mut sum, mut max) = (0.0, 0.0f64);
     for (a, b) in back.iter().zip(data) {
@@ -112,6 +131,7 @@ pub fn compress(
         max_abs_error: max,
         bytes: n,
     };
+    done(STAGES[3]);
     Ok((bytes, report))
 }
 
@@ -128,6 +148,16 @@ pub fn decode(bytes: &[u8]) -> Result<([usize; 3], Vec<f64>), String> {
 mod tests {
     use super::*;
     use crate::phantom;
+
+    #[test]
+    fn compression_reports_its_stages_in_order() {
+        let p = phantom::ripples(8);
+        let data: Vec<f64> = p.data.iter().map(|&v| v as f64).collect();
+        let seen = std::cell::RefCell::new(Vec::new());
+        let done = |s: &str| seen.borrow_mut().push(s.to_string());
+        compress_with(p.dims, &data, Wavelet::Haar, 1, Drop::Keep(0.5), &done).unwrap();
+        assert_eq!(*seen.borrow(), STAGES.map(String::from).to_vec());
+    }
 
     #[test]
     fn compression_error_stays_within_its_bound() {
