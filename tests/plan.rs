@@ -34,6 +34,15 @@ fn a_scene_pays_only_for_what_it_uses() {
         2 * s.lut_len as usize,
         "X-ray tables hold no colour"
     );
+    // Nothing is lit in an X-ray, so shading asks for nothing there.
+    s.shading = Some(Default::default());
+    let lit_xray = plan(&s).memory(64, 8).unwrap();
+    assert_eq!(
+        (lit_xray.sheets, lit_xray.gradients),
+        (xray.sheets, 0),
+        "an X-ray keeps no gradient ring"
+    );
+    s.shading = None;
 
     s.absorption_only = false;
     s.splat = Splat::PerVoxel;

@@ -25,7 +25,7 @@ use crate::{octree, synthesis};
 fn density_region<N: Num>(f: &Frame<N>, tile: Rect, p: usize) -> Region {
     let plan = f.plan;
     let need = |q: usize| plan.needed(tile, plan.plane_z(q));
-    if f.light.is_none() {
+    if plan.grad_reach == 0 {
         return need(p);
     }
     // Plane p is read by the planes whose z difference reaches it.
@@ -48,8 +48,7 @@ pub(crate) fn render<N: Num>(
     let (classified, rest) = rest.split_at_mut(mem.classified);
     let (gradients, scratch) = rest.split_at_mut(mem.gradients);
     let scratch = &mut scratch[..mem.scratch];
-    let ring = if f.light.is_some() { plan.ring() } else { 1 };
-    let reach = (ring - 1) / 2;
+    let (ring, reach) = (plan.ring(), plan.grad_reach);
     let mut sat = 0u32;
     let mut slots = Slots {
         sheets,

@@ -407,7 +407,7 @@ pub struct Plan {
     pub(crate) half_width: usize,
     pub(crate) grad_offset: usize,
     /// Planes between a plane and the neighbours of its z central
-    /// difference (0 without shading; see [`Plan::grad_reach`]).
+    /// difference (0 without shading; absorption-only scenes have none).
     pub(crate) grad_reach: usize,
     pub(crate) lut_rows: usize,
     pub(crate) std_side: usize,
@@ -796,7 +796,7 @@ impl Plan {
     /// Sheet regions (density, classified) bounds for a tile size.
     pub(crate) fn sheet_bounds(&self, w: u32, h: u32) -> ([usize; 2], [usize; 2]) {
         let need = self.region_bound(w, h, 0.0, 0);
-        let dens = if self.scene.shading.is_some() {
+        let dens = if self.grad_reach > 0 {
             let span = 2.0 * self.grad_reach as f64 * self.plane_step;
             self.region_bound(w, h, span, self.grad_offset)
         } else {
