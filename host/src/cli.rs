@@ -789,19 +789,18 @@ fn run_tradeoff(a: &RenderArgs) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let job = Job::new(a)?;
     // One f64 reference per kernel (DESIGN.md §7: the same kernel).
-    let mut references: Vec<(Kernel, Rendered)> = Vec::new();
+    let mut references: Vec<(Kernel, Image)> = Vec::new();
     let mut reference_for = |scene: &Scene| -> Result<Image, String> {
-        if let Some((_, r)) = references.iter().find(|(k, _)| *k == scene.kernel) {
-            return Ok(r.image.clone());
+        if let Some((_, image)) = references.iter().find(|(k, _)| *k == scene.kernel) {
+            return Ok(image.clone());
         }
         eprintln!(
             "reference: ray casting in f64, step 0.05, {} kernel …",
             kernel_name(scene.kernel)
         );
         let (r, _, _) = job.render(&reference_of(scene), Numeric::F64, 1, Some("reference"))?;
-        let image = r.image.clone();
-        references.push((scene.kernel, r));
-        Ok(image)
+        references.push((scene.kernel, r.image.clone()));
+        Ok(r.image)
     };
     let reference = reference_for(&job.scene)?;
     reference.write_png(&dir.join("reference.png"))?;
@@ -830,14 +829,7 @@ fn run_tradeoff(a: &RenderArgs) -> Result<(), String> {
                 }
                 let bytes = &coded.iter().find(|(k, _)| *k == c).expect("just added").1;
                 let coeffs = Sparse::parse(bytes).map_err(|e| e.to_string())?;
-                let mut scene = v.scene.clone();
-                scene.wavelet = Some(Levels {
-                    wavelet: c.wavelet,
-                    levels: c.levels,
-                    lod_drop: 0,
-                    band: None,
-                });
-                job.render_input(&scene, coeffs.into(), v.numeric, repeat, None)?
+                job.render_input(&v.scene, coeffs.into(), v.numeric, repeat, None)?
             }
         };
         let reference = reference_for(&v.scene)?;

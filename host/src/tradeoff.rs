@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 
 use hisplat_core::wavelet::Wavelet;
-use hisplat_core::{Classify, Kernel, Method, Scene, Splat};
+use hisplat_core::{Classify, Kernel, Levels, Method, Scene, Splat};
 
 use crate::frame::Numeric;
 use crate::image::Image;
@@ -164,6 +164,7 @@ pub fn variants(base: &Scene, dims: [usize; 3]) -> Vec<Variant> {
             let mut s = base.clone();
             s.method = Method::Wavelet;
             s.splat = splat;
+            s.wavelet = Some(Levels::all(Wavelet::BSpline2, levels));
             let path = if splat == Splat::PerVoxel {
                 " per-voxel"
             } else {
@@ -522,6 +523,20 @@ mod tests {
         let i = 3 * (y.round() as usize * img.width as usize + x.round() as usize);
         assert_eq!(&img.rgb[i..i + 3], &[0x33, 0x55, 0x77]);
         assert!(csv(&rows, &pareto(&rows)).lines().count() == 6);
+    }
+
+    #[test]
+    fn wavelet_variants_only_where_the_volume_divides() {
+        let base = crate::scene::ripples_scene(Method::Complete, 8, 8);
+        let with = variants(&base, [64; 3]);
+        let without = variants(&base, [41; 3]);
+        assert_eq!(with.len() - without.len(), 4);
+        assert!(without.iter().all(|v| v.coding.is_none()));
+        for v in with.iter().filter(|v| v.coding.is_some()) {
+            let levels = v.scene.wavelet.map(|l| l.levels);
+            assert_eq!(v.scene.method, Method::Wavelet);
+            assert_eq!(levels, v.coding.map(|c| c.levels), "{}", v.label);
+        }
     }
 
     #[test]
