@@ -48,12 +48,18 @@ impl hisplat_core::Field for RipplesField {
 /// The closed form of a phantom given by name, where there is one
 /// (`ripples[:N]`).
 pub fn field_by_name(spec: &str) -> Option<RipplesField> {
-    let (name, n) = spec.split_once(':').unwrap_or((spec, "41"));
-    (name == "ripples")
-        .then(|| n.parse().ok())
-        .flatten()
-        .map(|n| RipplesField { n })
+    let (name, n) = spec
+        .split_once(':')
+        .map_or((spec, None), |(a, b)| (a, Some(b)));
+    if name != "ripples" {
+        return None;
+    }
+    let n = n.map_or(Some(RIPPLES_N), |n| n.parse().ok())?;
+    Some(RipplesField { n })
 }
+
+/// Side of the ripples phantom when the name gives none (DESIGN.md §7).
+pub const RIPPLES_N: usize = 41;
 
 /// Grid coordinate `x_i = -1 + 2i/(n-1)` (both ends included).
 pub fn ripples_coord(i: usize, n: usize) -> f64 {
@@ -180,7 +186,7 @@ pub fn by_name(spec: &str) -> Result<Phantom, String> {
         }
     };
     match name {
-        "ripples" => Ok(ripples(check(n.unwrap_or(41))?)),
+        "ripples" => Ok(ripples(check(n.unwrap_or(RIPPLES_N))?)),
         "sphere" => Ok(sphere(check(n.unwrap_or(64))?)),
         "shepp-logan" => Ok(shepp_logan(check(n.unwrap_or(64))?)),
         "shells" => Ok(shells(check(n.unwrap_or(64))?)),
