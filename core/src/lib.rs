@@ -28,9 +28,14 @@
 //!    [`draw_tile`] into any `embedded_graphics` `DrawTarget`.
 //!
 //! Methods ([`Method`]): `Raycast` (reference), `Standard` (Westover),
-//! `Fast`, `Complete` and `Intermediate` high-resolution splatting.
-//! [`wavelet`] holds periodic wavelet transforms (1D and the 3D non-standard
-//! decomposition in Mallat layout) over caller buffers.
+//! `Fast`, `Complete` and `Intermediate` high-resolution splatting, and
+//! `Wavelet` splatting of compressed coefficients read in place
+//! ([`Frame::wavelet`] over a [`sparse::Sparse`]). [`wavelet`] holds periodic
+//! wavelet transforms (1D and the 3D non-standard decomposition in Mallat
+//! layout) over caller buffers, [`compress`] thresholding and its bounds.
+//! A closed-form [`Field`] can be ray cast instead of samples
+//! ([`Frame::field`]): the analytic reference a phantom's error is measured
+//! against.
 //!
 //! ## Numbers
 //!
