@@ -22,7 +22,7 @@ use hisplat_core::{Boundary, Camera, Levels, Method, Num, Plan, Q16};
 use hisplat_core::{Samples, Scene, Volume};
 use hisplat_host::scene::{parse_tf, reference_of, ripples_scene, SMOOTH_SURFACE_TF};
 use hisplat_host::wavelets::{compress, decode, Drop};
-use hisplat_host::{render, Image};
+use hisplat_host::{render, Image, Rendered};
 
 const METHODS: [(Method, &str, f64); 5] = [
     // (method, name, bound on the mean error against the f64 reference:
@@ -41,15 +41,43 @@ fn fnv1a(bytes: &[u8]) -> u32 {
     })
 }
 
-fn render_sum<N: Num>(s: &Scene, vol: Volume) -> (u32, hisplat_host::Rendered) {
-    let r = render_tiles::<N>(s, vol, &[full_frame(s)]);
-    (fnv1a(&r.image.rgb), r)
+fn render_samples<N: Num>(s: &Scene, vol: Volume) -> Rendered {
+    render_tiles::<N>(s, vol, &[full_frame(s)])
 }
 
-fn wavelet_sum<N: Num>(s: &Scene, c: Sparse) -> (u32, hisplat_host::Rendered) {
+fn render_wavelet<N: Num>(s: &Scene, c: Sparse) -> Rendered {
     let plan = Plan::new(s, c.dims(), [1.0; 3]).unwrap();
-    let r = render::<N>(&plan, c, &[full_frame(s)], THREADS).unwrap();
-    (fnv1a(&r.image.rgb), r)
+    render::<N>(&plan, c, &[full_frame(s)], THREADS).unwrap()
+}
+
+/// The goldens of a run: a checksum line per scene, and the pictures kept
+/// for a reviewer.
+#[derive(Default)]
+struct Goldens {
+    lines: Vec<String>,
+    pictures: Vec<(String, Image)>,
+}
+
+impl Goldens {
+    /// Bounds `r` against the f64 `reference` (the independent check that a
+    /// wrong golden cannot pass), then records its checksum as `key`, and
+    /// its picture under `picture` if given.
+    fn record(
+        &mut self,
+        key: String,
+        r: Rendered,
+        reference: &Rendered,
+        bound: f64,
+        picture: Option<&str>,
+    ) {
+        let e = error(&r, reference).mean_abs;
+        assert!(e <= bound, "{key}: error {e} > {bound}");
+        self.lines
+            .push(format!("{key} {:08x}", fnv1a(&r.image.rgb)));
+        if let Some(name) = picture {
+            self.pictures.push((name.to_string(), r.image));
+        }
+    }
 }
 
 /// The scene of every golden: ripples, smooth TF, 32², at `view`, `mode`.
@@ -80,7 +108,7 @@ const VIEWS: [(&str, f64, f64); 2] = [
 /// coefficients over two levels; each image is bounded against the f64 ray
 /// caster over the volume those coefficients reconstruct (periodic, as
 /// wavelet splatting repeats the volume).
-fn wavelet_goldens(lines: &mut Vec<String>, pictures: &mut Vec<(String, Image)>) {
+fn wavelet_goldens(goldens: &mut Goldens) {
     let p = ripples(32);
     let data: Vec<f64> = p.data.iter().map(|&v| v as f64).collect();
     let (bytes, _) = compress(p.dims, &data, Wavelet::BSpline2, 2, Drop::Keep(0.2)).unwrap();
@@ -99,22 +127,15 @@ fn wavelet_goldens(lines: &mut Vec<String>, pictures: &mut Vec<(String, Image)>)
             s.wavelet = Some(Levels::all(Wavelet::BSpline2, 2));
             let reference = render_tiles::<f64>(&reference_of(&s), vol, &[full_frame(&s)]);
             for numeric in ["f32", "fixed"] {
-                let (sum, r) = if numeric == "f32" {
-                    wavelet_sum::<f32>(&s, coeffs)
+                let r = if numeric == "f32" {
+                    render_wavelet::<f32>(&s, coeffs)
                 } else {
-                    wavelet_sum::<Q16>(&s, coeffs)
+                    render_wavelet::<Q16>(&s, coeffs)
                 };
-                let e = error(&r, &reference).mean_abs;
-                assert!(
-                    e <= bound,
-                    "wavelet {view} {mode} {numeric}: error {e} > {bound}"
-                );
-                lines.push(format!(
-                    "wavelet {view} {mode} compressed {numeric} {sum:08x}"
-                ));
-                if (view, mode, numeric) == ("diagonal", "shaded", "f32") {
-                    pictures.push(("wavelet".into(), r.image));
-                }
+                let picture =
+                    ((view, mode, numeric) == ("diagonal", "shaded", "f32")).then_some("wavelet");
+                let key = format!("wavelet {view} {mode} compressed {numeric}");
+                goldens.record(key, r, &reference, bound, picture);
             }
         }
     }
@@ -148,9 +169,7 @@ fn golden_images_are_unchanged() {
         .iter()
         .map(|&v| (v * 65535.0).round() as u16)
         .collect();
-    let mut lines = Vec::new();
-    let mut pictures = Vec::new();
-    let mut checked = 0;
+    let mut goldens = Goldens::default();
     for (method, name, bound) in METHODS {
         for (view, az, el) in VIEWS {
             for mode in ["shaded", "unshaded", "xray"] {
@@ -162,30 +181,23 @@ fn golden_images_are_unchanged() {
                     let s = golden_scene(method, az, el, mode);
                     let reference = render_tiles::<f64>(&reference_of(&s), vol, &[full_frame(&s)]);
                     for numeric in ["f32", "fixed"] {
-                        let (sum, r) = if numeric == "f32" {
-                            render_sum::<f32>(&s, vol)
+                        let r = if numeric == "f32" {
+                            render_samples::<f32>(&s, vol)
                         } else {
-                            render_sum::<Q16>(&s, vol)
+                            render_samples::<Q16>(&s, vol)
                         };
-                        let e = error(&r, &reference).mean_abs;
-                        assert!(
-                            e <= bound,
-                            "{name} {view} {mode} {samples} {numeric}: error {e} > {bound}"
-                        );
-                        checked += 1;
-                        lines.push(format!(
-                            "{name} {view} {mode} {samples} {numeric} {sum:08x}"
-                        ));
-                        if (view, mode, samples, numeric) == ("diagonal", "shaded", "u8", "f32") {
-                            pictures.push((name.to_string(), r.image));
-                        }
+                        let shown = ("diagonal", "shaded", "u8", "f32");
+                        let picture = ((view, mode, samples, numeric) == shown).then_some(name);
+                        let key = format!("{name} {view} {mode} {samples} {numeric}");
+                        goldens.record(key, r, &reference, bound, picture);
                     }
                 }
             }
         }
     }
-    assert_eq!(checked, 5 * 2 * 3 * 3 * 2);
-    wavelet_goldens(&mut lines, &mut pictures);
+    assert_eq!(goldens.lines.len(), 5 * 2 * 3 * 3 * 2);
+    wavelet_goldens(&mut goldens);
+    let Goldens { lines, pictures } = goldens;
     let text = lines.join("\n") + "\n";
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/golden.txt");
     let bless = std::env::var_os("HISPLAT_BLESS").is_some();
