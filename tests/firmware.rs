@@ -10,6 +10,7 @@ use embedded_graphics_core::prelude::RawData;
 use hisplat_core::sparse::Sparse;
 use hisplat_core::wavelet::Wavelet;
 use hisplat_core::{to_rgb8, Fast32, Frame, Num, Plan, Rect, Samples, Stats, Volume, Q16};
+use hisplat_host::metrics::compare_values;
 use hisplat_host::scene::reference_of;
 use hisplat_host::wavelets::{compress, Drop};
 
@@ -72,25 +73,17 @@ fn render_image<N: Num>(name: &str) -> (String, Vec<u8>) {
 
 #[test]
 fn host_renders_the_bytes_the_firmware_printed() {
-    let expected = include_str!("../firmware-example/expected.txt");
-    let mut lines = expected.lines();
-    assert_eq!(
-        lines.next(),
-        Some(render::<Q16>("a (complete, tent, fixed)").as_str())
-    );
-    assert_eq!(
-        lines.next(),
-        Some(render::<f32>("b (complete, tent, f32)").as_str())
-    );
-    assert_eq!(
-        lines.next(),
-        Some(render::<Fast32>("b' (complete, tent, f32 + micromath)").as_str())
-    );
-    assert_eq!(
-        lines.next(),
-        Some(render::<Q16>("c (wavelet from flash, fixed)").as_str())
-    );
-    assert_eq!(lines.next(), None, "every firmware scene is checked");
+    let expected: Vec<&str> = include_str!("../firmware-example/expected.txt")
+        .lines()
+        .collect();
+    // Every firmware scene, in the order the firmware prints them.
+    let host = [
+        render::<Q16>("a (complete, tent, fixed)"),
+        render::<f32>("b (complete, tent, f32)"),
+        render::<Fast32>("b' (complete, tent, f32 + micromath)"),
+        render::<Q16>("c (wavelet from flash, fixed)"),
+    ];
+    assert_eq!(expected, host);
 }
 
 /// Scene (c)'s flash image is what the host's `compress` writes, so the
@@ -124,11 +117,8 @@ fn math_backends_against_the_f64_reference() {
             .rgb
     };
     let err = |rgb: &[u8]| {
-        rgb.iter()
-            .zip(&reference)
-            .map(|(a, b)| (*a as f64 - *b as f64).abs())
-            .sum::<f64>()
-            / rgb.len() as f64
+        let grey = |v: &u8| *v as f64;
+        compare_values(rgb.iter().map(grey), reference.iter().map(grey)).mean_abs
     };
     let (fixed, f32_, fast) = (
         err(&render_image::<Q16>("a").1),
