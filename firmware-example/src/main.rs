@@ -150,6 +150,18 @@ fn stack_high_water() -> usize {
     top - a
 }
 
+/// One scene's static tables and work buffers in `N`, sized by the build
+/// script (each use is its own pair of statics, taken once).
+macro_rules! buffers {
+    ($n:ty) => {
+        (
+            cortex_m::singleton!(: [$n; sizes::TABLES] = [<$n as Num>::ZERO; sizes::TABLES])
+                .unwrap(),
+            cortex_m::singleton!(: [$n; sizes::WORK] = [<$n as Num>::ZERO; sizes::WORK]).unwrap(),
+        )
+    };
+}
+
 /// The value, or a reported failure of `what`.
 fn ok<T>(what: &str, r: Result<T, Error>) -> T {
     r.unwrap_or_else(|e| fail(what, e))
@@ -266,11 +278,12 @@ fn main() -> ! {
         sizes::WORK
     );
 
+    // Scenes (a) and (c) share one pair of fixed-point buffers.
+    #[cfg(any(feature = "scene-a", feature = "scene-c"))]
+    let (tables, work) = buffers!(Q16);
+
     #[cfg(feature = "scene-a")]
     {
-        let tables =
-            cortex_m::singleton!(: [Q16; sizes::TABLES] = [Q16::ZERO; sizes::TABLES]).unwrap();
-        let work = cortex_m::singleton!(: [Q16; sizes::WORK] = [Q16::ZERO; sizes::WORK]).unwrap();
         let scene = scenes::ripples_scene();
         let (s, t) = render::<Q16>(&scene, Ok(vol), tables, work, &mut fb);
         report("a (complete, tent, fixed)", &fb, s, t * per_tick);
@@ -278,16 +291,12 @@ fn main() -> ! {
 
     #[cfg(feature = "scene-b")]
     {
-        let tables = cortex_m::singleton!(: [f32; sizes::TABLES] = [0.0; sizes::TABLES]).unwrap();
-        let work = cortex_m::singleton!(: [f32; sizes::WORK] = [0.0; sizes::WORK]).unwrap();
         let scene = scenes::ripples_scene();
+        let (tables, work) = buffers!(f32);
         let (s, t) = render::<f32>(&scene, Ok(vol), tables, work, &mut fb);
         report("b (complete, tent, f32)", &fb, s, t * per_tick);
 
-        let tables =
-            cortex_m::singleton!(: [Fast32; sizes::TABLES] = [Fast32(0.0); sizes::TABLES]).unwrap();
-        let work =
-            cortex_m::singleton!(: [Fast32; sizes::WORK] = [Fast32(0.0); sizes::WORK]).unwrap();
+        let (tables, work) = buffers!(Fast32);
         let (s, t) = render::<Fast32>(&scene, Ok(vol), tables, work, &mut fb);
         report("b' (complete, tent, f32 + micromath)", &fb, s, t * per_tick);
     }
@@ -295,9 +304,6 @@ fn main() -> ! {
     #[cfg(feature = "scene-c")]
     {
         let coeffs = ok("flash volume", Sparse::parse(scenes::HWV));
-        let tables =
-            cortex_m::singleton!(: [Q16; sizes::TABLES] = [Q16::ZERO; sizes::TABLES]).unwrap();
-        let work = cortex_m::singleton!(: [Q16; sizes::WORK] = [Q16::ZERO; sizes::WORK]).unwrap();
         let wavelet = scenes::wavelet_scene();
         let (s, t) = render::<Q16>(&wavelet, Err(coeffs), tables, work, &mut fb);
         report("c (wavelet from flash, fixed)", &fb, s, t * per_tick);
