@@ -113,30 +113,40 @@ fn only_ray_casting_renders_a_field() {
     assert!(Frame::field(&plan, &RipplesField { n: 9 }, &mut tables).is_err());
 }
 
-/// A field that answers NaN, infinities and out-of-range values renders a
-/// finite image: clamped to [0, 1], NaN as 0.
+/// A field that answers NaN, infinities and out-of-range values renders
+/// exactly as the same field with the rule applied by hand (clamped to
+/// [0, 1], NaN as 0), and finite.
 #[derive(Debug)]
-struct Wild;
+struct Wild {
+    tame: bool,
+}
 
 impl Field for Wild {
     fn density(&self, p: [f64; 3]) -> f64 {
-        match (p[0] * 7.0 + p[1] * 3.0) as i64 % 4 {
+        let d = match (p[0] * 7.0 + p[1] * 3.0) as i64 % 4 {
             0 => f64::NAN,
             1 => f64::INFINITY,
             2 => -1e300,
-            _ => 0.5,
+            _ => 0.5 + 0.4 * (p[2] * 0.7).sin(),
+        };
+        match (self.tame, d.is_nan()) {
+            (false, _) => d,
+            (true, true) => 0.0,
+            (true, false) => d.clamp(0.0, 1.0),
         }
     }
 }
 
 #[test]
-fn wild_fields_render_finite_images() {
+fn wild_fields_follow_the_volume_rule() {
     let mut scene = smooth_scene(Method::Raycast, 16, 16, (30.0, 30.0, 1.3));
     scene.step = 0.5;
-    let r = cast(&scene, [9; 3], [1.0; 3], &Wild);
-    assert!(r
+    let wild = cast(&scene, [9; 3], [1.0; 3], &Wild { tame: false });
+    let tame = cast(&scene, [9; 3], [1.0; 3], &Wild { tame: true });
+    assert!(wild
         .linear
         .iter()
         .flatten()
         .all(|c| c.is_finite() && *c >= 0.0));
+    assert_eq!(wild.linear, tame.linear);
 }
