@@ -8,7 +8,7 @@
 
 use crate::footprint::Taps;
 use crate::num::Num;
-use crate::plan::{Plan, Region, Splat};
+use crate::plan::{Axes, Plan, Region, Splat};
 use crate::stats::Stats;
 use crate::volume::{Boundary, Volume};
 
@@ -91,6 +91,79 @@ fn footprint(i: i64, half: i64, k: i64, lo: i64, hi: i64) -> (i64, i64) {
     ((i * k - half).max(lo), (i * k + half).min(hi))
 }
 
+/// The volume position of in-slice voxel `(i, j)` of slice `s`.
+#[inline(always)]
+fn position(ax: Axes, i: i64, j: i64, s: i64) -> [i64; 3] {
+    let mut p = [0i64; 3];
+    p[ax.b] = i;
+    p[ax.c] = j;
+    p[ax.a] = s;
+    p
+}
+
+/// Whether the 1D footprint table is the identity: one sample per voxel
+/// (`k = 1`) of weight one, every other tap zero.
+fn is_identity<N: Num>(values: &[N], half: i64) -> bool {
+    values.iter().enumerate().all(|(t, &v)| {
+        if t as i64 == half {
+            v == N::ONE
+        } else {
+            v == N::ZERO
+        }
+    })
+}
+
+/// Adds the slices in reach, weighted by `taps`, into `nj` rows of `ni`
+/// samples, `stride` apart in `buf`: row `jj` holds voxels `i0 .. i0 + ni`
+/// of in-slice row `j0 + jj`.
+#[allow(clippy::too_many_arguments)]
+fn combine<N: Num>(
+    plan: &Plan,
+    vol: &Volume,
+    taps: &Taps<N>,
+    (i0, j0): (i64, i64),
+    (ni, nj): (usize, usize),
+    buf: &mut [N],
+    stride: usize,
+    stats: &mut Stats,
+    sat: &mut u32,
+) {
+    let ax = plan.axes;
+    let pos = |i, j, s| position(ax, i, j, s);
+    for t in 0..taps.len {
+        let wz = taps.weights[t];
+        if wz == N::ZERO {
+            continue;
+        }
+        let s = taps.first + t as i64;
+        let rows = buf
+            .chunks_mut(stride)
+            .take(nj)
+            .filter_map(|r| r.get_mut(..ni));
+        stats.splats += (ni * nj) as u64;
+        if vol.boundary() == Boundary::Zero {
+            // Rows inside the volume (i and j are clipped to it): one
+            // strided line per row; slices outside contribute zero.
+            if s < 0 || s >= plan.dims[ax.a] as i64 {
+                continue;
+            }
+            let step = vol.stride(ax.b);
+            for (jj, row) in rows.enumerate() {
+                if let Some(first) = vol.index(pos(i0, j0 + jj as i64, s)) {
+                    vol.add_line(first, step, wz, row, sat);
+                }
+            }
+            continue;
+        }
+        for (jj, row) in rows.enumerate() {
+            for (ii, o) in row.iter_mut().enumerate() {
+                let d: N = vol.density(pos(i0 + ii as i64, j0 + jj as i64, s), sat);
+                *o = o.mul_add(d, wz, sat);
+            }
+        }
+    }
+}
+
 /// Adds the plane with slice weights `taps` over the non-empty `region`
 /// into the cleared `out` (`region.width() * region.height()` samples).
 /// `values` is the 1D footprint table; `scratch` holds the separable path's
@@ -129,13 +202,7 @@ pub(crate) fn reconstruct<N: Num>(
     if i1 < i0 || j1 < j0 {
         return;
     }
-    let pos = |i: i64, j: i64, s: i64| {
-        let mut p = [0i64; 3];
-        p[ax.b] = i;
-        p[ax.c] = j;
-        p[ax.a] = s;
-        p
-    };
+    let pos = |i, j, s| position(ax, i, j, s);
     let mut sat = 0u32;
     match plan.scene.splat {
         Splat::PerVoxel => {
@@ -171,6 +238,24 @@ pub(crate) fn reconstruct<N: Num>(
                 }
             }
         }
+        Splat::Separable if is_identity(values, half) => {
+            // k = 1 and h(±1) = 0 (the tent): sample (m, n) is voxel (m, n)'s
+            // combination along z, and both in-plane passes would multiply
+            // by one and add zeros — exact in every numeric type, so the
+            // slices are combined straight into the sheet (same bytes).
+            let (i0, i1) = voxel_range(region.m0, region.m1, 0, 1, plan.dims[ax.b], vol.boundary());
+            let (j0, j1) = voxel_range(region.n0, region.n1, 0, 1, plan.dims[ax.c], vol.boundary());
+            if i1 < i0 || j1 < j0 {
+                return;
+            }
+            let (ni, nj) = ((i1 - i0 + 1) as usize, (j1 - j0 + 1) as usize);
+            let first = (j0 - region.n0) as usize * w + (i0 - region.m0) as usize;
+            let Some(buf) = out.get_mut(first..) else {
+                return;
+            };
+            combine(plan, vol, taps, (i0, j0), (ni, nj), buf, w, stats, &mut sat);
+            stats.sheet_samples += (ni * nj) as u64;
+        }
         Splat::Separable => {
             let ni = (i1 - i0 + 1) as usize;
             let nj = (j1 - j0 + 1) as usize;
@@ -181,34 +266,17 @@ pub(crate) fn reconstruct<N: Num>(
             let tmp = &mut rest[..ni * h];
             // 1. Combine the slices in reach along z: comb[j][i].
             comb.fill(N::ZERO);
-            for t in 0..taps.len {
-                let wz = taps.weights[t];
-                if wz == N::ZERO {
-                    continue;
-                }
-                let s = taps.first + t as i64;
-                stats.splats += (ni * nj) as u64;
-                if vol.boundary() == Boundary::Zero {
-                    // Rows inside the volume (i and j are clipped to it): one
-                    // strided line per row; slices outside contribute zero.
-                    if s < 0 || s >= plan.dims[ax.a] as i64 {
-                        continue;
-                    }
-                    let step = vol.stride(ax.b);
-                    for (jj, row) in comb.chunks_exact_mut(ni).enumerate() {
-                        if let Some(first) = vol.index(pos(i0, j0 + jj as i64, s)) {
-                            vol.add_line(first, step, wz, row, &mut sat);
-                        }
-                    }
-                    continue;
-                }
-                for (jj, row) in comb.chunks_exact_mut(ni).enumerate() {
-                    for (ii, o) in row.iter_mut().enumerate() {
-                        let d: N = vol.density(pos(i0 + ii as i64, j0 + jj as i64, s), &mut sat);
-                        *o = o.mul_add(d, wz, &mut sat);
-                    }
-                }
-            }
+            combine(
+                plan,
+                vol,
+                taps,
+                (i0, j0),
+                (ni, nj),
+                comb,
+                ni,
+                stats,
+                &mut sat,
+            );
             // 2. Along the sheet rows' axis: tmp[n][i] = Σ_j comb[j][i] h(n/k - j).
             tmp.fill(N::ZERO);
             for (jj, src) in comb.chunks_exact(ni).enumerate() {
