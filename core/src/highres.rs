@@ -189,13 +189,15 @@ impl<N: Num> Slab<N> {
     }
 
     /// Classifies density `d`: premultiplied `[r a, g a, b a, a]` (shaded
-    /// with gradient `g` when given), or `[a]` in absorption-only mode.
+    /// with the gradient `g` yields, when it yields one), or `[a]` in
+    /// absorption-only mode. The gradient is asked for only when the sample
+    /// is not transparent: a transparent sample is zero however it is lit.
     #[inline(always)]
     fn classify<const CH: usize>(
         self,
         f: &Frame<N>,
         d: N,
-        g: Option<[N; 3]>,
+        g: impl FnOnce(&mut u32) -> Option<[N; 3]>,
         sat: &mut u32,
     ) -> [N; CH] {
         let mut out = [N::ZERO; CH];
@@ -231,9 +233,14 @@ impl<N: Num> Slab<N> {
         }
         let v: [N; 5] = f.lut.lookup(d, sat);
         let a = self.clipped_len.map_or(v[3], |len| opacity(v[4], len, sat));
+        if a == N::ZERO {
+            return out;
+        }
         let mut rgb = [v[0], v[1], v[2]];
-        if let (Some(light), Some(g)) = (&f.light, g) {
-            light.apply(&mut rgb, g, sat);
+        if let Some(light) = &f.light {
+            if let Some(g) = g(sat) {
+                light.apply(&mut rgb, g, sat);
+            }
         }
         out[..4].copy_from_slice(&[
             rgb[0].mul(a, sat),
@@ -271,12 +278,12 @@ fn classify_sheet<N: Num>(
         let row = cur.row(n, need.m0, width);
         if colour {
             for (i, (o, &d)) in dst.chunks_exact_mut(4).zip(row).enumerate() {
-                let g = grad.map(|g| g.at(need.m0 + i as i64, n, sat));
+                let g = |sat: &mut u32| grad.map(|g| g.at(need.m0 + i as i64, n, sat));
                 o.copy_from_slice(&slab.classify::<4>(f, d, g, sat));
             }
         } else {
             for (o, &d) in dst.iter_mut().zip(row) {
-                *o = slab.classify::<1>(f, d, None, sat)[0];
+                *o = slab.classify::<1>(f, d, |_| None, sat)[0];
             }
         }
     }
@@ -658,8 +665,11 @@ fn composite_densities<N: Num>(
             skip,
             |acc, b, sat| {
                 let dens = b.lerp::<1>(d, &b.idx(&cr), 0, sat);
-                let sample = at.slab.classify::<CH>(f, dens, gradient(b, sat), sat);
-                over(acc, &sample, sat);
+                let sample = at.slab.classify::<CH>(f, dens, |sat| gradient(b, sat), sat);
+                // Compositing zero changes nothing (exactly, in every type).
+                if sample.iter().any(|&v| v != N::ZERO) {
+                    over(acc, &sample, sat);
+                }
             },
         );
     }

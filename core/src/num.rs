@@ -388,9 +388,17 @@ impl Num for Q16 {
         }
         // Round to nearest: add half the divisor's magnitude before dividing
         // magnitudes, then restore the sign.
-        let n = (self.0 as i64).abs() << 16;
-        let d = (o.0 as i64).abs();
-        let q = (n + d / 2) / d;
+        let (a, d) = (self.0.unsigned_abs(), o.0.unsigned_abs());
+        // Magnitudes below one whose rounded numerator fits 32 bits take
+        // the hardware's 32-bit division (a 32-bit core has no 64-bit one);
+        // the quotient is the same integer either way.
+        let q = match (a < 1 << 16)
+            .then(|| (a << 16).checked_add(d / 2))
+            .flatten()
+        {
+            Some(n) => (n / d) as i64,
+            None => (((a as u64) << 16) + (d / 2) as u64) as i64 / d as i64,
+        };
         let q = if (self.0 < 0) != (o.0 < 0) { -q } else { q };
         Self::saturate(q, sat)
     }
@@ -442,9 +450,10 @@ impl Num for Q16 {
         // sqrt(v / 2^16) * 2^16 = sqrt(v * 2^16): integer square root,
         // rounded to nearest.
         let n = (self.0 as u64) << 16;
-        // A single-precision estimate (good to a few units), then exact
-        // integer correction.
-        let mut r = libm::sqrtf(n as f32) as u64;
+        // A single-precision estimate of sqrt(v) * 2^8 (good to a few units,
+        // from conversions a single-precision FPU has), then exact integer
+        // correction: the result does not depend on the estimate.
+        let mut r = (libm::sqrtf(self.0 as f32) * 256.0) as u32 as u64;
         // Exact correction of the float estimate (it may be off by one).
         while r * r > n {
             r -= 1;
@@ -526,6 +535,66 @@ mod tests {
             assert!((d - a / b * one).abs() <= 0.5, "{a}/{b}");
         }
         assert_eq!(sat, 0);
+    }
+
+    /// Raw values over the whole range: every power of two and its
+    /// neighbours, both signs, and a deterministic spread in between.
+    fn raw_samples() -> impl Iterator<Item = i32> {
+        let edges = (0..31).flat_map(|b| {
+            let p = 1i32 << b;
+            [p - 1, p, p + 1, -p, -p - 1, -p + 1]
+        });
+        let mut x = 0x1234_5678u32;
+        let spread = (0..20_000).map(move |_| {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            (x as i32) >> (x % 24)
+        });
+        edges
+            .chain([0, i32::MAX, i32::MIN, i32::MIN + 1])
+            .chain(spread)
+    }
+
+    #[test]
+    fn q16_division_and_root_are_exactly_rounded() {
+        // The definitions in 64-bit arithmetic: the 32-bit shortcuts must
+        // give the same integers everywhere.
+        let div = |a: i32, b: i32| {
+            let n = (a as i64).abs() << 16;
+            let d = (b as i64).abs();
+            let q = (n + d / 2) / d;
+            let q = if (a < 0) != (b < 0) { -q } else { q };
+            q.clamp(i32::MIN as i64, i32::MAX as i64) as i32
+        };
+        let root = |v: i32| {
+            let n = (v as u64) << 16;
+            // The largest r with r^2 <= n, by bisection.
+            let (mut lo, mut hi) = (0u64, 1u64 << 24);
+            while hi - lo > 1 {
+                let mid = (lo + hi) / 2;
+                if mid * mid <= n {
+                    lo = mid
+                } else {
+                    hi = mid
+                }
+            }
+            (lo + (n - lo * lo > lo) as u64) as i32
+        };
+        let mut sat = 0;
+        let mut all = [0i32; 20_190];
+        for (o, v) in all.iter_mut().zip(raw_samples()) {
+            *o = v;
+        }
+        for (i, &a) in all.iter().enumerate() {
+            for &b in all.iter().skip(i % 97).step_by(97).filter(|&&b| b != 0) {
+                let got = Q16(a).div(Q16(b), &mut sat).to_bits();
+                assert_eq!(got, div(a, b), "{a} / {b}");
+            }
+            if a > 0 {
+                assert_eq!(Q16(a).sqrt().to_bits(), root(a), "sqrt {a}");
+            }
+        }
     }
 
     #[test]
