@@ -231,12 +231,16 @@ impl<N: Num> Slab<N> {
             }
             return out;
         }
-        let v: [N; 5] = f.lut.lookup(d, sat);
-        let a = self.clipped_len.map_or(v[3], |len| opacity(v[4], len, sat));
+        // Opacity first: a transparent sample needs no colour.
+        let row = f.lut.at(d);
+        let a = match self.clipped_len {
+            None => row.value(3, sat),
+            Some(len) => opacity(row.value(4, sat), len, sat),
+        };
         if a == N::ZERO {
             return out;
         }
-        let mut rgb = [v[0], v[1], v[2]];
+        let mut rgb: [N; 3] = core::array::from_fn(|c| row.value(c, sat));
         if let Some(light) = &f.light {
             if let Some(g) = g(sat) {
                 light.apply(&mut rgb, g, sat);

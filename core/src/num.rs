@@ -293,14 +293,18 @@ impl Q16 {
 
     #[inline(always)]
     fn saturate(x: i64, sat: &mut u32) -> Self {
-        if x > i32::MAX as i64 {
-            *sat += 1;
-            Q16::MAX
-        } else if x < i32::MIN as i64 {
-            *sat += 1;
-            Q16::MIN
+        // One comparison of the high word with the low word's sign on a
+        // 32-bit core, instead of two 64-bit range tests.
+        let r = x as i32;
+        if r as i64 == x {
+            Q16(r)
         } else {
-            Q16(x as i32)
+            *sat += 1;
+            if x < 0 {
+                Q16::MIN
+            } else {
+                Q16::MAX
+            }
         }
     }
 }
@@ -474,6 +478,12 @@ impl Num for Q16 {
         }
         if self.0 >= 1 << 16 {
             return (last - 1, Q16::ONE);
+        }
+        if last < 1 << 16 {
+            // A fraction below one times a short table fits 32 bits (and
+            // stays below `last`).
+            let p = self.0 as u32 * last as u32;
+            return ((p >> 16) as usize, Q16((p & 0xFFFF) as i32));
         }
         let p = self.0 as u64 * last as u64;
         let i = (p >> 16) as usize;

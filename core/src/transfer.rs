@@ -194,16 +194,22 @@ impl<'a, N: Num> Lut<'a, N> {
     /// The first `C` values of the row interpolated at density `d`.
     #[inline(always)]
     pub fn lookup<const C: usize>(&self, d: N, sat: &mut u32) -> [N; C] {
+        let at = self.at(d);
+        core::array::from_fn(|c| at.value(c, sat))
+    }
+
+    /// The two rows around density `d`, to interpolate channel by channel
+    /// (each as [`Lut::lookup`] would).
+    #[inline(always)]
+    pub fn at(&self, d: N) -> Between<'_, N> {
         let ch = self.channels;
         let rows = self.rows.len() / ch;
         let (i, f) = d.table_pos(rows - 1);
-        let lo = &self.rows[i * ch..][..C];
-        let hi = &self.rows[(i + 1) * ch..][..C];
-        let mut out = [N::ZERO; C];
-        for c in 0..C {
-            out[c] = lo[c].mul_add(hi[c].sub(lo[c], sat), f, sat);
+        Between {
+            lo: &self.rows[i * ch..][..ch],
+            hi: &self.rows[(i + 1) * ch..][..ch],
+            f,
         }
-        out
     }
 
     /// Colour (zero without colour channels) and extinction at density `d`.
@@ -216,6 +222,22 @@ impl<'a, N: Num> Lut<'a, N> {
             let r: [N; 2] = self.lookup(d, sat);
             ([N::ZERO; 3], r[1])
         }
+    }
+}
+
+/// A density's place between two table rows.
+pub struct Between<'a, N> {
+    lo: &'a [N],
+    hi: &'a [N],
+    f: N,
+}
+
+impl<N: Num> Between<'_, N> {
+    /// Channel `c`, interpolated.
+    #[inline(always)]
+    pub fn value(&self, c: usize, sat: &mut u32) -> N {
+        let (lo, hi) = (self.lo[c], self.hi[c]);
+        lo.mul_add(hi.sub(lo, sat), self.f, sat)
     }
 }
 
