@@ -28,7 +28,7 @@ fn main() {
     }
     let mem = built.iter().map(|scene| {
         let plan = hisplat_core::Plan::new(scene, [scenes::N; 3], [1.0; 3]).expect("scene plans");
-        plan.memory(scenes::SIZE, scenes::TILE_ROWS)
+        plan.memory(scenes::TILE[0], scenes::TILE[1])
             .expect("memory")
     });
     let (tables, work) = mem.fold((0, 0), |(t, w), m| (t.max(m.tables()), w.max(m.work())));

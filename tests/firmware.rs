@@ -9,7 +9,7 @@ use embedded_graphics_core::pixelcolor::{Rgb565, Rgb888};
 use embedded_graphics_core::prelude::RawData;
 use hisplat_core::sparse::Sparse;
 use hisplat_core::wavelet::Wavelet;
-use hisplat_core::{to_rgb8, Fast32, Frame, Num, Plan, Rect, Samples, Stats, Volume, Q16};
+use hisplat_core::{to_rgb8, Fast32, Frame, Num, Plan, Samples, Stats, Volume, Q16};
 use hisplat_host::metrics::compare_values;
 use hisplat_host::scene::reference_of;
 use hisplat_host::wavelets::{compress, Drop};
@@ -36,7 +36,7 @@ fn render_image<N: Num>(name: &str) -> (String, Vec<u8>) {
         scenes::ripples_scene()
     };
     let plan = Plan::new(&scene, vol.dims(), vol.spacing()).unwrap();
-    let m = plan.memory(scenes::SIZE, scenes::TILE_ROWS).unwrap();
+    let m = plan.memory(scenes::TILE[0], scenes::TILE[1]).unwrap();
     let mut tables = vec![N::ZERO; m.tables()];
     let mut work = vec![N::ZERO; m.work()];
     let frame = if wavelet {
@@ -50,8 +50,7 @@ fn render_image<N: Num>(name: &str) -> (String, Vec<u8>) {
         saturations: frame.setup_saturations() as u64,
         ..Stats::default()
     };
-    for y in (0..scenes::SIZE).step_by(scenes::TILE_ROWS as usize) {
-        let tile = Rect::new(0, y, scenes::SIZE, scenes::TILE_ROWS.min(scenes::SIZE - y));
+    for tile in scenes::tiles() {
         stats += frame
             .render_tile(tile, &mut work, |x, y, c| {
                 let [r, g, b] = to_rgb8(c);

@@ -730,25 +730,73 @@ fn partial<N: Num>(f: &Frame<N>, acc: &mut [N], d: N, g: Option<[N; 3]>, len: f6
 }
 
 /// Columns `[x0, x1)` of the tile row whose sheet coordinates may lie in
-/// `[0, su] × [0, sv]`: a conservative interval (two pixels and the f32
-/// rounding of the coordinates of slack); the exact test is per pixel.
+/// `[0, su] × [0, sv]`: a conservative interval, in single precision (a
+/// row's bounds cost a few FPU operations, not soft-float divisions); the
+/// exact test is per pixel. Its slack: two pixels, and the f32 rounding of
+/// the pixel's coordinate `a + px d` and of the bounds themselves, each a
+/// few units of 2^-24 of the magnitudes involved (1e-6 is eight of them).
 fn row_span(au: f32, ux: f32, su: f32, av: f32, vx: f32, sv: f32, tile: Rect) -> (u32, u32) {
-    let (mut lo, mut hi) = (tile.x as f64, (tile.x + tile.w) as f64);
-    for (a, d, s) in [
-        (au as f64, ux as f64, su as f64),
-        (av as f64, vx as f64, sv as f64),
-    ] {
-        if libm::fabs(d) < 1e-2 {
+    let (mut lo, mut hi) = (tile.x as f32, (tile.x + tile.w) as f32);
+    let far = hi;
+    for (a, d, s) in [(au, ux, su), (av, vx, sv)] {
+        let ad = libm::fabsf(d);
+        // Nearly constant along the row (or NaN): no bound from this axis.
+        if !(ad >= 1e-2) {
             continue;
         }
         let (t0, t1) = (-a / d, (s - a) / d);
         let (t0, t1) = if t0 < t1 { (t0, t1) } else { (t1, t0) };
-        let slack = 2.0 + 0.1 / libm::fabs(d);
-        lo = lo.max(libm::floor(t0 - slack));
-        hi = hi.min(libm::ceil(t1 + slack) + 1.0);
+        let slack = 2.0 + (libm::fabsf(a) + s + far * ad) * 1e-6 / ad;
+        lo = lo.max(libm::floorf(t0 - slack));
+        hi = hi.min(libm::ceilf(t1 + slack) + 1.0);
     }
-    if hi <= lo {
+    if !(hi > lo) {
         return (tile.x, tile.x);
     }
     (lo as u32, hi as u32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every pixel the exact test accepts lies in the row's span, whatever
+    /// the magnitudes (up to the largest sheet) and directions.
+    #[test]
+    fn row_spans_hold_every_pixel_inside() {
+        let mut x = 0x9E37_79B9u32;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            x as f32 / u32::MAX as f32
+        };
+        for case in 0..20_000 {
+            let scale = [1.0f32, 64.0, 4096.0, (1 << 20) as f32][case % 4];
+            let side = (next() * scale).max(1.0);
+            let tile = Rect::new((next() * 300.0) as u32, 0, 1 + (next() * 400.0) as u32, 1);
+            let mut axis = || {
+                let d = (next() - 0.5) * [0.05f32, 1.0, 8.0][case % 3];
+                // Half the cases put the sheet's edge on a pixel of the row,
+                // where rounding decides.
+                let a = if case % 2 == 0 {
+                    (next() - 0.5) * 3.0 * scale
+                } else {
+                    -libm::floorf(tile.x as f32 + next() * tile.w as f32) * d
+                };
+                (a, d)
+            };
+            let ((au, ux), (av, vx)) = (axis(), axis());
+            let (x0, x1) = row_span(au, ux, side, av, vx, side, tile);
+            for px in tile.x..tile.x + tile.w {
+                let (u, v) = (au + px as f32 * ux, av + px as f32 * vx);
+                if u >= 0.0 && u <= side && v >= 0.0 && v <= side {
+                    assert!(
+                        x0 <= px && px < x1,
+                        "case {case}: {px} outside [{x0}, {x1})"
+                    );
+                }
+            }
+        }
+    }
 }

@@ -24,7 +24,7 @@ use hisplat_core::sparse::Sparse;
 use hisplat_core::Fast32;
 #[cfg(any(feature = "scene-a", feature = "scene-c"))]
 use hisplat_core::Q16;
-use hisplat_core::{draw_tile, Error, Frame, Num, Plan, Rect, Samples, Scene, Stats, Volume};
+use hisplat_core::{draw_tile, Error, Frame, Num, Plan, Samples, Scene, Stats, Volume};
 #[cfg(feature = "text")]
 use panic_semihosting as _;
 
@@ -57,7 +57,7 @@ mod sizes {
     include!(concat!(env!("OUT_DIR"), "/sizes.rs"));
 }
 
-use scenes::{N as N_SIDE, SIZE, TILE_ROWS};
+use scenes::{N as N_SIDE, SIZE};
 
 /// A framebuffer display: the same `DrawTarget` a real panel driver offers.
 struct Framebuffer {
@@ -187,8 +187,7 @@ fn render<N: Num>(
         saturations: frame.setup_saturations() as u64,
         ..Stats::default()
     };
-    for y in (0..SIZE).step_by(TILE_ROWS as usize) {
-        let tile = Rect::new(0, y, SIZE, TILE_ROWS.min(SIZE - y));
+    for tile in scenes::tiles() {
         match draw_tile(&frame, tile, work, fb) {
             Ok(s) => stats += s,
             Err(e) => fail("tile", e),

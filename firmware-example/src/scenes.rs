@@ -4,12 +4,23 @@
 // describe the same frames. Only `hisplat_core` and `libm` are used.
 
 use hisplat_core::wavelet::Wavelet;
-use hisplat_core::{Camera, ControlPoint, Levels, Method, Scene, Shading, TransferFunction};
+use hisplat_core::{Camera, ControlPoint, Levels, Method, Rect, Scene, Shading, TransferFunction};
 
 /// Image side (Rgb565 framebuffer).
 pub const SIZE: u32 = 128;
-/// Rows per tile.
-pub const TILE_ROWS: u32 = 8;
+/// Tile width and height in pixels: square tiles read the smallest sheet
+/// regions for their accumulator (each tile reconstructs what it reads).
+pub const TILE: [u32; 2] = [32, 32];
+/// The frame's tiles in drawing order (rows of tiles, top to bottom).
+pub fn tiles() -> impl Iterator<Item = Rect> {
+    let [w, h] = TILE;
+    (0..SIZE).step_by(h as usize).flat_map(move |y| {
+        (0..SIZE)
+            .step_by(w as usize)
+            .map(move |x| Rect::new(x, y, w.min(SIZE - x), h.min(SIZE - y)))
+    })
+}
+
 /// Ripples phantom side.
 pub const N: usize = 32;
 
