@@ -347,7 +347,16 @@ impl Num for Q16 {
         let r = if libm::fabsf(v) >= 8_388_608.0 {
             v
         } else {
-            libm::floorf(v + 0.5)
+            // floor(v + 1/2) by the FPU's conversion (truncation, exact
+            // below 2^24) and one correction for negative fractions — what
+            // libm's floorf returns, without its bit manipulation.
+            let h = v + 0.5;
+            let t = h as i32 as f32;
+            if t > h {
+                t - 1.0
+            } else {
+                t
+            }
         };
         if r >= 2_147_483_648.0 {
             *sat += 1;
@@ -643,6 +652,14 @@ mod tests {
                 assert_eq!(a, b, "{v}");
             }
             x *= 1.37;
+        }
+        // Ties and near-ties in raw units, both signs, up to 2^23.
+        for k in (-(1i32 << 23)..1 << 23).step_by(997) {
+            for f in [0.0f32, 0.25, 0.5, 0.75] {
+                let v = (k as f32 + f) / 65536.0;
+                let (a, b) = (Q16::from_f32(v, &mut 0), Q16::from_f64(v as f64, &mut 0));
+                assert_eq!(a, b, "{v}");
+            }
         }
         assert_eq!(Q16::from_f32(1e30, &mut 0), Q16::MAX);
         assert_eq!(Q16::from_f32(-1e30, &mut 0), Q16::MIN);
