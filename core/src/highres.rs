@@ -412,9 +412,9 @@ impl<N: Num> Bilinear<N> {
     #[inline(always)]
     fn lerp<const CH: usize>(&self, data: &[N], idx: &[usize; 4], c: usize, sat: &mut u32) -> N {
         let v = |k: usize| data.get(idx[k] * CH + c).copied().unwrap_or(N::ZERO);
-        let top = v(0).mul_add(v(1).sub(v(0), sat), self.fx, sat);
-        let bot = v(2).mul_add(v(3).sub(v(2), sat), self.fx, sat);
-        top.mul_add(bot.sub(top, sat), self.fy, sat)
+        let top = v(0).lerp(v(1), self.fx, sat);
+        let bot = v(2).lerp(v(3), self.fx, sat);
+        top.lerp(bot, self.fy, sat)
     }
 }
 

@@ -48,6 +48,12 @@ pub trait Num: Copy + PartialOrd + Default + Debug + Send + Sync + 'static {
     fn mul_add(self, a: Self, b: Self, sat: &mut u32) -> Self {
         self.add(a.mul(b, sat), sat)
     }
+    /// `self + (to - self) * t`, each step rounded (and saturated) as
+    /// [`Num::sub`] and [`Num::mul_add`].
+    #[inline(always)]
+    fn lerp(self, to: Self, t: Self, sat: &mut u32) -> Self {
+        self.mul_add(to.sub(self, sat), t, sat)
+    }
     /// `exp(-self)` for `self >= 0`; negative inputs give 1.
     fn exp_neg(self) -> Self;
     /// Square root; negative inputs give 0.
@@ -391,6 +397,20 @@ impl Num for Q16 {
         let p = self.0 as i64 * o.0 as i64;
         Self::saturate((p + Q_HALF) >> 16, sat)
     }
+    #[inline(always)]
+    fn lerp(self, to: Self, t: Self, sat: &mut u32) -> Self {
+        // For t in [0, 1] and a difference that fits, the product lies
+        // between 0 and the difference and the sum between the ends: no step
+        // can saturate, so one product without range tests gives the
+        // definition's integer.
+        if let Some(d) = to.0.checked_sub(self.0) {
+            if t.0 as u32 <= 1 << 16 {
+                let p = ((d as i64 * t.0 as i64 + Q_HALF) >> 16) as i32;
+                return Q16(self.0.wrapping_add(p));
+            }
+        }
+        self.mul_add(to.sub(self, sat), t, sat)
+    }
     fn div(self, o: Self, sat: &mut u32) -> Self {
         if o.0 == 0 {
             if self.0 == 0 {
@@ -573,6 +593,36 @@ mod tests {
         edges
             .chain([0, i32::MAX, i32::MIN, i32::MIN + 1])
             .chain(spread)
+    }
+
+    #[test]
+    fn q16_lerp_is_its_definition() {
+        let mut all = [0i32; 20_190];
+        for (o, v) in all.iter_mut().zip(raw_samples()) {
+            *o = v;
+        }
+        let ts = [
+            0,
+            1,
+            1 << 15,
+            65_535,
+            65_536,
+            65_537,
+            -1,
+            i32::MAX,
+            i32::MIN,
+        ];
+        for (i, &a) in all.iter().enumerate() {
+            for &b in all.iter().skip(i % 89).step_by(89) {
+                for t in ts.into_iter().chain([all[(i * 7) % all.len()]]) {
+                    let (mut s1, mut s2) = (0, 0);
+                    let (a, b, t) = (Q16(a), Q16(b), Q16(t));
+                    let got = a.lerp(b, t, &mut s1);
+                    let want = a.mul_add(b.sub(a, &mut s2), t, &mut s2);
+                    assert_eq!((got, s1), (want, s2), "{a:?} {b:?} {t:?}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -125,9 +125,9 @@ impl<'a, N: Num> Segments<'a, N> {
         let (e00, e01, e10, e11) = (at(i, j), at(i, j + 1), at(i + 1, j), at(i + 1, j + 1));
         let mut out = [N::ZERO; C];
         for c in 0..C {
-            let top = e00[c].mul_add(e01[c].sub(e00[c], sat), fj, sat);
-            let bot = e10[c].mul_add(e11[c].sub(e10[c], sat), fj, sat);
-            out[c] = top.mul_add(bot.sub(top, sat), fi, sat);
+            let top = e00[c].lerp(e01[c], fj, sat);
+            let bot = e10[c].lerp(e11[c], fj, sat);
+            out[c] = top.lerp(bot, fi, sat);
         }
         out
     }

@@ -73,15 +73,17 @@ impl<N: Num> Light<N> {
     }
 }
 
-/// `x^n` by repeated squaring.
+/// `x^n` by repeated squaring (no square past the highest bit).
 fn powi<N: Num>(mut x: N, mut n: u32, sat: &mut u32) -> N {
     let mut r = N::ONE;
     while n > 0 {
         if n & 1 == 1 {
             r = r.mul(x, sat);
         }
-        x = x.mul(x, sat);
         n >>= 1;
+        if n > 0 {
+            x = x.mul(x, sat);
+        }
     }
     r
 }

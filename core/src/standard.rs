@@ -146,7 +146,7 @@ fn lookup2<N: Num>(t: &[N], side: usize, x: f32, y: f32, sat: &mut u32) -> N {
     let fx = N::from_f64((x - i as f32) as f64, sat);
     let fy = N::from_f64((y - j as f32) as f64, sat);
     let g = |a: usize, b: usize| t[b * side + a];
-    let top = g(i, j).mul_add(g(i1, j).sub(g(i, j), sat), fx, sat);
-    let bot = g(i, j1).mul_add(g(i1, j1).sub(g(i, j1), sat), fx, sat);
-    top.mul_add(bot.sub(top, sat), fy, sat)
+    let top = g(i, j).lerp(g(i1, j), fx, sat);
+    let bot = g(i, j1).lerp(g(i1, j1), fx, sat);
+    top.lerp(bot, fy, sat)
 }

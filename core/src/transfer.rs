@@ -237,7 +237,7 @@ impl<N: Num> Between<'_, N> {
     #[inline(always)]
     pub fn value(&self, c: usize, sat: &mut u32) -> N {
         let (lo, hi) = (self.lo[c], self.hi[c]);
-        lo.mul_add(hi.sub(lo, sat), self.f, sat)
+        lo.lerp(hi, self.f, sat)
     }
 }
 
