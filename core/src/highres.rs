@@ -22,17 +22,43 @@ use crate::{octree, synthesis};
 /// and with shading also what the neighbouring planes read (their z
 /// gradients look here), grown by the gradient offset — past the sheet's
 /// edge too, so gradients there see what the kernel sees outside the box.
-fn density_region<N: Num>(f: &Frame<N>, tile: Rect, p: usize) -> Region {
-    let plan = f.plan;
-    let need = |q: usize| plan.needed(tile, plan.plane_z(q));
+fn density_region(plan: &Plan, needs: &mut Needs, tile: Rect, p: usize) -> Region {
     if plan.grad_reach == 0 {
-        return need(p);
+        return needs.get(plan, tile, p);
     }
     // Plane p is read by the planes whose z difference reaches it.
     let reach = plan.grad_reach;
     let last = (p + reach).min(plan.planes - 1);
-    let r = (p.saturating_sub(reach)..=last).fold(Region::EMPTY, |r, q| r.union(need(q)));
+    let r = (p.saturating_sub(reach)..=last)
+        .fold(Region::EMPTY, |r, q| r.union(needs.get(plan, tile, q)));
     r.grow(plan.grad_offset as i64)
+}
+
+/// What the tile's pixels read at each plane ([`Plan::needed`]) for a
+/// sliding window of planes: every plane's region is asked for by up to
+/// `2 reach + 2` others, and computed once (double precision is software
+/// arithmetic on a single-precision FPU).
+struct Needs {
+    regions: [Region; RING],
+    planes: [usize; RING],
+}
+
+impl Needs {
+    fn new() -> Self {
+        Needs {
+            regions: [Region::EMPTY; RING],
+            planes: [usize::MAX; RING],
+        }
+    }
+
+    fn get(&mut self, plan: &Plan, tile: Rect, q: usize) -> Region {
+        let slot = q % RING;
+        if self.planes[slot] != q {
+            self.regions[slot] = plan.needed(tile, plan.plane_z(q));
+            self.planes[slot] = q;
+        }
+        self.regions[slot]
+    }
 }
 
 pub(crate) fn render<N: Num>(
@@ -56,14 +82,16 @@ pub(crate) fn render<N: Num>(
         ring,
         slot_len: mem.sheets / ring,
     };
+    let mut needs = Needs::new();
     for p in 0..plan.planes {
         // Keep planes p - reach ..= p + reach: build what is new.
         let first = if p == 0 { 0 } else { p + reach };
         for q in first..=(p + reach).min(plan.planes - 1) {
-            slots.build(f, tile, q, scratch, stats, &mut sat);
+            let region = density_region(plan, &mut needs, tile, q);
+            slots.build(f, q, region, scratch, stats, &mut sat);
         }
         let z = plan.plane_z(p);
-        let need = plan.needed(tile, z);
+        let need = needs.get(plan, tile, p);
         if need.is_empty() {
             continue;
         }
@@ -120,19 +148,18 @@ struct Slots<'s, N> {
 }
 
 impl<N: Num> Slots<'_, N> {
-    /// Reconstructs plane `q` into its slot.
+    /// Reconstructs plane `q` over `region` into its slot.
     fn build(
         &mut self,
         f: &Frame<N>,
-        tile: Rect,
         q: usize,
+        region: Region,
         scratch: &mut [N],
         stats: &mut Stats,
         sat: &mut u32,
     ) {
         let plan = f.plan;
         let slot = q % self.ring;
-        let region = density_region(f, tile, q);
         let t = taps::<N>(plan, f.ztable, plan.plane_index(q), sat);
         let slot_buf = &mut self.sheets[slot * self.slot_len..][..self.slot_len];
         // Every reconstruction adds into a cleared sheet of exactly the
