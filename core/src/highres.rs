@@ -445,12 +445,13 @@ impl<N: Num> Bilinear<N> {
     }
 }
 
-/// Calls `body(accumulator, footprint)` for every pixel of `tile` whose ray
-/// meets the sheet at plane `z`, is not terminated, whose footprint lies in
-/// `region` and whose lower corner `(i, j)` is not `skip`ped.
+/// Calls `body(accumulator, footprint, corners)` for every pixel of `tile`
+/// whose ray meets the sheet at plane `z`, is not terminated, whose
+/// footprint lies in `region` and for whose cell `(i, j)–(i1, j1)`
+/// `corners` answers (what it read there, or `None` to skip the pixel).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn for_each_pixel<N: Num>(
+fn for_each_pixel<N: Num, C>(
     f: &Frame<N>,
     tile: Rect,
     z: f64,
@@ -458,8 +459,8 @@ fn for_each_pixel<N: Num>(
     stride: usize,
     accum: &mut [N],
     sat: &mut u32,
-    skip: impl Fn(i64, i64) -> bool,
-    mut body: impl FnMut(&mut [N], &Bilinear<N>, &mut u32),
+    corners: impl Fn([i64; 4]) -> Option<C>,
+    mut body: impl FnMut(&mut [N], &Bilinear<N>, C, &mut u32),
 ) {
     let plan = f.plan;
     let [wu, wv] = plan.warp;
@@ -487,9 +488,12 @@ fn for_each_pixel<N: Num>(
             let (i, j) = (u as i32 as i64, v as i32 as i64);
             let i1 = (i + 1).min(last_m);
             let j1 = (j + 1).min(last_n);
-            if i < r.m0 || i1 > r.m1 || j < r.n0 || j1 > r.n1 || skip(i, j) {
-                continue; // (outside the region: unreachable with the plan's margins)
+            if i < r.m0 || i1 > r.m1 || j < r.n0 || j1 > r.n1 {
+                continue; // (unreachable with the plan's margins)
             }
+            let Some(c) = corners([i, j, i1, j1]) else {
+                continue;
+            };
             let acc_i = (row0 + (px - tile.x) as usize) * stride;
             let Some(acc) = accum.get_mut(acc_i..acc_i + stride) else {
                 continue;
@@ -506,7 +510,7 @@ fn for_each_pixel<N: Num>(
                 fy: N::from_f32(v - j as f32, sat),
                 uv: (u, v),
             };
-            body(acc, &b, sat);
+            body(acc, &b, c, sat);
         }
     }
 }
@@ -530,7 +534,7 @@ fn composite_classified<N: Num>(
     ) {
         let d = cls.data;
         let alpha = |k: usize| d.get(k * CH + CH - 1).copied().unwrap_or(N::ZERO);
-        let skip = |_, _| false;
+        let all = |_| Some(());
         for_each_pixel(
             f,
             tile,
@@ -539,8 +543,8 @@ fn composite_classified<N: Num>(
             CH,
             accum,
             sat,
-            skip,
-            |acc, b, sat| {
+            all,
+            |acc, b, (), sat| {
                 let idx = b.idx(&cls.region);
                 if idx.iter().all(|&k| alpha(k) == N::ZERO) {
                     return; // transparent: nothing to add
@@ -595,7 +599,6 @@ fn composite_densities<N: Num>(
         let d = cur.data;
         let (lo, hi) = f.lut.visible();
         let (cr, cw) = (cur.region, cur.region.width());
-        let (last_m, last_n) = (f.plan.sheet[0] as i64 - 1, f.plan.sheet[1] as i64 - 1);
         let gradient = |b: &Bilinear<N>, sat: &mut u32| {
             grad.map(|g| {
                 let gi = b.idx(&g.region);
@@ -627,7 +630,7 @@ fn composite_densities<N: Num>(
             let size = [(plan.sheet[0] - 1) as f32, (plan.sheet[1] - 1) as f32];
             let len = plan.slab_len();
             let (first, last) = (at.p == 0, at.p + 1 == plan.planes);
-            let never = |_, _| false;
+            let all = |_| Some(());
             for_each_pixel(
                 f,
                 tile,
@@ -636,8 +639,8 @@ fn composite_densities<N: Num>(
                 stride,
                 accum,
                 sat,
-                never,
-                |acc, b, sat| {
+                all,
+                |acc, b, (), sat| {
                     let dens = b.lerp::<1>(d, &b.idx(&cr), 0, sat);
                     let (front, seen) = (acc[CH], acc[CH + 1]);
                     // Every visited pixel records its density for the next segment.
@@ -671,19 +674,15 @@ fn composite_densities<N: Num>(
         }
         // Bilinear values lie between the corners: when all four are on one
         // side of the visible density range the pixel sees nothing.
-        let skip = |i: i64, j: i64| {
+        let corners = |[i, j, i1, j1]: [i64; 4]| {
             let at = |m: i64, n: i64| {
                 d.get((m - cr.m0) as usize + (n - cr.n0) as usize * cw)
                     .copied()
             };
-            let (i1, j1) = ((i + 1).min(last_m), (j + 1).min(last_n));
-            let (Some(a), Some(b), Some(c), Some(e)) = (at(i, j), at(i1, j), at(i, j1), at(i1, j1))
-            else {
-                return true;
-            };
-            let dmin = a.min(b).min(c.min(e));
-            let dmax = a.max(b).max(c.max(e));
-            dmax <= lo || dmin >= hi
+            let c = [at(i, j)?, at(i1, j)?, at(i, j1)?, at(i1, j1)?];
+            let dmin = c[0].min(c[1]).min(c[2].min(c[3]));
+            let dmax = c[0].max(c[1]).max(c[2].max(c[3]));
+            (!(dmax <= lo || dmin >= hi)).then_some(c)
         };
         for_each_pixel(
             f,
@@ -693,9 +692,12 @@ fn composite_densities<N: Num>(
             stride,
             accum,
             sat,
-            skip,
-            |acc, b, sat| {
-                let dens = b.lerp::<1>(d, &b.idx(&cr), 0, sat);
+            corners,
+            |acc, b, c, sat| {
+                // Bilinear::lerp's arithmetic on the corners already read.
+                let top = c[0].lerp(c[1], b.fx, sat);
+                let bot = c[2].lerp(c[3], b.fx, sat);
+                let dens = top.lerp(bot, b.fy, sat);
                 let sample = at.slab.classify::<CH>(f, dens, |sat| gradient(b, sat), sat);
                 // Compositing zero changes nothing (exactly, in every type).
                 if sample.iter().any(|&v| v != N::ZERO) {
