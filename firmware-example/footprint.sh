@@ -4,7 +4,8 @@
 # Runs each under QEMU, decodes its defmt log, checks the frame's checksum
 # against expected.txt (the host's bytes), and the budgets: flash (vectors +
 # .text + .rodata, the compressed volume included) <= 128 KiB, renderer RAM
-# (tables + work buffers + stack high-water mark) <= 64 KiB for (a).
+# (tables + work buffers + stack high-water mark) <= 64 KiB for (a), and
+# (a)'s instructions per frame against a regression budget.
 # Needs defmt-print (cargo install defmt-print) and llvm-size (rustup
 # component add llvm-tools).
 set -euo pipefail
@@ -31,5 +32,10 @@ for s in a c; do
   [ "$flash" -le 131072 ] || { echo "scene $s: flash $flash > 128 KiB"; exit 1; }
   if [ "$s" = a ] && [ $((bytes + stack)) -gt 65536 ]; then
     echo "scene a: renderer RAM $((bytes + stack)) > 64 KiB"; exit 1
+  fi
+  # Instruction counts under -icount are deterministic: a regression guard
+  # (10 % above the 81.6 M measured at opt-level "s"; README, "Measured").
+  if [ "$s" = a ] && [ "$instr" -gt 90000000 ]; then
+    echo "scene a: $instr instructions per frame > 90 M"; exit 1
   fi
 done
