@@ -22,15 +22,15 @@ use crate::{octree, synthesis};
 /// and with shading also what the neighbouring planes read (their z
 /// gradients look here), grown by the gradient offset — past the sheet's
 /// edge too, so gradients there see what the kernel sees outside the box.
-fn density_region(plan: &Plan, needs: &mut Needs, tile: Rect, p: usize) -> Region {
+fn density_region(needs: &mut Needs, p: usize) -> Region {
+    let plan = needs.plan;
     if plan.grad_reach == 0 {
-        return needs.get(plan, tile, p);
+        return needs.get(p);
     }
     // Plane p is read by the planes whose z difference reaches it.
     let reach = plan.grad_reach;
     let last = (p + reach).min(plan.planes - 1);
-    let r = (p.saturating_sub(reach)..=last)
-        .fold(Region::EMPTY, |r, q| r.union(needs.get(plan, tile, q)));
+    let r = (p.saturating_sub(reach)..=last).fold(Region::EMPTY, |r, q| r.union(needs.get(q)));
     r.grow(plan.grad_offset as i64)
 }
 
@@ -38,23 +38,28 @@ fn density_region(plan: &Plan, needs: &mut Needs, tile: Rect, p: usize) -> Regio
 /// sliding window of planes: every plane's region is asked for by up to
 /// `2 reach + 2` others, and computed once (double precision is software
 /// arithmetic on a single-precision FPU).
-struct Needs {
+struct Needs<'p> {
+    plan: &'p Plan,
+    tile: Rect,
     regions: [Region; RING],
     planes: [usize; RING],
 }
 
-impl Needs {
-    fn new() -> Self {
+impl<'p> Needs<'p> {
+    fn new(plan: &'p Plan, tile: Rect) -> Self {
         Needs {
+            plan,
+            tile,
             regions: [Region::EMPTY; RING],
             planes: [usize::MAX; RING],
         }
     }
 
-    fn get(&mut self, plan: &Plan, tile: Rect, q: usize) -> Region {
+    fn get(&mut self, q: usize) -> Region {
         let slot = q % RING;
         if self.planes[slot] != q {
-            self.regions[slot] = plan.needed(tile, plan.plane_z(q));
+            let plan = self.plan;
+            self.regions[slot] = plan.needed(self.tile, plan.plane_z(q));
             self.planes[slot] = q;
         }
         self.regions[slot]
@@ -82,16 +87,16 @@ pub(crate) fn render<N: Num>(
         ring,
         slot_len: mem.sheets / ring,
     };
-    let mut needs = Needs::new();
+    let mut needs = Needs::new(plan, tile);
     for p in 0..plan.planes {
         // Keep planes p - reach ..= p + reach: build what is new.
         let first = if p == 0 { 0 } else { p + reach };
         for q in first..=(p + reach).min(plan.planes - 1) {
-            let region = density_region(plan, &mut needs, tile, q);
+            let region = density_region(&mut needs, q);
             slots.build(f, q, region, scratch, stats, &mut sat);
         }
         let z = plan.plane_z(p);
-        let need = needs.get(plan, tile, p);
+        let need = needs.get(p);
         if need.is_empty() {
             continue;
         }
@@ -439,8 +444,14 @@ impl<N: Num> Bilinear<N> {
     #[inline(always)]
     fn lerp<const CH: usize>(&self, data: &[N], idx: &[usize; 4], c: usize, sat: &mut u32) -> N {
         let v = |k: usize| data.get(idx[k] * CH + c).copied().unwrap_or(N::ZERO);
-        let top = v(0).lerp(v(1), self.fx, sat);
-        let bot = v(2).lerp(v(3), self.fx, sat);
+        self.mix([v(0), v(1), v(2), v(3)], sat)
+    }
+
+    /// Interpolates the four corner values (in [`Bilinear::idx`] order).
+    #[inline(always)]
+    fn mix(&self, c: [N; 4], sat: &mut u32) -> N {
+        let top = c[0].lerp(c[1], self.fx, sat);
+        let bot = c[2].lerp(c[3], self.fx, sat);
         top.lerp(bot, self.fy, sat)
     }
 }
@@ -694,10 +705,7 @@ fn composite_densities<N: Num>(
             sat,
             corners,
             |acc, b, c, sat| {
-                // Bilinear::lerp's arithmetic on the corners already read.
-                let top = c[0].lerp(c[1], b.fx, sat);
-                let bot = c[2].lerp(c[3], b.fx, sat);
-                let dens = top.lerp(bot, b.fy, sat);
+                let dens = b.mix(c, sat);
                 let sample = at.slab.classify::<CH>(f, dens, |sat| gradient(b, sat), sat);
                 // Compositing zero changes nothing (exactly, in every type).
                 if sample.iter().any(|&v| v != N::ZERO) {

@@ -487,7 +487,6 @@ impl Num for Q16 {
         // from conversions a single-precision FPU has), then exact integer
         // correction: the result does not depend on the estimate.
         let mut r = (libm::sqrtf(self.0 as f32) * 256.0) as u32 as u64;
-        // Exact correction of the float estimate (it may be off by one).
         while r * r > n {
             r -= 1;
         }
@@ -577,8 +576,9 @@ mod tests {
     }
 
     /// Raw values over the whole range: every power of two and its
-    /// neighbours, both signs, and a deterministic spread in between.
-    fn raw_samples() -> impl Iterator<Item = i32> {
+    /// neighbours, both signs, the ends, and a deterministic spread in
+    /// between.
+    fn raw_samples() -> [i32; 20_190] {
         let edges = (0..31).flat_map(|b| {
             let p = 1i32 << b;
             [p - 1, p, p + 1, -p, -p - 1, -p + 1]
@@ -590,17 +590,19 @@ mod tests {
             x ^= x << 5;
             (x as i32) >> (x % 24)
         });
-        edges
+        let mut all = [0i32; 20_190];
+        let values = edges
             .chain([0, i32::MAX, i32::MIN, i32::MIN + 1])
-            .chain(spread)
+            .chain(spread);
+        for (o, v) in all.iter_mut().zip(values) {
+            *o = v;
+        }
+        all
     }
 
     #[test]
     fn q16_lerp_is_its_definition() {
-        let mut all = [0i32; 20_190];
-        for (o, v) in all.iter_mut().zip(raw_samples()) {
-            *o = v;
-        }
+        let all = raw_samples();
         let ts = [
             0,
             1,
@@ -651,10 +653,7 @@ mod tests {
             (lo + (n - lo * lo > lo) as u64) as i32
         };
         let mut sat = 0;
-        let mut all = [0i32; 20_190];
-        for (o, v) in all.iter_mut().zip(raw_samples()) {
-            *o = v;
-        }
+        let all = raw_samples();
         for (i, &a) in all.iter().enumerate() {
             for &b in all.iter().skip(i % 97).step_by(97).filter(|&&b| b != 0) {
                 let got = Q16(a).div(Q16(b), &mut sat).to_bits();
