@@ -101,8 +101,9 @@ fn position(ax: Axes, i: i64, j: i64, s: i64) -> [i64; 3] {
     p
 }
 
-/// Whether the 1D footprint table is the identity: one sample per voxel
-/// (`k = 1`) of weight one, every other tap zero.
+/// Whether the 1D footprint table is the identity at one sample per voxel
+/// (the caller checks `k = 1`): weight one at the centre, every other tap
+/// zero.
 fn is_identity<N: Num>(values: &[N], half: i64) -> bool {
     values.iter().enumerate().all(|(t, &v)| {
         if t as i64 == half {
@@ -238,7 +239,7 @@ pub(crate) fn reconstruct<N: Num>(
                 }
             }
         }
-        Splat::Separable if is_identity(values, half) => {
+        Splat::Separable if k == 1 && is_identity(values, half) => {
             // k = 1 and h(±1) = 0 (the tent): sample (m, n) is voxel (m, n)'s
             // combination along z, and both in-plane passes would multiply
             // by one and add zeros — exact in every numeric type, so the
