@@ -96,3 +96,29 @@ fn per_voxel_and_separable_splatting_agree_to_rounding() {
         }
     }
 }
+
+/// At one sheet sample per voxel the tent's in-plane footprint is the
+/// identity, and the separable path combines the slices straight into the
+/// sheet; per-voxel splatting, a second implementation that still runs the
+/// footprint's zero and unit taps, must give the same bits — in f32 and in
+/// fixed point, shaded, from several views.
+#[test]
+fn tent_at_one_sample_per_voxel_splats_the_same_bits_both_ways() {
+    fn same<N: hisplat_core::Num>(s: &Scene, ph: &hisplat_host::phantom::Phantom) {
+        let sep = render_phantom::<N>(s, ph);
+        let mut pv = s.clone();
+        pv.splat = Splat::PerVoxel;
+        let pv = render_phantom::<N>(&pv, ph);
+        assert!(sep.linear == pv.linear, "{:?} {:?}", s.method, s.camera);
+        assert!(sep.stats.splats > 0);
+    }
+    let ph = ripples(24);
+    for method in [Method::Fast, Method::Complete, Method::Intermediate] {
+        for (az, el) in [(20.0, 35.0), (0.0, 0.0), (100.0, -60.0)] {
+            let mut s = scene(method, az, el);
+            s.sheet_res = 1;
+            same::<f32>(&s, &ph);
+            same::<Q16>(&s, &ph);
+        }
+    }
+}
