@@ -9,13 +9,44 @@ use hisplat_host::scene::ripples_scene;
 use hisplat_host::{bands, render};
 
 fn grid(w: u32, h: u32, tw: u32, th: u32) -> Vec<Rect> {
-    let mut v = Vec::new();
-    for y in (0..h).step_by(th as usize) {
-        for x in (0..w).step_by(tw as usize) {
-            v.push(Rect::new(x, y, tw.min(w - x), th.min(h - y)));
+    Rect::new(0, 0, w, h).tiles(tw, th).collect()
+}
+
+/// `Rect::tiles` covers its rectangle exactly once, in tiles of at most the
+/// size asked for, whatever the remainders (and a zero side counts as one).
+#[test]
+fn tiles_cover_the_rectangle_once() {
+    for (area, tw, th) in [
+        (Rect::new(0, 0, 128, 128), 32, 32),
+        (Rect::new(3, 5, 50, 17), 7, 4),
+        (Rect::new(0, 0, 9, 1), 4, 8),
+        (Rect::new(2, 2, 5, 5), 0, 0),
+        (Rect::new(0, 0, 6, 6), 100, 100),
+    ] {
+        let mut hits = vec![0u32; (area.x + area.w) as usize * (area.y + area.h) as usize];
+        let stride = (area.x + area.w) as usize;
+        for t in area.tiles(tw, th) {
+            assert!(
+                t.w >= 1 && t.h >= 1 && t.w <= tw.max(1) && t.h <= th.max(1),
+                "{t:?}"
+            );
+            for y in t.y..t.y + t.h {
+                for x in t.x..t.x + t.w {
+                    hits[y as usize * stride + x as usize] += 1;
+                }
+            }
+        }
+        for y in 0..area.y + area.h {
+            for x in 0..area.x + area.w {
+                let inside = x >= area.x && y >= area.y;
+                assert_eq!(
+                    hits[y as usize * stride + x as usize],
+                    inside as u32,
+                    "{area:?} {x},{y}"
+                );
+            }
         }
     }
-    v
 }
 
 fn check<N: Num>(s: &Scene, vol: Volume) {

@@ -253,6 +253,18 @@ impl Rect {
     pub fn area(&self) -> usize {
         self.w as usize * self.h as usize
     }
+    /// The rectangle cut into tiles of at most `w × h` pixels (a zero side
+    /// counts as one), row by row from the top left: they cover it without
+    /// overlap, the last column and row of tiles taking what is left.
+    pub fn tiles(self, w: u32, h: u32) -> impl Iterator<Item = Rect> {
+        let (w, h) = (w.max(1), h.max(1));
+        let (x1, y1) = (self.x.saturating_add(self.w), self.y.saturating_add(self.h));
+        (self.y..y1).step_by(h as usize).flat_map(move |y| {
+            (self.x..x1)
+                .step_by(w as usize)
+                .map(move |x| Rect::new(x, y, w.min(x1 - x), h.min(y1 - y)))
+        })
+    }
 }
 
 /// A rectangle of sheet samples, inclusive bounds.

@@ -13,12 +13,7 @@ pub const SIZE: u32 = 128;
 pub const TILE: [u32; 2] = [32, 32];
 /// The frame's tiles in drawing order (rows of tiles, top to bottom).
 pub fn tiles() -> impl Iterator<Item = Rect> {
-    let [w, h] = TILE;
-    (0..SIZE).step_by(h as usize).flat_map(move |y| {
-        (0..SIZE)
-            .step_by(w as usize)
-            .map(move |x| Rect::new(x, y, w.min(SIZE - x), h.min(SIZE - y)))
-    })
+    Rect::new(0, 0, SIZE, SIZE).tiles(TILE[0], TILE[1])
 }
 
 /// Ripples phantom side.

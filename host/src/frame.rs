@@ -79,11 +79,7 @@ impl<'a> From<Sparse<'a>> for Input<'a> {
 
 /// Horizontal bands of at most `rows` rows covering the image.
 pub fn bands(width: u32, height: u32, rows: u32) -> Vec<Rect> {
-    let rows = rows.max(1);
-    (0..height)
-        .step_by(rows as usize)
-        .map(|y| Rect::new(0, y, width, rows.min(height - y)))
-        .collect()
+    Rect::new(0, 0, width, height).tiles(width, rows).collect()
 }
 
 /// Renders `tiles` (which must cover the image without overlap) on
