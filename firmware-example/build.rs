@@ -18,12 +18,15 @@ fn main() {
 
     println!("cargo:rerun-if-changed=src/ripples32.hwv");
     // Buffers sized for the scenes built (cargo features): the larger of each.
-    let on = |f: &str| env::var_os(format!("CARGO_FEATURE_SCENE_{f}")).is_some();
+    let on = |f: &str| env::var_os(format!("CARGO_FEATURE_{f}")).is_some();
     let mut built = Vec::new();
-    if on("A") || on("B") {
+    if on("SCENE_A") || on("SCENE_B") {
         built.push(scenes::ripples_scene());
     }
-    if on("C") {
+    if on("KNOBS") {
+        built.extend(scenes::knobs().map(|(_, scene)| scene));
+    }
+    if on("SCENE_C") {
         built.push(scenes::wavelet_scene());
     }
     let mem = built.iter().map(|scene| {

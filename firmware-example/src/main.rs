@@ -187,7 +187,7 @@ fn render<N: Num>(
         saturations: frame.setup_saturations() as u64,
         ..Stats::default()
     };
-    for tile in scenes::tiles() {
+    for tile in scenes::tiles(scene) {
         match draw_tile(&frame, tile, work, fb) {
             Ok(s) => stats += s,
             Err(e) => fail("tile", e),
@@ -286,6 +286,30 @@ fn main() -> ! {
         let scene = scenes::ripples_scene();
         let (s, t) = render::<Q16>(&scene, Ok(vol), tables, work, &mut fb);
         report("a (complete, tent, fixed)", &fb, s, t * per_tick);
+    }
+
+    #[cfg(feature = "knobs")]
+    for (name, scene) in scenes::knobs() {
+        fb.px.fill(0);
+        let (s, t) = render::<Q16>(&scene, Ok(vol), tables, work, &mut fb);
+        defmt::info!(
+            "knob {=str}: fnv1a {=u32:08x}, {=u64} splats, {=u64} sheet samples, {=u64} saturations, {=u64} instructions",
+            name,
+            fb.checksum(),
+            s.splats,
+            s.sheet_samples,
+            s.saturations,
+            t * per_tick
+        );
+        say!(
+            "knob {}: fnv1a {:08x} splats {} sheet_samples {} saturations {} instructions {}",
+            name,
+            fb.checksum(),
+            s.splats,
+            s.sheet_samples,
+            s.saturations,
+            t * per_tick
+        );
     }
 
     #[cfg(feature = "scene-b")]

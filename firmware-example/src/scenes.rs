@@ -11,9 +11,10 @@ pub const SIZE: u32 = 128;
 /// Tile width and height in pixels: square tiles read the smallest sheet
 /// regions for their accumulator (each tile reconstructs what it reads).
 pub const TILE: [u32; 2] = [32, 32];
-/// The frame's tiles in drawing order (rows of tiles, top to bottom).
-pub fn tiles() -> impl Iterator<Item = Rect> {
-    Rect::new(0, 0, SIZE, SIZE).tiles(TILE[0], TILE[1])
+/// The tiles of a `scene`'s frame in drawing order (rows of tiles, top to
+/// bottom), from the framebuffer's top-left corner.
+pub fn tiles(scene: &Scene) -> impl Iterator<Item = Rect> {
+    Rect::new(0, 0, scene.width, scene.height).tiles(TILE[0], TILE[1])
 }
 
 /// Ripples phantom side.
@@ -61,6 +62,46 @@ pub fn ripples_scene() -> Scene {
     s.shading = Some(Shading::default());
     s.lut_len = 256;
     s
+}
+
+/// Scene (a) with one speed-for-accuracy knob turned at a time, then
+/// combined — what each buys on the device (`knobs` feature; README,
+/// "Knobs"). All fixed point, rendered into the framebuffer's corner.
+pub fn knobs() -> [(&'static str, Scene); 8] {
+    let a = ripples_scene;
+    let with = |f: &dyn Fn(&mut Scene)| {
+        let mut s = a();
+        f(&mut s);
+        s
+    };
+    let size = |s: &mut Scene, side: u32| (s.width, s.height) = (side, side);
+    [
+        ("(a) as is", a()),
+        (
+            "early termination 0.05",
+            with(&|s| s.early_termination = 0.05),
+        ),
+        ("fast", with(&|s| s.method = Method::Fast)),
+        ("unshaded", with(&|s| s.shading = None)),
+        ("96x96", with(&|s| size(s, 96))),
+        ("64x64", with(&|s| size(s, 64))),
+        (
+            "64x64 unshaded",
+            with(&|s| {
+                size(s, 64);
+                s.shading = None;
+            }),
+        ),
+        (
+            "64x64 unshaded fast, early termination 0.05",
+            with(&|s| {
+                size(s, 64);
+                s.shading = None;
+                s.method = Method::Fast;
+                s.early_termination = 0.05;
+            }),
+        ),
+    ]
 }
 
 /// Scene (c)'s volume in flash: the host's ripples 32³ phantom compressed
