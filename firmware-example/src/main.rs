@@ -205,9 +205,12 @@ fn fail(what: &str, e: impl core::fmt::Display + defmt::Format) -> ! {
     }
 }
 
-fn report(name: &str, fb: &Framebuffer, s: Stats, instructions: u64) {
+/// One frame's result line: `kind` is "scene" (a firmware scene) or
+/// "knob" (scene (a) with a knob turned).
+fn report(kind: &str, name: &str, fb: &Framebuffer, s: Stats, instructions: u64) {
     defmt::info!(
-        "scene {=str}: fnv1a {=u32:08x}, {=u64} splats, {=u64} sheet samples, {=u64} saturations, {=u64} instructions, stack high-water {=usize} bytes",
+        "{=str} {=str}: fnv1a {=u32:08x}, {=u64} splats, {=u64} sheet samples, {=u64} saturations, {=u64} instructions, stack high-water {=usize} bytes",
+        kind,
         name,
         fb.checksum(),
         s.splats,
@@ -217,7 +220,8 @@ fn report(name: &str, fb: &Framebuffer, s: Stats, instructions: u64) {
         stack_high_water()
     );
     say!(
-        "scene {}: fnv1a {:08x} splats {} sheet_samples {} saturations {} instructions {}",
+        "{} {}: fnv1a {:08x} splats {} sheet_samples {} saturations {} instructions {}",
+        kind,
         name,
         fb.checksum(),
         s.splats,
@@ -285,31 +289,14 @@ fn main() -> ! {
     {
         let scene = scenes::ripples_scene();
         let (s, t) = render::<Q16>(&scene, Ok(vol), tables, work, &mut fb);
-        report("a (complete, tent, fixed)", &fb, s, t * per_tick);
+        report("scene", "a (complete, tent, fixed)", &fb, s, t * per_tick);
     }
 
     #[cfg(feature = "knobs")]
     for (name, scene) in scenes::knobs() {
         fb.px.fill(0);
         let (s, t) = render::<Q16>(&scene, Ok(vol), tables, work, &mut fb);
-        defmt::info!(
-            "knob {=str}: fnv1a {=u32:08x}, {=u64} splats, {=u64} sheet samples, {=u64} saturations, {=u64} instructions",
-            name,
-            fb.checksum(),
-            s.splats,
-            s.sheet_samples,
-            s.saturations,
-            t * per_tick
-        );
-        say!(
-            "knob {}: fnv1a {:08x} splats {} sheet_samples {} saturations {} instructions {}",
-            name,
-            fb.checksum(),
-            s.splats,
-            s.sheet_samples,
-            s.saturations,
-            t * per_tick
-        );
+        report("knob", name, &fb, s, t * per_tick);
     }
 
     #[cfg(feature = "scene-b")]
@@ -317,11 +304,17 @@ fn main() -> ! {
         let scene = scenes::ripples_scene();
         let (tables, work) = buffers!(f32);
         let (s, t) = render::<f32>(&scene, Ok(vol), tables, work, &mut fb);
-        report("b (complete, tent, f32)", &fb, s, t * per_tick);
+        report("scene", "b (complete, tent, f32)", &fb, s, t * per_tick);
 
         let (tables, work) = buffers!(Fast32);
         let (s, t) = render::<Fast32>(&scene, Ok(vol), tables, work, &mut fb);
-        report("b' (complete, tent, f32 + micromath)", &fb, s, t * per_tick);
+        report(
+            "scene",
+            "b' (complete, tent, f32 + micromath)",
+            &fb,
+            s,
+            t * per_tick,
+        );
     }
 
     #[cfg(feature = "scene-c")]
@@ -329,7 +322,13 @@ fn main() -> ! {
         let coeffs = ok("flash volume", Sparse::parse(scenes::HWV));
         let wavelet = scenes::wavelet_scene();
         let (s, t) = render::<Q16>(&wavelet, Err(coeffs), tables, work, &mut fb);
-        report("c (wavelet from flash, fixed)", &fb, s, t * per_tick);
+        report(
+            "scene",
+            "c (wavelet from flash, fixed)",
+            &fb,
+            s,
+            t * per_tick,
+        );
     }
 
     say!("stack high-water mark: {} bytes", stack_high_water());
