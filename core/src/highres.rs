@@ -479,10 +479,17 @@ fn for_each_pixel<N: Num, C>(
     let vb = (wv.base + z * wv.dz) as f32;
     let (ux, uy, vx, vy) = (wu.dx as f32, wu.dy as f32, wv.dx as f32, wv.dy as f32);
     let (sw, sh) = ((plan.sheet[0] - 1) as f32, (plan.sheet[1] - 1) as f32);
-    let (last_m, last_n) = (plan.sheet[0] as i64 - 1, plan.sheet[1] as i64 - 1);
+    // The cell test in 32 bits (two instructions fewer per comparison on
+    // 32-bit cores): pixel cells lie in [0, 2^20], so clamping the bounds
+    // to i32 keeps every answer.
+    let narrow = |v: i64| v.clamp(i32::MIN as i64, i32::MAX as i64) as i32;
+    let (last_m, last_n) = (
+        narrow(plan.sheet[0] as i64 - 1),
+        narrow(plan.sheet[1] as i64 - 1),
+    );
     let early = f.early();
     let t_index = if plan.colour() { 3 } else { 0 };
-    let r = region;
+    let r = [region.m0, region.m1, region.n0, region.n1].map(narrow);
     for py in tile.y..tile.y + tile.h {
         let au = ub + py as f32 * uy;
         let av = vb + py as f32 * vy;
@@ -496,12 +503,13 @@ fn for_each_pixel<N: Num, C>(
             }
             // u, v are in [0, 2^20]: an i32 conversion is exact and, unlike
             // f32 -> i64, a single instruction on 32-bit cores.
-            let (i, j) = (u as i32 as i64, v as i32 as i64);
+            let (i, j) = (u as i32, v as i32);
             let i1 = (i + 1).min(last_m);
             let j1 = (j + 1).min(last_n);
-            if i < r.m0 || i1 > r.m1 || j < r.n0 || j1 > r.n1 {
+            if i < r[0] || i1 > r[1] || j < r[2] || j1 > r[3] {
                 continue; // (unreachable with the plan's margins)
             }
+            let [i, j, i1, j1] = [i, j, i1, j1].map(i64::from);
             let Some(c) = corners([i, j, i1, j1]) else {
                 continue;
             };
@@ -517,8 +525,8 @@ fn for_each_pixel<N: Num, C>(
             let b = Bilinear {
                 lo: (i, j),
                 hi: (i1, j1),
-                fx: N::from_f32(u - i as f32, sat),
-                fy: N::from_f32(v - j as f32, sat),
+                fx: N::from_fraction(u - i as f32, sat),
+                fy: N::from_fraction(v - j as f32, sat),
                 uv: (u, v),
             };
             body(acc, &b, c, sat);

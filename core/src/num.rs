@@ -32,6 +32,12 @@ pub trait Num: Copy + PartialOrd + Default + Debug + Send + Sync + 'static {
     /// [`Num::from_f64`] (the value is exact in `f64`, so the result is the
     /// same).
     fn from_f32(x: f32, sat: &mut u32) -> Self;
+    /// [`Num::from_f32`] of a fraction (an interpolation weight), with a
+    /// shorter path for `x` in `[0, 1]`; the same value for every `x`.
+    #[inline(always)]
+    fn from_fraction(x: f32, sat: &mut u32) -> Self {
+        Self::from_f32(x, sat)
+    }
     /// Converts to `f32` (rounding to nearest for `f64`, exact for [`Q16`]).
     fn to_f32(self) -> f32;
     /// `self + o`.
@@ -375,6 +381,16 @@ impl Num for Q16 {
         }
     }
     #[inline(always)]
+    fn from_fraction(x: f32, sat: &mut u32) -> Self {
+        if (0.0..=1.0).contains(&x) {
+            // x * 2^16 + 1/2 is exact below 2^22 and positive, so the FPU's
+            // truncation is from_f32's floor and nothing can saturate.
+            Q16((x * Q_ONE as f32 + 0.5) as i32)
+        } else {
+            Self::from_f32(x, sat)
+        }
+    }
+    #[inline(always)]
     fn to_f32(self) -> f32 {
         self.0 as f32 / Q_ONE as f32
     }
@@ -713,6 +729,33 @@ mod tests {
         assert_eq!(Q16::from_f32(1e30, &mut 0), Q16::MAX);
         assert_eq!(Q16::from_f32(-1e30, &mut 0), Q16::MIN);
         assert_eq!(Q16::from_f32(-32768.0, &mut 0), Q16::MIN);
+    }
+
+    #[test]
+    fn from_fraction_is_from_f32() {
+        // Every f32 in [0, 1] that is a multiple of 2^-26 (ties and
+        // near-ties of the 2^-16 grid included), then a spread of bit
+        // patterns over the whole line (NaN, infinities, subnormals).
+        let unit = (0..=1u32 << 26).map(|k| k as f32 / (1u32 << 26) as f32);
+        let mut x = 0x2545_F491u32;
+        let spread = (0..200_000).map(move |_| {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            f32::from_bits(x)
+        });
+        let edges = [
+            -0.0f32,
+            1.0,
+            1.0 + f32::EPSILON,
+            -f32::MIN_POSITIVE,
+            f32::NAN,
+        ];
+        for v in unit.chain(spread).chain(edges) {
+            let (mut s1, mut s2) = (0, 0);
+            let (a, b) = (Q16::from_fraction(v, &mut s1), Q16::from_f32(v, &mut s2));
+            assert_eq!((a, s1), (b, s2), "{v:e}");
+        }
     }
 
     #[test]
