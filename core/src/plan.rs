@@ -760,14 +760,20 @@ impl Plan {
             let (x0, x1) = (tile.x as f64, (tile.x + tile.w - 1) as f64);
             let (y0, y1) = (tile.y as f64, (tile.y + tile.h - 1) as f64);
             let b = aff.base + z * aff.dz;
-            let vals = [
-                b + x0 * aff.dx + y0 * aff.dy,
-                b + x1 * aff.dx + y0 * aff.dy,
-                b + x0 * aff.dx + y1 * aff.dy,
-                b + x1 * aff.dx + y1 * aff.dy,
-            ];
-            let lo = vals.iter().cloned().fold(f64::INFINITY, f64::min);
-            let hi = vals.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            let at = |x: f64, y: f64| b + x * aff.dx + y * aff.dy;
+            // Rounded products and sums are monotone in each operand, so the
+            // extremes over the tile's four corners are the corners the
+            // signs of dx and dy pick (two evaluations in software double
+            // precision on a single-precision FPU, not four and six
+            // comparisons).
+            let ((xl, xh), (yl, yh)) = (
+                if aff.dx >= 0.0 { (x0, x1) } else { (x1, x0) },
+                if aff.dy >= 0.0 { (y0, y1) } else { (y1, y0) },
+            );
+            let (lo, hi) = (at(xl, yl), at(xh, yh));
+            if lo.is_nan() || hi.is_nan() {
+                return (i64::MAX, i64::MIN); // nothing is needed
+            }
             (libm::floor(lo) as i64 - 1, libm::floor(hi) as i64 + 2)
         };
         let (m0, m1) = corners(&self.warp[0]);
@@ -904,5 +910,70 @@ impl Plan {
     /// Index-space position of world point `p`.
     pub(crate) fn to_index(&self, p: [f64; 3]) -> [f64; 3] {
         [0, 1, 2].map(|i| p[i] / self.spacing[i] + (self.dims[i] - 1) as f64 / 2.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::transfer::ControlPoint;
+
+    /// `needed` as defined: the extremes over all four tile corners.
+    fn needed_by_definition(plan: &Plan, tile: Rect, z: f64) -> Region {
+        let corners = |aff: &Affine| {
+            let xs = [tile.x as f64, (tile.x + tile.w - 1) as f64];
+            let ys = [tile.y as f64, (tile.y + tile.h - 1) as f64];
+            let b = aff.base + z * aff.dz;
+            let vals = ys.map(|y| xs.map(|x| b + x * aff.dx + y * aff.dy));
+            let lo = vals.iter().flatten().fold(f64::INFINITY, |a, &v| a.min(v));
+            let hi = vals
+                .iter()
+                .flatten()
+                .fold(f64::NEG_INFINITY, |a, &v| a.max(v));
+            (libm::floor(lo) as i64 - 1, libm::floor(hi) as i64 + 2)
+        };
+        let ((m0, m1), (n0, n1)) = (corners(&plan.warp[0]), corners(&plan.warp[1]));
+        let (w, h) = (plan.sheet[0] as i64, plan.sheet[1] as i64);
+        Region {
+            m0: m0.max(0),
+            m1: m1.min(w - 1),
+            n0: n0.max(0),
+            n1: n1.min(h - 1),
+        }
+    }
+
+    #[test]
+    fn needed_picks_the_extreme_corners() {
+        let p = |density, alpha| ControlPoint {
+            density,
+            rgb: [1.0; 3],
+            alpha,
+        };
+        let tf = TransferFunction::new(&[p(0.0, 0.0), p(1.0, 1.0)]).unwrap();
+        let mut scene = Scene::new(Method::Complete, tf);
+        (scene.width, scene.height) = (97, 61);
+        let mut checked = 0;
+        // Every octant and the axis-aligned views (zero dx or dy).
+        for azimuth in (-180..180).step_by(15) {
+            for elevation in (-90..=90).step_by(15) {
+                scene.camera = Camera {
+                    azimuth: azimuth as f64,
+                    elevation: elevation as f64,
+                    zoom: 1.0 + (azimuth + 180) as f64 / 360.0,
+                };
+                let plan = Plan::new(&scene, [19, 23, 17], [1.0, 0.7, 1.3]).unwrap();
+                let tiles = Rect::new(0, 0, 97, 61)
+                    .tiles(13, 7)
+                    .chain([Rect::new(5, 9, 1, 1)]);
+                for tile in tiles {
+                    for q in (0..plan.planes).step_by(3) {
+                        let z = plan.plane_z(q);
+                        assert_eq!(plan.needed(tile, z), needed_by_definition(&plan, tile, z));
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(checked > 10_000, "{checked}");
     }
 }
