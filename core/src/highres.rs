@@ -88,6 +88,7 @@ pub(crate) fn render<N: Num>(
         slot_len: mem.sheets / ring,
     };
     let mut needs = Needs::new(plan, tile);
+    let in_plane = (ring > 1).then(|| Gradient::in_plane_scale(plan, &mut sat));
     for p in 0..plan.planes {
         // Keep planes p - reach ..= p + reach: build what is new.
         let first = if p == 0 { 0 } else { p + reach };
@@ -108,11 +109,11 @@ pub(crate) fn render<N: Num>(
             // Every pixel's four corners lie in `need`: none would show.
             continue;
         }
-        let grad = (ring > 1).then(|| {
+        let grad = in_plane.map(|scale| {
             let (lo, hi) = (p.saturating_sub(reach), (p + reach).min(plan.planes - 1));
             let prev = (lo < p).then(|| (slots.get(lo), plan.plane_z(lo)));
             let next = (hi > p).then(|| (slots.get(hi), plan.plane_z(hi)));
-            Gradient::new(plan, z, cur, prev, next, &mut sat)
+            Gradient::new(plan, z, scale, cur, prev, next, &mut sat)
         });
         let slab = Slab::new(plan, z, &mut sat);
         match plan.scene.classify {
@@ -340,24 +341,33 @@ struct Gradient<'s, N> {
 type Neighbour<'s, N> = Option<(Sheet<'s, N>, f64)>;
 
 impl<'s, N: Num> Gradient<'s, N> {
+    /// The in-plane central differences' scale, `1 / (2 offset step)` per
+    /// sheet axis: the same for every plane (computed once per tile; double
+    /// precision is software arithmetic on a single-precision FPU).
+    fn in_plane_scale(plan: &Plan, sat: &mut u32) -> [N; 2] {
+        let ax = plan.axes;
+        let off = plan.grad_offset as f64;
+        let step = [ax.b, ax.c].map(|a| plan.spacing[a] / plan.k as f64);
+        step.map(|s| N::from_f64(1.0 / (2.0 * off * s), sat))
+    }
+
     fn new(
         plan: &Plan,
         z: f64,
+        inv_in_plane: [N; 2],
         cur: Sheet<'s, N>,
         prev: Neighbour<'s, N>,
         next: Neighbour<'s, N>,
         sat: &mut u32,
     ) -> Self {
         let ax = plan.axes;
-        let off = plan.grad_offset as i64;
-        let step = [ax.b, ax.c].map(|a| plan.spacing[a] / plan.k as f64);
         let zp = prev.map_or(z, |p| p.1);
         let zn = next.map_or(z, |n| n.1);
         let dz = (zn - zp) * plan.spacing[ax.a];
         Gradient {
             axes: [ax.b, ax.c, ax.a],
-            offset: off,
-            inv_in_plane: step.map(|s| N::from_f64(1.0 / (2.0 * off as f64 * s), sat)),
+            offset: plan.grad_offset as i64,
+            inv_in_plane,
             cur,
             prev: prev.map(|p| p.0),
             next: next.map(|n| n.0),
