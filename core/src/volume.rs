@@ -182,7 +182,10 @@ impl<'a> Volume<'a> {
 
     /// `acc[i] += w * density(first + i * stride)` for every `i` (all
     /// indices in range), with the sample type decided once for the line.
-    #[inline]
+    /// Its own function: inlined into the reconstruction, the loop's
+    /// registers spill (a sixth more instructions per sample on a
+    /// Cortex-M4).
+    #[inline(never)]
     pub(crate) fn add_line<N: Num>(
         &self,
         first: usize,
