@@ -34,8 +34,8 @@ for s in a c; do
     echo "scene a: renderer RAM $((bytes + stack)) > 64 KiB"; exit 1
   fi
   # Instruction counts under -icount are deterministic: a regression guard
-  # (10 % above the 81.9 M measured at opt-level "s"; README, "Measured").
-  if [ "$s" = a ] && [ "$instr" -gt 90000000 ]; then
-    echo "scene a: $instr instructions per frame > 90 M"; exit 1
+  # (10 % above the 75.5 M measured at opt-level "s"; README, "Measured").
+  if [ "$s" = a ] && [ "$instr" -gt 83000000 ]; then
+    echo "scene a: $instr instructions per frame > 83 M"; exit 1
   fi
 done

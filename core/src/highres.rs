@@ -499,7 +499,12 @@ fn for_each_pixel<N: Num, C>(
     );
     let early = f.early();
     let t_index = if plan.colour() { 3 } else { 0 };
-    let r = [region.m0, region.m1, region.n0, region.n1].map(narrow);
+    let (m0, m1, n0, n1) = (
+        narrow(region.m0),
+        narrow(region.m1),
+        narrow(region.n0),
+        narrow(region.n1),
+    );
     for py in tile.y..tile.y + tile.h {
         let au = ub + py as f32 * uy;
         let av = vb + py as f32 * vy;
@@ -516,10 +521,10 @@ fn for_each_pixel<N: Num, C>(
             let (i, j) = (u as i32, v as i32);
             let i1 = (i + 1).min(last_m);
             let j1 = (j + 1).min(last_n);
-            if i < r[0] || i1 > r[1] || j < r[2] || j1 > r[3] {
+            if i < m0 || i1 > m1 || j < n0 || j1 > n1 {
                 continue; // (unreachable with the plan's margins)
             }
-            let [i, j, i1, j1] = [i, j, i1, j1].map(i64::from);
+            let (i, j, i1, j1) = (i as i64, j as i64, i1 as i64, j1 as i64);
             let Some(c) = corners([i, j, i1, j1]) else {
                 continue;
             };
