@@ -501,16 +501,18 @@ impl Num for Q16 {
         let n = (self.0 as u64) << 16;
         // A single-precision estimate of sqrt(v) * 2^8 (good to a few units,
         // from conversions a single-precision FPU has), then exact integer
-        // correction: the result does not depend on the estimate.
-        let mut r = (libm::sqrtf(self.0 as f32) * 256.0) as u32 as u64;
-        while r * r > n {
+        // correction: the result does not depend on the estimate. The root
+        // is below 2^24, so its squares are single 32 × 32-bit products.
+        let sq = |r: u32| r as u64 * r as u64;
+        let mut r = ((libm::sqrtf(self.0 as f32) * 256.0) as u32).min(1 << 24);
+        while sq(r) > n {
             r -= 1;
         }
-        while (r + 1) * (r + 1) <= n {
+        while sq(r + 1) <= n {
             r += 1;
         }
         // Round: pick r+1 if n - r^2 > r (i.e. n > (r + 1/2)^2 - 1/4).
-        if n - r * r > r {
+        if n - sq(r) > r as u64 {
             r += 1;
         }
         Q16(r as i32)
