@@ -178,3 +178,147 @@ fn knob_frames_are_the_firmwares_and_cost_what_they_say() {
         "early termination moved a pixel by {worst:?} > {bound}"
     );
 }
+
+/// Q15.16 with every operation counted: the same values (each method is
+/// `Q16`'s), so a frame rendered with it is the device's frame, and the
+/// counts are what that frame computes.
+mod counted {
+    use hisplat_core::{Num, Q16};
+    use std::cell::Cell;
+
+    /// The operations counted, in [`Counts`] order.
+    pub const NAMES: [&str; 10] = [
+        "add/sub", "mul", "div", "lerp", "sqrt", "exp", "table", "convert", "compare", "f64 in",
+    ];
+    pub type Counts = [u64; 10];
+
+    thread_local!(static COUNTS: Cell<Counts> = const { Cell::new([0; 10]) });
+
+    fn count(op: usize) {
+        COUNTS.with(|c| {
+            let mut v = c.get();
+            v[op] += 1;
+            c.set(v);
+        });
+    }
+
+    /// The counts so far on this thread, and a fresh start.
+    pub fn take() -> Counts {
+        COUNTS.with(|c| c.replace([0; 10]))
+    }
+
+    #[derive(Clone, Copy, PartialEq, PartialOrd, Default, Debug)]
+    pub struct Counted(Q16);
+
+    impl Num for Counted {
+        const ZERO: Self = Counted(Q16::ZERO);
+        const ONE: Self = Counted(Q16::ONE);
+        const NAME: &'static str = "fixed (counted)";
+        fn from_f64(x: f64, sat: &mut u32) -> Self {
+            count(9);
+            Counted(Q16::from_f64(x, sat))
+        }
+        fn from_f32(x: f32, sat: &mut u32) -> Self {
+            count(7);
+            Counted(Q16::from_f32(x, sat))
+        }
+        fn from_fraction(x: f32, sat: &mut u32) -> Self {
+            count(7);
+            Counted(Q16::from_fraction(x, sat))
+        }
+        fn to_f32(self) -> f32 {
+            count(7);
+            self.0.to_f32()
+        }
+        fn add(self, o: Self, sat: &mut u32) -> Self {
+            count(0);
+            Counted(self.0.add(o.0, sat))
+        }
+        fn sub(self, o: Self, sat: &mut u32) -> Self {
+            count(0);
+            Counted(self.0.sub(o.0, sat))
+        }
+        fn mul(self, o: Self, sat: &mut u32) -> Self {
+            count(1);
+            Counted(self.0.mul(o.0, sat))
+        }
+        fn div(self, o: Self, sat: &mut u32) -> Self {
+            count(2);
+            Counted(self.0.div(o.0, sat))
+        }
+        fn lerp(self, to: Self, t: Self, sat: &mut u32) -> Self {
+            count(3);
+            Counted(self.0.lerp(to.0, t.0, sat))
+        }
+        fn exp_neg(self) -> Self {
+            count(5);
+            Counted(self.0.exp_neg())
+        }
+        fn sqrt(self) -> Self {
+            count(4);
+            Counted(self.0.sqrt())
+        }
+        fn table_pos(self, last: usize) -> (usize, Self) {
+            count(6);
+            let (i, f) = self.0.table_pos(last);
+            (i, Counted(f))
+        }
+        fn from_unorm8(v: u8) -> Self {
+            count(7);
+            Counted(Q16::from_unorm8(v))
+        }
+        fn from_unorm16(v: u16) -> Self {
+            count(7);
+            Counted(Q16::from_unorm16(v))
+        }
+        fn max(self, o: Self) -> Self {
+            count(8);
+            Counted(Num::max(self.0, o.0))
+        }
+        fn min(self, o: Self) -> Self {
+            count(8);
+            Counted(Num::min(self.0, o.0))
+        }
+    }
+}
+
+/// What scene (a) computes, counted on the host (the device's frame: same
+/// bytes), and the fewest Cortex-M4 instructions that arithmetic alone
+/// needs — no loads, stores, loop control or comparisons counted — against
+/// the 10 frames/s budget (13.4 M instructions at 168 MHz, CPI 1.25).
+#[test]
+fn scene_a_arithmetic_against_the_frame_rate_budget() {
+    use counted::{take, Counted, NAMES};
+    let a = scenes::ripples_scene();
+    take();
+    let (line, _) = render_image::<Counted>("scene a (complete, tent, fixed)", &a);
+    let counts = take();
+    assert_eq!(
+        line,
+        include_str!("../firmware-example/expected.txt")
+            .lines()
+            .next()
+            .unwrap()
+    );
+    for (name, n) in NAMES.iter().zip(counts) {
+        eprintln!("scene a: {n:>9} {name}");
+    }
+    // Instructions per operation in the shortest Thumb-2 sequences with
+    // Q15.16's rounding, nothing counted for loads, stores or loop control.
+    // Bare: add ADDS+BVS; mul MOV (the rounding half), SMLAL, LSR, ORR; div
+    // UDIV with the magnitudes, the rounding and the sign; lerp SUB, mul's
+    // four, ADD; sqrt VMOV, VCVT, VSQRT, VMUL, VCVT, VMOV and one correction
+    // step; exp a 9-term Horner evaluation; a table position MUL and its
+    // split; a conversion one; comparisons nothing. Checked: plus the range
+    // tests saturation needs (mul's and div's high-word TEQ+BNE, lerp's
+    // guard BVS+CMP) and one instruction per comparison.
+    let bare = [2u64, 4, 6, 6, 8, 20, 2, 1, 0, 0];
+    let checked = [2u64, 6, 8, 8, 8, 20, 2, 1, 1, 0];
+    for (what, cost) in [("bare", bare), ("with range tests", checked)] {
+        let floor: u64 = counts.iter().zip(cost).map(|(n, c)| n * c).sum();
+        eprintln!(
+            "scene a: arithmetic {what}: {floor} instructions = {:.1} frames/s at 168 MHz, CPI 1.25",
+            168e6 / (1.25 * floor as f64)
+        );
+    }
+}
