@@ -776,8 +776,11 @@ impl Plan {
             }
             (libm::floor(lo) as i64 - 1, libm::floor(hi) as i64 + 2)
         };
-        let (m0, m1) = corners(&self.warp[0]);
-        let (n0, n1) = corners(&self.warp[1]);
+        self.on_sheet(corners(&self.warp[0]), corners(&self.warp[1]))
+    }
+
+    /// The sample ranges `m0..=m1` and `n0..=n1` clipped to the sheet.
+    fn on_sheet(&self, (m0, m1): (i64, i64), (n0, n1): (i64, i64)) -> Region {
         let (w, h) = (self.sheet[0] as i64, self.sheet[1] as i64);
         Region {
             m0: m0.max(0),
@@ -932,14 +935,7 @@ mod tests {
                 .fold(f64::NEG_INFINITY, |a, &v| a.max(v));
             (libm::floor(lo) as i64 - 1, libm::floor(hi) as i64 + 2)
         };
-        let ((m0, m1), (n0, n1)) = (corners(&plan.warp[0]), corners(&plan.warp[1]));
-        let (w, h) = (plan.sheet[0] as i64, plan.sheet[1] as i64);
-        Region {
-            m0: m0.max(0),
-            m1: m1.min(w - 1),
-            n0: n0.max(0),
-            n1: n1.min(h - 1),
-        }
+        plan.on_sheet(corners(&plan.warp[0]), corners(&plan.warp[1]))
     }
 
     #[test]
