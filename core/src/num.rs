@@ -383,8 +383,9 @@ impl Num for Q16 {
     #[inline(always)]
     fn from_fraction(x: f32, sat: &mut u32) -> Self {
         if (0.0..=1.0).contains(&x) {
-            // x * 2^16 + 1/2 is exact below 2^22 and positive, so the FPU's
-            // truncation is from_f32's floor and nothing can saturate.
+            // The same h = x * 2^16 + 1/2 as from_f32 computes; h is not
+            // negative, so the FPU's truncation is from_f32's floor, and
+            // below 2^17 nothing can saturate.
             Q16((x * Q_ONE as f32 + 0.5) as i32)
         } else {
             Self::from_f32(x, sat)
