@@ -185,19 +185,53 @@ fn knob_frames_are_the_firmwares_and_cost_what_they_say() {
 mod counted {
     use hisplat_core::{Num, Q16};
     use std::cell::Cell;
+    use std::cmp::Ordering;
 
-    /// The operations counted, in [`Counts`] order.
-    pub const NAMES: [&str; 10] = [
-        "add/sub", "mul", "div", "lerp", "sqrt", "exp", "table", "convert", "compare", "f64 in",
+    /// The operations counted.
+    #[derive(Clone, Copy)]
+    pub enum Op {
+        AddSub,
+        Mul,
+        Div,
+        Lerp,
+        Sqrt,
+        Exp,
+        Table,
+        Convert,
+        Compare,
+        FromF64,
+    }
+
+    /// Each operation's name and the instructions of its shortest Thumb-2
+    /// sequence with Q15.16's rounding — bare, and with the range tests
+    /// saturation needs and one instruction per comparison — in [`Op`]
+    /// order. Bare: add ADDS+BVS; mul MOV (the rounding half), SMLAL, LSR,
+    /// ORR; div UDIV with the magnitudes, the rounding and the sign; lerp
+    /// SUB, mul's four, ADD; sqrt VMOV, VCVT, VSQRT, VMUL, VCVT, VMOV and one
+    /// correction step; exp a 9-term Horner evaluation; a table position MUL
+    /// and its split; a conversion one; a comparison and the frame's double
+    /// precision setup nothing. With range tests: mul's and div's high-word
+    /// TEQ+BNE, lerp's guard BVS+CMP, CMP for a comparison.
+    pub const OPS: [(&str, u64, u64); 10] = [
+        ("add/sub", 2, 2),
+        ("mul", 4, 6),
+        ("div", 6, 8),
+        ("lerp", 6, 8),
+        ("sqrt", 8, 8),
+        ("exp", 20, 20),
+        ("table", 2, 2),
+        ("convert", 1, 1),
+        ("compare", 0, 1),
+        ("from f64", 0, 0),
     ];
     pub type Counts = [u64; 10];
 
     thread_local!(static COUNTS: Cell<Counts> = const { Cell::new([0; 10]) });
 
-    fn count(op: usize) {
+    fn count(op: Op) {
         COUNTS.with(|c| {
             let mut v = c.get();
-            v[op] += 1;
+            v[op as usize] += 1;
             c.set(v);
         });
     }
@@ -207,76 +241,90 @@ mod counted {
         COUNTS.with(|c| c.replace([0; 10]))
     }
 
-    #[derive(Clone, Copy, PartialEq, PartialOrd, Default, Debug)]
+    #[derive(Clone, Copy, Default, Debug)]
     pub struct Counted(Q16);
+
+    impl PartialEq for Counted {
+        fn eq(&self, o: &Self) -> bool {
+            count(Op::Compare);
+            self.0 == o.0
+        }
+    }
+
+    impl PartialOrd for Counted {
+        fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+            count(Op::Compare);
+            self.0.partial_cmp(&o.0)
+        }
+    }
 
     impl Num for Counted {
         const ZERO: Self = Counted(Q16::ZERO);
         const ONE: Self = Counted(Q16::ONE);
         const NAME: &'static str = "fixed (counted)";
         fn from_f64(x: f64, sat: &mut u32) -> Self {
-            count(9);
+            count(Op::FromF64);
             Counted(Q16::from_f64(x, sat))
         }
         fn from_f32(x: f32, sat: &mut u32) -> Self {
-            count(7);
+            count(Op::Convert);
             Counted(Q16::from_f32(x, sat))
         }
         fn from_fraction(x: f32, sat: &mut u32) -> Self {
-            count(7);
+            count(Op::Convert);
             Counted(Q16::from_fraction(x, sat))
         }
         fn to_f32(self) -> f32 {
-            count(7);
+            count(Op::Convert);
             self.0.to_f32()
         }
         fn add(self, o: Self, sat: &mut u32) -> Self {
-            count(0);
+            count(Op::AddSub);
             Counted(self.0.add(o.0, sat))
         }
         fn sub(self, o: Self, sat: &mut u32) -> Self {
-            count(0);
+            count(Op::AddSub);
             Counted(self.0.sub(o.0, sat))
         }
         fn mul(self, o: Self, sat: &mut u32) -> Self {
-            count(1);
+            count(Op::Mul);
             Counted(self.0.mul(o.0, sat))
         }
         fn div(self, o: Self, sat: &mut u32) -> Self {
-            count(2);
+            count(Op::Div);
             Counted(self.0.div(o.0, sat))
         }
         fn lerp(self, to: Self, t: Self, sat: &mut u32) -> Self {
-            count(3);
+            count(Op::Lerp);
             Counted(self.0.lerp(to.0, t.0, sat))
         }
         fn exp_neg(self) -> Self {
-            count(5);
+            count(Op::Exp);
             Counted(self.0.exp_neg())
         }
         fn sqrt(self) -> Self {
-            count(4);
+            count(Op::Sqrt);
             Counted(self.0.sqrt())
         }
         fn table_pos(self, last: usize) -> (usize, Self) {
-            count(6);
+            count(Op::Table);
             let (i, f) = self.0.table_pos(last);
             (i, Counted(f))
         }
         fn from_unorm8(v: u8) -> Self {
-            count(7);
+            count(Op::Convert);
             Counted(Q16::from_unorm8(v))
         }
         fn from_unorm16(v: u16) -> Self {
-            count(7);
+            count(Op::Convert);
             Counted(Q16::from_unorm16(v))
         }
         fn max(self, o: Self) -> Self {
-            count(8);
+            count(Op::Compare);
             Counted(Num::max(self.0, o.0))
         }
         fn min(self, o: Self) -> Self {
-            count(8);
+            count(Op::Compare);
             Counted(Num::min(self.0, o.0))
         }
     }
@@ -284,11 +332,11 @@ mod counted {
 
 /// What scene (a) computes, counted on the host (the device's frame: same
 /// bytes), and the fewest Cortex-M4 instructions that arithmetic alone
-/// needs — no loads, stores, loop control or comparisons counted — against
-/// the 10 frames/s budget (13.4 M instructions at 168 MHz, CPI 1.25).
+/// needs — no loads, stores or loop control counted — against the
+/// 10 frames/s budget (13.4 M instructions at 168 MHz, CPI 1.25).
 #[test]
 fn scene_a_arithmetic_against_the_frame_rate_budget() {
-    use counted::{take, Counted, NAMES};
+    use counted::{take, Counted, OPS};
     let a = scenes::ripples_scene();
     take();
     let (line, _) = render_image::<Counted>("scene a (complete, tent, fixed)", &a);
@@ -300,22 +348,12 @@ fn scene_a_arithmetic_against_the_frame_rate_budget() {
             .next()
             .unwrap()
     );
-    for (name, n) in NAMES.iter().zip(counts) {
+    let (mut bare, mut checked) = (0, 0);
+    for (&(name, b, c), n) in OPS.iter().zip(counts) {
         eprintln!("scene a: {n:>9} {name}");
+        (bare, checked) = (bare + n * b, checked + n * c);
     }
-    // Instructions per operation in the shortest Thumb-2 sequences with
-    // Q15.16's rounding, nothing counted for loads, stores or loop control.
-    // Bare: add ADDS+BVS; mul MOV (the rounding half), SMLAL, LSR, ORR; div
-    // UDIV with the magnitudes, the rounding and the sign; lerp SUB, mul's
-    // four, ADD; sqrt VMOV, VCVT, VSQRT, VMUL, VCVT, VMOV and one correction
-    // step; exp a 9-term Horner evaluation; a table position MUL and its
-    // split; a conversion one; comparisons nothing. Checked: plus the range
-    // tests saturation needs (mul's and div's high-word TEQ+BNE, lerp's
-    // guard BVS+CMP) and one instruction per comparison.
-    let bare = [2u64, 4, 6, 6, 8, 20, 2, 1, 0, 0];
-    let checked = [2u64, 6, 8, 8, 8, 20, 2, 1, 1, 0];
-    for (what, cost) in [("bare", bare), ("with range tests", checked)] {
-        let floor: u64 = counts.iter().zip(cost).map(|(n, c)| n * c).sum();
+    for (what, floor) in [("bare", bare), ("with range tests", checked)] {
         eprintln!(
             "scene a: arithmetic {what}: {floor} instructions = {:.1} frames/s at 168 MHz, CPI 1.25",
             168e6 / (1.25 * floor as f64)
