@@ -68,38 +68,28 @@ pub fn ripples_scene() -> Scene {
 /// combined — what each buys on the device (`knobs` feature; README,
 /// "Knobs"). All fixed point, rendered into the framebuffer's corner.
 pub fn knobs() -> [(&'static str, Scene); 8] {
-    let a = ripples_scene;
-    let with = |f: &dyn Fn(&mut Scene)| {
-        let mut s = a();
-        f(&mut s);
+    type Knob = fn(&mut Scene);
+    let early: Knob = |s| s.early_termination = 0.05;
+    let fast: Knob = |s| s.method = Method::Fast;
+    let unshaded: Knob = |s| s.shading = None;
+    let side96: Knob = |s| (s.width, s.height) = (96, 96);
+    let side64: Knob = |s| (s.width, s.height) = (64, 64);
+    let with = |knobs: &[Knob]| {
+        let mut s = ripples_scene();
+        knobs.iter().for_each(|k| k(&mut s));
         s
     };
-    let size = |s: &mut Scene, side: u32| (s.width, s.height) = (side, side);
     [
-        ("(a) as is", a()),
-        (
-            "early termination 0.05",
-            with(&|s| s.early_termination = 0.05),
-        ),
-        ("fast", with(&|s| s.method = Method::Fast)),
-        ("unshaded", with(&|s| s.shading = None)),
-        ("96x96", with(&|s| size(s, 96))),
-        ("64x64", with(&|s| size(s, 64))),
-        (
-            "64x64 unshaded",
-            with(&|s| {
-                size(s, 64);
-                s.shading = None;
-            }),
-        ),
+        ("(a) as is", with(&[])),
+        ("early termination 0.05", with(&[early])),
+        ("fast", with(&[fast])),
+        ("unshaded", with(&[unshaded])),
+        ("96x96", with(&[side96])),
+        ("64x64", with(&[side64])),
+        ("64x64 unshaded", with(&[side64, unshaded])),
         (
             "64x64 unshaded fast, early termination 0.05",
-            with(&|s| {
-                size(s, 64);
-                s.shading = None;
-                s.method = Method::Fast;
-                s.early_termination = 0.05;
-            }),
+            with(&[side64, unshaded, fast, early]),
         ),
     ]
 }
