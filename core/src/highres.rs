@@ -11,7 +11,7 @@
 //!   shaded, and the premultiplied colours are interpolated to the pixel.
 
 use crate::footprint::taps;
-use crate::num::Num;
+use crate::num::{bilerp, Num};
 use crate::plan::{Classify, Memory, Plan, Rect, Region, Splat};
 use crate::render::{over, Frame, Source};
 use crate::sheet::{reconstruct, Sheet};
@@ -460,9 +460,7 @@ impl<N: Num> Bilinear<N> {
     /// Interpolates the four corner values (in [`Bilinear::idx`] order).
     #[inline(always)]
     fn mix(&self, c: [N; 4], sat: &mut u32) -> N {
-        let top = c[0].lerp(c[1], self.fx, sat);
-        let bot = c[2].lerp(c[3], self.fx, sat);
-        top.lerp(bot, self.fy, sat)
+        bilerp(c, self.fx, self.fy, sat)
     }
 }
 

@@ -98,6 +98,17 @@ pub trait Num: Copy + PartialOrd + Default + Debug + Send + Sync + 'static {
     }
 }
 
+/// Bilinear interpolation of corners `[c00, c10, c01, c11]` (the first
+/// index along `fx`): the two rows along `fx`, then between them along
+/// `fy`, each a [`Num::lerp`]. Every bilinear lookup of the pipeline goes
+/// through here, so all of them round alike.
+#[inline(always)]
+pub(crate) fn bilerp<N: Num>(c: [N; 4], fx: N, fy: N, sat: &mut u32) -> N {
+    let top = c[0].lerp(c[1], fx, sat);
+    let bot = c[2].lerp(c[3], fx, sat);
+    top.lerp(bot, fy, sat)
+}
+
 macro_rules! float_num {
     ($t:ty, $name:literal, $exp:path, $sqrt:path) => {
         impl Num for $t {

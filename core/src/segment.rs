@@ -9,7 +9,7 @@
 //! linear ramp; the colour is the τ-weighted mean colour times that
 //! opacity (self-attenuation inside one segment is neglected).
 
-use crate::num::Num;
+use crate::num::{bilerp, Num};
 use crate::transfer::{alpha_to_tau, TransferFunction};
 
 /// A `side × side` table indexed by (front, back) density, rows of
@@ -123,13 +123,7 @@ impl<'a, N: Num> Segments<'a, N> {
         let (j, fj) = back.table_pos(self.side - 1);
         let at = |a: usize, b: usize| &self.table[(a * self.side + b) * ch..][..C];
         let (e00, e01, e10, e11) = (at(i, j), at(i, j + 1), at(i + 1, j), at(i + 1, j + 1));
-        let mut out = [N::ZERO; C];
-        for c in 0..C {
-            let top = e00[c].lerp(e01[c], fj, sat);
-            let bot = e10[c].lerp(e11[c], fj, sat);
-            out[c] = top.lerp(bot, fi, sat);
-        }
-        out
+        core::array::from_fn(|c| bilerp([e00[c], e01[c], e10[c], e11[c]], fj, fi, sat))
     }
 }
 

@@ -4,7 +4,7 @@
 //! image, and the sheet is composited after each slice.
 
 use crate::camera::dot;
-use crate::num::Num;
+use crate::num::{bilerp, Num};
 use crate::plan::Rect;
 use crate::render::{over, Frame, Source};
 use crate::stats::Stats;
@@ -143,10 +143,8 @@ fn lookup2<N: Num>(t: &[N], side: usize, x: f32, y: f32, sat: &mut u32) -> N {
     }
     let (i, j) = (x as usize, y as usize);
     let (i1, j1) = ((i + 1).min(side - 1), (j + 1).min(side - 1));
-    let fx = N::from_f64((x - i as f32) as f64, sat);
-    let fy = N::from_f64((y - j as f32) as f64, sat);
+    let fx = N::from_fraction(x - i as f32, sat);
+    let fy = N::from_fraction(y - j as f32, sat);
     let g = |a: usize, b: usize| t[b * side + a];
-    let top = g(i, j).lerp(g(i1, j), fx, sat);
-    let bot = g(i, j1).lerp(g(i1, j1), fx, sat);
-    top.lerp(bot, fy, sat)
+    bilerp([g(i, j), g(i1, j), g(i, j1), g(i1, j1)], fx, fy, sat)
 }
