@@ -822,13 +822,8 @@ mod tests {
     /// the magnitudes (up to the largest sheet) and directions.
     #[test]
     fn row_spans_hold_every_pixel_inside() {
-        let mut x = 0x9E37_79B9u32;
-        let mut next = move || {
-            x ^= x << 13;
-            x ^= x >> 17;
-            x ^= x << 5;
-            x as f32 / u32::MAX as f32
-        };
+        let mut bits = crate::testing::xorshift(0x9E37_79B9);
+        let mut next = move || bits.next().unwrap_or(0) as f32 / u32::MAX as f32;
         for case in 0..20_000 {
             let scale = [1.0f32, 64.0, 4096.0, (1 << 20) as f32][case % 4];
             let side = (next() * scale).max(1.0);

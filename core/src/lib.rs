@@ -123,3 +123,19 @@ pub use render::Frame;
 pub use stats::Stats;
 pub use transfer::{alpha_to_tau, ControlPoint, TransferFunction, MAX_POINTS, TAU_MAX};
 pub use volume::{Boundary, Samples, Volume};
+
+/// Test inputs shared by the modules' tests.
+#[cfg(test)]
+mod testing {
+    /// A deterministic spread of 32-bit patterns (xorshift32 from `seed`,
+    /// which must not be zero).
+    pub fn xorshift(seed: u32) -> impl Iterator<Item = u32> {
+        let mut x = seed;
+        core::iter::repeat_with(move || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            x
+        })
+    }
+}

@@ -613,13 +613,9 @@ mod tests {
             let p = 1i32 << b;
             [p - 1, p, p + 1, -p, -p - 1, -p + 1]
         });
-        let mut x = 0x1234_5678u32;
-        let spread = (0..20_000).map(move |_| {
-            x ^= x << 13;
-            x ^= x >> 17;
-            x ^= x << 5;
-            (x as i32) >> (x % 24)
-        });
+        let spread = crate::testing::xorshift(0x1234_5678)
+            .take(20_000)
+            .map(|x| (x as i32) >> (x % 24));
         let mut all = [0i32; 20_190];
         let values = edges
             .chain([0, i32::MAX, i32::MIN, i32::MIN + 1])
@@ -751,13 +747,9 @@ mod tests {
         // near-ties of the 2^-16 grid included), then a spread of bit
         // patterns over the whole line (NaN, infinities, subnormals).
         let unit = (0..=1u32 << 26).map(|k| k as f32 / (1u32 << 26) as f32);
-        let mut x = 0x2545_F491u32;
-        let spread = (0..200_000).map(move |_| {
-            x ^= x << 13;
-            x ^= x >> 17;
-            x ^= x << 5;
-            f32::from_bits(x)
-        });
+        let spread = crate::testing::xorshift(0x2545_F491)
+            .take(200_000)
+            .map(f32::from_bits);
         let edges = [
             -0.0f32,
             1.0,
