@@ -33,8 +33,7 @@ fn render<N: Num>(name: &str) -> String {
 /// What the firmware prints for `scene` under `label` (checksum of the
 /// framebuffer it leaves, counters), and the scene's 8-bit image.
 fn render_image<N: Num>(label: &str, scene: &Scene) -> (String, Vec<u8>) {
-    let mut volume = vec![0u8; scenes::N * scenes::N * scenes::N];
-    scenes::ripples_u8(&mut volume);
+    let volume = ripples();
     let vol = Volume::new(Samples::U8(&volume), [scenes::N; 3]).unwrap();
     let wavelet = scene.method == Method::Wavelet;
     let plan = Plan::new(scene, vol.dims(), vol.spacing()).unwrap();
@@ -102,18 +101,27 @@ fn the_flash_volume_is_the_hosts_compression() {
     );
 }
 
-/// Mean error (0–255) of `rgb`, an image of `scene`, against the f64
-/// ray-cast reference of the scene.
-fn error_against_reference(scene: &Scene, rgb: &[u8]) -> f64 {
+/// The firmware's phantom: `scenes::ripples_u8` into a fresh volume.
+fn ripples() -> Vec<u8> {
     let mut volume = vec![0u8; scenes::N * scenes::N * scenes::N];
     scenes::ripples_u8(&mut volume);
+    volume
+}
+
+/// The f64 ray-cast reference image of `scene` (8-bit RGB).
+fn reference_image(scene: &Scene) -> Vec<u8> {
+    let volume = ripples();
     let vol = Volume::new(Samples::U8(&volume), [scenes::N; 3]).unwrap();
     let s = reference_of(scene);
     let plan = Plan::new(&s, vol.dims(), vol.spacing()).unwrap();
-    let reference = hisplat_host::render::<f64>(&plan, vol, &[plan.full_frame()], 2)
+    hisplat_host::render::<f64>(&plan, vol, &[plan.full_frame()], 2)
         .unwrap()
         .image
-        .rgb;
+        .rgb
+}
+
+/// Mean absolute error (0–255) of `rgb` against `reference`.
+fn mean_error(rgb: &[u8], reference: &[u8]) -> f64 {
     let grey = |v: &u8| *v as f64;
     compare_values(rgb.iter().map(grey), reference.iter().map(grey)).mean_abs
 }
@@ -124,7 +132,8 @@ fn error_against_reference(scene: &Scene, rgb: &[u8]) -> f64 {
 #[test]
 fn math_backends_against_the_f64_reference() {
     let a = scenes::ripples_scene();
-    let err = |rgb: Vec<u8>| error_against_reference(&a, &rgb);
+    let reference = reference_image(&a);
+    let err = |rgb: Vec<u8>| mean_error(&rgb, &reference);
     let (fixed, f32_, fast) = (
         err(render_image::<Q16>("a", &a).1),
         err(render_image::<f32>("b", &a).1),
@@ -156,7 +165,7 @@ fn knob_frames_are_the_firmwares_and_cost_what_they_say() {
     let mut images = Vec::new();
     for (name, scene) in scenes::knobs() {
         let (line, rgb) = render_image::<Q16>(&format!("knob {name}"), &scene);
-        let e = error_against_reference(&scene, &rgb);
+        let e = mean_error(&rgb, &reference_image(&scene));
         eprintln!("knob {name}: mean error {e:.3} against its f64 reference");
         lines.push(line);
         images.push(rgb);
