@@ -339,12 +339,13 @@ mod counted {
     }
 }
 
-/// What scene (a) computes, counted on the host (the device's frame: same
-/// bytes), and the fewest Cortex-M4 instructions that arithmetic alone
-/// needs — no loads, stores or loop control counted — against the
-/// 10 frames/s budget (13.4 M instructions at 168 MHz, CPI 1.25).
+/// The counting type renders scene (a)'s device frame (asserted: the
+/// firmware's line); what that frame computes, and the fewest Cortex-M4
+/// instructions the arithmetic alone needs (no loads, stores or loop
+/// control), are printed for the README's comparison with the 10 frames/s
+/// budget (13.4 M instructions at 168 MHz, CPI 1.25).
 #[test]
-fn scene_a_arithmetic_against_the_frame_rate_budget() {
+fn counted_arithmetic_of_scene_a_renders_the_devices_frame() {
     use counted::{take, Counted, OPS};
     let a = scenes::ripples_scene();
     take();
