@@ -88,3 +88,15 @@ pub(crate) fn check_len(buffer: Buffer, needed: usize, got: usize) -> Result<(),
         Ok(())
     }
 }
+
+/// Samples in a volume of `dims`: [`Error::ZeroSize`] for an empty
+/// dimension, [`Error::TooLarge`] when the product overflows.
+pub(crate) fn sample_count(dims: [usize; 3]) -> Result<usize, Error> {
+    if dims.contains(&0) {
+        return Err(Error::ZeroSize);
+    }
+    dims[0]
+        .checked_mul(dims[1])
+        .and_then(|v| v.checked_mul(dims[2]))
+        .ok_or(Error::TooLarge)
+}

@@ -83,46 +83,40 @@
 // Index loops over several parallel fixed-size arrays read better than zips.
 #![allow(clippy::needless_range_loop)]
 
-mod camera;
-pub mod compress;
-mod error;
-mod field;
-mod footprint;
-mod highres;
-mod kernel;
-mod num;
-mod octree;
+// The stages, in the order a frame passes through them (see the module
+// docs of each): what to render, the input, the plan, then per tile
+// reconstruct → classify → shade → composite, driven by a method.
+mod classify;
+mod composite;
+mod frame;
+mod input;
+mod method;
 mod output;
 mod plan;
-mod pyramid;
-mod raycast;
-mod render;
-mod segment;
+mod reconstruct;
+mod scene;
 mod shade;
-mod sheet;
-pub mod sparse;
-mod standard;
-mod stats;
-mod synthesis;
-mod transfer;
-mod volume;
 pub mod wavelet;
 
-pub use camera::{Basis, Camera};
+mod error;
+mod num;
+mod stats;
+
 pub use error::{Buffer, Error};
-pub use field::Field;
-pub use footprint::MAX_TAPS;
-pub use kernel::{Kernel, MAX_RADIUS};
+pub use frame::Frame;
+pub use input::{Boundary, Field, Input, Samples, Volume};
 pub use num::{Fast32, Num, Q16};
 pub use output::{draw_tile, to_rgb8, to_u8, DrawError};
 pub use plan::{
-    Axes, Classify, Levels, Memory, Method, Plan, Rect, Scene, Shading, Splat, MAX_GRAD_REACH,
-    MAX_IMAGE_SIDE, MAX_RAY_SAMPLES, MAX_RES,
+    Axes, Memory, Plan, Rect, MAX_GRAD_REACH, MAX_IMAGE_SIDE, MAX_RAY_SAMPLES, MAX_RES,
 };
-pub use render::Frame;
+pub use reconstruct::footprint::MAX_TAPS;
+pub use scene::camera::{Basis, Camera};
+pub use scene::kernel::{Kernel, MAX_RADIUS};
+pub use scene::transfer::{alpha_to_tau, ControlPoint, TransferFunction, MAX_POINTS, TAU_MAX};
+pub use scene::{Classify, Method, Scene, Shading, Splat};
 pub use stats::Stats;
-pub use transfer::{alpha_to_tau, ControlPoint, TransferFunction, MAX_POINTS, TAU_MAX};
-pub use volume::{Boundary, Samples, Volume};
+pub use wavelet::{compress, sparse, Levels};
 
 /// Test inputs shared by the modules' tests.
 #[cfg(test)]

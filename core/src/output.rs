@@ -9,12 +9,12 @@ use embedded_graphics_core::pixelcolor::Rgb888;
 use embedded_graphics_core::Pixel;
 
 use crate::error::Error;
+use crate::frame::Frame;
 use crate::num::Num;
 use crate::plan::Rect;
-use crate::render::Frame;
 use crate::stats::Stats;
 
-/// `round(clamp(v, 0, 1) * 255)` (DESIGN.md §7); NaN maps to 0.
+/// `round(clamp(v, 0, 1) * 255)` (docs/DESIGN.md, "Error metric"); NaN maps to 0.
 #[inline]
 pub fn to_u8(v: f32) -> u8 {
     let c = if v > 0.0 { v.min(1.0) } else { 0.0 };

@@ -21,10 +21,10 @@
 //! band — are found by binary search, wherever the bytes live.
 //! Coefficients that are not stored are zero.
 
-use crate::compress::MAX_LEVELS;
+use crate::error::sample_count;
 use crate::error::{check_len, Buffer, Error};
 use crate::num::Num;
-use crate::volume::sample_count;
+use crate::wavelet::compress::MAX_LEVELS;
 use crate::wavelet::Wavelet;
 
 const MAGIC: &[u8; 4] = b"HWV2";

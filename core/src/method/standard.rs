@@ -3,10 +3,12 @@
 //! splatted with the view-dependent footprint into a sheet parallel to the
 //! image, and the sheet is composited after each slice.
 
-use crate::camera::dot;
+use crate::composite::over;
+use crate::frame::{Frame, Source};
 use crate::num::{bilerp, Num};
 use crate::plan::Rect;
-use crate::render::{over, Frame, Source};
+use crate::scene::camera::dot;
+use crate::shade::gradient;
 use crate::stats::Stats;
 
 pub(crate) fn render<N: Num>(
@@ -34,10 +36,9 @@ pub(crate) fn render<N: Num>(
         .scene
         .shading
         .map_or(1, |s| (libm::floor(s.offset as f64 + 0.5) as i64).max(1));
-    let inv_2o: [N; 3] =
-        core::array::from_fn(|a| N::from_f64(0.5 / (grad_off as f64 * plan.spacing[a]), &mut 0));
-    let early = f.early();
     let mut sat = 0u32;
+    let inv_span: [N; 3] = gradient::inverse_spans(grad_off as f64, plan.spacing, &mut sat);
+    let early = f.early();
     for p in 0..plan.planes {
         let z = plan.plane_z(p);
         let s = z as i64;
@@ -54,7 +55,7 @@ pub(crate) fn render<N: Num>(
                 pos[ax.c] = j;
                 pos[ax.a] = s;
                 let d: N = vol.density(pos, &mut sat);
-                let (mut rgb, mut tau) = f.lut.colour_tau(d, &mut sat);
+                let (mut rgb, mut tau) = f.classify.lut.colour_tau(d, &mut sat);
                 if let Some(t) = clip {
                     tau = tau.mul(t, &mut sat);
                 }
@@ -78,17 +79,19 @@ pub(crate) fn render<N: Num>(
                 let mut val = [N::ZERO; 4];
                 val[ch - 1] = tau;
                 if colour {
-                    if let Some(light) = &f.light {
-                        let g: [N; 3] = core::array::from_fn(|a| {
-                            let (mut lo, mut hi) = (pos, pos);
-                            lo[a] -= grad_off;
-                            hi[a] += grad_off;
-                            let dl: N = vol.density(lo, &mut sat);
-                            let dh: N = vol.density(hi, &mut sat);
-                            dh.sub(dl, &mut sat).mul(inv_2o[a], &mut sat)
-                        });
-                        light.apply(&mut rgb, g, &mut sat);
-                    }
+                    let g = |sat: &mut u32| {
+                        Some(gradient::world(
+                            &inv_span,
+                            |a, sat| {
+                                let (mut lo, mut hi) = (pos, pos);
+                                lo[a] -= grad_off;
+                                hi[a] += grad_off;
+                                (vol.density(hi, sat), vol.density(lo, sat))
+                            },
+                            sat,
+                        ))
+                    };
+                    f.classify.shade(&mut rgb, g, &mut sat);
                     for c in 0..3 {
                         val[c] = rgb[c].mul(tau, &mut sat);
                     }

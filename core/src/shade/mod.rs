@@ -1,8 +1,15 @@
-//! Headlight shading: ambient + Lambert + Blinn-Phong, light and half vector
-//! along the view direction, two-sided (|N·L|).
+//! Shading: headlight ambient + Lambert + Blinn-Phong, light and half
+//! vector along the view direction, two-sided (|N·L|), from density
+//! gradients by central differences ([`gradient`]).
+//!
+//! Enters: a colour and the density gradient at its sample. Leaves: the lit
+//! colour.
+
+pub(crate) mod gradient;
 
 use crate::num::Num;
-use crate::plan::{Plan, Shading};
+use crate::plan::Plan;
+use crate::scene::Shading;
 
 /// Precomputed shading constants in the numeric type.
 #[derive(Clone, Copy, Debug)]

@@ -14,9 +14,10 @@
 //! Standard splatting needs the view-dependent footprint: the 3D kernel
 //! integrated along the view ray, tabulated on the image plane.
 
-use crate::kernel::{gauss_legendre, Kernel};
 use crate::num::Num;
-use crate::plan::{Method, Plan};
+use crate::plan::Plan;
+use crate::scene::kernel::{gauss_legendre, Kernel};
+use crate::scene::Method;
 
 /// Most slices one plane reads (`2 * MAX_RADIUS + 3`).
 pub const MAX_TAPS: usize = 20;

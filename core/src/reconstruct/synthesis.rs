@@ -14,13 +14,14 @@
 //! Every value sums its contributions in an order fixed by position, never
 //! by the region, so tiles assemble into exactly the full frame.
 
-use crate::compress::MAX_LEVELS;
-use crate::footprint::Taps;
 use crate::num::Num;
 use crate::plan::{Plan, Region};
-use crate::pyramid::{Shape, Tables, Weights, MAX_FILTER, PHI, PSI};
-use crate::sparse::{Spans, Sparse};
+use crate::reconstruct::footprint::Taps;
+use crate::reconstruct::pyramid::{Tables, Weights};
 use crate::stats::Stats;
+use crate::wavelet::compress::MAX_LEVELS;
+use crate::wavelet::sparse::{Spans, Sparse};
+use crate::wavelet::{Shape, MAX_FILTER, PHI, PSI};
 
 /// Inclusive unwrapped position range.
 type Range = (i64, i64);

@@ -10,15 +10,16 @@
 //! which is the repetition of Alg 13 in all three axes. Coefficients are
 //! looked up in the compressed bytes by binary search.
 
-use crate::compress::MAX_LEVELS;
-use crate::footprint::Taps;
+use crate::input::Boundary;
 use crate::num::Num;
 use crate::plan::{Plan, Region};
-use crate::pyramid::{Shape, Tables, Weights};
-use crate::sheet::voxel_range;
-use crate::sparse::Sparse;
+use crate::reconstruct::footprint::Taps;
+use crate::reconstruct::pyramid::{Tables, Weights};
+use crate::reconstruct::sheet::voxel_range;
 use crate::stats::Stats;
-use crate::volume::Boundary;
+use crate::wavelet::compress::MAX_LEVELS;
+use crate::wavelet::sparse::Sparse;
+use crate::wavelet::Shape;
 
 /// A traversal frame: a node (grid, unwrapped position per volume axis)
 /// and the next child to visit.

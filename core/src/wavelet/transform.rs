@@ -31,9 +31,9 @@
 //! 4, down to the rounding floor), so analysis costs that many
 //! multiply-adds per coefficient; synthesis uses the short `p`, `q`.
 
+use crate::error::sample_count;
 use crate::error::{check_len, Buffer, Error};
 use crate::num::Num;
-use crate::volume::sample_count;
 
 /// Wavelet families.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]

@@ -2,10 +2,13 @@
 //! the box, reconstructed with the scene's kernel, classified, shaded and
 //! composited front to back. The reference method.
 
-use crate::footprint::MAX_TAPS;
+use crate::classify::Opacity;
+use crate::composite::{final_colour, over};
+use crate::frame::{Frame, Source};
 use crate::num::Num;
 use crate::plan::Rect;
-use crate::render::{final_colour, over, Frame, Source};
+use crate::reconstruct::footprint::MAX_TAPS;
+use crate::shade::gradient;
 use crate::stats::Stats;
 
 pub(crate) fn render<N: Num>(
@@ -20,9 +23,14 @@ pub(crate) fn render<N: Num>(
     for py in tile.y..tile.y + tile.h {
         for px in tile.x..tile.x + tile.w {
             let mut acc = [N::ZERO, N::ZERO, N::ZERO, N::ONE];
-            let acc = if colour { &mut acc[..] } else { &mut acc[3..] };
-            ray(f, px, py, acc, stats, &mut sat);
-            emit(px, py, final_colour(colour, acc, bg));
+            if colour {
+                ray::<N, 4>(f, px, py, &mut acc, stats, &mut sat);
+                emit(px, py, final_colour(colour, &acc, bg));
+            } else {
+                let acc = &mut acc[3..];
+                ray::<N, 1>(f, px, py, acc, stats, &mut sat);
+                emit(px, py, final_colour(colour, acc, bg));
+            }
         }
     }
     stats.saturations += sat as u64;
@@ -49,7 +57,14 @@ fn clip(q: [f64; 3], e: [f64; 3], half: [f64; 3]) -> Option<(f64, f64)> {
     (s1 > s0).then_some((s0, s1))
 }
 
-fn ray<N: Num>(f: &Frame<N>, px: u32, py: u32, acc: &mut [N], stats: &mut Stats, sat: &mut u32) {
+fn ray<N: Num, const CH: usize>(
+    f: &Frame<N>,
+    px: u32,
+    py: u32,
+    acc: &mut [N],
+    stats: &mut Stats,
+    sat: &mut u32,
+) {
     let plan = f.plan;
     let e = plan.basis.eye;
     let half: [f64; 3] =
@@ -61,12 +76,11 @@ fn ray<N: Num>(f: &Frame<N>, px: u32, py: u32, acc: &mut [N], stats: &mut Stats,
     let len = s1 - s0;
     let n = libm::ceil(len / plan.scene.step).max(1.0) as u64;
     let dt = len / n as f64;
-    let dt_n = N::from_f64(dt, sat);
-    let colour = plan.colour();
+    let step = Opacity::Length(N::from_f64(dt, sat));
     let early = f.early();
     let grad_off = plan.scene.shading.map_or(0.0, |s| s.offset as f64);
-    let inv_2o: [N; 3] = if grad_off > 0.0 {
-        core::array::from_fn(|a| N::from_f64(0.5 / (grad_off * plan.spacing[a]), sat))
+    let inv_span: [N; 3] = if grad_off > 0.0 {
+        gradient::inverse_spans(grad_off, plan.spacing, sat)
     } else {
         [N::ZERO; 3]
     };
@@ -76,32 +90,23 @@ fn ray<N: Num>(f: &Frame<N>, px: u32, py: u32, acc: &mut [N], stats: &mut Stats,
         let x = [0, 1, 2].map(|a| q[a] - s * e[a]);
         let p = plan.to_index(x);
         let d = density(f, p, sat);
-        let (mut rgb, tau) = f.lut.colour_tau(d, sat);
-        let a = N::ONE.sub(tau.mul(dt_n, sat).exp_neg(), sat);
-        if a <= N::ZERO {
-            continue;
-        }
-        let mut sample = [N::ZERO; 4];
-        if colour {
-            if let Some(light) = &f.light {
-                let g: [N; 3] = core::array::from_fn(|ax| {
+        let g = |sat: &mut u32| {
+            Some(gradient::world(
+                &inv_span,
+                |ax, sat| {
                     let (mut lo, mut hi) = (p, p);
                     lo[ax] -= grad_off;
                     hi[ax] += grad_off;
-                    density(f, hi, sat)
-                        .sub(density(f, lo, sat), sat)
-                        .mul(inv_2o[ax], sat)
-                });
-                light.apply(&mut rgb, g, sat);
-            }
-            for c in 0..3 {
-                sample[c] = rgb[c].mul(a, sat);
-            }
-            sample[3] = a;
-        } else {
-            sample[0] = a;
+                    (density(f, hi, sat), density(f, lo, sat))
+                },
+                sat,
+            ))
+        };
+        let sample = f.classify.sample::<CH>(d, step, g, sat);
+        if sample[CH - 1] <= N::ZERO {
+            continue;
         }
-        over(acc, &sample[..acc.len()], sat);
+        over(acc, &sample, sat);
         if let Some(e) = early {
             if acc[acc.len() - 1] < e {
                 break;

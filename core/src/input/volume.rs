@@ -1,6 +1,6 @@
 //! A read-only view of the caller's volume samples.
 
-use crate::error::{check_len, Buffer, Error};
+use crate::error::{check_len, sample_count, Buffer, Error};
 use crate::num::Num;
 
 /// The caller's samples, in memory order `x + nx*(y + ny*z)`.
@@ -45,18 +45,6 @@ pub struct Volume<'a> {
     spacing: [f64; 3],
     window: (f32, f32),
     boundary: Boundary,
-}
-
-/// Samples in a volume of `dims`: [`Error::ZeroSize`] for an empty
-/// dimension, [`Error::TooLarge`] when the product overflows.
-pub(crate) fn sample_count(dims: [usize; 3]) -> Result<usize, Error> {
-    if dims.contains(&0) {
-        return Err(Error::ZeroSize);
-    }
-    dims[0]
-        .checked_mul(dims[1])
-        .and_then(|v| v.checked_mul(dims[2]))
-        .ok_or(Error::TooLarge)
 }
 
 impl<'a> Volume<'a> {

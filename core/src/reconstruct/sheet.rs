@@ -6,11 +6,12 @@
 //! then columns, ascending), so a frame assembled from tiles is bit-identical
 //! to the full frame.
 
-use crate::footprint::Taps;
+use crate::input::{Boundary, Volume};
 use crate::num::Num;
-use crate::plan::{Axes, Plan, Region, Splat};
+use crate::plan::{Axes, Plan, Region};
+use crate::reconstruct::footprint::Taps;
+use crate::scene::Splat;
 use crate::stats::Stats;
-use crate::volume::{Boundary, Volume};
 
 /// A computed sheet region (row-major, `region.width()` samples a row).
 #[derive(Clone, Copy)]

@@ -10,7 +10,7 @@
 //! opacity (self-attenuation inside one segment is neglected).
 
 use crate::num::{bilerp, Num};
-use crate::transfer::{alpha_to_tau, TransferFunction};
+use crate::scene::transfer::{alpha_to_tau, TransferFunction};
 
 /// A `side × side` table indexed by (front, back) density, rows of
 /// `[r a, g a, b a, a]` (premultiplied) or `[a]`.
@@ -130,7 +130,7 @@ impl<'a, N: Num> Segments<'a, N> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::transfer::ControlPoint;
+    use crate::scene::transfer::ControlPoint;
 
     fn tf() -> TransferFunction {
         TransferFunction::new(&[

@@ -1,0 +1,195 @@
+//! A frame: the shared tables built once (the classification table, the
+//! footprints, the pre-integrated segments, the light), then any number of
+//! tiles (`Frame::render_tile`, the methods' stage).
+
+use crate::classify::{segment::Segments, Classifier, Lut};
+use crate::error::{check_len, Buffer, Error};
+use crate::input::{Field, Input, Volume};
+use crate::num::Num;
+use crate::plan::Plan;
+use crate::reconstruct::footprint;
+use crate::reconstruct::pyramid::Tables;
+use crate::scene::Method;
+use crate::shade::Light;
+use crate::wavelet::sparse::Sparse;
+
+/// What a frame renders: volume samples, or the coefficients of a
+/// (compressed) wavelet volume read in place, with their footprint tables.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Source<'a, N> {
+    Samples(Volume<'a>),
+    /// A closed-form field (ray casting only).
+    Field(&'a dyn Field),
+    Wavelet {
+        coeffs: Sparse<'a>,
+        tables: Tables<'a, N>,
+    },
+}
+
+/// One frame of a plan over a volume: the transfer-function table and the
+/// footprint tables live in the caller's `tables` buffer; tiles are rendered
+/// with [`Frame::render_tile`], each into its own work buffer, in any order
+/// and on any thread.
+#[derive(Clone, Copy, Debug)]
+pub struct Frame<'a, N> {
+    pub(crate) plan: &'a Plan,
+    pub(crate) source: Source<'a, N>,
+    /// The transfer-function table and the light.
+    pub(crate) classify: Classifier<'a, N>,
+    pub(crate) footprint: &'a [N],
+    /// Per-frame slice weights (see `footprint::z_table_len`).
+    pub(crate) ztable: &'a [N],
+    pub(crate) segments: Option<Segments<'a, N>>,
+    setup_saturations: u32,
+}
+
+impl<'a, N: Num> Frame<'a, N> {
+    /// Builds the tables for `plan` into `tables`, which must hold at least
+    /// `plan.memory(..)?.tables()` elements.
+    pub fn new(plan: &'a Plan, vol: Volume<'a>, tables: &'a mut [N]) -> Result<Self, Error> {
+        Self::from_input(plan, Input::Samples(vol), tables)
+    }
+
+    /// Like [`Frame::new`], for a [`Method::Raycast`] plan over a
+    /// closed-form [`Field`] on the plan's box (a reference that is not
+    /// limited by the samples).
+    pub fn field(plan: &'a Plan, field: &'a dyn Field, tables: &'a mut [N]) -> Result<Self, Error> {
+        Self::from_input(plan, Input::Field(field), tables)
+    }
+
+    /// Like [`Frame::new`], for a [`Method::Wavelet`] plan over compressed
+    /// coefficients read in place (their shape must match the plan's
+    /// dimensions and [`crate::Levels`]).
+    pub fn wavelet(plan: &'a Plan, coeffs: Sparse<'a>, tables: &'a mut [N]) -> Result<Self, Error> {
+        Self::from_input(plan, Input::Coeffs(coeffs), tables)
+    }
+
+    /// A frame of `plan` over any [`Input`]: samples for every method but
+    /// wavelet splatting, a field for ray casting, coefficients for
+    /// wavelet splatting — each matching the plan's volume.
+    pub fn from_input(
+        plan: &'a Plan,
+        input: Input<'a>,
+        tables: &'a mut [N],
+    ) -> Result<Self, Error> {
+        let method = plan.scene.method;
+        match input {
+            Input::Samples(vol) => {
+                if vol.dims() != plan.dims || vol.spacing() != plan.spacing {
+                    return Err(Error::BadParameter("volume does not match the plan"));
+                }
+                if method == Method::Wavelet {
+                    return Err(Error::BadParameter(
+                        "a wavelet plan renders coefficients (Frame::wavelet)",
+                    ));
+                }
+            }
+            Input::Field(_) if method != Method::Raycast => {
+                return Err(Error::BadParameter("a field is rendered by ray casting"));
+            }
+            Input::Field(_) => {}
+            Input::Coeffs(coeffs) => {
+                let lv = plan.scene.wavelet;
+                if method != Method::Wavelet
+                    || coeffs.dims() != plan.dims
+                    || lv.is_none_or(|l| {
+                        l.wavelet != coeffs.wavelet() || l.levels != coeffs.levels()
+                    })
+                {
+                    return Err(Error::BadParameter(
+                        "the coefficients do not match the wavelet plan",
+                    ));
+                }
+            }
+        }
+        Self::build(plan, input, tables)
+    }
+
+    fn build(plan: &'a Plan, input: Input<'a>, tables: &'a mut [N]) -> Result<Self, Error> {
+        let mem = plan.memory(1, 1)?;
+        check_len(Buffer::Tables, mem.tables(), tables.len())?;
+        let (lut_buf, rest) = tables.split_at_mut(mem.lut);
+        let (fp, rest) = rest.split_at_mut(mem.footprint);
+        let (seg_buf, rest) = rest.split_at_mut(mem.segments);
+        let pyr_buf = &mut rest[..mem.pyramid];
+        let mut sat = 0;
+        let s = &plan.scene;
+        let slab_len = match s.method {
+            Method::Raycast => s.step,
+            _ => plan.slab_len(),
+        };
+        // Unshaded high-resolution sheets composite premultiplied colour
+        // straight from the table.
+        let premultiplied =
+            plan.colour() && s.shading.is_none() && s.preintegration.is_none() && s.method.sheets();
+        let lut = Lut::build(
+            &s.transfer,
+            plan.lut_rows,
+            plan.colour(),
+            premultiplied,
+            slab_len,
+            lut_buf,
+            &mut sat,
+        );
+        let (fp, zt) = fp.split_at_mut(fp.len() - footprint::z_table_len(plan));
+        match s.method {
+            Method::Raycast => {}
+            Method::Standard => footprint::build_view_footprint(plan, fp, &mut sat),
+            _ => {
+                footprint::build_values(s.kernel, plan.k, fp, &mut sat);
+                footprint::build_z(plan, zt, &mut sat);
+            }
+        }
+        let segments = s.preintegration.map(|side| {
+            Segments::build(
+                &s.transfer,
+                side as usize,
+                plan.colour(),
+                slab_len,
+                seg_buf,
+                &mut sat,
+            )
+        });
+        let light = match (s.shading, plan.colour()) {
+            (Some(sh), true) => Some(Light::new(plan, sh, &mut sat)),
+            _ => None,
+        };
+        let source = match (input, &plan.pyramid, &s.wavelet) {
+            (Input::Samples(vol), ..) => Source::Samples(vol),
+            (Input::Field(field), ..) => Source::Field(field),
+            (Input::Coeffs(coeffs), Some(shape), Some(lv)) => {
+                let bank = lv.wavelet.bank();
+                let tables = Tables::build(shape, &bank, fp, pyr_buf, &mut sat);
+                Source::Wavelet { coeffs, tables }
+            }
+            (Input::Coeffs(_), ..) => {
+                return Err(Error::BadParameter("a wavelet frame needs a wavelet plan"))
+            }
+        };
+        Ok(Frame {
+            plan,
+            source,
+            classify: Classifier { lut, light },
+            footprint: fp,
+            ztable: zt,
+            segments,
+            setup_saturations: sat,
+        })
+    }
+
+    /// The plan.
+    pub fn plan(&self) -> &'a Plan {
+        self.plan
+    }
+
+    /// Saturations while building the tables.
+    pub fn setup_saturations(&self) -> u32 {
+        self.setup_saturations
+    }
+
+    /// The early-termination threshold in `N` (`None` when off).
+    pub(crate) fn early(&self) -> Option<N> {
+        let t = self.plan.scene.early_termination;
+        (t > 0.0).then(|| N::from_f64(t as f64, &mut 0))
+    }
+}

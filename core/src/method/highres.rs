@@ -1,0 +1,212 @@
+//! High-resolution splatting (fast, complete, intermediate, wavelet) for one
+//! tile, the pipeline's plane loop:
+//! for every plane front to back, reconstruct the density sheet over the
+//! region the tile reads, then warp it bilinearly into the tile and
+//! composite (Alg 5, Fig 4.5).
+//!
+//! Two orders of classification ([`Classify`]):
+//! - `Pixel` (default): densities (and, when shading, gradients) are
+//!   interpolated to the pixel, then classified and shaded there. Steep
+//!   transfer functions and narrow highlights stay sharp.
+//! - `Sheet` (the thesis's order): every sheet sample is classified and
+//!   shaded, and the premultiplied colours are interpolated to the pixel.
+
+use super::pixels::{
+    classify_sheet, composite_classified, composite_densities, slab_opacity, Plane,
+};
+use crate::frame::{Frame, Source};
+use crate::num::Num;
+use crate::plan::{Memory, Plan, Rect, Region, MAX_GRAD_REACH};
+use crate::reconstruct::footprint::taps;
+use crate::reconstruct::sheet::{reconstruct, Sheet};
+use crate::reconstruct::{octree, synthesis};
+use crate::scene::{Classify, Splat};
+use crate::shade::gradient::Gradient;
+use crate::stats::Stats;
+
+/// Sheet region the plane `p` is reconstructed over: what the tile reads,
+/// and with shading also what the neighbouring planes read (their z
+/// gradients look here), grown by the gradient offset — past the sheet's
+/// edge too, so gradients there see what the kernel sees outside the box.
+fn density_region(needs: &mut Needs, p: usize) -> Region {
+    let plan = needs.plan;
+    if plan.grad_reach == 0 {
+        return needs.get(p);
+    }
+    // Plane p is read by the planes whose z difference reaches it.
+    let reach = plan.grad_reach;
+    let last = (p + reach).min(plan.planes - 1);
+    let r = (p.saturating_sub(reach)..=last).fold(Region::EMPTY, |r, q| r.union(needs.get(q)));
+    r.grow(plan.grad_offset as i64)
+}
+
+/// What the tile's pixels read at each plane ([`Plan::needed`]) for a
+/// sliding window of planes: every plane's region is asked for by up to
+/// `2 reach + 2` others, and computed once (double precision is software
+/// arithmetic on a single-precision FPU).
+struct Needs<'p> {
+    plan: &'p Plan,
+    tile: Rect,
+    regions: [Region; RING],
+    planes: [usize; RING],
+}
+
+impl<'p> Needs<'p> {
+    fn new(plan: &'p Plan, tile: Rect) -> Self {
+        Needs {
+            plan,
+            tile,
+            regions: [Region::EMPTY; RING],
+            planes: [usize::MAX; RING],
+        }
+    }
+
+    fn get(&mut self, q: usize) -> Region {
+        let slot = q % RING;
+        if self.planes[slot] != q {
+            let plan = self.plan;
+            self.regions[slot] = plan.needed(self.tile, plan.plane_z(q));
+            self.planes[slot] = q;
+        }
+        self.regions[slot]
+    }
+}
+
+pub(crate) fn render<N: Num>(
+    f: &Frame<N>,
+    tile: Rect,
+    mem: &Memory,
+    accum: &mut [N],
+    rest: &mut [N],
+    stats: &mut Stats,
+) {
+    let plan = f.plan;
+    let (sheets, rest) = rest.split_at_mut(mem.sheets);
+    let (classified, rest) = rest.split_at_mut(mem.classified);
+    let (gradients, scratch) = rest.split_at_mut(mem.gradients);
+    let scratch = &mut scratch[..mem.scratch];
+    let (ring, reach) = (plan.ring(), plan.grad_reach);
+    let mut sat = 0u32;
+    let mut slots = Slots {
+        sheets,
+        regions: [Region::EMPTY; RING],
+        ring,
+        slot_len: mem.sheets / ring,
+    };
+    let mut needs = Needs::new(plan, tile);
+    let in_plane = (ring > 1).then(|| Gradient::in_plane_scale(plan, &mut sat));
+    for p in 0..plan.planes {
+        // Keep planes p - reach ..= p + reach: build what is new.
+        let first = if p == 0 { 0 } else { p + reach };
+        for q in first..=(p + reach).min(plan.planes - 1) {
+            let region = density_region(&mut needs, q);
+            slots.build(f, q, region, scratch, stats, &mut sat);
+        }
+        let z = plan.plane_z(p);
+        let need = needs.get(p);
+        if need.is_empty() {
+            continue;
+        }
+        let cur = slots.get(p);
+        if plan.scene.classify == Classify::Pixel
+            && f.segments.is_none()
+            && !cur.may_show(f.classify.lut.visible(), need)
+        {
+            // Every pixel's four corners lie in `need`: none would show.
+            continue;
+        }
+        let grad = in_plane.map(|scale| {
+            let (lo, hi) = (p.saturating_sub(reach), (p + reach).min(plan.planes - 1));
+            let prev = (lo < p).then(|| (slots.get(lo), plan.plane_z(lo)));
+            let next = (hi > p).then(|| (slots.get(hi), plan.plane_z(hi)));
+            Gradient::new(plan, z, scale, cur, prev, next, &mut sat)
+        });
+        let slab = slab_opacity(plan, z, &mut sat);
+        match plan.scene.classify {
+            Classify::Sheet => {
+                classify_sheet(f, slab, need, cur, grad.as_ref(), classified, &mut sat);
+                let cls = Sheet {
+                    data: classified,
+                    region: need,
+                };
+                composite_classified(f, tile, z, &cls, accum, &mut sat);
+            }
+            Classify::Pixel => {
+                let g = grad.as_ref().map(|g| {
+                    g.fill(need, gradients, &mut sat);
+                    Sheet {
+                        data: &gradients[..],
+                        region: need,
+                    }
+                });
+                let at = Plane { p, z, slab, need };
+                composite_densities(f, tile, at, &cur, g.as_ref(), accum, &mut sat);
+            }
+        }
+    }
+    stats.saturations += sat as u64;
+}
+
+/// Most density sheets kept at once.
+const RING: usize = 2 * MAX_GRAD_REACH + 1;
+
+/// The density sheets: one slot, or a ring of `2 reach + 1` (the plane and
+/// the planes its z gradient reads) for z-gradients.
+struct Slots<'s, N> {
+    sheets: &'s mut [N],
+    regions: [Region; RING],
+    ring: usize,
+    slot_len: usize,
+}
+
+impl<N: Num> Slots<'_, N> {
+    /// Reconstructs plane `q` over `region` into its slot.
+    fn build(
+        &mut self,
+        f: &Frame<N>,
+        q: usize,
+        region: Region,
+        scratch: &mut [N],
+        stats: &mut Stats,
+        sat: &mut u32,
+    ) {
+        let plan = f.plan;
+        let slot = q % self.ring;
+        let t = taps::<N>(plan, f.ztable, plan.plane_index(q), sat);
+        let slot_buf = &mut self.sheets[slot * self.slot_len..][..self.slot_len];
+        // Every reconstruction adds into a cleared sheet of exactly the
+        // region. The plan sizes the slot for the largest region; a shorter
+        // one is a bug upstream, answered with an empty sheet, not a panic.
+        let Some(out) = slot_buf.get_mut(..region.width() * region.height()) else {
+            self.regions[slot] = Region::EMPTY;
+            return;
+        };
+        out.fill(N::ZERO);
+        self.regions[slot] = region;
+        if region.is_empty() {
+            return;
+        }
+        match (&f.source, plan.pyramid.as_ref()) {
+            (Source::Samples(vol), _) => {
+                reconstruct(plan, vol, f.footprint, &t, region, out, scratch, stats)
+            }
+            (Source::Wavelet { coeffs, tables }, Some(sh)) => match plan.scene.splat {
+                Splat::Separable => synthesis::reconstruct(
+                    plan, sh, tables, coeffs, &t, region, out, scratch, stats,
+                ),
+                Splat::PerVoxel => {
+                    octree::reconstruct(plan, sh, tables, coeffs, &t, region, out, stats)
+                }
+            },
+            (Source::Wavelet { .. }, None) | (Source::Field(_), _) => {}
+        }
+    }
+
+    fn get(&self, q: usize) -> Sheet<'_, N> {
+        let slot = q % self.ring;
+        Sheet {
+            data: &self.sheets[slot * self.slot_len..][..self.slot_len],
+            region: self.regions[slot],
+        }
+    }
+}

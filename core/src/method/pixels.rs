@@ -1,0 +1,278 @@
+//! The per-pixel stage of the high-resolution methods: a plane's sheet is
+//! warped into the tile, classified and shaded (per pixel, or per sheet
+//! sample in the thesis's order) and composited front to back.
+
+use crate::classify::Opacity;
+use crate::composite::over;
+use crate::composite::walker::{for_each_pixel, inside_fraction, Bilinear};
+use crate::frame::Frame;
+use crate::num::Num;
+use crate::plan::{Plan, Rect, Region};
+use crate::reconstruct::sheet::Sheet;
+use crate::shade::gradient::Gradient;
+
+/// How plane `z`'s slab turns extinction into opacity: interior slabs take
+/// the table's precomputed opacity, the first and last are clipped to the
+/// box and use their own length.
+pub(super) fn slab_opacity<N: Num>(plan: &Plan, z: f64, sat: &mut u32) -> Opacity<N> {
+    let (lo, hi) = plan.slab(z);
+    if (hi - lo) < plan.plane_step {
+        Opacity::Length(N::from_f64(
+            (hi - lo) * plan.spacing[plan.axes.a] / plan.cos_theta,
+            sat,
+        ))
+    } else {
+        Opacity::Slab
+    }
+}
+
+/// The thesis's order: classifies (and shades) the sheet samples of `need`
+/// into `out` (premultiplied `[r a, g a, b a, a]`, or `[a]`).
+#[inline(never)]
+pub(super) fn classify_sheet<N: Num>(
+    f: &Frame<N>,
+    slab: Opacity<N>,
+    need: Region,
+    cur: Sheet<N>,
+    grad: Option<&Gradient<N>>,
+    out: &mut [N],
+    sat: &mut u32,
+) {
+    let width = need.width();
+    let colour = f.plan.colour();
+    let mut rows = out.chunks_exact_mut(width * if colour { 4 } else { 1 });
+    for n in need.n0..=need.n1 {
+        let Some(dst) = rows.next() else { return };
+        let row = cur.row(n, need.m0, width);
+        if colour {
+            for (i, (o, &d)) in dst.chunks_exact_mut(4).zip(row).enumerate() {
+                let g = |sat: &mut u32| grad.map(|g| g.at(need.m0 + i as i64, n, sat));
+                o.copy_from_slice(&f.classify.sample::<4>(d, slab, g, sat));
+            }
+        } else {
+            for (o, &d) in dst.iter_mut().zip(row) {
+                *o = f.classify.sample::<1>(d, slab, |_| None, sat)[0];
+            }
+        }
+    }
+}
+
+/// `Classify::Sheet`: interpolate the classified sheet and composite.
+pub(super) fn composite_classified<N: Num>(
+    f: &Frame<N>,
+    tile: Rect,
+    z: f64,
+    cls: &Sheet<N>,
+    accum: &mut [N],
+    sat: &mut u32,
+) {
+    fn go<N: Num, const CH: usize>(
+        f: &Frame<N>,
+        tile: Rect,
+        z: f64,
+        cls: &Sheet<N>,
+        accum: &mut [N],
+        sat: &mut u32,
+    ) {
+        let d = cls.data;
+        let alpha = |k: usize| d.get(k * CH + CH - 1).copied().unwrap_or(N::ZERO);
+        let all = |_| Some(());
+        for_each_pixel(
+            f.plan,
+            f.early(),
+            tile,
+            z,
+            cls.region,
+            CH,
+            accum,
+            sat,
+            all,
+            |acc, b, (), sat| {
+                let idx = b.idx(&cls.region);
+                if idx.iter().all(|&k| alpha(k) == N::ZERO) {
+                    return; // transparent: nothing to add
+                }
+                let mut sample = [N::ZERO; CH];
+                for (c, s) in sample.iter_mut().enumerate() {
+                    *s = b.lerp::<CH>(d, &idx, c, sat);
+                }
+                over(acc, &sample, sat);
+            },
+        );
+    }
+    if f.plan.colour() {
+        go::<N, 4>(f, tile, z, cls, accum, sat)
+    } else {
+        go::<N, 1>(f, tile, z, cls, accum, sat)
+    }
+}
+
+/// Where a plane is: its index in drawing order, position, slab rule and
+/// the sheet region the tile reads.
+#[derive(Clone, Copy)]
+pub(super) struct Plane<N> {
+    pub p: usize,
+    pub z: f64,
+    pub slab: Opacity<N>,
+    pub need: Region,
+}
+
+/// `Classify::Pixel`: interpolate density (and gradient), classify, shade
+/// and composite per pixel — one sample per slab, or the pre-integrated
+/// segment from the previous plane.
+pub(super) fn composite_densities<N: Num>(
+    f: &Frame<N>,
+    tile: Rect,
+    at: Plane<N>,
+    cur: &Sheet<N>,
+    grad: Option<&Sheet<N>>,
+    accum: &mut [N],
+    sat: &mut u32,
+) {
+    #[inline(never)]
+    fn go<N: Num, const CH: usize>(
+        f: &Frame<N>,
+        tile: Rect,
+        at: Plane<N>,
+        cur: &Sheet<N>,
+        grad: Option<&Sheet<N>>,
+        accum: &mut [N],
+        sat: &mut u32,
+    ) {
+        let d = cur.data;
+        let (lo, hi) = f.classify.lut.visible();
+        let (cr, cw) = (cur.region, cur.region.width());
+        let gradient = |b: &Bilinear<N>, sat: &mut u32| {
+            grad.map(|g| {
+                let gi = b.idx(&g.region);
+                let mut v = [N::ZERO; 3];
+                for (c, o) in v.iter_mut().enumerate() {
+                    *o = b.lerp::<3>(g.data, &gi, c, sat);
+                }
+                v
+            })
+        };
+        let stride = f.plan.accum_stride();
+        // Gradients cover `need`, the densities a larger region: the walker
+        // keeps to the smaller one.
+        let region = at.need;
+        if let Some(seg) = &f.segments {
+            let plan = f.plan;
+            let (here, before) = (
+                N::from_f64(at.p as f64, sat),
+                N::from_f64(at.p as f64 - 1.0, sat),
+            );
+            // Sheet-coordinate step to the next plane in drawing order, and
+            // the sheet's extent, to clip segments that cross a side face.
+            let dz = if plan.reverse {
+                -plan.plane_step
+            } else {
+                plan.plane_step
+            };
+            let step = [plan.warp[0].dz * dz, plan.warp[1].dz * dz].map(|v| v as f32);
+            let size = [(plan.sheet[0] - 1) as f32, (plan.sheet[1] - 1) as f32];
+            let len = plan.slab_len();
+            let (first, last) = (at.p == 0, at.p + 1 == plan.planes);
+            let all = |_| Some(());
+            for_each_pixel(
+                f.plan,
+                f.early(),
+                tile,
+                at.z,
+                region,
+                stride,
+                accum,
+                sat,
+                all,
+                |acc, b, (), sat| {
+                    let dens = b.lerp::<1>(d, &b.idx(&cr), 0, sat);
+                    let (front, seen) = (acc[CH], acc[CH + 1]);
+                    // Every visited pixel records its density for the next segment.
+                    acc[CH] = dens;
+                    acc[CH + 1] = here;
+                    let g = gradient(b, sat);
+                    if seen == before {
+                        if !((front <= lo && dens <= lo) || (front >= hi && dens >= hi)) {
+                            let mut v: [N; CH] = seg.lookup(front, dens, sat);
+                            if CH == 4 {
+                                let a = v[CH - 1];
+                                f.classify.shade_premultiplied(&mut v[..3], a, g, sat);
+                            }
+                            over(&mut acc[..CH], &v, sat);
+                        }
+                    } else if !first {
+                        // Entered through a side face since the previous plane.
+                        let t = inside_fraction(b.uv, [-step[0], -step[1]], size);
+                        partial::<N, CH>(f, &mut acc[..CH], dens, g, t as f64 * len, sat);
+                    }
+                    if !last {
+                        // Leaves through a side face before the next plane?
+                        let t = inside_fraction(b.uv, step, size);
+                        if t < 1.0 {
+                            partial::<N, CH>(f, &mut acc[..CH], dens, g, t as f64 * len, sat);
+                        }
+                    }
+                },
+            );
+            return;
+        }
+        // Bilinear values lie between the corners: when all four are on one
+        // side of the visible density range the pixel sees nothing.
+        let corners = |[i, j, i1, j1]: [i64; 4]| {
+            let at = |m: i64, n: i64| {
+                d.get((m - cr.m0) as usize + (n - cr.n0) as usize * cw)
+                    .copied()
+            };
+            let c = [at(i, j)?, at(i1, j)?, at(i, j1)?, at(i1, j1)?];
+            let dmin = c[0].min(c[1]).min(c[2].min(c[3]));
+            let dmax = c[0].max(c[1]).max(c[2].max(c[3]));
+            (!(dmax <= lo || dmin >= hi)).then_some(c)
+        };
+        for_each_pixel(
+            f.plan,
+            f.early(),
+            tile,
+            at.z,
+            region,
+            stride,
+            accum,
+            sat,
+            corners,
+            |acc, b, c, sat| {
+                let dens = b.mix(c, sat);
+                let sample = f
+                    .classify
+                    .sample::<CH>(dens, at.slab, |sat| gradient(b, sat), sat);
+                // Compositing zero changes nothing (exactly, in every type).
+                if sample.iter().any(|&v| v != N::ZERO) {
+                    over(acc, &sample, sat);
+                }
+            },
+        );
+    }
+    if f.plan.colour() {
+        go::<N, 4>(f, tile, at, cur, grad, accum, sat)
+    } else {
+        go::<N, 1>(f, tile, at, cur, grad, accum, sat)
+    }
+}
+
+/// Composites `len` world units of constant density `d` (a segment clipped
+/// by a side face of the box).
+fn partial<N: Num, const CH: usize>(
+    f: &Frame<N>,
+    acc: &mut [N],
+    d: N,
+    g: Option<[N; 3]>,
+    len: f64,
+    sat: &mut u32,
+) {
+    if len <= 0.0 {
+        return;
+    }
+    let len = Opacity::Length(N::from_f64(len, sat));
+    let sample = f.classify.sample::<CH>(d, len, |_| g, sat);
+    if sample[CH - 1] > N::ZERO {
+        over(acc, &sample, sat);
+    }
+}

@@ -1,0 +1,43 @@
+//! Buffer lengths.
+
+/// The length of each buffer a render needs, in elements of the numeric
+/// type, and how the work buffer is split.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Memory {
+    /// Transfer-function table.
+    pub lut: usize,
+    /// Footprint tables (1D at sheet resolution, or the 2D footprint of
+    /// [`Method::Standard`]).
+    pub footprint: usize,
+    /// Pre-integrated segment table.
+    pub segments: usize,
+    /// Per-pixel accumulators of a tile (colour and transmittance).
+    pub accum: usize,
+    /// Density sheets (a ring of three when shading needs z-gradients).
+    pub sheets: usize,
+    /// Classified (premultiplied colour and opacity) sheet, for
+    /// [`Classify::Sheet`].
+    pub classified: usize,
+    /// Gradient sheet (three components), for shading with
+    /// [`Classify::Pixel`].
+    pub gradients: usize,
+    /// Separable-pass scratch (z-combined slice and the first pass; for
+    /// wavelets the per-level planes of the 2D synthesis).
+    pub scratch: usize,
+    /// [`Method::Standard`]'s view-aligned sheet of optical depth and colour.
+    pub view_sheet: usize,
+    /// [`Method::Wavelet`]'s per-level footprint tables.
+    pub pyramid: usize,
+}
+
+impl Memory {
+    /// Length of the shared tables buffer.
+    pub fn tables(&self) -> usize {
+        self.lut + self.footprint + self.segments + self.pyramid
+    }
+    /// Length of one tile's work buffer.
+    pub fn work(&self) -> usize {
+        self.accum + self.sheets + self.classified + self.gradients + self.scratch + self.view_sheet
+    }
+}

@@ -1,0 +1,262 @@
+//! Scene → Plan: every decision and every buffer size, before any work.
+//!
+//! Enters: a [`Scene`] and the volume's dimensions and spacing. Leaves: a
+//! [`Plan`] that every later stage reads (and, through
+//! [`Plan::memory`], the two buffer lengths the caller provides).
+//!
+//! The plan picks the principal axis (the volume axis most parallel to the
+//! view direction), the front-to-back order of the planes (volume slices, or
+//! intermediate planes for [`Method::Intermediate`]), the sheet resolution,
+//! the affine warp from image pixels to sheet samples for every plane, and
+//! the exact lengths of the two buffers a render needs: the frame's shared
+//! tables and one tile's working memory. It asks for nothing a scene does
+//! not use: no colour channels in absorption-only mode, no gradient ring
+//! without shading, no separable scratch for per-voxel splatting, no sheets
+//! at all for ray casting.
+
+mod geometry;
+mod memory;
+mod validate;
+mod view;
+
+pub use geometry::Rect;
+pub(crate) use geometry::Region;
+pub use memory::Memory;
+
+use crate::error::Error;
+use crate::scene::camera::Basis;
+use crate::scene::{Method, Scene};
+use crate::wavelet::Shape;
+use view::{StandardFootprint, View};
+
+/// Largest image side.
+pub const MAX_IMAGE_SIDE: u32 = 1 << 15;
+/// Largest sheet resolution and intermediate-plane count.
+pub const MAX_RES: u32 = 64;
+
+/// Most planes between a plane and its z-gradient neighbours (an offset of
+/// more than this many intermediate planes is shortened to it).
+pub const MAX_GRAD_REACH: usize = 8;
+/// Largest sheet side in samples: sheet coordinates are f32, exact to a
+/// small fraction of a sample below this.
+pub const MAX_SHEET_SIDE: usize = 1 << 20;
+/// Most samples along one ray.
+pub const MAX_RAY_SAMPLES: f64 = (1u64 << 24) as f64;
+
+/// The principal-axis frame: `a` is the slicing axis, `b` and `c` the sheet
+/// axes (sheet column and row).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub struct Axes {
+    /// Slicing axis (0 = x, 1 = y, 2 = z).
+    pub a: usize,
+    /// Sheet column axis.
+    pub b: usize,
+    /// Sheet row axis.
+    pub c: usize,
+}
+
+/// An affine map `base + px*dx + py*dy + z*dz` from pixel (centre) and plane
+/// position (index units along the slicing axis) to a sheet coordinate.
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub(crate) struct Affine {
+    pub base: f64,
+    pub dx: f64,
+    pub dy: f64,
+    pub dz: f64,
+}
+
+/// Everything decided before rendering.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    pub(crate) scene: Scene,
+    pub(crate) dims: [usize; 3],
+    pub(crate) spacing: [f64; 3],
+    pub(crate) basis: Basis,
+    pub(crate) pixel: f64,
+    pub(crate) axes: Axes,
+    pub(crate) reverse: bool,
+    pub(crate) cos_theta: f64,
+    pub(crate) k: u32,
+    pub(crate) sheet: [usize; 2],
+    pub(crate) warp: [Affine; 2],
+    pub(crate) planes: usize,
+    pub(crate) plane_step: f64,
+    pub(crate) half_width: usize,
+    pub(crate) grad_offset: usize,
+    /// Planes between a plane and the neighbours of its z central
+    /// difference (0 without shading; absorption-only scenes have none).
+    pub(crate) grad_reach: usize,
+    pub(crate) lut_rows: usize,
+    pub(crate) std_side: usize,
+    pub(crate) std_half: f64,
+    /// Footprint-table samples per world unit.
+    pub(crate) std_res: f64,
+    /// [`Method::Wavelet`]'s level structure.
+    pub(crate) pyramid: Option<Shape>,
+}
+
+pub(crate) fn checked_mul(a: usize, b: usize) -> Result<usize, Error> {
+    a.checked_mul(b).ok_or(Error::TooLarge)
+}
+
+impl Plan {
+    /// Plans `scene` for a volume of `dims` samples at `spacing`: the
+    /// scene is validated, the view decides the axes, sheet and warp, the
+    /// method the planes and its own tables' sizes.
+    pub fn new(scene: &Scene, dims: [usize; 3], spacing: [f64; 3]) -> Result<Plan, Error> {
+        let scene = validate::scene(scene, dims, spacing)?;
+        let s = &scene;
+        let view = View::new(s, dims, spacing)?;
+        let (a, k) = (view.axes.a, view.k);
+        let (planes, plane_step) = match s.method {
+            Method::Intermediate => (
+                checked_mul(dims[a] - 1, s.slices as usize)? + 1,
+                1.0 / s.slices as f64,
+            ),
+            _ => (dims[a], 1.0),
+        };
+        if s.preintegration.is_some() && planes > 1 << 14 {
+            // The previous plane's index is kept in the numeric type.
+            return Err(Error::TooLarge);
+        }
+        // The z difference spans the shading offset, as the ray caster's
+        // does: with M intermediate planes per slice that is M·offset
+        // planes, not the neighbouring plane 1/M away (whose difference is
+        // the kernel's local slope: noisy on real data, Catmull-Rom's and
+        // the tent's kinks included).
+        let (grad_reach, grad_offset) = match s.shading {
+            Some(sh) => {
+                let r = libm::floor(sh.offset as f64 / plane_step + 0.5);
+                (
+                    (r.clamp(1.0, MAX_GRAD_REACH as f64)) as usize,
+                    (libm::floor(sh.offset as f64 * k as f64 + 0.5) as usize).max(1),
+                )
+            }
+            None => (0, 0),
+        };
+        let half_width = libm::ceil(s.kernel.radius() * k as f64) as usize;
+        if s.method == Method::Raycast {
+            let longest = view.diag / s.step;
+            if !(s.step.is_finite() && s.step > 0.0 && longest <= MAX_RAY_SAMPLES) {
+                return Err(Error::BadParameter("step"));
+            }
+        }
+        let standard = StandardFootprint::new(s, spacing)?;
+        let pyramid = match (s.method, s.wavelet) {
+            (Method::Wavelet, Some(lv)) => {
+                Some(validate::levels(&lv, dims, s.splat, k, half_width)?)
+            }
+            (Method::Wavelet, None) => {
+                return Err(Error::BadParameter(
+                    "a wavelet scene needs the volume's levels (Scene::wavelet)",
+                ))
+            }
+            _ => None,
+        };
+        Ok(Plan {
+            lut_rows: s.lut_len as usize,
+            scene,
+            dims,
+            spacing,
+            basis: view.basis,
+            pixel: view.pixel,
+            axes: view.axes,
+            reverse: view.reverse,
+            cos_theta: view.cos_theta,
+            k,
+            sheet: view.sheet,
+            warp: view.warp,
+            planes,
+            plane_step,
+            half_width,
+            grad_offset,
+            grad_reach,
+            std_side: standard.side,
+            std_half: standard.half,
+            std_res: standard.res,
+            pyramid,
+        })
+    }
+
+    /// The scene this plan was made for.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+    /// The slicing axis and the two sheet axes.
+    pub fn axes(&self) -> Axes {
+        self.axes
+    }
+    /// Sheet samples per voxel (`k`).
+    pub fn sheet_res(&self) -> u32 {
+        self.k
+    }
+    /// Full sheet size in samples (columns, rows).
+    pub fn sheet_size(&self) -> [usize; 2] {
+        self.sheet
+    }
+    /// Number of planes composited (slices, or intermediate planes).
+    pub fn planes(&self) -> usize {
+        self.planes
+    }
+    /// `|cos θ|` between the view direction and the slicing axis.
+    pub fn cos_theta(&self) -> f64 {
+        self.cos_theta
+    }
+    /// Pixel size in world units.
+    pub fn pixel_size(&self) -> f64 {
+        self.pixel
+    }
+    /// Whether planes are drawn from the last slice to the first (the
+    /// viewer sits on the positive side of the slicing axis).
+    pub fn reversed(&self) -> bool {
+        self.reverse
+    }
+    /// The whole image as a tile.
+    pub fn full_frame(&self) -> Rect {
+        Rect::new(0, 0, self.scene.width, self.scene.height)
+    }
+
+    pub(crate) fn colour(&self) -> bool {
+        !self.scene.absorption_only
+    }
+
+    /// Values per pixel accumulator: colour and transmittance (or
+    /// transmittance), plus the previous plane's density and index when
+    /// segments are pre-integrated.
+    pub(crate) fn accum_stride(&self) -> usize {
+        let base = if self.colour() { 4 } else { 1 };
+        base + if self.scene.preintegration.is_some() {
+            2
+        } else {
+            0
+        }
+    }
+
+    /// Index (along the slicing axis, in plane steps) of the `p`-th plane in
+    /// front-to-back order.
+    pub(crate) fn plane_index(&self, p: usize) -> usize {
+        if self.reverse {
+            self.planes - 1 - p
+        } else {
+            p
+        }
+    }
+
+    /// Position (index units along the slicing axis) of the `p`-th plane in
+    /// front-to-back order.
+    pub(crate) fn plane_z(&self, p: usize) -> f64 {
+        self.plane_index(p) as f64 * self.plane_step
+    }
+
+    /// The slab of plane `z`, clipped to the box: `(lo, hi)` in index units.
+    pub(crate) fn slab(&self, z: f64) -> (f64, f64) {
+        let top = (self.dims[self.axes.a] - 1) as f64;
+        let h = self.plane_step / 2.0;
+        ((z - h).max(0.0), (z + h).min(top))
+    }
+
+    /// World length of a full interior slab along a ray.
+    pub(crate) fn slab_len(&self) -> f64 {
+        self.plane_step * self.spacing[self.axes.a] / self.cos_theta
+    }
+}

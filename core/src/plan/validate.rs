@@ -1,0 +1,93 @@
+//! The scene's parameters checked against their ranges, before any
+//! decision is taken on them.
+
+use super::{MAX_IMAGE_SIDE, MAX_RES};
+use crate::error::Error;
+use crate::scene::{Classify, Method, Scene, Splat};
+use crate::wavelet::{check_levels, Levels, Shape};
+
+/// The scene as planned: every parameter in range, and absorption-only
+/// scenes without shading (nothing to shade without colour, so no gradient
+/// sheets either).
+pub(super) fn scene(s: &Scene, dims: [usize; 3], spacing: [f64; 3]) -> Result<Scene, Error> {
+    if s.width == 0 || s.height == 0 || dims.contains(&0) {
+        return Err(Error::ZeroSize);
+    }
+    if s.width > MAX_IMAGE_SIDE || s.height > MAX_IMAGE_SIDE || dims.iter().any(|&d| d > 1 << 24) {
+        return Err(Error::TooLarge);
+    }
+    if spacing.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+        return Err(Error::BadParameter("spacing"));
+    }
+    s.kernel.validate()?;
+    if s.sheet_res > MAX_RES {
+        return Err(Error::BadParameter("sheet_res"));
+    }
+    if s.slices == 0 || s.slices > MAX_RES {
+        return Err(Error::BadParameter("slices"));
+    }
+    if !(2..=1 << 20).contains(&s.lut_len) {
+        return Err(Error::BadParameter("lut_len"));
+    }
+    if !(1..=256).contains(&s.footprint_res) {
+        return Err(Error::BadParameter("footprint_res"));
+    }
+    if !(s.early_termination >= 0.0 && s.early_termination < 1.0) {
+        return Err(Error::BadParameter("early_termination"));
+    }
+    if s.background.iter().any(|c| !(0.0..=1.0).contains(c)) {
+        return Err(Error::BadParameter("background"));
+    }
+    if let Some(sh) = s.shading {
+        let w = [sh.ambient, sh.diffuse, sh.specular];
+        if w.iter().any(|v| !(v.is_finite() && *v >= 0.0 && *v <= 4.0)) || sh.shininess > 1024 {
+            return Err(Error::BadParameter("shading"));
+        }
+        if !(sh.offset.is_finite() && sh.offset > 0.0 && sh.offset <= 8.0) {
+            return Err(Error::BadParameter("shading offset"));
+        }
+    }
+    let mut scene = s.clone();
+    if scene.absorption_only {
+        scene.shading = None;
+    }
+    if let Some(side) = scene.preintegration {
+        if !(2..=1024).contains(&side) {
+            return Err(Error::BadParameter("preintegration"));
+        }
+        if !scene.method.sheets() || scene.classify != Classify::Pixel {
+            return Err(Error::Unsupported(
+                "pre-integration needs a high-resolution method with per-pixel classification",
+            ));
+        }
+    }
+    if scene.method == Method::Standard && scene.splat == Splat::Separable {
+        return Err(Error::Unsupported(
+            "standard splatting's view-dependent footprint is not separable",
+        ));
+    }
+    Ok(scene)
+}
+
+/// The level structure of a wavelet scene's volume, once its levels fit
+/// the volume and the level of detail and band exist.
+pub(super) fn levels(
+    lv: &Levels,
+    dims: [usize; 3],
+    splat: Splat,
+    k: u32,
+    half_width: usize,
+) -> Result<Shape, Error> {
+    check_levels(dims, lv.levels)?;
+    let kept = lv.levels.saturating_sub(lv.lod_drop);
+    if lv.lod_drop > lv.levels {
+        return Err(Error::BadParameter("lod_drop exceeds the levels"));
+    }
+    if lv.band.is_some_and(|b| b >= kept) {
+        return Err(Error::BadParameter(
+            "band: no such detail level (0 = coarsest, below levels - lod_drop)",
+        ));
+    }
+    Shape::new(lv, dims, splat == Splat::Separable, k, half_width)
+        .ok_or(Error::BadParameter("wavelet levels"))
+}

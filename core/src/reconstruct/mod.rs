@@ -1,0 +1,19 @@
+//! Reconstruction: density sheets parallel to the slices, from the
+//! volume's samples or from wavelet coefficients, over just the region a
+//! tile reads.
+//!
+//! Enters: the plan, an input (samples or coefficients) and a plane. Leaves:
+//! the plane's density sheet (`sheet::Sheet`).
+//!
+//! - `footprint`: the 1D kernel tables at sheet resolution, the per-plane
+//!   slice weights, and standard splatting's 2D view footprint;
+//! - `sheet`: per-voxel and separable splatting of samples;
+//! - `pyramid`: wavelet levels' footprint tables and slab weights;
+//! - `synthesis`, `octree`: the separable and the direct (thesis) paths of
+//!   wavelet splatting.
+
+pub(crate) mod footprint;
+pub(crate) mod octree;
+pub(crate) mod pyramid;
+pub(crate) mod sheet;
+pub(crate) mod synthesis;

@@ -1,0 +1,196 @@
+//! What to render and how: the [`Scene`] (method, kernel, camera,
+//! transfer function, shading and the knobs that trade speed for accuracy).
+//!
+//! Enters: nothing but the caller's choices. Leaves: a validated-later
+//! description the plan turns into decisions ([`crate::Plan::new`]).
+
+pub(crate) mod camera;
+pub(crate) mod kernel;
+pub(crate) mod transfer;
+
+use crate::wavelet::Levels;
+use camera::Camera;
+use kernel::Kernel;
+use transfer::TransferFunction;
+
+/// The rendering methods (DESIGN.md §4).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Method {
+    /// Ray casting, point samples every `step` (§2.3.1).
+    Raycast,
+    /// Westover splatting of shaded colour and opacity (§2.3.2).
+    Standard,
+    /// Fast high-resolution splatting: slice densities with the z-integrated
+    /// kernel (§4.2.1–4.2.2).
+    Fast,
+    /// Complete high-resolution splatting: slab integrals of the kernel over
+    /// all slices in reach (§4.2.3).
+    Complete,
+    /// `M` point-sampled planes per slice spacing (§4.5).
+    Intermediate,
+    /// Wavelet splatting of a (compressed) wavelet volume (ch 5): `complete`
+    /// splatting of the function the coefficients describe, periodic in
+    /// every axis like the transform.
+    Wavelet,
+}
+
+impl Method {
+    /// The methods that render volume samples (all but [`Method::Wavelet`],
+    /// which renders coefficients).
+    pub const ON_SAMPLES: [Method; 5] = [
+        Method::Raycast,
+        Method::Standard,
+        Method::Fast,
+        Method::Complete,
+        Method::Intermediate,
+    ];
+
+    /// Whether the method reconstructs density sheets parallel to the
+    /// slices (the high-resolution methods).
+    pub(crate) fn sheets(&self) -> bool {
+        matches!(
+            self,
+            Method::Fast | Method::Complete | Method::Intermediate | Method::Wavelet
+        )
+    }
+}
+
+/// How a slice is splatted into a sheet.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Splat {
+    /// One footprint per voxel, as the thesis does (counts `splats`).
+    PerVoxel,
+    /// Combine slices along z, then one pass along each in-slice axis
+    /// (separable kernels only; the high-resolution methods).
+    Separable,
+}
+
+/// Where high-resolution splatting classifies (and shades): see the
+/// `highres` module docs.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Classify {
+    /// Interpolate densities and gradients to the pixel, classify there.
+    #[default]
+    Pixel,
+    /// Classify every sheet sample, interpolate colours (the thesis).
+    Sheet,
+}
+
+/// Phong-style headlight shading.
+#[derive(Clone, Copy, PartialEq, Debug)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Shading {
+    /// Ambient weight.
+    pub ambient: f32,
+    /// Lambert weight.
+    pub diffuse: f32,
+    /// Blinn-Phong weight (white highlight).
+    pub specular: f32,
+    /// Blinn-Phong exponent.
+    pub shininess: u32,
+    /// Central-difference offset in voxels (§4.2.1, Fig 4.3); on sheets it
+    /// is rounded to whole sheet samples (at least one).
+    pub offset: f32,
+}
+
+impl Default for Shading {
+    fn default() -> Self {
+        Shading {
+            ambient: 0.3,
+            diffuse: 0.7,
+            specular: 0.3,
+            shininess: 24,
+            offset: 1.0,
+        }
+    }
+}
+
+/// What to render and how.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    /// The method.
+    pub method: Method,
+    /// The reconstruction kernel.
+    pub kernel: Kernel,
+    /// The camera.
+    pub camera: Camera,
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// Density → colour and opacity.
+    pub transfer: TransferFunction,
+    /// Sheet samples per voxel along the in-slice axes (0: automatic — one
+    /// for the tent kernel with per-pixel classification, where it is exact,
+    /// else about one sheet sample per pixel).
+    pub sheet_res: u32,
+    /// Ray-casting step in world units (voxel units at unit spacing).
+    pub step: f64,
+    /// Planes per slice spacing for [`Method::Intermediate`].
+    pub slices: u32,
+    /// Shading, or `None` for emission–absorption colours as classified.
+    pub shading: Option<Shading>,
+    /// X-ray mode: only absorption; the image is `1 - transmittance`.
+    pub absorption_only: bool,
+    /// Per-voxel or separable splatting. For [`Method::Wavelet`]:
+    /// `PerVoxel` is the thesis's direct splat of every coefficient found by
+    /// the octree traversal, `Separable` combines each level along the
+    /// slicing axis, synthesises the levels in the sheet's plane and splats
+    /// once at the finest level kept.
+    pub splat: Splat,
+    /// Classify per pixel or per sheet sample (high-resolution methods).
+    pub classify: Classify,
+    /// Pre-integrated segments between consecutive planes (high-resolution
+    /// methods with [`Classify::Pixel`]): the side of the (front, back)
+    /// density table, or `None` for one classification per slab (the
+    /// thesis).
+    pub preintegration: Option<u32>,
+    /// Rows of the transfer-function table.
+    pub lut_len: u32,
+    /// [`Method::Standard`]: footprint-table samples per voxel (of the
+    /// finest spacing).
+    pub footprint_res: u32,
+    /// Stop a pixel once its transmittance falls below this (0: never).
+    pub early_termination: f32,
+    /// Background colour behind the volume.
+    pub background: [f32; 3],
+    /// The wavelet volume's shape and the levels to render
+    /// ([`Method::Wavelet`] only).
+    pub wavelet: Option<Levels>,
+}
+
+impl Scene {
+    /// A scene with the defaults: tent kernel, front view, 256×256, one
+    /// sheet sample per pixel, step 0.5, 4 intermediate planes, unshaded,
+    /// separable splatting, a 1024-row table.
+    pub fn new(method: Method, transfer: TransferFunction) -> Self {
+        Scene {
+            method,
+            kernel: Kernel::Tent,
+            camera: Camera::default(),
+            width: 256,
+            height: 256,
+            transfer,
+            sheet_res: 0,
+            step: 0.5,
+            slices: 4,
+            shading: None,
+            absorption_only: false,
+            splat: if method == Method::Standard {
+                Splat::PerVoxel
+            } else {
+                Splat::Separable
+            },
+            classify: Classify::Pixel,
+            preintegration: None,
+            lut_len: 1024,
+            footprint_res: 8,
+            early_termination: 0.0,
+            background: [0.0; 3],
+            wavelet: None,
+        }
+    }
+}
