@@ -14,15 +14,17 @@
 use super::pixels::{
     classify_sheet, composite_classified, composite_densities, slab_opacity, Plane,
 };
+use crate::error::Error;
 use crate::frame::{Frame, Source};
 use crate::num::Num;
-use crate::plan::{Memory, Plan, Rect, Region, MAX_GRAD_REACH};
-use crate::reconstruct::footprint::taps;
+use crate::plan::{checked_mul, Memory, Plan, Rect, Region, MAX_GRAD_REACH};
+use crate::reconstruct::footprint::{taps, z_table_len};
 use crate::reconstruct::sheet::{reconstruct, Sheet};
 use crate::reconstruct::{octree, synthesis};
 use crate::scene::{Classify, Splat};
 use crate::shade::gradient::Gradient;
 use crate::stats::Stats;
+use crate::wavelet::PHI;
 
 /// Sheet region the plane `p` is reconstructed over: what the tile reads,
 /// and with shading also what the neighbouring planes read (their z
@@ -70,6 +72,38 @@ impl<'p> Needs<'p> {
         }
         self.regions[slot]
     }
+}
+
+/// Adds the footprint and slice-weight tables, and a tile's accumulators,
+/// density sheets, classified or gradient sheet and separable scratch, for
+/// tiles of at most `w × h` pixels.
+pub(super) fn memory(plan: &Plan, w: u32, h: u32, m: &mut Memory) -> Result<(), Error> {
+    let px = checked_mul(w as usize, h as usize)?;
+    let acc_ch = if plan.colour() { 4 } else { 1 };
+    m.footprint = 2 * plan.half_width + 1 + z_table_len(plan);
+    m.accum = checked_mul(px, plan.accum_stride())?;
+    let (dens, need) = plan.sheet_bounds(w, h);
+    let ring = plan.ring();
+    m.sheets = checked_mul(ring, checked_mul(dens[0], dens[1])?)?;
+    let need_len = checked_mul(need[0], need[1])?;
+    match plan.scene.classify {
+        Classify::Sheet => m.classified = checked_mul(acc_ch, need_len)?,
+        Classify::Pixel if ring > 1 => m.gradients = checked_mul(3, need_len)?,
+        Classify::Pixel => {}
+    }
+    if let Some(sh) = &plan.pyramid {
+        m.pyramid = sh.tables_len();
+        if plan.scene.splat == Splat::Separable {
+            m.scratch = synthesis::scratch_len(sh, sh.table[sh.fin][PHI].1, dens);
+        }
+    } else if plan.scene.splat == Splat::Separable {
+        let ni = plan.voxel_bound(dens[0]);
+        let nj = plan.voxel_bound(dens[1]);
+        m.scratch = checked_mul(ni, nj)?
+            .checked_add(checked_mul(ni, dens[1])?)
+            .ok_or(Error::TooLarge)?;
+    }
+    Ok(())
 }
 
 pub(crate) fn render<N: Num>(

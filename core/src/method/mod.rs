@@ -21,11 +21,8 @@ use crate::error::{check_len, Buffer, Error};
 use crate::frame::Frame;
 use crate::num::Num;
 use crate::plan::{checked_mul, Memory, Plan, Rect};
-use crate::reconstruct::footprint::z_table_len;
-use crate::reconstruct::synthesis;
-use crate::scene::{Classify, Method, Splat};
+use crate::scene::Method;
 use crate::stats::Stats;
-use crate::wavelet::PHI;
 
 impl Plan {
     /// Buffer lengths for tiles of at most `w × h` pixels.
@@ -35,7 +32,6 @@ impl Plan {
         }
         let colour = self.colour();
         let px = checked_mul(w as usize, h as usize)?;
-        let acc_ch = if colour { 4 } else { 1 };
         let mut m = Memory {
             lut: checked_mul(self.lut_rows, Lut::<f32>::channels(colour))?,
             ..Memory::default()
@@ -44,38 +40,11 @@ impl Plan {
             let side = side as usize;
             m.segments = checked_mul(side * side, Segments::<f32>::channels(colour))?;
         }
+        // Each method adds what its tiles need (ray casting: nothing).
         match self.scene.method {
             Method::Raycast => {}
-            Method::Standard => {
-                m.footprint = self.std_side * self.std_side;
-                m.accum = checked_mul(px, acc_ch)?;
-                m.view_sheet = checked_mul(px, acc_ch)?;
-            }
-            _ => {
-                m.footprint = 2 * self.half_width + 1 + z_table_len(self);
-                m.accum = checked_mul(px, self.accum_stride())?;
-                let (dens, need) = self.sheet_bounds(w, h);
-                let ring = self.ring();
-                m.sheets = checked_mul(ring, checked_mul(dens[0], dens[1])?)?;
-                let need_len = checked_mul(need[0], need[1])?;
-                match self.scene.classify {
-                    Classify::Sheet => m.classified = checked_mul(acc_ch, need_len)?,
-                    Classify::Pixel if ring > 1 => m.gradients = checked_mul(3, need_len)?,
-                    Classify::Pixel => {}
-                }
-                if let Some(sh) = &self.pyramid {
-                    m.pyramid = sh.tables_len();
-                    if self.scene.splat == Splat::Separable {
-                        m.scratch = synthesis::scratch_len(sh, sh.table[sh.fin][PHI].1, dens);
-                    }
-                } else if self.scene.splat == Splat::Separable {
-                    let ni = self.voxel_bound(dens[0]);
-                    let nj = self.voxel_bound(dens[1]);
-                    m.scratch = checked_mul(ni, nj)?
-                        .checked_add(checked_mul(ni, dens[1])?)
-                        .ok_or(Error::TooLarge)?;
-                }
-            }
+            Method::Standard => standard::memory(self, px, &mut m)?,
+            _ => highres::memory(self, w, h, &mut m)?,
         }
         m.tables().checked_add(m.work()).ok_or(Error::TooLarge)?;
         Ok(m)

@@ -4,12 +4,23 @@
 //! image, and the sheet is composited after each slice.
 
 use crate::composite::over;
+use crate::error::Error;
 use crate::frame::{Frame, Source};
 use crate::num::{bilerp, Num};
-use crate::plan::Rect;
+use crate::plan::{checked_mul, Memory, Plan, Rect};
 use crate::scene::camera::dot;
 use crate::shade::gradient;
 use crate::stats::Stats;
+
+/// Adds the footprint table and a tile's accumulators and view-aligned
+/// sheet for tiles of `px` pixels.
+pub(super) fn memory(plan: &Plan, px: usize, m: &mut Memory) -> Result<(), Error> {
+    let ch = if plan.colour() { 4 } else { 1 };
+    m.footprint = plan.std_side * plan.std_side;
+    m.accum = checked_mul(px, ch)?;
+    m.view_sheet = checked_mul(px, ch)?;
+    Ok(())
+}
 
 pub(crate) fn render<N: Num>(
     f: &Frame<N>,

@@ -9,7 +9,7 @@
 //!    grid (the voxel grid, or a coarser one at a reduced level of detail).
 //!
 //! Each step is linear, so this equals the direct splat of every
-//! coefficient ([`crate::octree`]) up to rounding, with far fewer
+//! coefficient (`reconstruct::octree`) up to rounding, with far fewer
 //! operations: the coarse levels' wide footprints are never splatted.
 //! Every value sums its contributions in an order fixed by position, never
 //! by the region, so tiles assemble into exactly the full frame.
