@@ -1,4 +1,4 @@
-//! Accuracy on the ripples phantom against the f64 reference (DESIGN.md §7):
+//! Accuracy on the ripples phantom against the f64 reference (docs/DESIGN.md):
 //! the thesis's headline (complete ≤ 0.5 × standard, fast < standard), fixed
 //! point against f32, and per-voxel against separable splatting.
 

@@ -5,7 +5,7 @@ Renders the same scenes — same volume file, transfer function, orthographic
 camera, image size — with VTK (offscreen, AutoAdjustSampleDistances off,
 explicit sample distance, two threads) and with hisplat's methods, and
 measures each image against the same f64 reference (hisplat ray casting,
-step 0.05, `hisplat compare`: DESIGN.md §7's mean absolute error on 0–255).
+step 0.05, `hisplat compare`: docs/DESIGN.md's mean absolute error on 0–255).
 Writes benches/peer/results/<scene>.csv, a plot <scene>.svg and the images.
 
 Not part of `cargo test`. Needs: pip install vtk numpy (VTK 9.x); the

@@ -1,7 +1,7 @@
 //! # hisplat-core
 //!
 //! A `#![no_std]`, heap-free volume renderer built on high-resolution
-//! splatting (the thesis in `shared/seed`, chapter 4). The same code runs in
+//! splatting (the thesis on high-resolution and wavelet splatting, chapter 4). The same code runs in
 //! a Cortex-M4F firmware, in bit-exact test benches and on a desktop.
 //!
 //! ## Architecture

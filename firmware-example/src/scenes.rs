@@ -20,7 +20,7 @@ pub fn tiles(scene: &Scene) -> impl Iterator<Item = Rect> {
 /// Ripples phantom side.
 pub const N: usize = 32;
 
-/// The Marschner–Lobb phantom (DESIGN.md §7) on an `N³` grid as 8-bit
+/// The Marschner–Lobb phantom (docs/DESIGN.md) on an `N³` grid as 8-bit
 /// samples, rounded to nearest; computed in f64 with `libm`, so every
 /// platform gets the same bytes.
 pub fn ripples_u8(out: &mut [u8]) {

@@ -788,7 +788,7 @@ fn run_tradeoff(a: &RenderArgs) -> Result<(), String> {
     let dir = &a.output;
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let job = Job::new(a)?;
-    // One f64 reference per kernel (DESIGN.md §7: the same kernel).
+    // One f64 reference per kernel (docs/DESIGN.md: the same kernel).
     let mut references: Vec<(Kernel, Image)> = Vec::new();
     let mut reference_for = |scene: &Scene| -> Result<Image, String> {
         if let Some((_, image)) = references.iter().find(|(k, _)| *k == scene.kernel) {

@@ -1,4 +1,4 @@
-//! The error metric of DESIGN.md §7: per-channel absolute differences on the
+//! The error metric of docs/DESIGN.md: per-channel absolute differences on the
 //! 0–255 scale over all pixels and RGB channels.
 
 use serde::Serialize;

@@ -11,7 +11,7 @@ pub struct Phantom {
     pub data: Vec<f32>,
 }
 
-/// The Marschner–Lobb parameters of DESIGN.md §7.
+/// The Marschner–Lobb parameters of docs/DESIGN.md.
 pub const RIPPLES_FM: f64 = 6.0;
 /// The Marschner–Lobb amplitude.
 pub const RIPPLES_ALPHA: f64 = 0.25;
@@ -58,7 +58,7 @@ pub fn field_by_name(spec: &str) -> Option<RipplesField> {
     Some(RipplesField { n })
 }
 
-/// Side of the ripples phantom when the name gives none (DESIGN.md §7).
+/// Side of the ripples phantom when the name gives none (docs/DESIGN.md).
 pub const RIPPLES_N: usize = 41;
 
 /// Grid coordinate `x_i = -1 + 2i/(n-1)` (both ends included).

@@ -10,7 +10,7 @@ use hisplat_core::{Camera, ControlPoint, Kernel, Method, Scene, Shading, Transfe
 pub const RIPPLES_TF: &str =
     "0,0,0,0,0;0.42,0.2,0.3,0.8,0;0.5,1,0.7,0.3,0.9;0.58,0.9,0.9,0.9,0;1,0,0,0,0";
 
-/// The ray-casting step of the reference image (DESIGN.md §7).
+/// The ray-casting step of the reference image (docs/DESIGN.md).
 pub const REFERENCE_STEP: f64 = 0.05;
 /// Transfer-function rows of the reference image: fine enough that the
 /// table is not what limits its accuracy.

@@ -7,7 +7,7 @@ use hisplat_host::{bands, phantom, render, ImageError, Rendered};
 /// Threads for the tests: both cores (results do not depend on it).
 pub const THREADS: usize = 2;
 
-/// The ripples phantom of DESIGN.md §7 (41³ unless told).
+/// The ripples phantom of docs/DESIGN.md (41³ unless told).
 pub fn ripples(n: usize) -> phantom::Phantom {
     phantom::ripples(n)
 }

@@ -1,4 +1,4 @@
-//! The orthographic camera of DESIGN.md §7.
+//! The orthographic camera of docs/DESIGN.md.
 
 use crate::error::Error;
 

@@ -13,7 +13,7 @@ use camera::Camera;
 use kernel::Kernel;
 use transfer::TransferFunction;
 
-/// The rendering methods (DESIGN.md §4).
+/// The rendering methods (docs/DESIGN.md, "The pipeline").
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Method {

@@ -1,6 +1,6 @@
 //! Wavelet transforms with periodic boundaries (thesis §3.3.5, signal
 //! repetition), in one dimension and as the 3D non-standard decomposition
-//! (Alg 4) in the Mallat (octree) layout of DESIGN.md §5.
+//! (Alg 4) in the Mallat (octree) layout of docs/DESIGN.md, "Wavelets".
 //!
 //! Every family is a two-channel filter bank in one form. One analysis level
 //! maps a signal `x` of even length `n` to
