@@ -80,9 +80,11 @@ fn raw_files_need_and_honour_their_description() {
     };
     assert!(load(&fixture("vol.raw"), Some(wrong))
         .unwrap_err()
+        .to_string()
         .contains("bytes"));
     assert!(load(&fixture("vol.raw"), None)
         .unwrap_err()
+        .to_string()
         .contains("unknown format"));
 }
 
@@ -97,6 +99,7 @@ fn load_bytes(name: &str, bytes: &[u8]) -> String {
     match r {
         Ok(v) => panic!("{name} was accepted: {:?}", v.dims),
         Err(e) => {
+            let e = e.to_string();
             assert!(e.contains(name), "the error names the file: {e}");
             e
         }

@@ -4,8 +4,10 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use hisplat_core::sparse::Sparse;
-use hisplat_core::{to_rgb8, Error, Field, Frame, Num, Plan, Rect, Stats, Volume};
+pub use hisplat_core::Input;
+use hisplat_core::{to_rgb8, Frame, Num, Plan, Rect, Stats};
+
+use crate::error::{Error, Result};
 
 use crate::image::Image;
 
@@ -53,30 +55,6 @@ pub struct Rendered {
     pub time_ms: f64,
 }
 
-/// What a frame renders: samples, or a compressed wavelet volume
-/// ([`hisplat_core::Method::Wavelet`]).
-#[derive(Clone, Copy, Debug)]
-pub enum Input<'a> {
-    /// Volume samples.
-    Volume(Volume<'a>),
-    /// Wavelet coefficients, read in place.
-    Wavelet(Sparse<'a>),
-    /// A closed-form field (ray casting only), e.g. the analytic ripples.
-    Field(&'a dyn Field),
-}
-
-impl<'a> From<Volume<'a>> for Input<'a> {
-    fn from(v: Volume<'a>) -> Self {
-        Input::Volume(v)
-    }
-}
-
-impl<'a> From<Sparse<'a>> for Input<'a> {
-    fn from(c: Sparse<'a>) -> Self {
-        Input::Wavelet(c)
-    }
-}
-
 /// Horizontal bands of at most `rows` rows covering the image.
 pub fn bands(width: u32, height: u32, rows: u32) -> Vec<Rect> {
     Rect::new(0, 0, width, height).tiles(width, rows).collect()
@@ -89,7 +67,7 @@ pub fn render<'a, N: Num>(
     input: impl Into<Input<'a>>,
     tiles: &[Rect],
     threads: usize,
-) -> Result<Rendered, Error> {
+) -> Result<Rendered> {
     render_with::<N>(plan, input, tiles, threads, &|| {})
 }
 
@@ -101,25 +79,21 @@ pub fn render_with<'a, N: Num>(
     tiles: &[Rect],
     threads: usize,
     on_tile: &(dyn Fn() + Sync),
-) -> Result<Rendered, Error> {
+) -> Result<Rendered> {
     let start = Instant::now();
     let (w, h) = (plan.scene().width, plan.scene().height);
     let max_w = tiles.iter().map(|t| t.w).max().unwrap_or(1);
     let max_h = tiles.iter().map(|t| t.h).max().unwrap_or(1);
     let mem = plan.memory(max_w, max_h)?;
     let mut tables = vec![N::ZERO; mem.tables()];
-    let frame = match input.into() {
-        Input::Volume(vol) => Frame::new(plan, vol, &mut tables)?,
-        Input::Wavelet(c) => Frame::wavelet(plan, c, &mut tables)?,
-        Input::Field(f) => Frame::field(plan, f, &mut tables)?,
-    };
+    let frame = Frame::from_input(plan, input.into(), &mut tables)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.clamp(1, tiles.len().max(1)))
         .build()
-        .map_err(|_| Error::BadParameter("cannot start the render threads"))?;
+        .map_err(|e| Error::System(format!("cannot start the render threads: {e}")))?;
     // Each worker keeps one work buffer for all the tiles it renders; the
     // results come back in tile order whatever thread rendered them.
-    type TileOut = Result<(Vec<[f32; 3]>, Stats), Error>;
+    type TileOut = std::result::Result<(Vec<[f32; 3]>, Stats), hisplat_core::Error>;
     let results: Vec<TileOut> = pool.install(|| {
         tiles
             .par_iter()
@@ -167,7 +141,7 @@ pub fn render_as<'a>(
     vol: impl Into<Input<'a>>,
     tiles: &[Rect],
     threads: usize,
-) -> Result<Rendered, Error> {
+) -> Result<Rendered> {
     render_as_with(numeric, plan, vol, tiles, threads, &|| {})
 }
 
@@ -179,7 +153,7 @@ pub fn render_as_with<'a>(
     tiles: &[Rect],
     threads: usize,
     on_tile: &(dyn Fn() + Sync),
-) -> Result<Rendered, Error> {
+) -> Result<Rendered> {
     let vol = vol.into();
     match numeric {
         Numeric::F32 => render_with::<f32>(plan, vol, tiles, threads, on_tile),

@@ -1,5 +1,6 @@
 //! 8-bit RGB images and PNG files.
 
+use crate::error::{Error, Result};
 use std::fs::File;
 use std::io::{BufReader, BufWriter};
 use std::path::Path;
@@ -26,22 +27,20 @@ impl Image {
     }
 
     /// Writes a PNG.
-    pub fn write_png(&self, path: &Path) -> Result<(), String> {
-        let f = File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    pub fn write_png(&self, path: &Path) -> Result<()> {
+        let f = File::create(path).map_err(|e| Error::io(path, e))?;
         let mut enc = png::Encoder::new(BufWriter::new(f), self.width, self.height);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        let mut w = enc
-            .write_header()
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut w = enc.write_header().map_err(|e| Error::format(path, e))?;
         w.write_image_data(&self.rgb)
-            .map_err(|e| format!("{}: {e}", path.display()))
+            .map_err(|e| Error::format(path, e))
     }
 
     /// Reads an 8-bit PNG (grey, RGB or RGBA; alpha is dropped).
-    pub fn read_png(path: &Path) -> Result<Image, String> {
-        let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
-        let f = File::open(path).map_err(|e| err(&e))?;
+    pub fn read_png(path: &Path) -> Result<Image> {
+        let err = |e: &dyn std::fmt::Display| Error::format(path, e);
+        let f = File::open(path).map_err(|e| Error::io(path, e))?;
         let mut dec = png::Decoder::new(BufReader::new(f));
         dec.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
         let mut reader = dec.read_info().map_err(|e| err(&e))?;
@@ -78,7 +77,7 @@ impl embedded_graphics::draw_target::DrawTarget for Image {
     type Color = embedded_graphics::pixelcolor::Rgb888;
     type Error = core::convert::Infallible;
 
-    fn draw_iter<I>(&mut self, pixels: I) -> Result<(), Self::Error>
+    fn draw_iter<I>(&mut self, pixels: I) -> std::result::Result<(), Self::Error>
     where
         I: IntoIterator<Item = embedded_graphics::Pixel<Self::Color>>,
     {

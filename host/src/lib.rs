@@ -7,6 +7,7 @@
 #![warn(missing_docs)]
 
 pub mod cli;
+pub mod error;
 pub mod files;
 pub mod frame;
 pub mod image;
@@ -18,6 +19,7 @@ pub mod scene;
 pub mod tradeoff;
 pub mod wavelets;
 
+pub use error::{Error, Result};
 pub use frame::{bands, render, render_as, Numeric, Rendered};
 pub use image::Image;
 pub use metrics::{compare, ImageError};

@@ -1,6 +1,7 @@
 //! The error metric of docs/DESIGN.md: per-channel absolute differences on the
 //! 0–255 scale over all pixels and RGB channels.
 
+use crate::error::{Error, Result};
 use serde::Serialize;
 
 use crate::image::Image;
@@ -17,12 +18,12 @@ pub struct ImageError {
 }
 
 /// Compares two 8-bit images of the same size.
-pub fn compare(a: &Image, b: &Image) -> Result<ImageError, String> {
+pub fn compare(a: &Image, b: &Image) -> Result<ImageError> {
     if (a.width, a.height) != (b.width, b.height) {
-        return Err(format!(
+        return Err(Error::usage(format!(
             "image sizes differ: {}x{} and {}x{}",
             a.width, a.height, b.width, b.height
-        ));
+        )));
     }
     Ok(compare_values(
         a.rgb.iter().map(|&v| v as f64),
@@ -51,7 +52,7 @@ pub fn compare_values(a: impl Iterator<Item = f64>, b: impl Iterator<Item = f64>
 /// A contrast-enhanced difference image (the thesis's Fig 4.15): per pixel
 /// the largest channel difference, scaled so the largest difference in the
 /// image is white; returns the image and the gain used.
-pub fn difference(a: &Image, b: &Image) -> Result<(Image, f64), String> {
+pub fn difference(a: &Image, b: &Image) -> Result<(Image, f64)> {
     compare(a, b)?;
     let d: Vec<u8> = a
         .rgb

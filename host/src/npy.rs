@@ -1,17 +1,17 @@
 //! NumPy `.npy` files (format 1.0) of float64 volumes: C order, shape
 //! `(nz, ny, nx)`, so the data are in the volume memory order (x fastest).
 
+use crate::error::{Error, Result};
 use std::fs;
 use std::path::Path;
 
 /// Writes `data` (x fastest) as a float64 array of shape `(nz, ny, nx)`.
-pub fn write_f64(path: &Path, dims: [usize; 3], data: &[f64]) -> Result<(), String> {
+pub fn write_f64(path: &Path, dims: [usize; 3], data: &[f64]) -> Result<()> {
     let n: usize = dims.iter().product();
     if data.len() != n {
-        return Err(format!(
-            "{}: {} values for dimensions {dims:?}",
-            path.display(),
-            data.len()
+        return Err(Error::format(
+            path,
+            format!("{} values for dimensions {dims:?}", data.len()),
         ));
     }
     let mut header = format!(
@@ -30,14 +30,14 @@ pub fn write_f64(path: &Path, dims: [usize; 3], data: &[f64]) -> Result<(), Stri
     for v in data {
         out.extend_from_slice(&v.to_le_bytes());
     }
-    fs::write(path, out).map_err(|e| format!("{}: {e}", path.display()))
+    fs::write(path, out).map_err(|e| Error::io(path, e))
 }
 
 /// Reads a 3D little-endian float64 or float32 C-order `.npy` array of shape
 /// `(nz, ny, nx)`; returns `(dims [nx, ny, nz], values)`.
-pub fn read_f64(path: &Path) -> Result<([usize; 3], Vec<f64>), String> {
-    let err = |m: &str| format!("{}: {m}", path.display());
-    let bytes = fs::read(path).map_err(|e| err(&e.to_string()))?;
+pub fn read_f64(path: &Path) -> Result<([usize; 3], Vec<f64>)> {
+    let err = |m: &str| Error::format(path, m);
+    let bytes = fs::read(path).map_err(|e| Error::io(path, e))?;
     if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
         return Err(err("not a .npy file (magic)"));
     }
@@ -57,7 +57,7 @@ pub fn read_f64(path: &Path) -> Result<([usize; 3], Vec<f64>), String> {
         let at = header
             .find(key)
             .ok_or_else(|| err(&format!("header has no {key}")))?;
-        Ok::<&str, String>(&header[at + key.len()..])
+        Ok::<&str, Error>(&header[at + key.len()..])
     };
     let descr = field("'descr':")?.trim_start();
     let width = if descr.starts_with("'<f8'") {
@@ -84,7 +84,7 @@ pub fn read_f64(path: &Path) -> Result<([usize; 3], Vec<f64>), String> {
                 .parse::<usize>()
                 .map_err(|_| err("malformed shape"))
         })
-        .collect::<Result<_, _>>()?;
+        .collect::<Result<_>>()?;
     if dims.len() != 3 {
         return Err(err(&format!("expected a 3D array, got shape {dims:?}")));
     }
@@ -141,9 +141,9 @@ mod tests {
         assert_eq!((bytes.len() - 8 * 24) % 64, 0, "header padded to 64");
         assert_eq!(read_f64(&p).unwrap(), ([4, 3, 2], data.clone()));
         fs::write(&p, &bytes[..bytes.len() - 1]).unwrap();
-        assert!(read_f64(&p).unwrap_err().contains("data bytes"));
+        assert!(read_f64(&p).unwrap_err().to_string().contains("data bytes"));
         fs::write(&p, b"hello").unwrap();
-        assert!(read_f64(&p).unwrap_err().contains("magic"));
+        assert!(read_f64(&p).unwrap_err().to_string().contains("magic"));
         assert!(write_f64(&p, [4, 3, 3], &data).is_err());
         fs::remove_dir_all(&dir).ok();
     }

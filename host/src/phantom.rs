@@ -1,5 +1,6 @@
 //! Built-in phantoms.
 
+use crate::error::{Error, Result};
 use std::f64::consts::PI;
 
 /// A volume of densities in `[0, 1]`, memory order `x + nx*(y + ny*z)`.
@@ -168,12 +169,12 @@ pub fn shells(n: usize) -> Phantom {
 
 /// A phantom by name: `ripples[:N]` (default 41), `sphere[:N]` (64),
 /// `shepp-logan[:N]` (64) or `shells[:N]` (64).
-pub fn by_name(spec: &str) -> Result<Phantom, String> {
+pub fn by_name(spec: &str) -> Result<Phantom> {
     let (name, n) = match spec.split_once(':') {
         Some((name, n)) => {
             let n: usize = n
                 .parse()
-                .map_err(|_| format!("phantom size `{n}` is not a whole number"))?;
+                .map_err(|_| Error::usage(format!("phantom size `{n}` is not a whole number")))?;
             (name, Some(n))
         }
         None => (spec, None),
@@ -182,7 +183,9 @@ pub fn by_name(spec: &str) -> Result<Phantom, String> {
         if (1..=1024).contains(&n) {
             Ok(n)
         } else {
-            Err(format!("phantom size {n} is outside 1..=1024"))
+            Err(Error::usage(format!(
+                "phantom size {n} is outside 1..=1024"
+            )))
         }
     };
     match name {
@@ -190,9 +193,9 @@ pub fn by_name(spec: &str) -> Result<Phantom, String> {
         "sphere" => Ok(sphere(check(n.unwrap_or(64))?)),
         "shepp-logan" => Ok(shepp_logan(check(n.unwrap_or(64))?)),
         "shells" => Ok(shells(check(n.unwrap_or(64))?)),
-        _ => Err(format!(
+        _ => Err(Error::usage(format!(
             "unknown phantom `{name}` (known: ripples[:N], sphere[:N], shepp-logan[:N], shells[:N])"
-        )),
+        ))),
     }
 }
 

@@ -1,6 +1,7 @@
 //! Scene description on the host: parsing of kernels and transfer functions,
 //! and the defaults that give a good picture of the ripples phantom.
 
+use crate::error::{Error, Result};
 use hisplat_core::{Camera, ControlPoint, Kernel, Method, Scene, Shading, TransferFunction};
 
 /// The default transfer function for the ripples phantom: a surface-like
@@ -53,20 +54,20 @@ pub const SMOOTH_SURFACE_TF: &str =
     "0,0,0,0,0;0.3,0.2,0.3,0.8,0;0.5,1,0.7,0.3,0.25;0.7,0.9,0.9,0.9,0;1,0,0,0,0";
 
 /// Parses `d,r,g,b,a;d,r,g,b,a;…`.
-pub fn parse_tf(s: &str) -> Result<TransferFunction, String> {
+pub fn parse_tf(s: &str) -> Result<TransferFunction> {
     let mut pts = Vec::new();
     for (i, p) in s.split(';').filter(|p| !p.trim().is_empty()).enumerate() {
         let v: Vec<f32> = p
             .split(',')
             .map(|x| x.trim().parse::<f32>())
-            .collect::<Result<_, _>>()
-            .map_err(|e| format!("transfer-function point {}: `{p}`: {e}", i + 1))?;
+            .collect::<std::result::Result<_, _>>()
+            .map_err(|e| Error::usage(format!("transfer-function point {}: `{p}`: {e}", i + 1)))?;
         if v.len() != 5 {
-            return Err(format!(
+            return Err(Error::usage(format!(
                 "transfer-function point {} `{p}` has {} values; expected d,r,g,b,a",
                 i + 1,
                 v.len()
-            ));
+            )));
         }
         pts.push(ControlPoint {
             density: v[0],
@@ -74,7 +75,7 @@ pub fn parse_tf(s: &str) -> Result<TransferFunction, String> {
             alpha: v[4],
         });
     }
-    TransferFunction::new(&pts).map_err(|e| e.to_string())
+    Ok(TransferFunction::new(&pts)?)
 }
 
 /// Named transfer functions: `(name, d,r,g,b,a;…, what it is for)`.
@@ -103,17 +104,18 @@ pub const PRESETS: [(&str, &str, &str); 5] = [
 /// A transfer function from a preset name, a JSON file (an array of
 /// `{"d":…, "r":…, "g":…, "b":…, "a":…}` or of `[d, r, g, b, a]`), or the
 /// `d,r,g,b,a;…` text form.
-pub fn load_tf(spec: &str) -> Result<TransferFunction, String> {
+pub fn load_tf(spec: &str) -> Result<TransferFunction> {
     if let Some((_, points, _)) = PRESETS.iter().find(|(n, _, _)| *n == spec) {
         return parse_tf(points);
     }
     if spec.ends_with(".json") {
-        let text = std::fs::read_to_string(spec).map_err(|e| format!("{spec}: {e}"))?;
+        let path = std::path::Path::new(spec);
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         let v: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| format!("{spec}: {e}"))?;
+            serde_json::from_str(&text).map_err(|e| Error::format(path, e))?;
         let arr = v
             .as_array()
-            .ok_or_else(|| format!("{spec}: expected a JSON array of control points"))?;
+            .ok_or_else(|| Error::format(path, "expected a JSON array of control points"))?;
         let mut pts = Vec::new();
         for (i, p) in arr.iter().enumerate() {
             let num = |x: Option<&serde_json::Value>| x.and_then(|x| x.as_f64()).map(|x| x as f32);
@@ -128,9 +130,12 @@ pub fn load_tf(spec: &str) -> Result<TransferFunction, String> {
                 _ => None,
             }
             .ok_or_else(|| {
-                format!(
-                    "{spec}: point {} is not [d, r, g, b, a] or {{d, r, g, b, a}}",
-                    i + 1
+                Error::format(
+                    path,
+                    format!(
+                        "point {} is not [d, r, g, b, a] or {{d, r, g, b, a}}",
+                        i + 1
+                    ),
                 )
             })?;
             pts.push(ControlPoint {
@@ -139,21 +144,21 @@ pub fn load_tf(spec: &str) -> Result<TransferFunction, String> {
                 alpha: vals[4],
             });
         }
-        return TransferFunction::new(&pts).map_err(|e| format!("{spec}: {e}"));
+        return TransferFunction::new(&pts).map_err(|e| Error::format(path, e));
     }
     if spec.contains(',') {
         return parse_tf(spec);
     }
     let names: Vec<&str> = PRESETS.iter().map(|p| p.0).collect();
-    Err(format!(
+    Err(Error::usage(format!(
         "unknown transfer function `{spec}` (presets: {}; or a .json file, or d,r,g,b,a;…)",
         names.join(", ")
-    ))
+    )))
 }
 
 /// Parses a kernel name: `box|tent|quadratic|cubic|catmull-rom|gaussian`
 /// (`gaussian:RADIUS:SIGMA` sets the parameters).
-pub fn parse_kernel(s: &str) -> Result<Kernel, String> {
+pub fn parse_kernel(s: &str) -> Result<Kernel> {
     let k = match s {
         "box" => Kernel::Box,
         "tent" => Kernel::Tent,
@@ -165,18 +170,22 @@ pub fn parse_kernel(s: &str) -> Result<Kernel, String> {
             let parts: Vec<&str> = s.split(':').collect();
             match parts.as_slice() {
                 ["gaussian", r, sg] => Kernel::Gaussian {
-                    radius: r.parse().map_err(|_| format!("gaussian radius `{r}`"))?,
-                    sigma: sg.parse().map_err(|_| format!("gaussian sigma `{sg}`"))?,
+                    radius: r
+                        .parse()
+                        .map_err(|_| Error::usage(format!("gaussian radius `{r}`")))?,
+                    sigma: sg
+                        .parse()
+                        .map_err(|_| Error::usage(format!("gaussian sigma `{sg}`")))?,
                 },
                 _ => {
-                    return Err(format!(
+                    return Err(Error::usage(format!(
                         "unknown kernel `{s}` (box, tent, quadratic, cubic, gaussian[:R:SIGMA], catmull-rom)"
-                    ))
+                    )))
                 }
             }
         }
     };
-    k.validate().map_err(|e| e.to_string())?;
+    k.validate()?;
     Ok(k)
 }
 
@@ -211,12 +220,17 @@ mod tests {
         std::fs::write(&p, r#"[[0,0,0,0]]"#).unwrap();
         assert!(load_tf(p.to_str().unwrap())
             .unwrap_err()
+            .to_string()
             .contains("point 1"));
         std::fs::write(&p, r#"[[0.5,0,0,0,0],[0.2,0,0,0,0]]"#).unwrap();
         assert!(load_tf(p.to_str().unwrap())
             .unwrap_err()
+            .to_string()
             .contains("ascending"));
-        assert!(load_tf("ct-bones").unwrap_err().contains("presets"));
+        assert!(load_tf("ct-bones")
+            .unwrap_err()
+            .to_string()
+            .contains("presets"));
         std::fs::remove_dir_all(&dir).ok();
     }
 

@@ -1,13 +1,14 @@
 //! Whole-volume wavelet work on the host: transforms and compression with
 //! the measured reconstruction error.
 
+use crate::error::{Error, Result};
 use hisplat_core::compress::{keep_fraction, threshold, BasisMax, Compression};
 use hisplat_core::sparse::{encode, encoded_len, Sparse};
 use hisplat_core::wavelet::{decompose, recompose, scratch_len, Wavelet};
 use serde::Serialize;
 
 /// A wavelet family by its CLI name.
-pub fn parse_wavelet(s: &str) -> Result<Wavelet, String> {
+pub fn parse_wavelet(s: &str) -> Result<Wavelet> {
     Ok(match s {
         "haar" => Wavelet::Haar,
         "daub4" => Wavelet::Daub4,
@@ -15,9 +16,9 @@ pub fn parse_wavelet(s: &str) -> Result<Wavelet, String> {
         "bspline3" => Wavelet::BSpline3,
         "bspline4" => Wavelet::BSpline4,
         _ => {
-            return Err(format!(
+            return Err(Error::usage(format!(
                 "unknown wavelet `{s}` (haar, daub4, bspline2, bspline3, bspline4)"
-            ))
+            )))
         }
     })
 }
@@ -29,7 +30,7 @@ pub fn transform(
     w: Wavelet,
     levels: u32,
     inverse: bool,
-) -> Result<Vec<f64>, String> {
+) -> Result<Vec<f64>> {
     let mut out = data.to_vec();
     let mut scratch = vec![0.0; scratch_len(dims)];
     let r = if inverse {
@@ -38,10 +39,10 @@ pub fn transform(
         decompose(w, &mut out, dims, levels, &mut scratch, &mut 0)
     };
     r.map_err(|e| {
-        format!(
+        Error::usage(format!(
             "wavelet transform of a {}x{}x{} volume: {e}",
             dims[0], dims[1], dims[2]
-        )
+        ))
     })?;
     Ok(out)
 }
@@ -82,7 +83,7 @@ pub fn compress(
     w: Wavelet,
     levels: u32,
     how: Drop,
-) -> Result<(Vec<u8>, Report), String> {
+) -> Result<(Vec<u8>, Report)> {
     compress_with(dims, data, w, levels, how, &|_| {})
 }
 
@@ -98,21 +99,20 @@ pub fn compress_with(
     levels: u32,
     how: Drop,
     done: &dyn Fn(&str),
-) -> Result<(Vec<u8>, Report), String> {
+) -> Result<(Vec<u8>, Report)> {
     let mut c = transform(dims, data, w, levels, false)?;
     done(STAGES[0]);
     let mut scratch = vec![0.0; 2 * dims.iter().copied().max().unwrap_or(0)];
-    let basis = BasisMax::new(w, dims, levels, &mut scratch).map_err(|e| e.to_string())?;
+    let basis = BasisMax::new(w, dims, levels, &mut scratch)?;
     let stats: Compression = match how {
         Drop::Threshold(t) => threshold(&mut c, &basis, t),
         Drop::Keep(f) => keep_fraction(&mut c, &basis, f),
-    }
-    .map_err(|e| e.to_string())?;
+    }?;
     done(STAGES[1]);
     // What is stored is f32.
     let stored: Vec<f32> = c.iter().map(|&v| v as f32).collect();
     let mut bytes = vec![0u8; encoded_len(&stored)];
-    let n = encode(&stored, dims, w, levels, &mut bytes).map_err(|e| e.to_string())?;
+    let n = encode(&stored, dims, w, levels, &mut bytes)?;
     bytes.truncate(n);
     done(STAGES[2]);
     let back = decode(&bytes)?.1;
@@ -136,11 +136,11 @@ pub fn compress_with(
 }
 
 /// Reconstructs the volume a `.hwv` byte image holds.
-pub fn decode(bytes: &[u8]) -> Result<([usize; 3], Vec<f64>), String> {
-    let s = Sparse::parse(bytes).map_err(|e| e.to_string())?;
+pub fn decode(bytes: &[u8]) -> Result<([usize; 3], Vec<f64>)> {
+    let s = Sparse::parse(bytes)?;
     let dims = s.dims();
     let mut c = vec![0.0f64; dims.iter().product()];
-    s.decode_into(&mut c, &mut 0).map_err(|e| e.to_string())?;
+    s.decode_into(&mut c, &mut 0)?;
     Ok((dims, transform(dims, &c, s.wavelet(), s.levels(), true)?))
 }
 

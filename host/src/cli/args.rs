@@ -1,0 +1,379 @@
+//! The command line's arguments: what each subcommand takes, and the
+//! parsing of the values clap hands over as text.
+
+use std::path::PathBuf;
+
+use clap::ValueEnum;
+use hisplat_core::{Camera, Classify, Method, Scene, Shading, Splat};
+
+use crate::error::{Error, Result};
+use crate::scene::{load_tf, parse_kernel, parse_tf, RIPPLES_TF};
+use crate::{files, npy, phantom, Numeric};
+
+/// Where a volume comes from.
+#[derive(clap::Args)]
+pub(crate) struct Source {
+    /// Built-in phantom (its side must be divisible by 2^levels).
+    #[arg(long, default_value = "ripples:32")]
+    pub(crate) phantom: String,
+    /// A volume file instead of the phantom (wavelet: a .npy; compress: any
+    /// supported format, as normalised densities).
+    #[arg(long)]
+    pub(crate) input: Option<PathBuf>,
+    /// Density window LO,HI for float data (compress; default: the finite
+    /// data range), as for `render --window`.
+    #[arg(long)]
+    pub(crate) window: Option<String>,
+}
+
+impl Source {
+    /// Normalised densities (u8 / 255, u16 / 65535, floats through
+    /// --window or their range) of a volume file of any supported format,
+    /// or the phantom's.
+    pub(crate) fn densities(&self) -> Result<([usize; 3], Vec<f64>)> {
+        match &self.input {
+            Some(p) => {
+                let l = files::load(p, None)?;
+                Ok((l.dims, l.densities(parse_window(self.window.as_deref())?)?))
+            }
+            None => self.load(),
+        }
+    }
+
+    /// The values as stored (for transforms to compare with pywt).
+    pub(crate) fn load(&self) -> Result<([usize; 3], Vec<f64>)> {
+        match &self.input {
+            Some(p) => npy::read_f64(p),
+            None => {
+                let ph = phantom::by_name(&self.phantom)?;
+                Ok((ph.dims, ph.data.iter().map(|&v| v as f64).collect()))
+            }
+        }
+    }
+}
+
+/// Which transform: family and depth.
+#[derive(clap::Args)]
+pub(crate) struct Transform {
+    /// haar, daub4, bspline2, bspline3 or bspline4 (B-spline order m).
+    #[arg(long, default_value = "bspline2")]
+    pub(crate) wavelet: String,
+    /// Decomposition levels.
+    #[arg(long, default_value_t = 3)]
+    pub(crate) levels: u32,
+}
+
+#[derive(clap::Args)]
+pub(crate) struct WaveletArgs {
+    #[command(flatten)]
+    pub(crate) source: Source,
+    #[command(flatten)]
+    pub(crate) transform: Transform,
+    /// Treat the input as coefficients and reconstruct the volume.
+    #[arg(long)]
+    pub(crate) inverse: bool,
+    /// Output .npy.
+    #[arg(long, short)]
+    pub(crate) output: PathBuf,
+}
+
+#[derive(clap::Args)]
+pub(crate) struct CompressArgs {
+    #[command(flatten)]
+    pub(crate) source: Source,
+    #[command(flatten)]
+    pub(crate) transform: Transform,
+    /// Drop detail coefficients below this magnitude.
+    #[arg(long, conflicts_with = "keep")]
+    pub(crate) threshold: Option<f64>,
+    /// Keep at most this fraction of the coefficients (greedy by magnitude).
+    #[arg(long)]
+    pub(crate) keep: Option<f64>,
+    /// Output .hwv.
+    #[arg(long, short)]
+    pub(crate) output: PathBuf,
+    /// Write the compression statistics as JSON here.
+    #[arg(long)]
+    pub(crate) stats: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, ValueEnum, PartialEq)]
+pub(crate) enum MethodArg {
+    Raycast,
+    Standard,
+    Fast,
+    Complete,
+    Intermediate,
+    /// Wavelet splatting of a .hwv file (--input) or of the volume
+    /// compressed on the fly (--wavelet, --levels, --threshold/--keep).
+    Wavelet,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub(crate) enum SplatArg {
+    /// Separable passes for the high-resolution methods, per-voxel for
+    /// standard splatting.
+    Auto,
+    PerVoxel,
+    Separable,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub(crate) enum ClassifyArg {
+    /// Interpolate densities to the pixel, then classify and shade.
+    Pixel,
+    /// Classify every sheet sample, interpolate colours (the thesis).
+    Sheet,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub(crate) enum BoundaryArg {
+    Zero,
+    Periodic,
+}
+
+#[derive(Clone, Copy, ValueEnum, PartialEq)]
+pub(crate) enum OnOff {
+    On,
+    Off,
+}
+
+#[derive(clap::Args)]
+pub(crate) struct RenderArgs {
+    /// Built-in phantom: ripples[:N] (Marschner–Lobb, N³, default 41) or sphere[:N].
+    #[arg(long, default_value = "ripples:41")]
+    pub(crate) phantom: String,
+    /// A volume file instead of the phantom: .nii, .nii.gz, .hdr/.img,
+    /// .nrrd, .nhdr, .mhd/.mha, .npy, or raw with --dims and --type; with
+    /// --method wavelet also a compressed .hwv (rendered in place).
+    #[arg(long)]
+    pub(crate) input: Option<PathBuf>,
+    /// --method wavelet on a volume: compress it on the fly with this
+    /// family (haar, daub4, bspline2, bspline3, bspline4).
+    #[arg(long, default_value = "bspline2")]
+    pub(crate) wavelet: String,
+    /// --method wavelet on a volume: decomposition levels.
+    #[arg(long, default_value_t = 3)]
+    pub(crate) levels: u32,
+    /// --method wavelet on a volume: drop details below this magnitude.
+    #[arg(long, default_value_t = 0.0)]
+    pub(crate) threshold: f64,
+    /// --method wavelet on a volume: keep at most this fraction instead.
+    #[arg(long)]
+    pub(crate) keep: Option<f64>,
+    /// --method wavelet: leave out the finest L detail levels.
+    #[arg(long, default_value_t = 0)]
+    pub(crate) lod_drop: u32,
+    /// --method wavelet: render only this detail level (0 = coarsest).
+    #[arg(long)]
+    pub(crate) band: Option<u32>,
+    /// Raw files: dimensions X,Y,Z.
+    #[arg(long)]
+    pub(crate) dims: Option<String>,
+    /// Raw files: sample type (u8, i8, u16, i16, u32, i32, f32, f64).
+    #[arg(long = "type")]
+    pub(crate) sample_type: Option<String>,
+    /// Raw files: big-endian samples.
+    #[arg(long)]
+    pub(crate) big_endian: bool,
+    /// Raw files: spacing X,Y,Z (other formats carry their own).
+    #[arg(long)]
+    pub(crate) spacing: Option<String>,
+    /// Density window LO,HI for non-8/16-bit data (default: the data range).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) window: Option<String>,
+    /// Rendering method.
+    #[arg(long, value_enum, default_value = "complete")]
+    pub(crate) method: MethodArg,
+    /// Reconstruction kernel: box, tent, quadratic, cubic, gaussian[:R:SIGMA], catmull-rom.
+    #[arg(long, default_value = "tent")]
+    pub(crate) kernel: String,
+    /// Numeric type of the pipeline (f64 is a host-only reference).
+    #[arg(long, value_enum, default_value = "f32")]
+    pub(crate) numeric: Numeric,
+    /// Ray-casting step in voxel units.
+    #[arg(long, default_value_t = 0.5)]
+    pub(crate) step: f64,
+    /// Intermediate planes per slice spacing (method intermediate).
+    #[arg(long, default_value_t = 4)]
+    pub(crate) slices: u32,
+    /// Transfer function: "d,r,g,b,a;…" with alpha per unit length.
+    #[arg(long, default_value = RIPPLES_TF, conflicts_with = "tf")]
+    pub(crate) tf_points: String,
+    /// Transfer function by preset (ripples-surface, ct-bone, ct-skin,
+    /// mri-head, xray) or a JSON file of [d, r, g, b, a] points.
+    #[arg(long)]
+    pub(crate) tf: Option<String>,
+    /// Background colour R,G,B in [0, 1].
+    #[arg(long, default_value = "0,0,0")]
+    pub(crate) background: String,
+    /// Camera azimuth in degrees (about +y).
+    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+    pub(crate) azimuth: f64,
+    /// Camera elevation in degrees.
+    #[arg(long, default_value_t = 35.0, allow_negative_numbers = true)]
+    pub(crate) elevation: f64,
+    /// Zoom (1 fits the volume diagonal to the image).
+    #[arg(long, default_value_t = 1.3)]
+    pub(crate) zoom: f64,
+    /// Image size WxH.
+    #[arg(long, default_value = "256x256")]
+    pub(crate) size: String,
+    /// Sheet samples per voxel (0: about one per pixel).
+    #[arg(long, default_value_t = 0)]
+    pub(crate) sheet_res: u32,
+    /// What kernels see outside the volume.
+    #[arg(long, value_enum, default_value = "zero")]
+    pub(crate) boundary: BoundaryArg,
+    /// Headlight shading.
+    #[arg(long, value_enum, default_value = "on")]
+    pub(crate) shading: OnOff,
+    /// Central-difference offset for gradients, in voxels.
+    #[arg(long, default_value_t = 1.0)]
+    pub(crate) gradient_offset: f32,
+    /// X-ray mode: absorption only, image = 1 - transmittance.
+    #[arg(long)]
+    pub(crate) absorption_only: bool,
+    /// Per-voxel or separable splatting.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub(crate) splat: SplatArg,
+    /// Where the high-resolution methods classify and shade.
+    #[arg(long, value_enum, default_value = "pixel")]
+    pub(crate) classify: ClassifyArg,
+    /// Pre-integrate the segments between planes with a SIDE×SIDE table
+    /// (fast, complete, intermediate; 0: one sample per slab, as the thesis).
+    #[arg(long, default_value_t = 0)]
+    pub(crate) preintegration: u32,
+    /// Rows of the transfer-function table.
+    #[arg(long, default_value_t = 1024)]
+    pub(crate) lut_len: u32,
+    /// Standard splatting: footprint-table samples per voxel.
+    #[arg(long, default_value_t = 8)]
+    pub(crate) footprint_res: u32,
+    /// Stop a ray once its transmittance is below this (0: never).
+    #[arg(long, default_value_t = 0.0)]
+    pub(crate) early_termination: f32,
+    /// Render this many times and report the median time.
+    #[arg(long, default_value_t = 1)]
+    pub(crate) repeat: u32,
+    /// Threads (0: all cores). The image does not depend on it.
+    #[arg(long, default_value_t = 0)]
+    pub(crate) threads: usize,
+    /// Rows per tile (0: one band per thread). Every tile reconstructs the
+    /// sheet region it sees, so small tiles repeat work at oblique views.
+    #[arg(long, default_value_t = 0)]
+    pub(crate) tile_rows: u32,
+    /// Output PNG.
+    #[arg(long, short, default_value = "out.png")]
+    pub(crate) output: PathBuf,
+    /// Write statistics as JSON here.
+    #[arg(long)]
+    pub(crate) stats: Option<PathBuf>,
+    /// Read options from a JSON scene file ({"flag": value, …}, as written by
+    /// --write-json); flags given on the command line win.
+    #[arg(long)]
+    pub(crate) json: Option<PathBuf>,
+    /// Write every effective option of this render as a JSON scene file.
+    #[arg(long)]
+    pub(crate) write_json: Option<PathBuf>,
+    /// Compare the output against this PNG (error in the statistics).
+    #[arg(long)]
+    pub(crate) reference: Option<PathBuf>,
+}
+
+/// Parses `N` comma-separated values.
+pub(crate) fn parse_list<T: std::str::FromStr>(s: &str, n: usize, flag: &str) -> Result<Vec<T>> {
+    let v: Vec<T> = s
+        .split(',')
+        .map(|x| x.trim().parse::<T>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| {
+            Error::usage(format!(
+                "{flag} `{s}`: expected {n} comma-separated numbers"
+            ))
+        })?;
+    if v.len() != n {
+        return Err(Error::usage(format!(
+            "{flag} `{s}`: expected {n} comma-separated numbers"
+        )));
+    }
+    Ok(v)
+}
+
+pub(crate) fn method_name(m: MethodArg) -> String {
+    m.to_possible_value()
+        .map_or_else(String::new, |v| v.get_name().to_owned())
+}
+
+/// `--window LO,HI`, if given.
+pub(crate) fn parse_window(w: Option<&str>) -> Result<Option<(f32, f32)>> {
+    w.map(|w| parse_list::<f32>(w, 2, "--window").map(|v| (v[0], v[1])))
+        .transpose()
+}
+
+pub(crate) fn parse_size(s: &str) -> Result<(u32, u32)> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| Error::usage(format!("size `{s}` is not WxH")))?;
+    let p = |v: &str| match v.parse::<u32>() {
+        Ok(0) => Err(Error::usage(format!(
+            "size `{s}`: an image has at least one pixel a side"
+        ))),
+        Ok(n) => Ok(n),
+        Err(_) => Err(Error::usage(format!("size `{s}` is not WxH"))),
+    };
+    Ok((p(w)?, p(h)?))
+}
+
+/// The scene the render options describe (everything but the volume).
+pub(crate) fn scene_of(a: &RenderArgs) -> Result<Scene> {
+    let (width, height) = parse_size(&a.size)?;
+    let tf = match &a.tf {
+        Some(spec) => load_tf(spec)?,
+        None => parse_tf(&a.tf_points)?,
+    };
+    let mut scene = Scene::new(method_of(a.method), tf);
+    let bg = parse_list::<f32>(&a.background, 3, "--background")?;
+    scene.background = [bg[0], bg[1], bg[2]];
+    scene.kernel = parse_kernel(&a.kernel)?;
+    scene.camera = Camera {
+        azimuth: a.azimuth,
+        elevation: a.elevation,
+        zoom: a.zoom,
+    };
+    scene.width = width;
+    scene.height = height;
+    scene.step = a.step;
+    scene.slices = a.slices;
+    scene.sheet_res = a.sheet_res;
+    scene.shading = (a.shading == OnOff::On).then(|| Shading {
+        offset: a.gradient_offset,
+        ..Shading::default()
+    });
+    scene.absorption_only = a.absorption_only;
+    scene.splat = match a.splat {
+        SplatArg::Auto => scene.splat,
+        SplatArg::PerVoxel => Splat::PerVoxel,
+        SplatArg::Separable => Splat::Separable,
+    };
+    scene.classify = match a.classify {
+        ClassifyArg::Pixel => Classify::Pixel,
+        ClassifyArg::Sheet => Classify::Sheet,
+    };
+    scene.lut_len = a.lut_len;
+    scene.preintegration = (a.preintegration > 0).then_some(a.preintegration);
+    scene.footprint_res = a.footprint_res;
+    scene.early_termination = a.early_termination;
+    Ok(scene)
+}
+
+pub(crate) fn method_of(m: MethodArg) -> Method {
+    match m {
+        MethodArg::Raycast => Method::Raycast,
+        MethodArg::Standard => Method::Standard,
+        MethodArg::Fast => Method::Fast,
+        MethodArg::Complete => Method::Complete,
+        MethodArg::Intermediate => Method::Intermediate,
+        MethodArg::Wavelet => Method::Wavelet,
+    }
+}

@@ -1,0 +1,82 @@
+//! `hisplat info`.
+
+use hisplat_core::{Method, Plan, Scene, Shading};
+
+use super::args::parse_size;
+use crate::error::Result;
+use crate::files;
+use crate::scene::{parse_tf, RIPPLES_TF};
+
+pub(crate) fn run_info(file: &std::path::Path, size: &str) -> Result<()> {
+    let v = files::load(file, None)?;
+    let (w, h) = parse_size(size)?;
+    let kind = match &v.data {
+        files::Data::U8(_) => "u8",
+        files::Data::U16(_) => "u16",
+        files::Data::F32(_) => "f32 (converted)",
+    };
+    say!("{}", file.display());
+    say!(
+        "  dimensions {} x {} x {}   spacing {:.4} {:.4} {:.4}   samples {}",
+        v.dims[0],
+        v.dims[1],
+        v.dims[2],
+        v.spacing[0],
+        v.spacing[1],
+        v.spacing[2],
+        kind
+    );
+    say!(
+        "  range {} .. {}   non-finite {}",
+        v.range.0,
+        v.range.1,
+        v.non_finite
+    );
+    let values: Vec<f32> = match &v.data {
+        files::Data::U8(d) => d.iter().map(|&x| x as f32).collect(),
+        files::Data::U16(d) => d.iter().map(|&x| x as f32).collect(),
+        files::Data::F32(d) => d.iter().copied().filter(|x| x.is_finite()).collect(),
+    };
+    let mut sorted = values.clone();
+    sorted.sort_by(f32::total_cmp);
+    let pct = |p: f64| {
+        sorted
+            .get(((sorted.len().max(1) - 1) as f64 * p) as usize)
+            .copied()
+            .unwrap_or(0.0)
+    };
+    say!(
+        "  percentiles 1% {}  50% {}  99% {}",
+        pct(0.01),
+        pct(0.5),
+        pct(0.99)
+    );
+    let (lo, hi) = v.range;
+    let mut bins = [0usize; 10];
+    for x in &values {
+        let t = if hi > lo { (x - lo) / (hi - lo) } else { 0.0 };
+        bins[((t * 10.0) as usize).min(9)] += 1;
+    }
+    let top = bins.iter().copied().max().unwrap_or(1).max(1);
+    for (i, b) in bins.iter().enumerate() {
+        let from = lo + (hi - lo) * i as f32 / 10.0;
+        say!("  {:>12.4} {:>10} {}", from, b, "#".repeat(b * 40 / top));
+    }
+    let scene = Scene::new(Method::Complete, parse_tf(RIPPLES_TF)?);
+    let mut s = scene;
+    s.width = w;
+    s.height = h;
+    s.shading = Some(Shading::default());
+    let plan = Plan::new(&s, v.dims, v.spacing)?;
+    for rows in [h, 16] {
+        let m = plan.memory(w, rows.min(h))?;
+        say!(
+            "  complete, shaded, {w}x{h}, tiles of {w}x{}: tables {} + work {} elements ({} KiB in f32)",
+            rows.min(h),
+            m.tables(),
+            m.work(),
+            (m.tables() + m.work()) * 4 / 1024
+        );
+    }
+    Ok(())
+}

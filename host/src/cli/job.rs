@@ -1,0 +1,247 @@
+//! A render request parsed once — the scene, the loaded volume and how to
+//! run it — that `render` and `tradeoff` both start from.
+
+use hisplat_core::sparse::Sparse;
+use hisplat_core::wavelet::Wavelet;
+use hisplat_core::{Boundary, Input, Levels, Method, Plan, Scene, Volume};
+
+use super::args::{parse_list, parse_window, scene_of, BoundaryArg, MethodArg, RenderArgs};
+use crate::error::{Error, Result};
+use crate::frame::render_as_with;
+use crate::progress::Progress;
+use crate::scene::reference_of;
+use crate::{bands, files, phantom, wavelets, Numeric, Rendered};
+
+/// A render request parsed once: the scene, the loaded volume and how to
+/// run it. `render` and `tradeoff` both start from one.
+pub(crate) struct Job {
+    pub(crate) scene: Scene,
+    pub(crate) loaded: Option<files::Loaded>,
+    /// The wavelet volume (`--method wavelet`): `.hwv` bytes.
+    pub(crate) coded: Option<Vec<u8>>,
+    pub(crate) window: Option<(f32, f32)>,
+    pub(crate) boundary: Boundary,
+    pub(crate) threads: usize,
+    pub(crate) tile_rows: u32,
+    /// The phantom's closed form, if it has one (ripples).
+    pub(crate) analytic: Option<phantom::RipplesField>,
+}
+
+impl Job {
+    pub(crate) fn new(a: &RenderArgs) -> Result<Job> {
+        let hwv = a
+            .input
+            .as_ref()
+            .filter(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("hwv")));
+        let loaded = match hwv {
+            Some(_) => None,
+            None => Some(load_input(a)?),
+        };
+        let scene = scene_of(a)?;
+        let window = parse_window(a.window.as_deref())?;
+        let threads = if a.threads == 0 {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        } else {
+            a.threads
+        };
+        let mut job = Job {
+            scene,
+            loaded,
+            coded: None,
+            window,
+            boundary: match a.boundary {
+                BoundaryArg::Zero => Boundary::Zero,
+                BoundaryArg::Periodic => Boundary::Periodic,
+            },
+            threads,
+            tile_rows: a.tile_rows,
+            analytic: a
+                .input
+                .is_none()
+                .then(|| phantom::field_by_name(&a.phantom))
+                .flatten(),
+        };
+        if let Some(path) = hwv {
+            if a.method != MethodArg::Wavelet {
+                return Err(Error::usage(format!(
+                    "{}: a compressed volume renders with --method wavelet",
+                    path.display()
+                )));
+            }
+            let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+            Sparse::parse(&bytes).map_err(|e| Error::format(path, e))?;
+            job.coded = Some(bytes);
+        } else if a.method == MethodArg::Wavelet {
+            job.coded = Some(job.compress(a)?);
+        }
+        if let Some(bytes) = &job.coded {
+            let c = Sparse::parse(bytes)?;
+            job.scene.wavelet = Some(Levels {
+                wavelet: c.wavelet(),
+                levels: c.levels(),
+                lod_drop: a.lod_drop,
+                band: a.band,
+            });
+        }
+        Ok(job)
+    }
+
+    /// Compresses the loaded volume's densities for `--method wavelet`.
+    pub(crate) fn compress(&self, a: &RenderArgs) -> Result<Vec<u8>> {
+        let w = wavelets::parse_wavelet(&a.wavelet)?;
+        let how = match a.keep {
+            Some(f) => wavelets::Drop::Keep(f),
+            None => wavelets::Drop::Threshold(a.threshold),
+        };
+        self.compress_with(w, a.levels, how)
+    }
+
+    pub(crate) fn compress_with(
+        &self,
+        w: Wavelet,
+        levels: u32,
+        how: wavelets::Drop,
+    ) -> Result<Vec<u8>> {
+        let l = self
+            .loaded
+            .as_ref()
+            .ok_or_else(|| Error::usage("nothing to compress"))?;
+        let (dims, data) = (l.dims, l.densities(self.window)?);
+        let progress = Progress::new(wavelets::STAGES.len() as u64, "compress");
+        let (bytes, r) = wavelets::compress_with(dims, &data, w, levels, how, &|_| progress.inc())?;
+        progress.finish();
+        eprintln!(
+            "compressed on the fly: kept {} of {} coefficients ({:.2} %), mean error {:.2e}",
+            r.kept,
+            r.total,
+            100.0 * r.retained,
+            r.mean_abs_error
+        );
+        Ok(bytes)
+    }
+
+    pub(crate) fn volume(&self) -> Result<Volume<'_>> {
+        let l = self.loaded.as_ref().ok_or_else(|| {
+            Error::usage("a compressed .hwv volume renders only with --method wavelet")
+        })?;
+        Ok(l.volume(self.window)?.with_boundary(self.boundary))
+    }
+
+    /// Renders `scene` `repeat` times; the last frame, the sorted times and
+    /// the plan. With a `label`, a progress bar counts the tiles.
+    pub(crate) fn render(
+        &self,
+        scene: &Scene,
+        numeric: Numeric,
+        repeat: u32,
+        label: Option<&str>,
+    ) -> Result<(Rendered, Vec<f64>, Plan)> {
+        let input: Input = match (&self.coded, scene.method) {
+            (Some(bytes), Method::Wavelet) => Sparse::parse(bytes)?.into(),
+            _ => self.volume()?.into(),
+        };
+        self.render_input(scene, input, numeric, repeat, label)
+    }
+
+    /// The f64 reference ray cast through the phantom's closed form, when it
+    /// has one (`ripples`), on the sampled volume's box.
+    pub(crate) fn render_analytic(&self, scene: &Scene) -> Result<Option<Rendered>> {
+        let Some(field) = &self.analytic else {
+            return Ok(None);
+        };
+        let (r, ..) = self.render_input(
+            &reference_of(scene),
+            Input::Field(field),
+            Numeric::F64,
+            1,
+            Some("analytic reference"),
+        )?;
+        Ok(Some(r))
+    }
+
+    pub(crate) fn render_input(
+        &self,
+        scene: &Scene,
+        input: Input,
+        numeric: Numeric,
+        repeat: u32,
+        label: Option<&str>,
+    ) -> Result<(Rendered, Vec<f64>, Plan)> {
+        let sampled = self.loaded.as_ref().map(|l| (l.dims, l.spacing));
+        let (dims, spacing) = match input {
+            Input::Samples(v) => (v.dims(), v.spacing()),
+            Input::Coeffs(c) => (c.dims(), sampled.map_or([1.0; 3], |s| s.1)),
+            Input::Field(_) => {
+                sampled.ok_or_else(|| Error::usage("a field needs the box of a volume"))?
+            }
+        };
+        let plan =
+            Plan::new(scene, dims, spacing).map_err(|e| Error::usage(format!("scene: {e}")))?;
+        let rows = if self.tile_rows == 0 {
+            scene.height.div_ceil(self.threads as u32)
+        } else {
+            self.tile_rows
+        };
+        let tiles = bands(scene.width, scene.height, rows);
+        let mut times = Vec::new();
+        let mut last = None;
+        let repeat = repeat.max(1);
+        let progress = label.map(|l| Progress::new(u64::from(repeat) * tiles.len() as u64, l));
+        let on_tile = || {
+            if let Some(p) = &progress {
+                p.inc();
+            }
+        };
+        for _ in 0..repeat {
+            let r = render_as_with(numeric, &plan, input, &tiles, self.threads, &on_tile)
+                .map_err(|e| Error::usage(format!("render: {e}")))?;
+            times.push(r.time_ms);
+            last = Some(r);
+        }
+        times.sort_by(f64::total_cmp);
+        Ok((last.expect("at least one render"), times, plan))
+    }
+}
+
+/// The volume to render: a file (`--input`) or the phantom.
+pub(crate) fn load_input(a: &RenderArgs) -> Result<files::Loaded> {
+    let Some(path) = &a.input else {
+        let ph = phantom::by_name(&a.phantom)?;
+        return Ok(files::Loaded {
+            dims: ph.dims,
+            spacing: [1.0; 3],
+            data: files::Data::F32(ph.data),
+            range: (0.0, 1.0),
+            non_finite: 0,
+        });
+    };
+    let raw = match (&a.dims, &a.sample_type) {
+        (Some(d), Some(t)) => {
+            let d = parse_list::<usize>(d, 3, "--dims")?;
+            let spacing = match &a.spacing {
+                Some(s) => {
+                    let v = parse_list::<f64>(s, 3, "--spacing")?;
+                    [v[0], v[1], v[2]]
+                }
+                None => [1.0; 3],
+            };
+            Some(files::RawSpec {
+                dims: [d[0], d[1], d[2]],
+                kind: files::Kind::parse(t)?,
+                big_endian: a.big_endian,
+                spacing,
+            })
+        }
+        (None, None) => None,
+        _ => return Err(Error::usage("raw files need both --dims and --type")),
+    };
+    let v = files::load(path, raw)?;
+    if v.non_finite > 0 {
+        eprintln!(
+            "{}: {} NaN or infinite samples: NaN and -Inf render as density 0, +Inf as 1",
+            path.display(),
+            v.non_finite
+        );
+    }
+    Ok(v)
+}

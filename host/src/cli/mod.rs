@@ -1,0 +1,162 @@
+//! The `hisplat` command line: the commands (here), their arguments
+//! (`args`), a render job (`job`), scene files (`json`) and one module per
+//! command. `src/main.rs` only calls [`main`].
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use crate::error::Result;
+use crate::{files, phantom, Image};
+use args::{CompressArgs, RenderArgs, WaveletArgs};
+
+/// `println!` that stops quietly when standard output is closed (`hisplat
+/// info f | head`) instead of panicking.
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+
+mod args;
+mod compare;
+mod info;
+mod job;
+mod json;
+mod render;
+mod tradeoff;
+mod wavelet;
+
+pub use json::scene_from_json;
+
+#[derive(Parser)]
+#[command(
+    name = "hisplat",
+    version,
+    about = "High-resolution splatting volume renderer"
+)]
+pub(crate) struct Cli {
+    #[command(subcommand)]
+    pub(crate) command: Command,
+}
+
+#[derive(Subcommand)]
+pub(crate) enum Command {
+    /// Render a volume to a PNG (the built-in ripples phantom by default).
+    Render(Box<RenderArgs>),
+    /// Speed against accuracy: render the scene with every method and knob,
+    /// time each (median of --repeat, at least 3), measure the error against
+    /// the f64 reference, and write tradeoff.csv, tradeoff.svg (Pareto front
+    /// marked) and contact.png into the --output directory.
+    Tradeoff(Box<RenderArgs>),
+    /// Wavelet-transform a volume into Mallat-layout coefficients (.npy,
+    /// float64, shape (nz, ny, nx)), or back with --inverse.
+    Wavelet(WaveletArgs),
+    /// Compress a volume's wavelet coefficients into a .hwv file.
+    Compress(CompressArgs),
+    /// Compare two PNG images: mean/max absolute error and RMSE (0–255).
+    Compare {
+        /// First image.
+        a: PathBuf,
+        /// Second image.
+        b: PathBuf,
+        /// Write a contrast-enhanced difference image here (largest
+        /// difference = white).
+        #[arg(long)]
+        diff: Option<PathBuf>,
+    },
+    /// Write a built-in phantom to a volume file (.npy, .nrrd, .mhd, .nii).
+    Phantom {
+        /// ripples[:N], sphere[:N], shepp-logan[:N] or shells[:N].
+        name: String,
+        /// Output file; the extension picks the format.
+        #[arg(long, short)]
+        output: PathBuf,
+    },
+    /// Describe a volume file: dimensions, type, spacing, range, histogram,
+    /// and the buffers a render would need.
+    Info {
+        /// The volume file.
+        file: PathBuf,
+        /// Image size the buffer sizes are computed for.
+        #[arg(long, default_value = "512x512")]
+        size: String,
+    },
+    /// Put PNG images side by side (a contact sheet), in the order given;
+    /// each cell is the size of the first image.
+    Montage {
+        /// The images.
+        #[arg(required = true)]
+        images: Vec<PathBuf>,
+        /// Images per row.
+        #[arg(long, default_value_t = 4)]
+        cols: usize,
+        /// Output PNG.
+        #[arg(long, short)]
+        output: PathBuf,
+    },
+}
+
+/// Runs the command line on the process's arguments.
+pub fn main() -> ExitCode {
+    let args = match json::expand_json(std::env::args().collect()) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("hisplat: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let matches = <Cli as clap::CommandFactory>::command().get_matches_from(args);
+    let cli = match <Cli as clap::FromArgMatches>::from_arg_matches(&matches) {
+        Ok(c) => c,
+        Err(e) => e.exit(),
+    };
+    if let (Command::Render(a), Some(("render", m))) = (&cli.command, matches.subcommand()) {
+        if let Some(path) = &a.write_json {
+            let text =
+                serde_json::to_string_pretty(&json::options_json(m)).unwrap_or_default() + "\n";
+            if let Err(e) = std::fs::write(path, text) {
+                eprintln!("hisplat: {}: {e}", path.display());
+                return ExitCode::FAILURE;
+            }
+        }
+    }
+    let result = match &cli.command {
+        Command::Render(a) => render::run_render(a),
+        Command::Tradeoff(a) => tradeoff::run_tradeoff(a),
+        Command::Wavelet(a) => wavelet::run_wavelet(a),
+        Command::Compress(a) => wavelet::run_compress(a),
+        Command::Compare { a, b, diff } => compare::run_compare(a, b, diff.as_deref()),
+        Command::Info { file, size } => info::run_info(file, size),
+        Command::Montage {
+            images,
+            cols,
+            output,
+        } => images
+            .iter()
+            .map(|p| Image::read_png(p))
+            .collect::<Result<Vec<_>>>()
+            .and_then(|all| crate::tradeoff::contact_sheet(&all, *cols).write_png(output)),
+        Command::Phantom { name, output } => phantom::by_name(name).and_then(|p| {
+            files::save(output, p.dims, [1.0; 3], &p.data)?;
+            eprintln!(
+                "{}: {} {}x{}x{}",
+                output.display(),
+                name,
+                p.dims[0],
+                p.dims[1],
+                p.dims[2]
+            );
+            Ok(())
+        }),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("hisplat: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,129 @@
+//! `hisplat tradeoff`: every method and knob timed and measured.
+
+use hisplat_core::sparse::Sparse;
+use hisplat_core::{Kernel, Scene};
+
+use super::args::RenderArgs;
+use super::job::Job;
+use crate::error::{Error, Result};
+use crate::progress::Progress;
+use crate::scene::{kernel_name, reference_of};
+use crate::{compare, wavelets, Image, Numeric};
+
+pub(crate) fn run_tradeoff(a: &RenderArgs) -> Result<()> {
+    use crate::tradeoff::{contact_sheet, csv, pareto, svg, variants, Row};
+    let dir = &a.output;
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let job = Job::new(a)?;
+    // One f64 reference per kernel (docs/DESIGN.md: the same kernel).
+    let mut references: Vec<(Kernel, Image)> = Vec::new();
+    let mut reference_for = |scene: &Scene| -> Result<Image> {
+        if let Some((_, image)) = references.iter().find(|(k, _)| *k == scene.kernel) {
+            return Ok(image.clone());
+        }
+        eprintln!(
+            "reference: ray casting in f64, step 0.05, {} kernel …",
+            kernel_name(scene.kernel)
+        );
+        let (r, _, _) = job.render(&reference_of(scene), Numeric::F64, 1, Some("reference"))?;
+        references.push((scene.kernel, r.image.clone()));
+        Ok(r.image)
+    };
+    let reference = reference_for(&job.scene)?;
+    reference.write_png(&dir.join("reference.png"))?;
+    let analytic = job.render_analytic(&job.scene)?;
+    if let Some(r) = &analytic {
+        r.image.write_png(&dir.join("analytic.png"))?;
+        let e = compare(&reference, &r.image)?;
+        eprintln!(
+            "analytic reference (ray cast through the closed form): the sampled reference is {:.3} from it",
+            e.mean_abs
+        );
+    }
+    let dims = job.loaded.as_ref().map_or([0; 3], |l| l.dims);
+    let vs = variants(&job.scene, dims);
+    let (mut rows, mut images) = (Vec::new(), Vec::new());
+    let progress = Progress::new(vs.len() as u64, "tradeoff");
+    let mut coded = Vec::new(); // compressed volumes, one per coding
+    for (i, v) in vs.iter().enumerate() {
+        let repeat = a.repeat.max(3);
+        let (r, times, _) = match v.coding {
+            None => job.render(&v.scene, v.numeric, repeat, None)?,
+            Some(c) => {
+                if !coded.iter().any(|(k, _)| *k == c) {
+                    let how = wavelets::Drop::Keep(c.keep);
+                    coded.push((c, job.compress_with(c.wavelet, c.levels, how)?));
+                }
+                let bytes = &coded.iter().find(|(k, _)| *k == c).expect("just added").1;
+                let coeffs = Sparse::parse(bytes)?;
+                job.render_input(&v.scene, coeffs.into(), v.numeric, repeat, None)?
+            }
+        };
+        let reference = reference_for(&v.scene)?;
+        let e = compare(&r.image, &reference)?;
+        let t = times[times.len() / 2];
+        let analytic_mean_abs = match &analytic {
+            Some(ar) => Some(compare(&r.image, &ar.image)?.mean_abs),
+            None => None,
+        };
+        progress.inc();
+        progress.println(format!(
+            "[{:>2}/{}] {:<34} {:>9.1} ms   mean error {:.3}{}",
+            i + 1,
+            vs.len(),
+            v.label,
+            t,
+            e.mean_abs,
+            analytic_mean_abs.map_or(String::new(), |a| format!("   vs analytic {a:.3}"))
+        ));
+        rows.push(Row {
+            label: v.label.clone(),
+            time_ms: t,
+            mean_abs: e.mean_abs,
+            max_abs: e.max_abs,
+            rmse: e.rmse,
+            analytic_mean_abs,
+        });
+        images.push(r.image);
+    }
+    progress.finish();
+    let front = pareto(&rows);
+    let write = |name: &str, text: String| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).map_err(|e| Error::io(&p, e))
+    };
+    write("tradeoff.csv", csv(&rows, &front))?;
+    let title = format!(
+        "{} {}x{}, az {} el {}, {} threads",
+        a.input
+            .as_ref()
+            .map_or(a.phantom.clone(), |p| p.display().to_string()),
+        job.scene.width,
+        job.scene.height,
+        a.azimuth,
+        a.elevation,
+        job.threads
+    );
+    write("tradeoff.svg", svg(&rows, &front, &title))?;
+    crate::tradeoff::png(&rows, &front, &title).write_png(&dir.join("tradeoff.png"))?;
+    contact_sheet(&images, 4).write_png(&dir.join("contact.png"))?;
+    eprintln!("Pareto front (fastest first):");
+    let mut best: Vec<&Row> = rows
+        .iter()
+        .zip(&front)
+        .filter(|(_, f)| **f)
+        .map(|(r, _)| r)
+        .collect();
+    best.sort_by(|x, y| x.time_ms.total_cmp(&y.time_ms));
+    for r in best {
+        eprintln!(
+            "  {:<34} {:>9.1} ms   mean error {:.3}",
+            r.label, r.time_ms, r.mean_abs
+        );
+    }
+    eprintln!(
+        "wrote {}/tradeoff.csv, tradeoff.svg, tradeoff.png, contact.png (row-major in CSV order), reference.png",
+        dir.display()
+    );
+    Ok(())
+}

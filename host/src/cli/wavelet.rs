@@ -1,0 +1,53 @@
+//! `hisplat wavelet` and `hisplat compress`.
+
+use super::args::{CompressArgs, WaveletArgs};
+use crate::error::{Error, Result};
+use crate::progress::Progress;
+use crate::{npy, wavelets};
+
+pub(crate) fn run_wavelet(a: &WaveletArgs) -> Result<()> {
+    let (dims, data) = a.source.load()?;
+    let w = wavelets::parse_wavelet(&a.transform.wavelet)?;
+    let out = wavelets::transform(dims, &data, w, a.transform.levels, a.inverse)?;
+    npy::write_f64(&a.output, dims, &out)?;
+    eprintln!(
+        "{}: {}x{}x{} {}",
+        a.output.display(),
+        dims[0],
+        dims[1],
+        dims[2],
+        if a.inverse { "volume" } else { "coefficients" }
+    );
+    Ok(())
+}
+
+pub(crate) fn run_compress(a: &CompressArgs) -> Result<()> {
+    let (dims, data) = a.source.densities()?;
+    let w = wavelets::parse_wavelet(&a.transform.wavelet)?;
+    let how = match (a.threshold, a.keep) {
+        (Some(t), None) => wavelets::Drop::Threshold(t),
+        (None, Some(f)) => wavelets::Drop::Keep(f),
+        _ => return Err(Error::usage("give --threshold T or --keep FRACTION")),
+    };
+    let progress = Progress::new(wavelets::STAGES.len() as u64, "compress");
+    let (bytes, r) =
+        wavelets::compress_with(dims, &data, w, a.transform.levels, how, &|_| progress.inc())?;
+    progress.finish();
+    std::fs::write(&a.output, &bytes).map_err(|e| Error::io(&a.output, e))?;
+    eprintln!(
+        "{}: kept {} of {} ({:.2} %), {} bytes, L-inf bound {:.4}, error mean {:.2e} max {:.2e}",
+        a.output.display(),
+        r.kept,
+        r.total,
+        100.0 * r.retained,
+        r.bytes,
+        r.linf_bound,
+        r.mean_abs_error,
+        r.max_abs_error
+    );
+    if let Some(p) = &a.stats {
+        let text = serde_json::to_string_pretty(&r).map_err(Error::usage)?;
+        std::fs::write(p, text + "\n").map_err(|e| Error::io(p, e))?;
+    }
+    Ok(())
+}

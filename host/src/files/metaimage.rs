@@ -1,0 +1,71 @@
+//! MetaImage: `.mhd` (with a data file) and `.mha` (data after the header).
+
+use std::fs;
+use std::path::Path;
+
+use super::header::{fields, get, numbers, three};
+use super::{count, decode, fail, read_limited, Kind, Loaded, Res};
+use crate::error::Error;
+
+pub(super) fn read(path: &Path) -> Res<Loaded> {
+    let bytes = fs::read(path).map_err(|e| Error::io(path, e))?;
+    // A .mha holds the data after the ElementDataFile = LOCAL line.
+    let text_end = bytes
+        .windows(b"ElementDataFile".len())
+        .position(|w| w == b"ElementDataFile")
+        .and_then(|p| {
+            bytes[p..]
+                .iter()
+                .position(|&b| b == b'\n')
+                .map(|q| p + q + 1)
+        })
+        .ok_or_else(|| Error::format(path, "no ElementDataFile line (not a MetaImage header)"))?;
+    let text =
+        std::str::from_utf8(&bytes[..text_end]).or_else(|_| fail(path, "header is not text"))?;
+    let f = fields(text, "=");
+    if get(&f, "ndims") != Some("3") {
+        return fail(path, "only 3D MetaImage volumes are supported (NDims = 3)");
+    }
+    if get(&f, "compresseddata").is_some_and(|v| v.eq_ignore_ascii_case("true")) {
+        return fail(path, "compressed MetaImage data is not supported");
+    }
+    let kind = match get(&f, "elementtype").unwrap_or("") {
+        "MET_UCHAR" => Kind::U8,
+        "MET_CHAR" => Kind::I8,
+        "MET_USHORT" => Kind::U16,
+        "MET_SHORT" => Kind::I16,
+        "MET_UINT" => Kind::U32,
+        "MET_INT" => Kind::I32,
+        "MET_FLOAT" => Kind::F32,
+        "MET_DOUBLE" => Kind::F64,
+        t => {
+            return fail(
+                path,
+                format!("MetaImage ElementType `{t}` is not supported"),
+            )
+        }
+    };
+    let dims = three(
+        path,
+        "DimSize",
+        numbers::<usize>(path, "DimSize", get(&f, "dimsize").unwrap_or(""))?,
+    )?;
+    let spacing = match get(&f, "elementspacing").or_else(|| get(&f, "elementsize")) {
+        Some(s) => three(
+            path,
+            "ElementSpacing",
+            numbers::<f64>(path, "ElementSpacing", s)?,
+        )?,
+        None => [1.0; 3],
+    };
+    let big = get(&f, "binarydatabyteordermsb").or_else(|| get(&f, "elementbyteordermsb"))
+        == Some("True");
+    let n = count(path, dims)?;
+    let file = get(&f, "elementdatafile").unwrap_or("");
+    if file.eq_ignore_ascii_case("LOCAL") {
+        return decode(path, dims, spacing, kind, big, &bytes[text_end..], 1.0, 0.0);
+    }
+    let p = path.parent().unwrap_or(Path::new(".")).join(file);
+    let data = read_limited(&p, n * kind.size())?;
+    decode(&p, dims, spacing, kind, big, &data, 1.0, 0.0)
+}

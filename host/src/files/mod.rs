@@ -1,0 +1,339 @@
+//! Volume files: NumPy `.npy`, NIfTI-1 (`.nii`, `.nii.gz`, `.hdr`/`.img`),
+//! NRRD (`.nrrd`, `.nhdr`; raw or gzip), MetaImage (`.mhd`/`.mha`) and raw
+//! samples with explicit dimensions.
+//!
+//! u8 and u16 samples stay as they are (density `v/255`, `v/65535`); every
+//! other type becomes f32 (after NIfTI's `scl_slope`/`scl_inter`), with the
+//! density window taken from `--window` or the finite data range. NaN and
+//! ±Inf samples are counted and reported; the core maps NaN and -Inf to
+//! density 0 and +Inf to 1. Every rejection names the file and the reason;
+//! sizes are checked before anything is allocated.
+
+mod header;
+mod metaimage;
+mod nifti;
+mod nrrd;
+mod write;
+
+pub use write::save;
+
+use std::fs;
+use std::io::Read;
+use std::path::Path;
+
+use hisplat_core::{Samples, Volume};
+
+use crate::error::Error;
+use crate::npy;
+
+/// Most samples a volume may have (4 GiB of f32).
+pub const MAX_SAMPLES: usize = 1 << 30;
+
+/// Loaded samples.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Data {
+    /// 8-bit unsigned.
+    U8(Vec<u8>),
+    /// 16-bit unsigned.
+    U16(Vec<u16>),
+    /// Everything else, converted.
+    F32(Vec<f32>),
+}
+
+/// A volume read from a file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Loaded {
+    /// Samples along x, y, z.
+    pub dims: [usize; 3],
+    /// Spacing along x, y, z.
+    pub spacing: [f64; 3],
+    /// The samples, x fastest.
+    pub data: Data,
+    /// Smallest and largest finite value (f32 data) or the type's range.
+    pub range: (f32, f32),
+    /// NaN and infinite samples found.
+    pub non_finite: usize,
+}
+
+impl Loaded {
+    /// The core's view of the samples: u8 and u16 normalised by their type,
+    /// f32 by `window` (default: the data range).
+    pub fn volume(&self, window: Option<(f32, f32)>) -> Res<Volume<'_>> {
+        let samples = match &self.data {
+            Data::U8(v) => Samples::U8(v),
+            Data::U16(v) => Samples::U16(v),
+            Data::F32(v) => Samples::F32(v),
+        };
+        let mut vol = Volume::new(samples, self.dims).and_then(|v| v.with_spacing(self.spacing))?;
+        if matches!(self.data, Data::F32(_)) {
+            let (lo, hi) = window.unwrap_or(self.range);
+            let (lo, hi) = if hi > lo { (lo, hi) } else { (lo, lo + 1.0) };
+            vol = vol
+                .with_window(lo, hi)
+                .map_err(|e| Error::usage(format!("--window: {e}")))?;
+        }
+        Ok(vol)
+    }
+
+    /// Every sample's normalised density (see [`Loaded::volume`]), x fastest.
+    pub fn densities(&self, window: Option<(f32, f32)>) -> Res<Vec<f64>> {
+        let vol = self.volume(window)?;
+        Ok((0..self.dims.iter().product())
+            .map(|i| vol.density_f64(i))
+            .collect())
+    }
+}
+
+/// Sample types of raw and header-described data.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// u8
+    U8,
+    /// i8
+    I8,
+    /// u16
+    U16,
+    /// i16
+    I16,
+    /// u32
+    U32,
+    /// i32
+    I32,
+    /// f32
+    F32,
+    /// f64
+    F64,
+}
+
+impl Kind {
+    /// Bytes per sample.
+    pub fn size(self) -> usize {
+        match self {
+            Kind::U8 | Kind::I8 => 1,
+            Kind::U16 | Kind::I16 => 2,
+            Kind::U32 | Kind::I32 | Kind::F32 => 4,
+            Kind::F64 => 8,
+        }
+    }
+
+    /// From a CLI name (`u8`, `i16`, `f32`, …).
+    pub fn parse(s: &str) -> Res<Kind> {
+        Ok(match s {
+            "u8" | "uint8" => Kind::U8,
+            "i8" | "int8" => Kind::I8,
+            "u16" | "uint16" => Kind::U16,
+            "i16" | "int16" => Kind::I16,
+            "u32" | "uint32" => Kind::U32,
+            "i32" | "int32" => Kind::I32,
+            "f32" | "float32" | "float" => Kind::F32,
+            "f64" | "float64" | "double" => Kind::F64,
+            _ => {
+                return Err(Error::usage(format!(
+                    "unknown sample type `{s}` (u8, i8, u16, i16, u32, i32, f32, f64)"
+                )))
+            }
+        })
+    }
+}
+
+/// How to read a raw file.
+#[derive(Clone, Copy, Debug)]
+pub struct RawSpec {
+    /// Samples along x, y, z.
+    pub dims: [usize; 3],
+    /// Sample type.
+    pub kind: Kind,
+    /// Big-endian samples.
+    pub big_endian: bool,
+    /// Spacing.
+    pub spacing: [f64; 3],
+}
+
+type Res<T> = crate::error::Result<T>;
+
+fn fail<T>(path: &Path, why: impl std::fmt::Display) -> Res<T> {
+    Err(Error::format(path, why))
+}
+
+/// Checked sample count within [`MAX_SAMPLES`].
+fn count(path: &Path, dims: [usize; 3]) -> Res<usize> {
+    if dims.contains(&0) {
+        return fail(path, format!("dimension of zero in {dims:?}"));
+    }
+    match dims.iter().try_fold(1usize, |a, &d| a.checked_mul(d)) {
+        Some(n) if n <= MAX_SAMPLES => Ok(n),
+        _ => fail(
+            path,
+            format!("dimensions {dims:?} exceed the limit of {MAX_SAMPLES} samples"),
+        ),
+    }
+}
+
+/// Reads a volume; `raw` describes headerless files.
+pub fn load(path: &Path, raw: Option<RawSpec>) -> Res<Loaded> {
+    let name = path.to_string_lossy().to_lowercase();
+    if let Some(spec) = raw {
+        let n = count(path, spec.dims)?;
+        let bytes = read_limited(path, n * spec.kind.size())?;
+        return decode(
+            path,
+            spec.dims,
+            spec.spacing,
+            spec.kind,
+            spec.big_endian,
+            &bytes,
+            1.0,
+            0.0,
+        );
+    }
+    if name.ends_with(".npy") {
+        let (dims, v) = npy::read_f64(path)?;
+        count(path, dims)?;
+        return Ok(finish(
+            dims,
+            [1.0; 3],
+            Data::F32(v.iter().map(|&x| x as f32).collect()),
+        ));
+    }
+    if name.ends_with(".nii") || name.ends_with(".nii.gz") || name.ends_with(".hdr") {
+        return nifti::read(path);
+    }
+    if name.ends_with(".nrrd") || name.ends_with(".nhdr") {
+        return nrrd::read(path);
+    }
+    if name.ends_with(".mhd") || name.ends_with(".mha") {
+        return metaimage::read(path);
+    }
+    fail(
+        path,
+        "unknown format (known: .npy, .nii, .nii.gz, .hdr/.img, .nrrd, .nhdr, .mhd, .mha; raw files need --dims and --type)",
+    )
+}
+
+/// Reads exactly `len` bytes of a file (refusing a shorter or longer one).
+pub(crate) fn read_limited(path: &Path, len: usize) -> Res<Vec<u8>> {
+    let meta = fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    if meta.len() != len as u64 {
+        return fail(
+            path,
+            format!(
+                "{} bytes, but the dimensions and type need {len}",
+                meta.len()
+            ),
+        );
+    }
+    fs::read(path).map_err(|e| Error::io(path, e))
+}
+
+/// Reads `len` bytes from `r` (a decompressor), refusing more or fewer:
+/// a damaged or oversized stream cannot allocate beyond `len`.
+fn read_exact_stream(path: &Path, mut r: impl Read, len: usize) -> Res<Vec<u8>> {
+    let mut out = vec![0u8; len];
+    r.read_exact(&mut out).or_else(|e| {
+        fail(
+            path,
+            format!("compressed data ended early or is damaged ({e})"),
+        )
+    })?;
+    let mut probe = [0u8; 1];
+    match r.read(&mut probe) {
+        Ok(0) => Ok(out),
+        Ok(_) => fail(path, "more data than the header describes"),
+        Err(e) => fail(path, format!("damaged compressed data ({e})")),
+    }
+}
+
+fn finish(dims: [usize; 3], spacing: [f64; 3], data: Data) -> Loaded {
+    let (range, non_finite) = match &data {
+        Data::U8(_) => ((0.0, 255.0), 0),
+        Data::U16(_) => ((0.0, 65535.0), 0),
+        Data::F32(v) => {
+            let (mut lo, mut hi, mut bad) = (f32::INFINITY, f32::NEG_INFINITY, 0);
+            for &x in v {
+                if x.is_finite() {
+                    lo = lo.min(x);
+                    hi = hi.max(x);
+                } else {
+                    bad += 1;
+                }
+            }
+            if lo > hi {
+                (lo, hi) = (0.0, 1.0);
+            }
+            ((lo, hi), bad)
+        }
+    };
+    Loaded {
+        dims,
+        spacing,
+        data,
+        range,
+        non_finite,
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn decode(
+    path: &Path,
+    dims: [usize; 3],
+    spacing: [f64; 3],
+    kind: Kind,
+    big: bool,
+    bytes: &[u8],
+    slope: f64,
+    inter: f64,
+) -> Res<Loaded> {
+    let n = count(path, dims)?;
+    // Every format's data must be exactly what its header describes.
+    if bytes.len() != n * kind.size() {
+        return fail(
+            path,
+            format!(
+                "{} data bytes, but {dims:?} samples of {kind:?} need {}",
+                bytes.len(),
+                n * kind.size()
+            ),
+        );
+    }
+    if spacing.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+        return fail(path, format!("spacing {spacing:?} is not positive"));
+    }
+    let word = |c: &[u8]| -> u64 {
+        let mut v = 0u64;
+        if big {
+            for &x in c {
+                v = v << 8 | x as u64;
+            }
+        } else {
+            for &x in c.iter().rev() {
+                v = v << 8 | x as u64;
+            }
+        }
+        v
+    };
+    let scaled = slope != 1.0 || inter != 0.0;
+    let data = match kind {
+        Kind::U8 if !scaled => Data::U8(bytes.to_vec()),
+        Kind::U16 if !scaled => Data::U16(bytes.chunks_exact(2).map(|c| word(c) as u16).collect()),
+        _ => Data::F32(
+            bytes
+                .chunks_exact(kind.size())
+                .map(|c| {
+                    let w = word(c);
+                    let v = match kind {
+                        Kind::U8 => w as f64,
+                        Kind::I8 => w as u8 as i8 as f64,
+                        Kind::U16 => w as f64,
+                        Kind::I16 => w as u16 as i16 as f64,
+                        Kind::U32 => w as f64,
+                        Kind::I32 => w as u32 as i32 as f64,
+                        Kind::F32 => f32::from_bits(w as u32) as f64,
+                        Kind::F64 => f64::from_bits(w),
+                    };
+                    (v * slope + inter) as f32
+                })
+                .collect(),
+        ),
+    };
+    Ok(finish(dims, spacing, data))
+}

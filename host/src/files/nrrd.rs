@@ -1,0 +1,90 @@
+//! NRRD: `.nrrd` (attached) and `.nhdr` (detached), raw or gzip.
+
+use std::fs;
+use std::path::Path;
+
+use super::header::{fields, get, numbers, three};
+use super::{count, decode, fail, read_exact_stream, Kind, Loaded, Res};
+use crate::error::Error;
+
+pub(super) fn read(path: &Path) -> Res<Loaded> {
+    let bytes = fs::read(path).map_err(|e| Error::io(path, e))?;
+    if !bytes.starts_with(b"NRRD000") {
+        return fail(path, "not an NRRD file (magic)");
+    }
+    // The header ends at the first empty line.
+    let end = bytes
+        .windows(2)
+        .position(|w| w == b"\n\n")
+        .map(|p| p + 2)
+        .or_else(|| {
+            bytes
+                .windows(4)
+                .position(|w| w == b"\r\n\r\n")
+                .map(|p| p + 4)
+        });
+    let (head_len, attached) = match end {
+        Some(e) => (e, true),
+        None if path.to_string_lossy().to_lowercase().ends_with(".nhdr") => (bytes.len(), false),
+        None => return fail(path, "header has no blank line before the data"),
+    };
+    let text =
+        std::str::from_utf8(&bytes[..head_len]).or_else(|_| fail(path, "header is not text"))?;
+    let f = fields(text, ":");
+    let kind = match get(&f, "type").unwrap_or("") {
+        "uchar" | "unsigned char" | "uint8" | "uint8_t" => Kind::U8,
+        "signed char" | "int8" | "int8_t" => Kind::I8,
+        "ushort" | "unsigned short" | "uint16" | "uint16_t" => Kind::U16,
+        "short" | "signed short" | "int16" | "int16_t" => Kind::I16,
+        "uint" | "unsigned int" | "uint32" | "uint32_t" => Kind::U32,
+        "int" | "signed int" | "int32" | "int32_t" => Kind::I32,
+        "float" => Kind::F32,
+        "double" => Kind::F64,
+        t => return fail(path, format!("NRRD type `{t}` is not supported")),
+    };
+    if get(&f, "dimension") != Some("3") {
+        return fail(path, "only 3D NRRD volumes are supported (dimension: 3)");
+    }
+    let dims = three(
+        path,
+        "sizes",
+        numbers::<usize>(path, "sizes", get(&f, "sizes").unwrap_or(""))?,
+    )?;
+    let spacing = if let Some(s) = get(&f, "spacings") {
+        three(path, "spacings", numbers::<f64>(path, "spacings", s)?)?
+    } else if let Some(d) = get(&f, "space directions") {
+        let v = numbers::<f64>(path, "space directions", d)?;
+        if v.len() != 9 {
+            return fail(path, "`space directions` needs three 3-vectors");
+        }
+        core::array::from_fn(|a| {
+            (v[3 * a] * v[3 * a] + v[3 * a + 1] * v[3 * a + 1] + v[3 * a + 2] * v[3 * a + 2]).sqrt()
+        })
+    } else {
+        [1.0; 3]
+    };
+    let big = get(&f, "endian") == Some("big");
+    let n = count(path, dims)?;
+    let need = n * kind.size();
+    let raw_data = match get(&f, "data file").or_else(|| get(&f, "datafile")) {
+        Some(file) => {
+            let p = path.parent().unwrap_or(Path::new(".")).join(file);
+            fs::read(&p).map_err(|e| Error::io(&p, e))?
+        }
+        None if attached => bytes[head_len..].to_vec(),
+        None => return fail(path, "detached header without `data file`"),
+    };
+    let data = match get(&f, "encoding").unwrap_or("raw") {
+        "raw" => raw_data,
+        "gzip" | "gz" => {
+            read_exact_stream(path, flate2::read::GzDecoder::new(&raw_data[..]), need)?
+        }
+        e => {
+            return fail(
+                path,
+                format!("NRRD encoding `{e}` is not supported (raw, gzip)"),
+            )
+        }
+    };
+    decode(path, dims, spacing, kind, big, &data, 1.0, 0.0)
+}
