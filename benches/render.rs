@@ -69,11 +69,11 @@ fn benches(c: &mut Criterion) {
     let ripples = phantom::ripples(41);
     let vol = Volume::new(Samples::F32(&ripples.data), ripples.dims).unwrap();
     let methods = [
-        ("raycast", Method::Raycast),
-        ("standard", Method::Standard),
+        ("raycast", Method::RAYCAST),
+        ("standard", Method::STANDARD),
         ("fast", Method::Fast),
         ("complete", Method::Complete),
-        ("intermediate", Method::Intermediate),
+        ("intermediate", Method::INTERMEDIATE),
     ];
     for (name, m) in methods {
         for (kname, k) in [("tent", Kernel::Tent), ("cubic", Kernel::Cubic)] {

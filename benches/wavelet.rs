@@ -76,9 +76,8 @@ fn splatting(c: &mut Criterion) {
         let coeffs = Sparse::parse(&bytes).unwrap();
         for (name, splat) in [("separable", Splat::Separable), ("direct", Splat::PerVoxel)] {
             let mut s = base.clone();
-            s.method = Method::Wavelet;
+            s.method = Method::Wavelet(Levels::all(Wavelet::BSpline2, 3));
             s.splat = splat;
-            s.wavelet = Some(Levels::all(Wavelet::BSpline2, 3));
             let plan = Plan::new(&s, p.dims, [1.0; 3]).unwrap();
             let m = plan.memory(256, 256).unwrap();
             let (mut tables, mut work) = (vec![0f32; m.tables()], vec![0f32; m.work()]);

@@ -20,7 +20,7 @@ fn errors(az: f64, el: f64) -> (f64, f64, f64) {
     let reference = render_phantom::<f64>(&reference_of(&scene(Method::Complete, az, el)), &ph);
     let err = |m| error(&render_phantom::<f32>(&scene(m, az, el), &ph), &reference).mean_abs;
     let e = (
-        err(Method::Standard),
+        err(Method::STANDARD),
         err(Method::Fast),
         err(Method::Complete),
     );
@@ -77,7 +77,11 @@ fn fixed_point_tracks_f32() {
 #[test]
 fn per_voxel_and_separable_splatting_agree_to_rounding() {
     let ph = ripples(41);
-    for method in [Method::Fast, Method::Complete, Method::Intermediate] {
+    for method in [
+        Method::Fast,
+        Method::Complete,
+        Method::Intermediate { slices: 2 },
+    ] {
         for kernel in [
             Kernel::Tent,
             Kernel::Cubic,
@@ -86,7 +90,6 @@ fn per_voxel_and_separable_splatting_agree_to_rounding() {
         ] {
             let mut s = scene(method, 20.0, 35.0);
             s.kernel = kernel;
-            s.slices = 2;
             let sep = render_phantom::<f32>(&s, &ph);
             s.splat = Splat::PerVoxel;
             let pv = render_phantom::<f32>(&s, &ph);
@@ -113,7 +116,7 @@ fn tent_at_one_sample_per_voxel_splats_the_same_bits_both_ways() {
         assert!(sep.stats.splats > 0);
     }
     let ph = ripples(24);
-    for method in [Method::Fast, Method::Complete, Method::Intermediate] {
+    for method in [Method::Fast, Method::Complete, Method::INTERMEDIATE] {
         for (az, el) in [(20.0, 35.0), (0.0, 0.0), (100.0, -60.0)] {
             let mut s = scene(method, az, el);
             s.sheet_res = 1;

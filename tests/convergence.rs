@@ -16,10 +16,8 @@ fn raycast_and_intermediate_converge_together() {
     };
     let mut last = f64::INFINITY;
     for (l, m) in [(1.0, 1), (0.5, 2), (0.25, 4), (0.125, 8)] {
-        let mut rc = scene(Method::Raycast);
-        rc.step = l;
-        let mut im = scene(Method::Intermediate);
-        im.slices = m;
+        let rc = scene(Method::Raycast { step: l });
+        let im = scene(Method::Intermediate { slices: m });
         let d = error(
             &render_phantom::<f32>(&rc, &ph),
             &render_phantom::<f32>(&im, &ph),
@@ -45,7 +43,7 @@ fn raycast_and_intermediate_converge_together() {
 #[test]
 fn shaded_intermediate_converges_on_sharp_structure() {
     let ph = hisplat_host::phantom::shells(48);
-    let mut scene = hisplat_host::scene::ripples_scene(Method::Raycast, 64, 64);
+    let mut scene = hisplat_host::scene::ripples_scene(Method::RAYCAST, 64, 64);
     scene.camera.azimuth = 30.0;
     scene.camera.elevation = 30.0;
     let reference = render_phantom::<f64>(&hisplat_host::scene::reference_of(&scene), &ph);
@@ -53,8 +51,7 @@ fn shaded_intermediate_converges_on_sharp_structure() {
         .iter()
         .map(|&m| {
             let mut s = scene.clone();
-            s.method = Method::Intermediate;
-            s.slices = m;
+            s.method = Method::Intermediate { slices: m };
             error(&render_phantom::<f32>(&s, &ph), &reference).mean_abs
         })
         .collect();

@@ -60,8 +60,7 @@ fn a_field_that_interpolates_the_samples_renders_like_them() {
     let ph = phantom::ripples(17);
     let vol = Volume::new(Samples::F32(&ph.data), ph.dims).unwrap();
     for view in [(10.0, 5.0, 1.3), (30.0, 30.0, 1.3)] {
-        let mut scene = smooth_scene(Method::Raycast, 48, 48, view);
-        scene.step = 0.25;
+        let scene = smooth_scene(Method::Raycast { step: 0.25 }, 48, 48, view);
         let plan = Plan::new(&scene, ph.dims, [1.0; 3]).unwrap();
         let sampled = render::<f64>(&plan, vol, &bands(48, 48, 16), THREADS).unwrap();
         let field = Trilinear {
@@ -89,8 +88,12 @@ fn sampled_references_converge_to_the_analytic_one() {
             .unwrap()
             .with_spacing([h; 3])
             .unwrap();
-        let mut scene = smooth_scene(Method::Raycast, 64, 64, (30.0, 30.0, 1.3));
-        scene.step = 0.25 * h;
+        let scene = smooth_scene(
+            Method::Raycast { step: 0.25 * h },
+            64,
+            64,
+            (30.0, 30.0, 1.3),
+        );
         let plan = Plan::new(&scene, ph.dims, [h; 3]).unwrap();
         let sampled = render::<f64>(&plan, vol, &bands(64, 64, 16), THREADS).unwrap();
         let analytic = cast(&scene, ph.dims, [h; 3], &RipplesField { n });
@@ -139,8 +142,7 @@ impl Field for Wild {
 
 #[test]
 fn wild_fields_follow_the_volume_rule() {
-    let mut scene = smooth_scene(Method::Raycast, 16, 16, (30.0, 30.0, 1.3));
-    scene.step = 0.5;
+    let scene = smooth_scene(Method::Raycast { step: 0.5 }, 16, 16, (30.0, 30.0, 1.3));
     let wild = cast(&scene, [9; 3], [1.0; 3], &Wild { tame: false });
     let tame = cast(&scene, [9; 3], [1.0; 3], &Wild { tame: true });
     assert!(wild

@@ -35,7 +35,7 @@ fn render<N: Num>(name: &str) -> String {
 fn render_image<N: Num>(label: &str, scene: &Scene) -> (String, Vec<u8>) {
     let volume = ripples();
     let vol = Volume::new(Samples::U8(&volume), [scenes::N; 3]).unwrap();
-    let wavelet = scene.method == Method::Wavelet;
+    let wavelet = matches!(scene.method, Method::Wavelet(_));
     let plan = Plan::new(scene, vol.dims(), vol.spacing()).unwrap();
     let m = plan.memory(scenes::TILE[0], scenes::TILE[1]).unwrap();
     let mut tables = vec![N::ZERO; m.tables()];

@@ -28,11 +28,11 @@ const METHODS: [(Method, &str, f64); 5] = [
     // (method, name, bound on the mean error against the f64 reference:
     // the largest error measured over the method's 36 scenes when the
     // goldens were recorded, plus about 30 %)
-    (Method::Raycast, "raycast", 0.5),           // measured 0.31
-    (Method::Standard, "standard", 24.0),        // 18.5 (axis view, shaded)
-    (Method::Fast, "fast", 6.0),                 // 4.70
-    (Method::Complete, "complete", 6.0),         // 4.69
-    (Method::Intermediate, "intermediate", 2.5), // 1.87
+    (Method::Raycast { step: 0.5 }, "raycast", 0.5), // measured 0.31
+    (Method::STANDARD, "standard", 24.0),            // 18.5 (axis view, shaded)
+    (Method::Fast, "fast", 6.0),                     // 4.70
+    (Method::Complete, "complete", 6.0),             // 4.69
+    (Method::Intermediate { slices: 2 }, "intermediate", 2.5), // 1.87
 ];
 
 fn fnv1a(bytes: &[u8]) -> u32 {
@@ -89,8 +89,6 @@ fn golden_scene(method: Method, az: f64, el: f64, mode: &str) -> Scene {
         elevation: el,
         zoom: 1.3,
     };
-    s.step = 0.5;
-    s.slices = 2;
     match mode {
         "unshaded" => s.shading = None,
         "xray" => s.absorption_only = true,
@@ -123,8 +121,8 @@ fn wavelet_goldens(goldens: &mut Goldens) {
     let bound = 5.3;
     for (view, az, el) in VIEWS {
         for mode in ["shaded", "unshaded", "xray"] {
-            let mut s = golden_scene(Method::Wavelet, az, el, mode);
-            s.wavelet = Some(Levels::all(Wavelet::BSpline2, 2));
+            let lv = Levels::all(Wavelet::BSpline2, 2);
+            let s = golden_scene(Method::Wavelet(lv), az, el, mode);
             let reference = render_tiles::<f64>(&reference_of(&s), vol, &[full_frame(&s)]);
             for numeric in ["f32", "fixed"] {
                 let r = if numeric == "f32" {

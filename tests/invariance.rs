@@ -43,8 +43,7 @@ fn assert_mirrored(
     (el, zoom): (f64, f64),
 ) {
     for method in METHODS {
-        let mut s = smooth_scene(method, w, h, (az, el, zoom));
-        s.step = 0.25;
+        let mut s = smooth_scene(tuned(method, 0.25, 4), w, h, (az, el, zoom));
         let a = render(&s, data, n, 1.0);
         s.camera.azimuth = other_az;
         let b = render(&s, other, n, 1.0);
@@ -53,7 +52,7 @@ fn assert_mirrored(
             (w as usize - 1 - x) + w as usize * y
         });
         eprintln!("{method:?}: {d:e}");
-        let bound = if method == Method::Raycast {
+        let bound = if matches!(method, Method::Raycast { .. }) {
             1e-9
         } else {
             1e-5
@@ -131,12 +130,12 @@ fn halving_spacing_and_doubling_extinction_changes_nothing() {
             "0,0.2,0.3,0.8,0;0.45,0.2,0.3,0.8,0;0.45,1,0.7,0.3,0.3;0.6,1,0.7,0.3,0.3;0.6,0,0,0,0",
         )
         .unwrap();
-        s.step = 0.25;
+        s.method = tuned(method, 0.25, 4);
         s.shading = None;
         let a = render(&s, &ph.data, n, 1.0);
         let mut t = s.clone();
         t.transfer = scaled_tf(&s.transfer, 2.0);
-        t.step = 0.125; // the same number of samples per ray
+        t.method = tuned(method, 0.125, 4); // the same number of samples per ray
         let b = render(&t, &ph.data, n, 0.5);
         // alpha is stored as f32 in the control points: ~1e-7 relative.
         let d = pixel_diff(&a, &b, |i| i);

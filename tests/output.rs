@@ -119,7 +119,7 @@ fn counters_follow_the_thesis_definitions() {
     s.method = Method::Complete;
     assert_eq!(run(&s).splats, (n * n * (3 * (n - 2) + 4)) as u64);
     // Ray casting counts samples instead.
-    s.method = Method::Raycast;
+    s.method = Method::RAYCAST;
     let rc = run(&s);
     assert_eq!((rc.splats, rc.sheet_samples), (0, 0));
     assert!(rc.ray_samples > 0);

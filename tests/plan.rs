@@ -1,6 +1,8 @@
 //! The plan asks for exactly what a scene uses, refuses bad input with typed
 //! errors, and no input makes the core panic.
 
+mod common;
+
 use hisplat_core::*;
 use hisplat_host::scene::ripples_scene;
 
@@ -55,12 +57,12 @@ fn a_scene_pays_only_for_what_it_uses() {
     let m = plan(&s).memory(64, 8).unwrap();
     assert!(m.classified > 0 && m.gradients == 0);
 
-    s.method = Method::Raycast;
+    s.method = Method::RAYCAST;
     let rc = plan(&s).memory(64, 8).unwrap();
     assert_eq!(rc.work(), 0, "ray casting needs no tile memory");
     assert_eq!(rc.footprint, 0);
 
-    s.method = Method::Standard;
+    s.method = Method::STANDARD;
     assert!(Plan::new(&s, [16; 3], [1.0; 3]).is_ok());
     let st = plan(&s).memory(64, 8).unwrap();
     assert!(st.footprint > 0 && st.sheets == 0 && st.view_sheet == 64 * 8 * 4);
@@ -116,7 +118,7 @@ fn buffers_that_are_too_small_say_how_much_is_needed() {
 
 #[test]
 fn bad_scenes_are_refused_with_a_reason() {
-    let base = ripples_scene(Method::Raycast, 16, 16);
+    let base = ripples_scene(Method::RAYCAST, 16, 16);
     let dims = [8usize; 3];
     let bad = |f: &dyn Fn(&mut Scene), dims: [usize; 3], spacing: [f64; 3]| {
         let mut s = base.clone();
@@ -129,43 +131,55 @@ fn bad_scenes_are_refused_with_a_reason() {
     assert_eq!(bad(&|s| s.width = 1 << 20, dims, [1.0; 3]), Error::TooLarge);
     assert!(matches!(
         bad(&|_| {}, dims, [1.0, f64::NAN, 1.0]),
-        Error::BadParameter(_)
+        Error::OutOfRange(Parameter::Spacing)
     ));
     assert!(matches!(
-        bad(&|s| s.step = 0.0, dims, [1.0; 3]),
-        Error::BadParameter(_)
+        bad(
+            &|s| s.method = Method::Raycast { step: 0.0 },
+            dims,
+            [1.0; 3]
+        ),
+        Error::OutOfRange(Parameter::Step)
     ));
     assert!(matches!(
-        bad(&|s| s.step = 1e-12, dims, [1.0; 3]),
-        Error::BadParameter(_)
+        bad(
+            &|s| s.method = Method::Raycast { step: 1e-12 },
+            dims,
+            [1.0; 3]
+        ),
+        Error::OutOfRange(Parameter::Step)
     ));
     assert!(matches!(
         bad(&|s| s.camera.zoom = f64::INFINITY, dims, [1.0; 3]),
-        Error::BadParameter(_)
+        Error::OutOfRange(Parameter::Zoom)
     ));
     assert!(matches!(
         bad(&|s| s.camera.elevation = 120.0, dims, [1.0; 3]),
-        Error::BadParameter(_)
+        Error::OutOfRange(Parameter::Elevation)
     ));
     assert!(matches!(
         bad(&|s| s.camera.azimuth = f64::NAN, dims, [1.0; 3]),
-        Error::BadParameter(_)
+        Error::OutOfRange(Parameter::Azimuth)
     ));
     assert!(matches!(
         bad(&|s| s.lut_len = 1, dims, [1.0; 3]),
-        Error::BadParameter(_)
+        Error::OutOfRange(Parameter::LutLen)
     ));
     assert!(matches!(
-        bad(&|s| s.slices = 0, dims, [1.0; 3]),
-        Error::BadParameter(_)
+        bad(
+            &|s| s.method = Method::Intermediate { slices: 0 },
+            dims,
+            [1.0; 3]
+        ),
+        Error::OutOfRange(Parameter::Slices)
     ));
     assert!(matches!(
         bad(&|s| s.sheet_res = 1000, dims, [1.0; 3]),
-        Error::BadParameter(_)
+        Error::OutOfRange(Parameter::SheetRes)
     ));
     assert!(matches!(
         bad(&|s| s.early_termination = 1.5, dims, [1.0; 3]),
-        Error::BadParameter(_)
+        Error::OutOfRange(Parameter::EarlyTermination)
     ));
     assert!(matches!(
         bad(
@@ -176,12 +190,12 @@ fn bad_scenes_are_refused_with_a_reason() {
             dims,
             [1.0; 3]
         ),
-        Error::BadParameter(_)
+        Error::OutOfRange(Parameter::KernelRadius)
     ));
     assert!(matches!(
         bad(
             &|s| {
-                s.method = Method::Standard;
+                s.method = Method::STANDARD;
                 s.splat = Splat::Separable
             },
             dims,
@@ -284,8 +298,9 @@ fn odd_volumes_views_and_sizes_never_panic_and_stay_in_range() {
             zoom: g.pick(&[1e-3, 0.5, 1.0, 7.0, 1e3]),
         };
         s.sheet_res = g.pick(&[0, 1, 3, 9]);
-        s.slices = g.pick(&[1, 3]);
-        s.step = g.pick(&[0.3, 1.0, 5.0]);
+        let slices = g.pick(&[1, 3]);
+        let step = g.pick(&[0.3, 1.0, 5.0]);
+        s.method = common::tuned(s.method, step, slices);
         s.shading = if g.next().is_multiple_of(2) {
             None
         } else {
@@ -293,7 +308,7 @@ fn odd_volumes_views_and_sizes_never_panic_and_stay_in_range() {
         };
         s.absorption_only = g.next().is_multiple_of(4);
         s.classify = g.pick(&[Classify::Pixel, Classify::Sheet]);
-        if method != Method::Standard {
+        if !matches!(method, Method::Standard { .. }) {
             s.splat = g.pick(&[Splat::PerVoxel, Splat::Separable]);
         }
         s.early_termination = g.pick(&[0.0, 0.01]);

@@ -177,8 +177,8 @@ proptest! {
         // sample composited (planes; M = 4 per slice for intermediate; one
         // per step for ray casting), no drift beyond that.
         let planes = match METHODS[m] {
-            Method::Intermediate => 4 * n,
-            Method::Raycast => ((n - 1) as f64 / s.step).ceil() as usize + 1,
+            Method::Intermediate { slices } => slices as usize * n,
+            Method::Raycast { step } => ((n - 1) as f64 / step).ceil() as usize + 1,
             _ => n,
         };
         let tol = if fixed { planes as f64 * 2f64.powi(-16) + 1e-4 } else { 1e-3 * want + 1e-6 };
@@ -219,14 +219,13 @@ fn fixed_point_saturates_counted_and_sensible() {
         .with_spacing([1e5; 3])
         .unwrap();
     let mut s = scene(
-        Method::Raycast,
+        Method::Raycast { step: 5e4 },
         16,
         16,
         Camera::default(),
         tf(0.5, [0.9, 0.5, 0.2]),
     );
     s.camera.azimuth = 20.0;
-    s.step = 5e4;
     s.shading = None;
     let plan = Plan::new(&s, vol.dims(), vol.spacing()).unwrap();
     let stats_and_image = |fixed: bool| {

@@ -78,21 +78,19 @@ fn tiles_and_threads_do_not_change_a_bit() {
     let vol = Volume::new(Samples::F32(&ph.data), ph.dims).unwrap();
     for method in METHODS {
         for variant in 0..5 {
-            let mut s = ripples_scene(method, 29, 23);
+            let mut s = ripples_scene(tuned(method, 0.7, 2), 29, 23);
             s.camera = Camera {
                 azimuth: 33.0,
                 elevation: -21.0,
                 zoom: 1.4,
             };
-            s.step = 0.7;
-            s.slices = 2;
             match variant {
                 0 => {}
                 1 => s.shading = None,
                 2 => s.absorption_only = true,
                 3 if matches!(
                     method,
-                    Method::Fast | Method::Complete | Method::Intermediate
+                    Method::Fast | Method::Complete | Method::Intermediate { .. }
                 ) =>
                 {
                     s.preintegration = Some(33);
@@ -100,7 +98,7 @@ fn tiles_and_threads_do_not_change_a_bit() {
                 3 => continue,
                 _ => {
                     s.classify = Classify::Sheet;
-                    if method != Method::Standard {
+                    if !matches!(method, Method::Standard { .. }) {
                         s.splat = Splat::PerVoxel;
                     }
                 }

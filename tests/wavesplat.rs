@@ -32,8 +32,7 @@ fn scene(method: Method, kernel: Kernel, view: (f64, f64, f64)) -> Scene {
 fn wavelet_render<N: Num>(s: &Scene, bytes: &[u8], lv: Levels, tiles: u32) -> Rendered {
     let c = Sparse::parse(bytes).unwrap();
     let mut s = s.clone();
-    s.method = Method::Wavelet;
-    s.wavelet = Some(lv);
+    s.method = Method::Wavelet(lv);
     let plan = Plan::new(&s, c.dims(), [1.0; 3]).unwrap();
     render::<N>(&plan, c, &bands(s.width, s.height, tiles), THREADS).unwrap()
 }
@@ -137,7 +136,7 @@ fn every_family_and_kernel_on_non_cubic_volumes_equals_complete() {
 fn tiles_threads_and_paths_agree() {
     let (_, bytes) = coded(Wavelet::BSpline4, 3, Drop::Keep(0.05));
     let lv = Levels::all(Wavelet::BSpline4, 3);
-    let mut s = scene(Method::Wavelet, Kernel::Cubic, (30.0, 20.0, 1.3));
+    let mut s = scene(Method::Wavelet(lv), Kernel::Cubic, (30.0, 20.0, 1.3));
     s.shading = Some(Default::default());
     for splat in [Splat::Separable, Splat::PerVoxel] {
         s.splat = splat;
@@ -213,7 +212,11 @@ fn levels_of_detail_and_bands_equal_renders_of_the_kept_coefficients() {
     let w = Wavelet::BSpline3;
     let (_, c) = mallat(dims, w, 3);
     let bytes = encoded(&c, dims, w, 3);
-    let mut s = scene(Method::Wavelet, Kernel::Quadratic, (25.0, 15.0, 1.0));
+    let mut s = scene(
+        Method::Wavelet(Levels::all(w, 3)),
+        Kernel::Quadratic,
+        (25.0, 15.0, 1.0),
+    );
     for splat in [Splat::Separable, Splat::PerVoxel] {
         s.splat = splat;
         for drop in 1..=3 {
@@ -258,7 +261,7 @@ fn levels_of_detail_and_bands_equal_renders_of_the_kept_coefficients() {
         },
         Levels::all(w, 6),
     ] {
-        s.wavelet = Some(lv);
+        s.method = Method::Wavelet(lv);
         assert!(Plan::new(&s, dims, [1.0; 3]).is_err(), "{lv:?}");
     }
 }

@@ -15,6 +15,124 @@ pub enum Buffer {
     Work,
 }
 
+/// A parameter that has a range (see [`Error::OutOfRange`]).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Parameter {
+    /// A volume's spacing.
+    Spacing,
+    /// The camera's zoom (or the pixel size it gives).
+    Zoom,
+    /// The camera's azimuth.
+    Azimuth,
+    /// The camera's elevation.
+    Elevation,
+    /// Ray casting's step.
+    Step,
+    /// Intermediate planes per slice.
+    Slices,
+    /// Sheet samples per voxel.
+    SheetRes,
+    /// Rows of the transfer-function table.
+    LutLen,
+    /// Standard splatting's footprint-table resolution.
+    FootprintRes,
+    /// The early-termination threshold.
+    EarlyTermination,
+    /// The background colour.
+    Background,
+    /// The shading weights and exponent.
+    Shading,
+    /// The gradient offset.
+    ShadingOffset,
+    /// The pre-integration table's side.
+    Preintegration,
+    /// A truncated Gaussian kernel's radius.
+    KernelRadius,
+    /// A truncated Gaussian kernel's sigma.
+    KernelSigma,
+    /// A float volume's density window.
+    Window,
+    /// A compression threshold.
+    Threshold,
+    /// A fraction of coefficients to keep.
+    Fraction,
+    /// Wavelet decomposition levels.
+    WaveletLevels,
+    /// Finest levels left out (level of detail).
+    LodDrop,
+    /// The detail band rendered alone.
+    Band,
+}
+
+impl Parameter {
+    /// The rule the value broke.
+    pub fn rule(&self) -> &'static str {
+        match self {
+            Parameter::Spacing => "spacing: every component must be finite and positive",
+            Parameter::Zoom => "zoom must be finite and positive (and give a finite pixel size)",
+            Parameter::Azimuth => "azimuth must be finite",
+            Parameter::Elevation => "elevation must be finite, within -90..=90 degrees",
+            Parameter::Step => {
+                "ray-casting step must be finite and positive, at most 2^24 samples per ray"
+            }
+            Parameter::Slices => "intermediate planes per slice must be 1..=64",
+            Parameter::SheetRes => "sheet resolution must be 0 (automatic) ..= 64",
+            Parameter::LutLen => "transfer-function table rows must be 2..=2^20",
+            Parameter::FootprintRes => "footprint resolution must be 1..=256",
+            Parameter::EarlyTermination => "early termination must be in [0, 1)",
+            Parameter::Background => "background channels must be in [0, 1]",
+            Parameter::Shading => {
+                "shading weights must be finite in [0, 4], shininess at most 1024"
+            }
+            Parameter::ShadingOffset => "gradient offset must be finite, in (0, 8] voxels",
+            Parameter::Preintegration => "pre-integration table side must be 2..=1024",
+            Parameter::KernelRadius => "Gaussian radius must be in (0, 8]",
+            Parameter::KernelSigma => "Gaussian sigma must be finite and positive",
+            Parameter::Window => "window needs finite LO < HI",
+            Parameter::Threshold => "threshold must be zero or positive",
+            Parameter::Fraction => "fraction kept must be in [0, 1]",
+            Parameter::WaveletLevels => {
+                "wavelet levels must be 1..=16, and 2^levels must divide every dimension"
+            }
+            Parameter::LodDrop => "levels left out (lod_drop) must not exceed the levels",
+            Parameter::Band => {
+                "band must be a kept detail level: 0 (coarsest) .. levels - lod_drop - 1"
+            }
+        }
+    }
+}
+
+/// What does not fit (see [`Error::Mismatch`]).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Mismatch {
+    /// The volume's dimensions or spacing are not the plan's.
+    VolumeAndPlan,
+    /// A wavelet plan renders coefficients, not samples.
+    WaveletNeedsCoefficients,
+    /// A closed-form field is rendered by ray casting only.
+    FieldNeedsRaycast,
+    /// The coefficients' dimensions, family or levels are not the plan's.
+    CoefficientsAndPlan,
+}
+
+impl Mismatch {
+    /// What does not fit, in words.
+    pub fn what(&self) -> &'static str {
+        match self {
+            Mismatch::VolumeAndPlan => "the volume's dimensions or spacing are not the plan's",
+            Mismatch::WaveletNeedsCoefficients => {
+                "a wavelet plan renders coefficients (Frame::wavelet), not samples"
+            }
+            Mismatch::FieldNeedsRaycast => "a closed-form field is rendered by ray casting only",
+            Mismatch::CoefficientsAndPlan => {
+                "the coefficients' dimensions, family or levels are not the wavelet plan's"
+            }
+        }
+    }
+}
+
 /// Everything that can go wrong in the core. No input makes the core panic;
 /// it answers with one of these instead.
 #[derive(Clone, Copy, PartialEq, Debug)]
@@ -33,9 +151,11 @@ pub enum Error {
     ZeroSize,
     /// Sizes whose product (or a derived buffer length) overflows `usize`.
     TooLarge,
-    /// A spacing, zoom, step, angle or kernel parameter is not finite or out
-    /// of its range; the name says which.
-    BadParameter(&'static str),
+    /// A parameter is not finite or outside its range; the variant says
+    /// which, and its text the rule.
+    OutOfRange(Parameter),
+    /// An input does not fit the plan or the method it is handed to.
+    Mismatch(Mismatch),
     /// Transfer-function control points: empty, more than the capacity, not
     /// ascending in density, or outside `[0, 1]`.
     BadTransferFunction,
@@ -62,7 +182,8 @@ impl fmt::Display for Error {
             ),
             Error::ZeroSize => f.write_str("a dimension is zero"),
             Error::TooLarge => f.write_str("sizes overflow the address space"),
-            Error::BadParameter(p) => write!(f, "parameter `{p}` is not finite or out of range"),
+            Error::OutOfRange(p) => f.write_str(p.rule()),
+            Error::Mismatch(m) => f.write_str(m.what()),
             Error::BadTransferFunction => f.write_str(
                 "transfer function: need 1..=16 control points, densities ascending in [0, 1], \
                  colours and alpha in [0, 1]",

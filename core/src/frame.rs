@@ -3,7 +3,7 @@
 //! tiles (`Frame::render_tile`, the methods' stage).
 
 use crate::classify::{segment::Segments, Classifier, Lut};
-use crate::error::{check_len, Buffer, Error};
+use crate::error::{check_len, Buffer, Error, Mismatch};
 use crate::input::{Field, Input, Volume};
 use crate::num::Num;
 use crate::plan::Plan;
@@ -76,29 +76,25 @@ impl<'a, N: Num> Frame<'a, N> {
         match input {
             Input::Samples(vol) => {
                 if vol.dims() != plan.dims || vol.spacing() != plan.spacing {
-                    return Err(Error::BadParameter("volume does not match the plan"));
+                    return Err(Error::Mismatch(Mismatch::VolumeAndPlan));
                 }
-                if method == Method::Wavelet {
-                    return Err(Error::BadParameter(
-                        "a wavelet plan renders coefficients (Frame::wavelet)",
-                    ));
+                if matches!(method, Method::Wavelet(_)) {
+                    return Err(Error::Mismatch(Mismatch::WaveletNeedsCoefficients));
                 }
             }
-            Input::Field(_) if method != Method::Raycast => {
-                return Err(Error::BadParameter("a field is rendered by ray casting"));
+            Input::Field(_) if !matches!(method, Method::Raycast { .. }) => {
+                return Err(Error::Mismatch(Mismatch::FieldNeedsRaycast));
             }
             Input::Field(_) => {}
             Input::Coeffs(coeffs) => {
-                let lv = plan.scene.wavelet;
-                if method != Method::Wavelet
-                    || coeffs.dims() != plan.dims
-                    || lv.is_none_or(|l| {
-                        l.wavelet != coeffs.wavelet() || l.levels != coeffs.levels()
-                    })
-                {
-                    return Err(Error::BadParameter(
-                        "the coefficients do not match the wavelet plan",
-                    ));
+                let same_levels = match method {
+                    Method::Wavelet(l) => {
+                        l.wavelet == coeffs.wavelet() && l.levels == coeffs.levels()
+                    }
+                    _ => false,
+                };
+                if !same_levels || coeffs.dims() != plan.dims {
+                    return Err(Error::Mismatch(Mismatch::CoefficientsAndPlan));
                 }
             }
         }
@@ -115,7 +111,7 @@ impl<'a, N: Num> Frame<'a, N> {
         let mut sat = 0;
         let s = &plan.scene;
         let slab_len = match s.method {
-            Method::Raycast => s.step,
+            Method::Raycast { step } => step,
             _ => plan.slab_len(),
         };
         // Unshaded high-resolution sheets composite premultiplied colour
@@ -133,8 +129,8 @@ impl<'a, N: Num> Frame<'a, N> {
         );
         let (fp, zt) = fp.split_at_mut(fp.len() - footprint::z_table_len(plan));
         match s.method {
-            Method::Raycast => {}
-            Method::Standard => footprint::build_view_footprint(plan, fp, &mut sat),
+            Method::Raycast { .. } => {}
+            Method::Standard { .. } => footprint::build_view_footprint(plan, fp, &mut sat),
             _ => {
                 footprint::build_values(s.kernel, plan.k, fp, &mut sat);
                 footprint::build_z(plan, zt, &mut sat);
@@ -154,17 +150,15 @@ impl<'a, N: Num> Frame<'a, N> {
             (Some(sh), true) => Some(Light::new(plan, sh, &mut sat)),
             _ => None,
         };
-        let source = match (input, &plan.pyramid, &s.wavelet) {
+        let source = match (input, &plan.pyramid, &s.method) {
             (Input::Samples(vol), ..) => Source::Samples(vol),
             (Input::Field(field), ..) => Source::Field(field),
-            (Input::Coeffs(coeffs), Some(shape), Some(lv)) => {
+            (Input::Coeffs(coeffs), Some(shape), Method::Wavelet(lv)) => {
                 let bank = lv.wavelet.bank();
                 let tables = Tables::build(shape, &bank, fp, pyr_buf, &mut sat);
                 Source::Wavelet { coeffs, tables }
             }
-            (Input::Coeffs(_), ..) => {
-                return Err(Error::BadParameter("a wavelet frame needs a wavelet plan"))
-            }
+            (Input::Coeffs(_), ..) => return Err(Error::Mismatch(Mismatch::CoefficientsAndPlan)),
         };
         Ok(Frame {
             plan,

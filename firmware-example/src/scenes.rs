@@ -103,8 +103,7 @@ pub const HWV: &[u8] = include_bytes!("ripples32.hwv");
 /// Scene (c): wavelet splatting of [`HWV`] in place, otherwise scene (a).
 pub fn wavelet_scene() -> Scene {
     let mut s = ripples_scene();
-    s.method = Method::Wavelet;
-    s.wavelet = Some(Levels::all(Wavelet::BSpline2, 3));
+    s.method = Method::Wavelet(Levels::all(Wavelet::BSpline2, 3));
     s
 }
 

@@ -33,14 +33,14 @@ fuzz_target!(|data: &[u8]| {
         return;
     }
     for (i, splat) in [Splat::Separable, Splat::PerVoxel].into_iter().enumerate() {
-        let mut s = ripples_scene(Method::Wavelet, 8, 4);
-        s.splat = splat;
-        s.wavelet = Some(Levels {
+        let lv = Levels {
             wavelet: coeffs.wavelet(),
             levels: coeffs.levels(),
             lod_drop: data.len() as u32 % 3,
             band: data.len().is_multiple_of(5).then_some(0),
-        });
+        };
+        let mut s = ripples_scene(Method::Wavelet(lv), 8, 4);
+        s.splat = splat;
         let Ok(plan) = Plan::new(&s, dims, [1.0; 3]) else {
             return;
         };

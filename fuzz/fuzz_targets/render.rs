@@ -6,8 +6,8 @@
 
 use arbitrary::Arbitrary;
 use hisplat_core::{
-    Camera, Classify, ControlPoint, Frame, Kernel, Method, Num, Plan, Rect, Samples, Scene, Splat,
-    TransferFunction, Volume, Q16,
+    Camera, Classify, ControlPoint, Frame, Kernel, Method, Num, Plan, Rect, Samples, Scene,
+    Shading, Splat, TransferFunction, Volume, Q16,
 };
 use libfuzzer_sys::fuzz_target;
 
@@ -111,7 +111,17 @@ fuzz_target!(|c: Case| {
             })
     });
     let methods = Method::ON_SAMPLES;
-    let mut s = Scene::new(methods[c.method as usize % methods.len()], tf);
+    let method = match methods[c.method as usize % methods.len()] {
+        Method::Raycast { .. } => Method::Raycast { step: c.step },
+        Method::Intermediate { .. } => Method::Intermediate {
+            slices: c.slices as u32,
+        },
+        Method::Standard { .. } => Method::Standard {
+            footprint_res: c.footprint_res as u32,
+        },
+        m => m,
+    };
+    let mut s = Scene::new(method, tf);
     s.kernel = Kernel::ALL[c.kernel as usize % Kernel::ALL.len()];
     s.camera = Camera {
         azimuth: c.camera.0,
@@ -120,16 +130,13 @@ fuzz_target!(|c: Case| {
     };
     s.width = c.size.0 as u32;
     s.height = c.size.1 as u32;
-    s.step = c.step;
-    s.slices = c.slices as u32;
     s.sheet_res = c.sheet_res as u32;
-    if c.shaded {
-        if let Some(sh) = &mut s.shading {
-            sh.offset = c.offset;
-        }
-    } else {
-        s.shading = None;
-    }
+    // Scene::new is unshaded: the input decides (and every shaded path
+    // is reachable).
+    s.shading = c.shaded.then(|| Shading {
+        offset: c.offset,
+        ..Shading::default()
+    });
     s.absorption_only = c.absorption_only;
     if c.per_voxel {
         s.splat = Splat::PerVoxel;
@@ -140,7 +147,6 @@ fuzz_target!(|c: Case| {
     s.preintegration = (c.preintegration > 0).then_some(c.preintegration as u32);
     s.early_termination = c.early_termination;
     s.lut_len = c.lut_len as u32;
-    s.footprint_res = c.footprint_res as u32;
     if c.fixed {
         run::<Q16>(&c, &s, vol);
     } else {

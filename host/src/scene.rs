@@ -40,8 +40,9 @@ pub fn ripples_scene(method: Method, width: u32, height: u32) -> Scene {
 /// function, shading and boundary.
 pub fn reference_of(scene: &Scene) -> Scene {
     let mut r = scene.clone();
-    r.method = Method::Raycast;
-    r.step = REFERENCE_STEP;
+    r.method = Method::Raycast {
+        step: REFERENCE_STEP,
+    };
     r.lut_len = REFERENCE_LUT_LEN;
     r.early_termination = 0.0;
     r.splat = hisplat_core::Splat::PerVoxel;

@@ -57,8 +57,7 @@ pub fn variants(base: &Scene, dims: [usize; 3]) -> Vec<Variant> {
         add(
             format!("raycast L={l}"),
             &|s| {
-                s.method = Method::Raycast;
-                s.step = l;
+                s.method = Method::Raycast { step: l };
             },
             Numeric::F32,
         );
@@ -66,8 +65,7 @@ pub fn variants(base: &Scene, dims: [usize; 3]) -> Vec<Variant> {
     add(
         "raycast L=0.5 early-termination".into(),
         &|s| {
-            s.method = Method::Raycast;
-            s.step = 0.5;
+            s.method = Method::Raycast { step: 0.5 };
             s.early_termination = 0.01;
         },
         Numeric::F32,
@@ -75,7 +73,7 @@ pub fn variants(base: &Scene, dims: [usize; 3]) -> Vec<Variant> {
     add(
         "standard".into(),
         &|s| {
-            s.method = Method::Standard;
+            s.method = Method::STANDARD;
             s.splat = Splat::PerVoxel;
         },
         Numeric::F32,
@@ -147,8 +145,7 @@ pub fn variants(base: &Scene, dims: [usize; 3]) -> Vec<Variant> {
         add(
             format!("intermediate M={m}"),
             &|s| {
-                s.method = Method::Intermediate;
-                s.slices = m;
+                s.method = Method::Intermediate { slices: m };
             },
             Numeric::F32,
         );
@@ -162,9 +159,8 @@ pub fn variants(base: &Scene, dims: [usize; 3]) -> Vec<Variant> {
             (0.05, Splat::PerVoxel),
         ] {
             let mut s = base.clone();
-            s.method = Method::Wavelet;
+            s.method = Method::Wavelet(Levels::all(Wavelet::BSpline2, levels));
             s.splat = splat;
-            s.wavelet = Some(Levels::all(Wavelet::BSpline2, levels));
             let path = if splat == Splat::PerVoxel {
                 " per-voxel"
             } else {
@@ -533,8 +529,10 @@ mod tests {
         assert_eq!(with.len() - without.len(), 4);
         assert!(without.iter().all(|v| v.coding.is_none()));
         for v in with.iter().filter(|v| v.coding.is_some()) {
-            let levels = v.scene.wavelet.map(|l| l.levels);
-            assert_eq!(v.scene.method, Method::Wavelet);
+            let levels = match v.scene.method {
+                Method::Wavelet(l) => Some(l.levels),
+                _ => None,
+            };
             assert_eq!(levels, v.coding.map(|c| c.levels), "{}", v.label);
         }
     }

@@ -58,3 +58,14 @@ pub fn smooth_scene(method: hisplat_core::Method, w: u32, h: u32, view: (f64, f6
 pub fn full_frame(scene: &Scene) -> Rect {
     Rect::new(0, 0, scene.width, scene.height)
 }
+
+/// `m` with ray casting's step and intermediate splatting's planes per
+/// slice set to `step` and `slices` (every other method as it is).
+pub fn tuned(m: hisplat_core::Method, step: f64, slices: u32) -> hisplat_core::Method {
+    use hisplat_core::Method;
+    match m {
+        Method::Raycast { .. } => Method::Raycast { step },
+        Method::Intermediate { .. } => Method::Intermediate { slices },
+        m => m,
+    }
+}

@@ -1,6 +1,6 @@
 //! A read-only view of the caller's volume samples.
 
-use crate::error::{check_len, sample_count, Buffer, Error};
+use crate::error::{check_len, sample_count, Buffer, Error, Parameter};
 use crate::num::Num;
 
 /// The caller's samples, in memory order `x + nx*(y + ny*z)`.
@@ -68,7 +68,7 @@ impl<'a> Volume<'a> {
     /// Sets the distance between samples along x, y and z (world units).
     pub fn with_spacing(mut self, spacing: [f64; 3]) -> Result<Self, Error> {
         if spacing.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
-            return Err(Error::BadParameter("spacing"));
+            return Err(Error::OutOfRange(Parameter::Spacing));
         }
         self.spacing = spacing;
         Ok(self)
@@ -77,7 +77,7 @@ impl<'a> Volume<'a> {
     /// Sets the window `(lo, hi)` mapping float samples to densities.
     pub fn with_window(mut self, lo: f32, hi: f32) -> Result<Self, Error> {
         if !(lo.is_finite() && hi.is_finite() && hi > lo) {
-            return Err(Error::BadParameter("window"));
+            return Err(Error::OutOfRange(Parameter::Window));
         }
         self.window = (lo, hi);
         Ok(self)

@@ -42,8 +42,8 @@ impl Plan {
         }
         // Each method adds what its tiles need (ray casting: nothing).
         match self.scene.method {
-            Method::Raycast => {}
-            Method::Standard => standard::memory(self, px, &mut m)?,
+            Method::Raycast { .. } => {}
+            Method::Standard { .. } => standard::memory(self, px, &mut m)?,
             _ => highres::memory(self, w, h, &mut m)?,
         }
         m.tables().checked_add(m.work()).ok_or(Error::TooLarge)?;
@@ -67,8 +67,8 @@ impl<N: Num> Frame<'_, N> {
         let mem = self.plan.memory(tile.w, tile.h)?;
         check_len(Buffer::Work, mem.work(), work.len())?;
         let mut stats = Stats::default();
-        if self.plan.scene.method == Method::Raycast {
-            raycast::render(self, tile, &mut stats, &mut emit);
+        if let Method::Raycast { step } = self.plan.scene.method {
+            raycast::render(self, tile, step, &mut stats, &mut emit);
             return Ok(stats);
         }
         let (accum, rest) = work.split_at_mut(mem.accum);
@@ -82,7 +82,7 @@ impl<N: Num> Frame<'_, N> {
             }
         }
         match self.plan.scene.method {
-            Method::Standard => {
+            Method::Standard { .. } => {
                 standard::render(self, tile, accum, &mut rest[..mem.view_sheet], &mut stats)
             }
             _ => highres::render(self, tile, &mem, accum, rest, &mut stats),

@@ -14,6 +14,7 @@ use crate::stats::Stats;
 pub(crate) fn render<N: Num>(
     f: &Frame<N>,
     tile: Rect,
+    step: f64,
     stats: &mut Stats,
     emit: &mut impl FnMut(u32, u32, [f32; 3]),
 ) {
@@ -24,11 +25,11 @@ pub(crate) fn render<N: Num>(
         for px in tile.x..tile.x + tile.w {
             let mut acc = [N::ZERO, N::ZERO, N::ZERO, N::ONE];
             if colour {
-                ray::<N, 4>(f, px, py, &mut acc, stats, &mut sat);
+                ray::<N, 4>(f, (px, py), step, &mut acc, stats, &mut sat);
                 emit(px, py, final_colour(colour, &acc, bg));
             } else {
                 let acc = &mut acc[3..];
-                ray::<N, 1>(f, px, py, acc, stats, &mut sat);
+                ray::<N, 1>(f, (px, py), step, acc, stats, &mut sat);
                 emit(px, py, final_colour(colour, acc, bg));
             }
         }
@@ -59,8 +60,8 @@ fn clip(q: [f64; 3], e: [f64; 3], half: [f64; 3]) -> Option<(f64, f64)> {
 
 fn ray<N: Num, const CH: usize>(
     f: &Frame<N>,
-    px: u32,
-    py: u32,
+    (px, py): (u32, u32),
+    step: f64,
     acc: &mut [N],
     stats: &mut Stats,
     sat: &mut u32,
@@ -74,9 +75,9 @@ fn ray<N: Num, const CH: usize>(
         return;
     };
     let len = s1 - s0;
-    let n = libm::ceil(len / plan.scene.step).max(1.0) as u64;
+    let n = libm::ceil(len / step).max(1.0) as u64;
     let dt = len / n as f64;
-    let step = Opacity::Length(N::from_f64(dt, sat));
+    let dt_opacity = Opacity::Length(N::from_f64(dt, sat));
     let early = f.early();
     let grad_off = plan.scene.shading.map_or(0.0, |s| s.offset as f64);
     let inv_span: [N; 3] = if grad_off > 0.0 {
@@ -102,7 +103,7 @@ fn ray<N: Num, const CH: usize>(
                 sat,
             ))
         };
-        let sample = f.classify.sample::<CH>(d, step, g, sat);
+        let sample = f.classify.sample::<CH>(d, dt_opacity, g, sat);
         if sample[CH - 1] <= N::ZERO {
             continue;
         }

@@ -23,7 +23,7 @@ pub use geometry::Rect;
 pub(crate) use geometry::Region;
 pub use memory::Memory;
 
-use crate::error::Error;
+use crate::error::{Error, Parameter};
 use crate::scene::camera::Basis;
 use crate::scene::{Method, Scene};
 use crate::wavelet::Shape;
@@ -109,9 +109,9 @@ impl Plan {
         let view = View::new(s, dims, spacing)?;
         let (a, k) = (view.axes.a, view.k);
         let (planes, plane_step) = match s.method {
-            Method::Intermediate => (
-                checked_mul(dims[a] - 1, s.slices as usize)? + 1,
-                1.0 / s.slices as f64,
+            Method::Intermediate { slices } => (
+                checked_mul(dims[a] - 1, slices as usize)? + 1,
+                1.0 / slices as f64,
             ),
             _ => (dims[a], 1.0),
         };
@@ -135,22 +135,15 @@ impl Plan {
             None => (0, 0),
         };
         let half_width = libm::ceil(s.kernel.radius() * k as f64) as usize;
-        if s.method == Method::Raycast {
-            let longest = view.diag / s.step;
-            if !(s.step.is_finite() && s.step > 0.0 && longest <= MAX_RAY_SAMPLES) {
-                return Err(Error::BadParameter("step"));
+        if let Method::Raycast { step } = s.method {
+            let longest = view.diag / step;
+            if !(step.is_finite() && step > 0.0 && longest <= MAX_RAY_SAMPLES) {
+                return Err(Error::OutOfRange(Parameter::Step));
             }
         }
         let standard = StandardFootprint::new(s, spacing)?;
-        let pyramid = match (s.method, s.wavelet) {
-            (Method::Wavelet, Some(lv)) => {
-                Some(validate::levels(&lv, dims, s.splat, k, half_width)?)
-            }
-            (Method::Wavelet, None) => {
-                return Err(Error::BadParameter(
-                    "a wavelet scene needs the volume's levels (Scene::wavelet)",
-                ))
-            }
+        let pyramid = match s.method {
+            Method::Wavelet(lv) => Some(validate::levels(&lv, dims, s.splat, k, half_width)?),
             _ => None,
         };
         Ok(Plan {

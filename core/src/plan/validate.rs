@@ -2,7 +2,7 @@
 //! decision is taken on them.
 
 use super::{MAX_IMAGE_SIDE, MAX_RES};
-use crate::error::Error;
+use crate::error::{Error, Parameter};
 use crate::scene::{Classify, Method, Scene, Splat};
 use crate::wavelet::{check_levels, Levels, Shape};
 
@@ -17,34 +17,38 @@ pub(super) fn scene(s: &Scene, dims: [usize; 3], spacing: [f64; 3]) -> Result<Sc
         return Err(Error::TooLarge);
     }
     if spacing.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
-        return Err(Error::BadParameter("spacing"));
+        return Err(Error::OutOfRange(Parameter::Spacing));
     }
     s.kernel.validate()?;
     if s.sheet_res > MAX_RES {
-        return Err(Error::BadParameter("sheet_res"));
+        return Err(Error::OutOfRange(Parameter::SheetRes));
     }
-    if s.slices == 0 || s.slices > MAX_RES {
-        return Err(Error::BadParameter("slices"));
+    if let Method::Intermediate { slices } = s.method {
+        if slices == 0 || slices > MAX_RES {
+            return Err(Error::OutOfRange(Parameter::Slices));
+        }
     }
     if !(2..=1 << 20).contains(&s.lut_len) {
-        return Err(Error::BadParameter("lut_len"));
+        return Err(Error::OutOfRange(Parameter::LutLen));
     }
-    if !(1..=256).contains(&s.footprint_res) {
-        return Err(Error::BadParameter("footprint_res"));
+    if let Method::Standard { footprint_res } = s.method {
+        if !(1..=256).contains(&footprint_res) {
+            return Err(Error::OutOfRange(Parameter::FootprintRes));
+        }
     }
     if !(s.early_termination >= 0.0 && s.early_termination < 1.0) {
-        return Err(Error::BadParameter("early_termination"));
+        return Err(Error::OutOfRange(Parameter::EarlyTermination));
     }
     if s.background.iter().any(|c| !(0.0..=1.0).contains(c)) {
-        return Err(Error::BadParameter("background"));
+        return Err(Error::OutOfRange(Parameter::Background));
     }
     if let Some(sh) = s.shading {
         let w = [sh.ambient, sh.diffuse, sh.specular];
         if w.iter().any(|v| !(v.is_finite() && *v >= 0.0 && *v <= 4.0)) || sh.shininess > 1024 {
-            return Err(Error::BadParameter("shading"));
+            return Err(Error::OutOfRange(Parameter::Shading));
         }
         if !(sh.offset.is_finite() && sh.offset > 0.0 && sh.offset <= 8.0) {
-            return Err(Error::BadParameter("shading offset"));
+            return Err(Error::OutOfRange(Parameter::ShadingOffset));
         }
     }
     let mut scene = s.clone();
@@ -53,7 +57,7 @@ pub(super) fn scene(s: &Scene, dims: [usize; 3], spacing: [f64; 3]) -> Result<Sc
     }
     if let Some(side) = scene.preintegration {
         if !(2..=1024).contains(&side) {
-            return Err(Error::BadParameter("preintegration"));
+            return Err(Error::OutOfRange(Parameter::Preintegration));
         }
         if !scene.method.sheets() || scene.classify != Classify::Pixel {
             return Err(Error::Unsupported(
@@ -61,7 +65,7 @@ pub(super) fn scene(s: &Scene, dims: [usize; 3], spacing: [f64; 3]) -> Result<Sc
             ));
         }
     }
-    if scene.method == Method::Standard && scene.splat == Splat::Separable {
+    if matches!(scene.method, Method::Standard { .. }) && scene.splat == Splat::Separable {
         return Err(Error::Unsupported(
             "standard splatting's view-dependent footprint is not separable",
         ));
@@ -81,13 +85,11 @@ pub(super) fn levels(
     check_levels(dims, lv.levels)?;
     let kept = lv.levels.saturating_sub(lv.lod_drop);
     if lv.lod_drop > lv.levels {
-        return Err(Error::BadParameter("lod_drop exceeds the levels"));
+        return Err(Error::OutOfRange(Parameter::LodDrop));
     }
     if lv.band.is_some_and(|b| b >= kept) {
-        return Err(Error::BadParameter(
-            "band: no such detail level (0 = coarsest, below levels - lod_drop)",
-        ));
+        return Err(Error::OutOfRange(Parameter::Band));
     }
     Shape::new(lv, dims, splat == Splat::Separable, k, half_width)
-        .ok_or(Error::BadParameter("wavelet levels"))
+        .ok_or(Error::OutOfRange(Parameter::WaveletLevels))
 }

@@ -2,10 +2,10 @@
 //! size, and the affine warp from image pixels to sheet samples.
 
 use super::{checked_mul, Affine, Axes, MAX_SHEET_SIDE};
-use crate::error::Error;
+use crate::error::{Error, Parameter};
 use crate::scene::camera::{dot, Basis};
 use crate::scene::kernel::Kernel;
-use crate::scene::{Classify, Scene};
+use crate::scene::{Classify, Method, Scene};
 
 /// The view's decisions for one volume.
 pub(super) struct View {
@@ -32,7 +32,7 @@ impl View {
         let diag = if diag > 0.0 { diag } else { 1.0 };
         let pixel = diag / s.width.max(s.height) as f64 / s.camera.zoom;
         if !(pixel.is_finite() && pixel > 0.0) {
-            return Err(Error::BadParameter("zoom"));
+            return Err(Error::OutOfRange(Parameter::Zoom));
         }
 
         // Principal axis: largest |e_a|, ties to the lower axis.
@@ -107,7 +107,7 @@ impl View {
     }
 }
 
-/// [`crate::Method::Standard`]'s footprint table: it covers the kernel's
+/// [`Method::Standard`]'s footprint table: it covers the kernel's
 /// bounding sphere, sampled per voxel of the finest spacing (so scaling the
 /// spacing scales the table with it).
 pub(super) struct StandardFootprint {
@@ -121,14 +121,15 @@ pub(super) struct StandardFootprint {
 
 impl StandardFootprint {
     pub fn new(s: &Scene, spacing: [f64; 3]) -> Result<Self, Error> {
-        let res = s.footprint_res as f64 / spacing[0].min(spacing[1]).min(spacing[2]);
         let radius = s.kernel.radius();
         let rs = [0, 1, 2].map(|i| radius * spacing[i]);
         let half = libm::sqrt(dot(rs, rs));
-        let side = if s.method == crate::scene::Method::Standard {
-            2 * (libm::ceil(half * res) as usize) + 1
-        } else {
-            0
+        let (side, res) = match s.method {
+            Method::Standard { footprint_res } => {
+                let res = footprint_res as f64 / spacing[0].min(spacing[1]).min(spacing[2]);
+                (2 * (libm::ceil(half * res) as usize) + 1, res)
+            }
+            _ => (0, 0.0),
         };
         checked_mul(side, side)?;
         Ok(StandardFootprint { side, half, res })

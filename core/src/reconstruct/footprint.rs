@@ -52,8 +52,8 @@ pub(crate) fn z_table_len(plan: &Plan) -> usize {
     let k = plan.scene.kernel;
     match plan.scene.method {
         Method::Fast => 1,
-        Method::Complete | Method::Wavelet => 4 * cum_half(k) as usize + 1,
-        Method::Intermediate => 2 * libm::ceil(k.radius() * plan.scene.slices as f64) as usize + 1,
+        Method::Complete | Method::Wavelet(_) => 4 * cum_half(k) as usize + 1,
+        Method::Intermediate { slices } => 2 * libm::ceil(k.radius() * slices as f64) as usize + 1,
         _ => 0,
     }
 }
@@ -66,8 +66,8 @@ pub(crate) fn build_z<N: Num>(plan: &Plan, out: &mut [N], sat: &mut u32) {
         let t = i as i64 - half;
         let v = match plan.scene.method {
             Method::Fast => k.integral(-k.radius(), k.radius()),
-            Method::Complete | Method::Wavelet => k.cumulative(t as f64 / 2.0),
-            _ => k.eval(t as f64 / plan.scene.slices as f64),
+            Method::Complete | Method::Wavelet(_) => k.cumulative(t as f64 / 2.0),
+            _ => k.eval(t as f64 / plan.scene.method.planes_per_slice() as f64),
         };
         *o = N::from_f64(v, sat);
     }
@@ -96,7 +96,7 @@ pub(crate) fn taps<N: Num>(plan: &Plan, zt: &[N], q: usize, sat: &mut u32) -> Ta
     };
     match plan.scene.method {
         Method::Fast => set(q as i64, q as i64, at(0), &mut t),
-        Method::Complete | Method::Wavelet => {
+        Method::Complete | Method::Wavelet(_) => {
             let (lo, hi) = plan.slab(z);
             let first = libm::ceil(lo - r) as i64;
             let last = libm::floor(hi + r) as i64;
@@ -123,7 +123,7 @@ pub(crate) fn taps<N: Num>(plan: &Plan, zt: &[N], q: usize, sat: &mut u32) -> Ta
             }
         }
         _ => {
-            let m = plan.scene.slices as i64;
+            let m = plan.scene.method.planes_per_slice() as i64;
             let first = libm::ceil(z - r) as i64;
             let last = libm::floor(z + r) as i64;
             for s in first..=last {

@@ -1,6 +1,6 @@
 //! The orthographic camera of docs/DESIGN.md.
 
-use crate::error::Error;
+use crate::error::{Error, Parameter};
 
 /// Azimuth and elevation in degrees, and a zoom factor.
 #[derive(Clone, Copy, PartialEq, Debug)]
@@ -41,13 +41,13 @@ impl Camera {
     /// down), `u = e × r`.
     pub fn basis(&self) -> Result<Basis, Error> {
         if !self.azimuth.is_finite() {
-            return Err(Error::BadParameter("azimuth"));
+            return Err(Error::OutOfRange(Parameter::Azimuth));
         }
         if !(self.elevation.is_finite() && libm::fabs(self.elevation) <= 90.0) {
-            return Err(Error::BadParameter("elevation"));
+            return Err(Error::OutOfRange(Parameter::Elevation));
         }
         if !(self.zoom.is_finite() && self.zoom > 0.0) {
-            return Err(Error::BadParameter("zoom"));
+            return Err(Error::OutOfRange(Parameter::Zoom));
         }
         let (az, el) = (self.azimuth.to_radians(), self.elevation.to_radians());
         let (sa, ca) = (libm::sin(az), libm::cos(az));

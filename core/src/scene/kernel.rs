@@ -1,7 +1,7 @@
 //! Reconstruction kernels: separable products of one 1D profile `h`,
 //! centred on the sample, in index units (one unit = one sample spacing).
 
-use crate::error::Error;
+use crate::error::{Error, Parameter};
 
 /// The largest kernel radius (in samples) the renderer accepts. It bounds
 /// the fixed-capacity arrays of per-slice weights.
@@ -53,10 +53,10 @@ impl Kernel {
     pub fn validate(&self) -> Result<(), Error> {
         if let Kernel::Gaussian { radius, sigma } = *self {
             if !(radius > 0.0 && radius as f64 <= MAX_RADIUS) {
-                return Err(Error::BadParameter("kernel radius"));
+                return Err(Error::OutOfRange(Parameter::KernelRadius));
             }
             if !(sigma > 0.0 && sigma.is_finite()) {
-                return Err(Error::BadParameter("kernel sigma"));
+                return Err(Error::OutOfRange(Parameter::KernelSigma));
             }
         }
         Ok(())

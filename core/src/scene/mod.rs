@@ -13,46 +13,88 @@ use camera::Camera;
 use kernel::Kernel;
 use transfer::TransferFunction;
 
-/// The rendering methods (docs/DESIGN.md, "The pipeline").
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+/// The rendering methods (docs/DESIGN.md, "The pipeline"), each with the
+/// parameters only it reads.
+#[derive(Clone, Copy, PartialEq, Debug)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Method {
-    /// Ray casting, point samples every `step` (§2.3.1).
-    Raycast,
+    /// Ray casting (thesis §2.3.1): point samples every `step` world units
+    /// (voxel units at unit spacing) along each ray.
+    Raycast {
+        /// The sampling distance.
+        step: f64,
+    },
     /// Westover splatting of shaded colour and opacity (§2.3.2).
-    Standard,
+    Standard {
+        /// Footprint-table samples per voxel (of the finest spacing).
+        footprint_res: u32,
+    },
     /// Fast high-resolution splatting: slice densities with the z-integrated
     /// kernel (§4.2.1–4.2.2).
     Fast,
     /// Complete high-resolution splatting: slab integrals of the kernel over
     /// all slices in reach (§4.2.3).
     Complete,
-    /// `M` point-sampled planes per slice spacing (§4.5).
-    Intermediate,
+    /// `slices` point-sampled planes per slice spacing (§4.5).
+    Intermediate {
+        /// Planes per slice spacing, `M`.
+        slices: u32,
+    },
     /// Wavelet splatting of a (compressed) wavelet volume (ch 5): `complete`
     /// splatting of the function the coefficients describe, periodic in
-    /// every axis like the transform.
-    Wavelet,
+    /// every axis like the transform. The levels say the volume's shape and
+    /// which levels to render.
+    Wavelet(Levels),
 }
 
 impl Method {
+    /// Ray casting at the default step, half a voxel.
+    pub const RAYCAST: Method = Method::Raycast { step: 0.5 };
+    /// Standard splatting with the default footprint table, 8 samples per
+    /// voxel.
+    pub const STANDARD: Method = Method::Standard { footprint_res: 8 };
+    /// Intermediate-slice splatting with the default 4 planes per slice.
+    pub const INTERMEDIATE: Method = Method::Intermediate { slices: 4 };
+
     /// The methods that render volume samples (all but [`Method::Wavelet`],
-    /// which renders coefficients).
+    /// which renders coefficients), with their default parameters.
     pub const ON_SAMPLES: [Method; 5] = [
-        Method::Raycast,
-        Method::Standard,
+        Method::RAYCAST,
+        Method::STANDARD,
         Method::Fast,
         Method::Complete,
-        Method::Intermediate,
+        Method::INTERMEDIATE,
     ];
+
+    /// The method's name: `raycast`, `standard`, `fast`, `complete`,
+    /// `intermediate` or `wavelet`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::Raycast { .. } => "raycast",
+            Method::Standard { .. } => "standard",
+            Method::Fast => "fast",
+            Method::Complete => "complete",
+            Method::Intermediate { .. } => "intermediate",
+            Method::Wavelet(_) => "wavelet",
+        }
+    }
 
     /// Whether the method reconstructs density sheets parallel to the
     /// slices (the high-resolution methods).
     pub(crate) fn sheets(&self) -> bool {
         matches!(
             self,
-            Method::Fast | Method::Complete | Method::Intermediate | Method::Wavelet
+            Method::Fast | Method::Complete | Method::Intermediate { .. } | Method::Wavelet(_)
         )
+    }
+
+    /// Planes per slice spacing: `slices` for intermediate-slice
+    /// splatting, one for every other method.
+    pub(crate) fn planes_per_slice(&self) -> u32 {
+        match self {
+            Method::Intermediate { slices } => *slices,
+            _ => 1,
+        }
     }
 }
 
@@ -108,8 +150,11 @@ impl Default for Shading {
     }
 }
 
-/// What to render and how.
+/// What to render and how. Built by [`Scene::new`] (whose documentation
+/// lists the defaults) and then adjusted field by field; new fields may be
+/// added without breaking callers.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Scene {
     /// The method.
     pub method: Method,
@@ -127,10 +172,6 @@ pub struct Scene {
     /// for the tent kernel with per-pixel classification, where it is exact,
     /// else about one sheet sample per pixel).
     pub sheet_res: u32,
-    /// Ray-casting step in world units (voxel units at unit spacing).
-    pub step: f64,
-    /// Planes per slice spacing for [`Method::Intermediate`].
-    pub slices: u32,
     /// Shading, or `None` for emission–absorption colours as classified.
     pub shading: Option<Shading>,
     /// X-ray mode: only absorption; the image is `1 - transmittance`.
@@ -150,22 +191,19 @@ pub struct Scene {
     pub preintegration: Option<u32>,
     /// Rows of the transfer-function table.
     pub lut_len: u32,
-    /// [`Method::Standard`]: footprint-table samples per voxel (of the
-    /// finest spacing).
-    pub footprint_res: u32,
     /// Stop a pixel once its transmittance falls below this (0: never).
     pub early_termination: f32,
     /// Background colour behind the volume.
     pub background: [f32; 3],
-    /// The wavelet volume's shape and the levels to render
-    /// ([`Method::Wavelet`] only).
-    pub wavelet: Option<Levels>,
 }
 
 impl Scene {
-    /// A scene with the defaults: tent kernel, front view, 256×256, one
-    /// sheet sample per pixel, step 0.5, 4 intermediate planes, unshaded,
-    /// separable splatting, a 1024-row table.
+    /// A scene with the library's defaults: tent kernel, front view at zoom
+    /// 1, 256×256, automatic sheet resolution, **unshaded**, separable
+    /// splatting (per-voxel for standard splatting), per-pixel
+    /// classification, a 1024-row table, no early termination, black
+    /// background. (The `hisplat` command line starts from other defaults —
+    /// shaded, zoom 1.3 — see its `--help`.)
     pub fn new(method: Method, transfer: TransferFunction) -> Self {
         Scene {
             method,
@@ -175,11 +213,9 @@ impl Scene {
             height: 256,
             transfer,
             sheet_res: 0,
-            step: 0.5,
-            slices: 4,
             shading: None,
             absorption_only: false,
-            splat: if method == Method::Standard {
+            splat: if matches!(method, Method::Standard { .. }) {
                 Splat::PerVoxel
             } else {
                 Splat::Separable
@@ -187,10 +223,8 @@ impl Scene {
             classify: Classify::Pixel,
             preintegration: None,
             lut_len: 1024,
-            footprint_res: 8,
             early_termination: 0.0,
             background: [0.0; 3],
-            wavelet: None,
         }
     }
 }

@@ -9,7 +9,7 @@
 //! coefficient. The L∞ bound of the reconstruction error is
 //! `Σ_dropped k_max |d|`. The approximation block is always kept.
 
-use crate::error::{check_len, Buffer, Error};
+use crate::error::{check_len, Buffer, Error, Parameter};
 use crate::num::Num;
 use crate::wavelet::{synthesize, Wavelet};
 
@@ -55,7 +55,7 @@ impl BasisMax {
         scratch: &mut [f64],
     ) -> Result<Self, Error> {
         if levels == 0 || levels as usize > MAX_LEVELS {
-            return Err(Error::BadParameter("wavelet levels"));
+            return Err(Error::OutOfRange(Parameter::WaveletLevels));
         }
         let longest = dims.iter().copied().max().unwrap_or(0);
         check_len(Buffer::Work, 2 * longest, scratch.len())?;
@@ -126,7 +126,7 @@ pub fn threshold<N: Num>(coeffs: &mut [N], basis: &BasisMax, t: f64) -> Result<C
     let n = basis.dims.iter().product::<usize>();
     check_len(Buffer::Samples, n, coeffs.len())?;
     if !(t >= 0.0) {
-        return Err(Error::BadParameter("threshold"));
+        return Err(Error::OutOfRange(Parameter::Threshold));
     }
     let mut c = Compression {
         kept: 0,
@@ -159,7 +159,7 @@ pub fn keep_fraction<N: Num>(
     let n = basis.dims.iter().product::<usize>();
     check_len(Buffer::Samples, n, coeffs.len())?;
     if !(0.0..=1.0).contains(&fraction) {
-        return Err(Error::BadParameter("fraction"));
+        return Err(Error::OutOfRange(Parameter::Fraction));
     }
     let target = libm::floor(fraction * n as f64) as usize;
     let kept_at = |t: f64| {

@@ -22,7 +22,7 @@
 //! Coefficients that are not stored are zero.
 
 use crate::error::sample_count;
-use crate::error::{check_len, Buffer, Error};
+use crate::error::{check_len, Buffer, Error, Parameter};
 use crate::num::Num;
 use crate::wavelet::compress::MAX_LEVELS;
 use crate::wavelet::Wavelet;
@@ -70,7 +70,7 @@ pub(crate) fn band_of(c: [usize; 3], dims: [usize; 3], levels: u32) -> usize {
 /// dimension.
 pub(crate) fn check_levels(dims: [usize; 3], levels: u32) -> Result<(), Error> {
     if levels == 0 || levels as usize > MAX_LEVELS {
-        return Err(Error::BadParameter("wavelet levels (1 to 16)"));
+        return Err(Error::OutOfRange(Parameter::WaveletLevels));
     }
     if dims.iter().any(|&d| !d.is_multiple_of(1 << levels)) {
         return Err(Error::Unsupported(

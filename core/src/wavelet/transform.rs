@@ -32,7 +32,7 @@
 //! multiply-adds per coefficient; synthesis uses the short `p`, `q`.
 
 use crate::error::sample_count;
-use crate::error::{check_len, Buffer, Error};
+use crate::error::{check_len, Buffer, Error, Parameter};
 use crate::num::Num;
 
 /// Wavelet families.
@@ -264,7 +264,7 @@ pub fn scratch_len(dims: [usize; 3]) -> usize {
 fn check_volume(dims: [usize; 3], levels: u32, data: usize, scratch: usize) -> Result<(), Error> {
     let n = sample_count(dims)?;
     if levels == 0 || levels >= usize::BITS {
-        return Err(Error::BadParameter("wavelet levels"));
+        return Err(Error::OutOfRange(Parameter::WaveletLevels));
     }
     let block = 1usize << levels;
     if dims.iter().any(|&d| d % block != 0) {

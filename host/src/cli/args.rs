@@ -4,11 +4,11 @@
 use std::path::PathBuf;
 
 use clap::ValueEnum;
-use hisplat_core::{Camera, Classify, Method, Scene, Shading, Splat};
+use hisplat_core::{Camera, Classify, Levels, Method, Scene, Shading, Splat};
 
 use crate::error::{Error, Result};
 use crate::scene::{load_tf, parse_kernel, parse_tf, RIPPLES_TF};
-use crate::{files, npy, phantom, Numeric};
+use crate::{files, npy, phantom, wavelets, Numeric};
 
 /// Where a volume comes from.
 #[derive(clap::Args)]
@@ -332,7 +332,7 @@ pub(crate) fn scene_of(a: &RenderArgs) -> Result<Scene> {
         Some(spec) => load_tf(spec)?,
         None => parse_tf(&a.tf_points)?,
     };
-    let mut scene = Scene::new(method_of(a.method), tf);
+    let mut scene = Scene::new(method_of(a)?, tf);
     let bg = parse_list::<f32>(&a.background, 3, "--background")?;
     scene.background = [bg[0], bg[1], bg[2]];
     scene.kernel = parse_kernel(&a.kernel)?;
@@ -343,8 +343,6 @@ pub(crate) fn scene_of(a: &RenderArgs) -> Result<Scene> {
     };
     scene.width = width;
     scene.height = height;
-    scene.step = a.step;
-    scene.slices = a.slices;
     scene.sheet_res = a.sheet_res;
     scene.shading = (a.shading == OnOff::On).then(|| Shading {
         offset: a.gradient_offset,
@@ -362,18 +360,27 @@ pub(crate) fn scene_of(a: &RenderArgs) -> Result<Scene> {
     };
     scene.lut_len = a.lut_len;
     scene.preintegration = (a.preintegration > 0).then_some(a.preintegration);
-    scene.footprint_res = a.footprint_res;
     scene.early_termination = a.early_termination;
     Ok(scene)
 }
 
-pub(crate) fn method_of(m: MethodArg) -> Method {
-    match m {
-        MethodArg::Raycast => Method::Raycast,
-        MethodArg::Standard => Method::Standard,
+/// The method `--method` names, with the parameters only it reads (for
+/// wavelet splatting the levels of `--wavelet` and `--levels`, which a
+/// `.hwv` input replaces by its own).
+pub(crate) fn method_of(a: &RenderArgs) -> Result<Method> {
+    Ok(match a.method {
+        MethodArg::Raycast => Method::Raycast { step: a.step },
+        MethodArg::Standard => Method::Standard {
+            footprint_res: a.footprint_res,
+        },
         MethodArg::Fast => Method::Fast,
         MethodArg::Complete => Method::Complete,
-        MethodArg::Intermediate => Method::Intermediate,
-        MethodArg::Wavelet => Method::Wavelet,
-    }
+        MethodArg::Intermediate => Method::Intermediate { slices: a.slices },
+        MethodArg::Wavelet => Method::Wavelet(Levels {
+            wavelet: wavelets::parse_wavelet(&a.wavelet)?,
+            levels: a.levels,
+            lod_drop: a.lod_drop,
+            band: a.band,
+        }),
+    })
 }

@@ -76,7 +76,7 @@ impl Job {
         }
         if let Some(bytes) = &job.coded {
             let c = Sparse::parse(bytes)?;
-            job.scene.wavelet = Some(Levels {
+            job.scene.method = Method::Wavelet(Levels {
                 wavelet: c.wavelet(),
                 levels: c.levels(),
                 lod_drop: a.lod_drop,
@@ -137,7 +137,7 @@ impl Job {
         label: Option<&str>,
     ) -> Result<(Rendered, Vec<f64>, Plan)> {
         let input: Input = match (&self.coded, scene.method) {
-            (Some(bytes), Method::Wavelet) => Sparse::parse(bytes)?.into(),
+            (Some(bytes), Method::Wavelet(_)) => Sparse::parse(bytes)?.into(),
             _ => self.volume()?.into(),
         };
         self.render_input(scene, input, numeric, repeat, label)

@@ -123,8 +123,8 @@ mod tests {
         )
         .unwrap();
         assert_eq!(
-            (s.method, s.slices, s.camera.azimuth),
-            (Method::Intermediate, 3, 12.5)
+            (s.method, s.camera.azimuth),
+            (Method::Intermediate { slices: 3 }, 12.5)
         );
         assert!(s.shading.is_none());
         assert_eq!(scene_from_json("{}").unwrap().method, Method::Complete);
