@@ -180,10 +180,4 @@ impl<'a, N: Num> Frame<'a, N> {
     pub fn setup_saturations(&self) -> u32 {
         self.setup_saturations
     }
-
-    /// The early-termination threshold in `N` (`None` when off).
-    pub(crate) fn early(&self) -> Option<N> {
-        let t = self.plan.scene.early_termination;
-        (t > 0.0).then(|| N::from_f64(t as f64, &mut 0))
-    }
 }

@@ -3,7 +3,7 @@
 //! methods).
 
 use crate::num::{bilerp, Num};
-use crate::plan::{Plan, Rect, Region};
+use crate::plan::{Rect, Region, Tile};
 
 /// One pixel's bilinear footprint on the sheet: the lower corner, the
 /// upper corner (clamped to the sheet) and the weights.
@@ -46,24 +46,22 @@ impl<N: Num> Bilinear<N> {
     }
 }
 
-/// Calls `body(accumulator, footprint, corners)` for every pixel of `tile`
+/// Calls `body(accumulator, footprint, corners)` for every pixel of the tile
 /// whose ray meets the sheet at plane `z`, is not terminated, whose
 /// footprint lies in `region` and for whose cell `(i, j)–(i1, j1)`
 /// `corners` answers (what it read there, or `None` to skip the pixel).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn for_each_pixel<N: Num, C>(
-    plan: &Plan,
-    early: Option<N>,
-    tile: Rect,
+    t: &mut Tile,
     z: f64,
     region: Region,
-    stride: usize,
-    accum: &mut [N],
-    sat: &mut u32,
+    (accum, stride): (&mut [N], usize),
     corners: impl Fn([i64; 4]) -> Option<C>,
     mut body: impl FnMut(&mut [N], &Bilinear<N>, C, &mut u32),
 ) {
+    let (plan, tile) = (t.plan, t.rect);
+    let early = plan.early::<N>(&mut t.sat);
+    let sat = &mut t.sat;
     let [wu, wv] = plan.warp;
     let ub = (wu.base + z * wu.dz) as f32;
     let vb = (wv.base + z * wv.dz) as f32;

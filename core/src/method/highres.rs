@@ -17,13 +17,13 @@ use super::pixels::{
 use crate::error::Error;
 use crate::frame::{Frame, Source};
 use crate::num::Num;
-use crate::plan::{checked_mul, Memory, Plan, Rect, Region, MAX_GRAD_REACH};
+use crate::plan::{checked_mul, Memory, Plan, Rect, Region, Tile, MAX_GRAD_REACH};
 use crate::reconstruct::footprint::{taps, z_table_len};
-use crate::reconstruct::sheet::{reconstruct, Sheet};
+use crate::reconstruct::pyramid::Coded;
+use crate::reconstruct::sheet::{reconstruct, Sheet, SheetMut};
 use crate::reconstruct::{octree, synthesis};
 use crate::scene::{Classify, Splat};
 use crate::shade::gradient::Gradient;
-use crate::stats::Stats;
 use crate::wavelet::PHI;
 
 /// Sheet region the plane `p` is reconstructed over: what the tile reads,
@@ -108,11 +108,10 @@ pub(super) fn memory(plan: &Plan, w: u32, h: u32, m: &mut Memory) -> Result<(), 
 
 pub(crate) fn render<N: Num>(
     f: &Frame<N>,
-    tile: Rect,
+    t: &mut Tile,
     mem: &Memory,
     accum: &mut [N],
     rest: &mut [N],
-    stats: &mut Stats,
 ) {
     let plan = f.plan;
     let (sheets, rest) = rest.split_at_mut(mem.sheets);
@@ -120,21 +119,20 @@ pub(crate) fn render<N: Num>(
     let (gradients, scratch) = rest.split_at_mut(mem.gradients);
     let scratch = &mut scratch[..mem.scratch];
     let (ring, reach) = (plan.ring(), plan.grad_reach);
-    let mut sat = 0u32;
     let mut slots = Slots {
         sheets,
         regions: [Region::EMPTY; RING],
         ring,
         slot_len: mem.sheets / ring,
     };
-    let mut needs = Needs::new(plan, tile);
-    let in_plane = (ring > 1).then(|| Gradient::in_plane_scale(plan, &mut sat));
+    let mut needs = Needs::new(plan, t.rect);
+    let in_plane = (ring > 1).then(|| Gradient::in_plane_scale(plan, &mut t.sat));
     for p in 0..plan.planes {
         // Keep planes p - reach ..= p + reach: build what is new.
         let first = if p == 0 { 0 } else { p + reach };
         for q in first..=(p + reach).min(plan.planes - 1) {
             let region = density_region(&mut needs, q);
-            slots.build(f, q, region, scratch, stats, &mut sat);
+            slots.build(f, t, q, region, scratch);
         }
         let z = plan.plane_z(p);
         let need = needs.get(p);
@@ -153,32 +151,31 @@ pub(crate) fn render<N: Num>(
             let (lo, hi) = (p.saturating_sub(reach), (p + reach).min(plan.planes - 1));
             let prev = (lo < p).then(|| (slots.get(lo), plan.plane_z(lo)));
             let next = (hi > p).then(|| (slots.get(hi), plan.plane_z(hi)));
-            Gradient::new(plan, z, scale, cur, prev, next, &mut sat)
+            Gradient::new(plan, z, scale, cur, [prev, next], &mut t.sat)
         });
-        let slab = slab_opacity(plan, z, &mut sat);
+        let slab = slab_opacity(plan, z, &mut t.sat);
+        let at = Plane { p, z, slab, need };
         match plan.scene.classify {
             Classify::Sheet => {
-                classify_sheet(f, slab, need, cur, grad.as_ref(), classified, &mut sat);
+                classify_sheet(f, t, at, cur, grad.as_ref(), classified);
                 let cls = Sheet {
                     data: classified,
                     region: need,
                 };
-                composite_classified(f, tile, z, &cls, accum, &mut sat);
+                composite_classified(f, t, at, &cls, accum);
             }
             Classify::Pixel => {
                 let g = grad.as_ref().map(|g| {
-                    g.fill(need, gradients, &mut sat);
+                    g.fill(need, gradients, &mut t.sat);
                     Sheet {
                         data: &gradients[..],
                         region: need,
                     }
                 });
-                let at = Plane { p, z, slab, need };
-                composite_densities(f, tile, at, &cur, g.as_ref(), accum, &mut sat);
+                composite_densities(f, t, at, &cur, g.as_ref(), accum);
             }
         }
     }
-    stats.saturations += sat as u64;
 }
 
 /// Most density sheets kept at once.
@@ -195,43 +192,37 @@ struct Slots<'s, N> {
 
 impl<N: Num> Slots<'_, N> {
     /// Reconstructs plane `q` over `region` into its slot.
-    fn build(
-        &mut self,
-        f: &Frame<N>,
-        q: usize,
-        region: Region,
-        scratch: &mut [N],
-        stats: &mut Stats,
-        sat: &mut u32,
-    ) {
+    fn build(&mut self, f: &Frame<N>, t: &mut Tile, q: usize, region: Region, scratch: &mut [N]) {
         let plan = f.plan;
         let slot = q % self.ring;
-        let t = taps::<N>(plan, f.ztable, plan.plane_index(q), sat);
+        let taps = taps::<N>(plan, f.ztable, plan.plane_index(q), &mut t.sat);
         let slot_buf = &mut self.sheets[slot * self.slot_len..][..self.slot_len];
         // Every reconstruction adds into a cleared sheet of exactly the
         // region. The plan sizes the slot for the largest region; a shorter
         // one is a bug upstream, answered with an empty sheet, not a panic.
-        let Some(out) = slot_buf.get_mut(..region.width() * region.height()) else {
+        let Some(data) = slot_buf.get_mut(..region.width() * region.height()) else {
             self.regions[slot] = Region::EMPTY;
             return;
         };
-        out.fill(N::ZERO);
+        data.fill(N::ZERO);
         self.regions[slot] = region;
         if region.is_empty() {
             return;
         }
+        let sheet = SheetMut { data, region };
         match (&f.source, plan.pyramid.as_ref()) {
-            (Source::Samples(vol), _) => {
-                reconstruct(plan, vol, f.footprint, &t, region, out, scratch, stats)
-            }
-            (Source::Wavelet { coeffs, tables }, Some(sh)) => match plan.scene.splat {
-                Splat::Separable => synthesis::reconstruct(
-                    plan, sh, tables, coeffs, &t, region, out, scratch, stats,
-                ),
-                Splat::PerVoxel => {
-                    octree::reconstruct(plan, sh, tables, coeffs, &t, region, out, stats)
+            (Source::Samples(vol), _) => reconstruct(t, vol, f.footprint, &taps, sheet, scratch),
+            (Source::Wavelet { coeffs, tables }, Some(shape)) => {
+                let coded = Coded {
+                    shape,
+                    tables,
+                    coeffs,
+                };
+                match plan.scene.splat {
+                    Splat::Separable => synthesis::reconstruct(t, &coded, &taps, sheet, scratch),
+                    Splat::PerVoxel => octree::reconstruct(t, &coded, &taps, sheet),
                 }
-            },
+            }
             (Source::Wavelet { .. }, None) | (Source::Field(_), _) => {}
         }
     }

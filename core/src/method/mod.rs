@@ -20,7 +20,7 @@ use crate::composite::final_colour;
 use crate::error::{check_len, Buffer, Error};
 use crate::frame::Frame;
 use crate::num::Num;
-use crate::plan::{checked_mul, Memory, Plan, Rect};
+use crate::plan::{checked_mul, Memory, Plan, Rect, Tile};
 use crate::scene::Method;
 use crate::stats::Stats;
 
@@ -66,10 +66,10 @@ impl<N: Num> Frame<'_, N> {
         self.plan.check_tile(tile)?;
         let mem = self.plan.memory(tile.w, tile.h)?;
         check_len(Buffer::Work, mem.work(), work.len())?;
-        let mut stats = Stats::default();
+        let mut t = Tile::new(self.plan, tile);
         if let Method::Raycast { step } = self.plan.scene.method {
-            raycast::render(self, tile, step, &mut stats, &mut emit);
-            return Ok(stats);
+            raycast::render(self, &mut t, step, &mut emit);
+            return Ok(t.finish());
         }
         let (accum, rest) = work.split_at_mut(mem.accum);
         let ch = if self.plan.colour() { 4 } else { 1 };
@@ -78,17 +78,17 @@ impl<N: Num> Frame<'_, N> {
             px[ch - 1] = N::ONE;
             if px.len() > ch {
                 // No previous plane yet (plane indices start at 0).
-                px[ch + 1] = N::from_f64(-2.0, &mut 0);
+                px[ch + 1] = N::from_f64(-2.0, &mut t.sat);
             }
         }
         match self.plan.scene.method {
             Method::Standard { .. } => {
-                standard::render(self, tile, accum, &mut rest[..mem.view_sheet], &mut stats)
+                standard::render(self, &mut t, accum, &mut rest[..mem.view_sheet])
             }
-            _ => highres::render(self, tile, &mem, accum, rest, &mut stats),
+            _ => highres::render(self, &mut t, &mem, accum, rest),
         }
         self.emit_accum(tile, accum, &mut emit);
-        Ok(stats)
+        Ok(t.finish())
     }
 
     fn emit_accum(&self, tile: Rect, accum: &[N], emit: &mut impl FnMut(u32, u32, [f32; 3])) {

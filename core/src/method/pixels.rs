@@ -7,7 +7,7 @@ use crate::composite::over;
 use crate::composite::walker::{for_each_pixel, inside_fraction, Bilinear};
 use crate::frame::Frame;
 use crate::num::Num;
-use crate::plan::{Plan, Rect, Region};
+use crate::plan::{Plan, Region, Tile};
 use crate::reconstruct::sheet::Sheet;
 use crate::shade::gradient::Gradient;
 
@@ -31,13 +31,13 @@ pub(super) fn slab_opacity<N: Num>(plan: &Plan, z: f64, sat: &mut u32) -> Opacit
 #[inline(never)]
 pub(super) fn classify_sheet<N: Num>(
     f: &Frame<N>,
-    slab: Opacity<N>,
-    need: Region,
+    t: &mut Tile,
+    at: Plane<N>,
     cur: Sheet<N>,
     grad: Option<&Gradient<N>>,
     out: &mut [N],
-    sat: &mut u32,
 ) {
+    let (slab, need, sat) = (at.slab, at.need, &mut t.sat);
     let width = need.width();
     let colour = f.plan.colour();
     let mut rows = out.chunks_exact_mut(width * if colour { 4 } else { 1 });
@@ -60,50 +60,31 @@ pub(super) fn classify_sheet<N: Num>(
 /// `Classify::Sheet`: interpolate the classified sheet and composite.
 pub(super) fn composite_classified<N: Num>(
     f: &Frame<N>,
-    tile: Rect,
-    z: f64,
+    t: &mut Tile,
+    at: Plane<N>,
     cls: &Sheet<N>,
     accum: &mut [N],
-    sat: &mut u32,
 ) {
-    fn go<N: Num, const CH: usize>(
-        f: &Frame<N>,
-        tile: Rect,
-        z: f64,
-        cls: &Sheet<N>,
-        accum: &mut [N],
-        sat: &mut u32,
-    ) {
+    fn go<N: Num, const CH: usize>(t: &mut Tile, z: f64, cls: &Sheet<N>, accum: &mut [N]) {
         let d = cls.data;
         let alpha = |k: usize| d.get(k * CH + CH - 1).copied().unwrap_or(N::ZERO);
         let all = |_| Some(());
-        for_each_pixel(
-            f.plan,
-            f.early(),
-            tile,
-            z,
-            cls.region,
-            CH,
-            accum,
-            sat,
-            all,
-            |acc, b, (), sat| {
-                let idx = b.idx(&cls.region);
-                if idx.iter().all(|&k| alpha(k) == N::ZERO) {
-                    return; // transparent: nothing to add
-                }
-                let mut sample = [N::ZERO; CH];
-                for (c, s) in sample.iter_mut().enumerate() {
-                    *s = b.lerp::<CH>(d, &idx, c, sat);
-                }
-                over(acc, &sample, sat);
-            },
-        );
+        for_each_pixel(t, z, cls.region, (accum, CH), all, |acc, b, (), sat| {
+            let idx = b.idx(&cls.region);
+            if idx.iter().all(|&k| alpha(k) == N::ZERO) {
+                return; // transparent: nothing to add
+            }
+            let mut sample = [N::ZERO; CH];
+            for (c, s) in sample.iter_mut().enumerate() {
+                *s = b.lerp::<CH>(d, &idx, c, sat);
+            }
+            over(acc, &sample, sat);
+        });
     }
     if f.plan.colour() {
-        go::<N, 4>(f, tile, z, cls, accum, sat)
+        go::<N, 4>(t, at.z, cls, accum)
     } else {
-        go::<N, 1>(f, tile, z, cls, accum, sat)
+        go::<N, 1>(t, at.z, cls, accum)
     }
 }
 
@@ -122,22 +103,20 @@ pub(super) struct Plane<N> {
 /// segment from the previous plane.
 pub(super) fn composite_densities<N: Num>(
     f: &Frame<N>,
-    tile: Rect,
+    t: &mut Tile,
     at: Plane<N>,
     cur: &Sheet<N>,
     grad: Option<&Sheet<N>>,
     accum: &mut [N],
-    sat: &mut u32,
 ) {
     #[inline(never)]
     fn go<N: Num, const CH: usize>(
         f: &Frame<N>,
-        tile: Rect,
+        t: &mut Tile,
         at: Plane<N>,
         cur: &Sheet<N>,
         grad: Option<&Sheet<N>>,
         accum: &mut [N],
-        sat: &mut u32,
     ) {
         let d = cur.data;
         let (lo, hi) = f.classify.lut.visible();
@@ -159,8 +138,8 @@ pub(super) fn composite_densities<N: Num>(
         if let Some(seg) = &f.segments {
             let plan = f.plan;
             let (here, before) = (
-                N::from_f64(at.p as f64, sat),
-                N::from_f64(at.p as f64 - 1.0, sat),
+                N::from_f64(at.p as f64, &mut t.sat),
+                N::from_f64(at.p as f64 - 1.0, &mut t.sat),
             );
             // Sheet-coordinate step to the next plane in drawing order, and
             // the sheet's extent, to clip segments that cross a side face.
@@ -174,46 +153,35 @@ pub(super) fn composite_densities<N: Num>(
             let len = plan.slab_len();
             let (first, last) = (at.p == 0, at.p + 1 == plan.planes);
             let all = |_| Some(());
-            for_each_pixel(
-                f.plan,
-                f.early(),
-                tile,
-                at.z,
-                region,
-                stride,
-                accum,
-                sat,
-                all,
-                |acc, b, (), sat| {
-                    let dens = b.lerp::<1>(d, &b.idx(&cr), 0, sat);
-                    let (front, seen) = (acc[CH], acc[CH + 1]);
-                    // Every visited pixel records its density for the next segment.
-                    acc[CH] = dens;
-                    acc[CH + 1] = here;
-                    let g = gradient(b, sat);
-                    if seen == before {
-                        if !((front <= lo && dens <= lo) || (front >= hi && dens >= hi)) {
-                            let mut v: [N; CH] = seg.lookup(front, dens, sat);
-                            if CH == 4 {
-                                let a = v[CH - 1];
-                                f.classify.shade_premultiplied(&mut v[..3], a, g, sat);
-                            }
-                            over(&mut acc[..CH], &v, sat);
+            for_each_pixel(t, at.z, region, (accum, stride), all, |acc, b, (), sat| {
+                let dens = b.lerp::<1>(d, &b.idx(&cr), 0, sat);
+                let (front, seen) = (acc[CH], acc[CH + 1]);
+                // Every visited pixel records its density for the next segment.
+                acc[CH] = dens;
+                acc[CH + 1] = here;
+                let g = gradient(b, sat);
+                if seen == before {
+                    if !((front <= lo && dens <= lo) || (front >= hi && dens >= hi)) {
+                        let mut v: [N; CH] = seg.lookup(front, dens, sat);
+                        if CH == 4 {
+                            let a = v[CH - 1];
+                            f.classify.shade_premultiplied(&mut v[..3], a, g, sat);
                         }
-                    } else if !first {
-                        // Entered through a side face since the previous plane.
-                        let t = inside_fraction(b.uv, [-step[0], -step[1]], size);
-                        partial::<N, CH>(f, &mut acc[..CH], dens, g, t as f64 * len, sat);
+                        over(&mut acc[..CH], &v, sat);
                     }
-                    if !last {
-                        // Leaves through a side face before the next plane?
-                        let t = inside_fraction(b.uv, step, size);
-                        if t < 1.0 {
-                            partial::<N, CH>(f, &mut acc[..CH], dens, g, t as f64 * len, sat);
-                        }
+                } else if !first {
+                    // Entered through a side face since the previous plane.
+                    let inside = inside_fraction(b.uv, [-step[0], -step[1]], size);
+                    partial::<N, CH>(f, &mut acc[..CH], dens, g, inside as f64 * len, sat);
+                }
+                if !last {
+                    // Leaves through a side face before the next plane?
+                    let inside = inside_fraction(b.uv, step, size);
+                    if inside < 1.0 {
+                        partial::<N, CH>(f, &mut acc[..CH], dens, g, inside as f64 * len, sat);
                     }
-                },
-            );
+                }
+            });
             return;
         }
         // Bilinear values lie between the corners: when all four are on one
@@ -229,14 +197,10 @@ pub(super) fn composite_densities<N: Num>(
             (!(dmax <= lo || dmin >= hi)).then_some(c)
         };
         for_each_pixel(
-            f.plan,
-            f.early(),
-            tile,
+            t,
             at.z,
             region,
-            stride,
-            accum,
-            sat,
+            (accum, stride),
             corners,
             |acc, b, c, sat| {
                 let dens = b.mix(c, sat);
@@ -251,9 +215,9 @@ pub(super) fn composite_densities<N: Num>(
         );
     }
     if f.plan.colour() {
-        go::<N, 4>(f, tile, at, cur, grad, accum, sat)
+        go::<N, 4>(f, t, at, cur, grad, accum)
     } else {
-        go::<N, 1>(f, tile, at, cur, grad, accum, sat)
+        go::<N, 1>(f, t, at, cur, grad, accum)
     }
 }
 

@@ -6,35 +6,33 @@ use crate::classify::Opacity;
 use crate::composite::{final_colour, over};
 use crate::frame::{Frame, Source};
 use crate::num::Num;
-use crate::plan::Rect;
+use crate::plan::Tile;
 use crate::reconstruct::footprint::MAX_TAPS;
 use crate::shade::gradient;
 use crate::stats::Stats;
 
 pub(crate) fn render<N: Num>(
     f: &Frame<N>,
-    tile: Rect,
+    t: &mut Tile,
     step: f64,
-    stats: &mut Stats,
     emit: &mut impl FnMut(u32, u32, [f32; 3]),
 ) {
     let colour = f.plan.colour();
     let bg = f.plan.scene.background;
-    let mut sat = 0u32;
+    let (tile, stats, sat) = (t.rect, &mut t.stats, &mut t.sat);
     for py in tile.y..tile.y + tile.h {
         for px in tile.x..tile.x + tile.w {
             let mut acc = [N::ZERO, N::ZERO, N::ZERO, N::ONE];
             if colour {
-                ray::<N, 4>(f, (px, py), step, &mut acc, stats, &mut sat);
+                ray::<N, 4>(f, (px, py), step, &mut acc, stats, sat);
                 emit(px, py, final_colour(colour, &acc, bg));
             } else {
                 let acc = &mut acc[3..];
-                ray::<N, 1>(f, (px, py), step, acc, stats, &mut sat);
+                ray::<N, 1>(f, (px, py), step, acc, stats, sat);
                 emit(px, py, final_colour(colour, acc, bg));
             }
         }
     }
-    stats.saturations += sat as u64;
 }
 
 /// The part `[s0, s1]` of the ray `q - s e` inside the box, if any. A box
@@ -78,7 +76,7 @@ fn ray<N: Num, const CH: usize>(
     let n = libm::ceil(len / step).max(1.0) as u64;
     let dt = len / n as f64;
     let dt_opacity = Opacity::Length(N::from_f64(dt, sat));
-    let early = f.early();
+    let early = plan.early::<N>(sat);
     let grad_off = plan.scene.shading.map_or(0.0, |s| s.offset as f64);
     let inv_span: [N; 3] = if grad_off > 0.0 {
         gradient::inverse_spans(grad_off, plan.spacing, sat)

@@ -7,10 +7,9 @@ use crate::composite::over;
 use crate::error::Error;
 use crate::frame::{Frame, Source};
 use crate::num::{bilerp, Num};
-use crate::plan::{checked_mul, Memory, Plan, Rect};
+use crate::plan::{checked_mul, Memory, Plan, Tile};
 use crate::scene::camera::dot;
 use crate::shade::gradient;
-use crate::stats::Stats;
 
 /// Adds the footprint table and a tile's accumulators and view-aligned
 /// sheet for tiles of `px` pixels.
@@ -22,17 +21,12 @@ pub(super) fn memory(plan: &Plan, px: usize, m: &mut Memory) -> Result<(), Error
     Ok(())
 }
 
-pub(crate) fn render<N: Num>(
-    f: &Frame<N>,
-    tile: Rect,
-    accum: &mut [N],
-    view: &mut [N],
-    stats: &mut Stats,
-) {
+pub(crate) fn render<N: Num>(f: &Frame<N>, t: &mut Tile, accum: &mut [N], view: &mut [N]) {
     let Source::Samples(vol) = &f.source else {
         return; // the plan routes wavelet volumes elsewhere
     };
     let plan = f.plan;
+    let (tile, stats, sat) = (t.rect, &mut t.stats, &mut t.sat);
     let colour = plan.colour();
     let ch = if colour { 4 } else { 1 };
     let ax = plan.axes;
@@ -47,9 +41,8 @@ pub(crate) fn render<N: Num>(
         .scene
         .shading
         .map_or(1, |s| (libm::floor(s.offset as f64 + 0.5) as i64).max(1));
-    let mut sat = 0u32;
-    let inv_span: [N; 3] = gradient::inverse_spans(grad_off as f64, plan.spacing, &mut sat);
-    let early = f.early();
+    let inv_span: [N; 3] = gradient::inverse_spans(grad_off as f64, plan.spacing, &mut *sat);
+    let early = plan.early::<N>(&mut *sat);
     for p in 0..plan.planes {
         let z = plan.plane_z(p);
         let s = z as i64;
@@ -57,7 +50,7 @@ pub(crate) fn render<N: Num>(
         // one-slice box holds no medium), as for every splatting method.
         let (lo, hi) = plan.slab(z);
         let thickness = (hi - lo) / plan.plane_step;
-        let clip = (thickness < 1.0).then(|| N::from_f64(thickness, &mut sat));
+        let clip = (thickness < 1.0).then(|| N::from_f64(thickness, &mut *sat));
         view.fill(N::ZERO);
         for j in 0..dims[ax.c] as i64 {
             for i in 0..dims[ax.b] as i64 {
@@ -65,10 +58,10 @@ pub(crate) fn render<N: Num>(
                 pos[ax.b] = i;
                 pos[ax.c] = j;
                 pos[ax.a] = s;
-                let d: N = vol.density(pos, &mut sat);
-                let (mut rgb, mut tau) = f.classify.lut.colour_tau(d, &mut sat);
+                let d: N = vol.density(pos, &mut *sat);
+                let (mut rgb, mut tau) = f.classify.lut.colour_tau(d, &mut *sat);
                 if let Some(t) = clip {
-                    tau = tau.mul(t, &mut sat);
+                    tau = tau.mul(t, &mut *sat);
                 }
                 if tau <= N::ZERO {
                     continue;
@@ -102,9 +95,9 @@ pub(crate) fn render<N: Num>(
                             sat,
                         ))
                     };
-                    f.classify.shade(&mut rgb, g, &mut sat);
+                    f.classify.shade(&mut rgb, g, &mut *sat);
                     for c in 0..3 {
-                        val[c] = rgb[c].mul(tau, &mut sat);
+                        val[c] = rgb[c].mul(tau, &mut *sat);
                     }
                 }
                 let (cx, cy) = (cx as f32, cy as f32);
@@ -112,14 +105,14 @@ pub(crate) fn render<N: Num>(
                     let ty = centre - (cy - py as f32) * scale;
                     for px in xa as u32..=xb as u32 {
                         let tx = centre + (px as f32 - cx) * scale;
-                        let fp = lookup2(f.footprint, side, tx, ty, &mut sat);
+                        let fp = lookup2(f.footprint, side, tx, ty, &mut *sat);
                         if fp == N::ZERO {
                             continue;
                         }
                         stats.sheet_samples += 1;
                         let o = ((py - tile.y) * tile.w + (px - tile.x)) as usize * ch;
                         for c in 0..ch {
-                            view[o + c] = view[o + c].mul_add(val[c], fp, &mut sat);
+                            view[o + c] = view[o + c].mul_add(val[c], fp, &mut *sat);
                         }
                     }
                 }
@@ -136,16 +129,15 @@ pub(crate) fn render<N: Num>(
                     continue;
                 }
             }
-            let a = N::ONE.sub(tau.exp_neg(), &mut sat);
+            let a = N::ONE.sub(tau.exp_neg(), &mut *sat);
             let mut sample = [N::ZERO; 4];
             sample[ch - 1] = a;
             for c in 0..ch - 1 {
-                sample[c] = v[c].div(tau, &mut sat).mul(a, &mut sat);
+                sample[c] = v[c].div(tau, &mut *sat).mul(a, &mut *sat);
             }
-            over(acc, &sample[..ch], &mut sat);
+            over(acc, &sample[..ch], &mut *sat);
         }
     }
-    stats.saturations += sat as u64;
 }
 
 /// Bilinear lookup in a square table; zero outside.

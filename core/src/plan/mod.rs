@@ -16,12 +16,14 @@
 
 mod geometry;
 mod memory;
+mod tile;
 mod validate;
 mod view;
 
 pub use geometry::Rect;
 pub(crate) use geometry::Region;
 pub use memory::Memory;
+pub(crate) use tile::Tile;
 
 use crate::error::{Error, Parameter};
 use crate::scene::camera::Basis;
@@ -207,6 +209,12 @@ impl Plan {
     /// The whole image as a tile.
     pub fn full_frame(&self) -> Rect {
         Rect::new(0, 0, self.scene.width, self.scene.height)
+    }
+
+    /// The early-termination threshold in `N` (`None` when off).
+    pub(crate) fn early<N: crate::num::Num>(&self, sat: &mut u32) -> Option<N> {
+        let t = self.scene.early_termination;
+        (t > 0.0).then(|| N::from_f64(t as f64, sat))
     }
 
     pub(crate) fn colour(&self) -> bool {

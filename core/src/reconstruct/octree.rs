@@ -12,11 +12,11 @@
 
 use crate::input::Boundary;
 use crate::num::Num;
-use crate::plan::{Plan, Region};
+use crate::plan::{Plan, Region, Tile};
 use crate::reconstruct::footprint::Taps;
-use crate::reconstruct::pyramid::{Tables, Weights};
+use crate::reconstruct::pyramid::{Coded, Tables, Weights};
 use crate::reconstruct::sheet::voxel_range;
-use crate::stats::Stats;
+use crate::reconstruct::sheet::SheetMut;
 use crate::wavelet::compress::MAX_LEVELS;
 use crate::wavelet::sparse::Sparse;
 use crate::wavelet::Shape;
@@ -44,22 +44,18 @@ struct Ctx<'a, N> {
 
 /// Adds plane `taps` of the wavelet volume over the non-empty `region`
 /// into the cleared `out` (row-major, `region.width()` a row).
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn reconstruct<N: Num>(
-    plan: &Plan,
-    sh: &Shape,
-    tabs: &Tables<N>,
-    coeffs: &Sparse,
+    t: &mut Tile,
+    coded: &Coded<N>,
     taps: &Taps<N>,
-    region: Region,
-    out: &mut [N],
-    stats: &mut Stats,
+    sheet: SheetMut<N>,
 ) {
     if taps.len == 0 {
         return;
     }
-    let mut sat = 0u32;
-    let weights = Weights::new(sh, &tabs.filters, taps, &mut sat);
+    let (plan, sh, tabs, coeffs) = (t.plan, coded.shape, coded.tables, coded.coeffs);
+    let (region, out) = (sheet.region, sheet.data);
+    let weights = Weights::new(sh, &tabs.filters, taps, &mut t.sat);
     let ax = plan.axes;
     // Voxels whose kernel footprint reaches the region's samples (every
     // periodic image: the range is not clipped).
@@ -82,11 +78,10 @@ pub(crate) fn reconstruct<N: Num>(
     for z in roots[2].0..=roots[2].1 {
         for y in roots[1].0..=roots[1].1 {
             for x in roots[0].0..=roots[0].1 {
-                cx.traverse([x, y, z], out, stats, &mut sat);
+                cx.traverse([x, y, z], out, t);
             }
         }
     }
-    stats.saturations += sat as u64;
 }
 
 impl<N: Num> Ctx<'_, N> {
@@ -99,7 +94,7 @@ impl<N: Num> Ctx<'_, N> {
     }
 
     /// Depth-first traversal of the subtree at grid-0 position `root`.
-    fn traverse(&self, root: [i64; 3], out: &mut [N], stats: &mut Stats, sat: &mut u32) {
+    fn traverse(&self, root: [i64; 3], out: &mut [N], t: &mut Tile) {
         if !self.meets(0, root) {
             return;
         }
@@ -110,7 +105,7 @@ impl<N: Num> Ctx<'_, N> {
         }; MAX_LEVELS + 1];
         stack[0].pos = root;
         let mut depth = 1;
-        self.splat_node(0, root, out, stats, sat);
+        self.splat_node(0, root, out, t);
         while depth > 0 {
             let top = stack[depth - 1];
             if top.g + 1 >= self.sh.fin || top.child == 8 || depth == stack.len() {
@@ -124,7 +119,7 @@ impl<N: Num> Ctx<'_, N> {
             if !self.meets(g, pos) {
                 continue;
             }
-            self.splat_node(g, pos, out, stats, sat);
+            self.splat_node(g, pos, out, t);
             stack[depth] = Node { g, pos, child: 0 };
             depth += 1;
         }
@@ -132,30 +127,21 @@ impl<N: Num> Ctx<'_, N> {
 
     /// Splats the coefficients stored at node `(g, pos)`: the
     /// approximation at grid 0, the seven detail types on rendered grids.
-    fn splat_node(&self, g: usize, pos: [i64; 3], out: &mut [N], stats: &mut Stats, sat: &mut u32) {
+    fn splat_node(&self, g: usize, pos: [i64; 3], out: &mut [N], t: &mut Tile) {
         let sh = self.sh;
         if sh.approx && g == 0 {
-            self.splat(0, g, 0, pos, out, stats, sat);
+            self.splat(0, g, 0, pos, out, t);
         }
         if g >= sh.first && g < sh.fin {
             for p in 1..8 {
-                self.splat(1 + g, g, p, pos, out, stats, sat);
+                self.splat(1 + g, g, p, pos, out, t);
             }
         }
     }
 
     /// Splats the type-`p` coefficient of `band` at node `(g, pos)`.
     #[allow(clippy::too_many_arguments)]
-    fn splat(
-        &self,
-        band: usize,
-        g: usize,
-        p: usize,
-        pos: [i64; 3],
-        out: &mut [N],
-        stats: &mut Stats,
-        sat: &mut u32,
-    ) {
+    fn splat(&self, band: usize, g: usize, p: usize, pos: [i64; 3], out: &mut [N], t: &mut Tile) {
         let (sh, ax, dims) = (self.sh, self.plan.axes, self.plan.dims);
         let bit = |a: usize| (p >> a) & 1;
         let mallat: [usize; 3] = core::array::from_fn(|a| {
@@ -173,7 +159,7 @@ impl<N: Num> Ctx<'_, N> {
         if wz == N::ZERO {
             return;
         }
-        let v = N::from_f32(value, sat).mul(wz, sat);
+        let v = N::from_f32(value, &mut t.sat).mul(wz, &mut t.sat);
         let r = self.region;
         let step = sh.k * sh.scale(g);
         let cover = |axis: usize, lo: i64, hi: i64| {
@@ -186,16 +172,16 @@ impl<N: Num> Ctx<'_, N> {
         if mb < ma || nb < na {
             return;
         }
-        stats.splats += 1;
-        stats.sheet_samples += ((mb - ma + 1) * (nb - na + 1)) as u64;
+        t.stats.splats += 1;
+        t.stats.sheet_samples += ((mb - ma + 1) * (nb - na + 1)) as u64;
         let w = r.width();
         let vals = &ub[(ma - ob) as usize..=(mb - ob) as usize];
         for n in na..=nb {
-            let wy = v.mul(uc[(n - oc) as usize], sat);
+            let wy = v.mul(uc[(n - oc) as usize], &mut t.sat);
             let row = &mut out[(n - r.n0) as usize * w..][..w];
             let dst = &mut row[(ma - r.m0) as usize..=(mb - r.m0) as usize];
             for (o, u) in dst.iter_mut().zip(vals) {
-                *o = o.mul_add(wy, *u, sat);
+                *o = o.mul_add(wy, *u, &mut t.sat);
             }
         }
     }

@@ -30,12 +30,21 @@
 //! the positions congruent to it modulo `s_g`.
 use crate::num::Num;
 use crate::reconstruct::footprint::Taps;
+use crate::wavelet::sparse::Sparse;
 use crate::wavelet::{Bank, Shape, MAX_FILTER, MAX_LEVELS, PHI, PSI};
 
 /// Capacity of one level's window of slab weights (the voxel slices in
 /// reach, at most `footprint::MAX_TAPS`, then about half plus a filter
 /// length per level: 16 at most).
 pub(crate) const WINDOW: usize = 32;
+
+/// A wavelet volume as the reconstruction reads it: the level structure,
+/// the frame's per-level tables and the coefficients in place.
+pub(crate) struct Coded<'a, N> {
+    pub shape: &'a Shape,
+    pub tables: &'a Tables<'a, N>,
+    pub coeffs: &'a Sparse<'a>,
+}
 
 /// The synthesis filters in the numeric type.
 #[derive(Clone, Copy, Debug)]

@@ -8,10 +8,16 @@
 
 use crate::input::{Boundary, Volume};
 use crate::num::Num;
-use crate::plan::{Axes, Plan, Region};
+use crate::plan::{Axes, Region, Tile};
 use crate::reconstruct::footprint::Taps;
 use crate::scene::Splat;
-use crate::stats::Stats;
+
+/// A sheet region being reconstructed: `region`'s samples, row-major,
+/// cleared before the reconstruction adds into them.
+pub(crate) struct SheetMut<'s, N> {
+    pub data: &'s mut [N],
+    pub region: Region,
+}
 
 /// A computed sheet region (row-major, `region.width()` samples a row).
 #[derive(Clone, Copy)]
@@ -118,31 +124,28 @@ fn is_identity<N: Num>(values: &[N], half: i64) -> bool {
 /// Adds the slices in reach, weighted by `taps`, into `nj` rows of `ni`
 /// samples, `stride` apart in `buf`: row `jj` holds voxels `i0 .. i0 + ni`
 /// of in-slice row `j0 + jj`.
-#[allow(clippy::too_many_arguments)]
 fn combine<N: Num>(
-    plan: &Plan,
+    t: &mut Tile,
     vol: &Volume,
     taps: &Taps<N>,
     (i0, j0): (i64, i64),
     (ni, nj): (usize, usize),
-    buf: &mut [N],
-    stride: usize,
-    stats: &mut Stats,
-    sat: &mut u32,
+    (buf, stride): (&mut [N], usize),
 ) {
+    let plan = t.plan;
     let ax = plan.axes;
     let pos = |i, j, s| position(ax, i, j, s);
-    for t in 0..taps.len {
-        let wz = taps.weights[t];
+    for tap in 0..taps.len {
+        let wz = taps.weights[tap];
         if wz == N::ZERO {
             continue;
         }
-        let s = taps.first + t as i64;
+        let s = taps.first + tap as i64;
         let rows = buf
             .chunks_mut(stride)
             .take(nj)
             .filter_map(|r| r.get_mut(..ni));
-        stats.splats += (ni * nj) as u64;
+        t.stats.splats += (ni * nj) as u64;
         if vol.boundary() == Boundary::Zero {
             // Rows inside the volume (i and j are clipped to it): one
             // strided line per row; slices outside contribute zero.
@@ -152,15 +155,15 @@ fn combine<N: Num>(
             let step = vol.stride(ax.b);
             for (jj, row) in rows.enumerate() {
                 if let Some(first) = vol.index(pos(i0, j0 + jj as i64, s)) {
-                    vol.add_line(first, step, wz, row, sat);
+                    vol.add_line(first, step, wz, row, &mut t.sat);
                 }
             }
             continue;
         }
         for (jj, row) in rows.enumerate() {
             for (ii, o) in row.iter_mut().enumerate() {
-                let d: N = vol.density(pos(i0 + ii as i64, j0 + jj as i64, s), sat);
-                *o = o.mul_add(d, wz, sat);
+                let d: N = vol.density(pos(i0 + ii as i64, j0 + jj as i64, s), &mut t.sat);
+                *o = o.mul_add(d, wz, &mut t.sat);
             }
         }
     }
@@ -170,17 +173,15 @@ fn combine<N: Num>(
 /// into the cleared `out` (`region.width() * region.height()` samples).
 /// `values` is the 1D footprint table; `scratch` holds the separable path's
 /// intermediate results.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn reconstruct<N: Num>(
-    plan: &Plan,
+    t: &mut Tile,
     vol: &Volume,
     values: &[N],
     taps: &Taps<N>,
-    region: Region,
-    out: &mut [N],
+    sheet: SheetMut<N>,
     scratch: &mut [N],
-    stats: &mut Stats,
 ) {
+    let (plan, region, out) = (t.plan, sheet.region, sheet.data);
     let (w, h) = (region.width(), region.height());
     let ax = plan.axes;
     let k = plan.k as i64;
@@ -205,35 +206,34 @@ pub(crate) fn reconstruct<N: Num>(
         return;
     }
     let pos = |i, j, s| position(ax, i, j, s);
-    let mut sat = 0u32;
     match plan.scene.splat {
         Splat::PerVoxel => {
-            for t in 0..taps.len {
-                let wz = taps.weights[t];
+            for tap in 0..taps.len {
+                let wz = taps.weights[tap];
                 if wz == N::ZERO {
                     continue;
                 }
-                let s = taps.first + t as i64;
+                let s = taps.first + tap as i64;
                 for j in j0..=j1 {
                     let (na, nb) = footprint(j, half, k, region.n0, region.n1);
                     for i in i0..=i1 {
-                        let d: N = vol.density(pos(i, j, s), &mut sat);
+                        let d: N = vol.density(pos(i, j, s), &mut t.sat);
                         if d == N::ZERO {
                             continue;
                         }
-                        let wd = d.mul(wz, &mut sat);
+                        let wd = d.mul(wz, &mut t.sat);
                         let (ma, mb) = footprint(i, half, k, region.m0, region.m1);
-                        stats.splats += 1;
-                        stats.sheet_samples += ((nb - na + 1) * (mb - ma + 1)).max(0) as u64;
+                        t.stats.splats += 1;
+                        t.stats.sheet_samples += ((nb - na + 1) * (mb - ma + 1)).max(0) as u64;
                         for n in na..=nb {
-                            let wy = wd.mul(values[(n - j * k + half) as usize], &mut sat);
+                            let wy = wd.mul(values[(n - j * k + half) as usize], &mut t.sat);
                             let row = &mut out[(n - region.n0) as usize * w..][..w];
                             let vals = &values
                                 [(ma - i * k + half) as usize..=(mb - i * k + half) as usize];
                             let dst =
                                 &mut row[(ma - region.m0) as usize..=(mb - region.m0) as usize];
                             for (o, v) in dst.iter_mut().zip(vals) {
-                                *o = o.mul_add(wy, *v, &mut sat);
+                                *o = o.mul_add(wy, *v, &mut t.sat);
                             }
                         }
                     }
@@ -255,8 +255,8 @@ pub(crate) fn reconstruct<N: Num>(
             let Some(buf) = out.get_mut(first..) else {
                 return;
             };
-            combine(plan, vol, taps, (i0, j0), (ni, nj), buf, w, stats, &mut sat);
-            stats.sheet_samples += (ni * nj) as u64;
+            combine(t, vol, taps, (i0, j0), (ni, nj), (buf, w));
+            t.stats.sheet_samples += (ni * nj) as u64;
         }
         Splat::Separable => {
             let ni = (i1 - i0 + 1) as usize;
@@ -268,17 +268,7 @@ pub(crate) fn reconstruct<N: Num>(
             let tmp = &mut rest[..ni * h];
             // 1. Combine the slices in reach along z: comb[j][i].
             comb.fill(N::ZERO);
-            combine(
-                plan,
-                vol,
-                taps,
-                (i0, j0),
-                (ni, nj),
-                comb,
-                ni,
-                stats,
-                &mut sat,
-            );
+            combine(t, vol, taps, (i0, j0), (ni, nj), (comb, ni));
             // 2. Along the sheet rows' axis: tmp[n][i] = Σ_j comb[j][i] h(n/k - j).
             tmp.fill(N::ZERO);
             for (jj, src) in comb.chunks_exact(ni).enumerate() {
@@ -288,7 +278,7 @@ pub(crate) fn reconstruct<N: Num>(
                     let wv = values[(n - j * k + half) as usize];
                     let dst = &mut tmp[(n - region.n0) as usize * ni..][..ni];
                     for (o, c) in dst.iter_mut().zip(src) {
-                        *o = o.mul_add(*c, wv, &mut sat);
+                        *o = o.mul_add(*c, wv, &mut t.sat);
                     }
                 }
             }
@@ -306,13 +296,12 @@ pub(crate) fn reconstruct<N: Num>(
                     }
                     let vals = &values[(ma - i * k + half) as usize..=(mb - i * k + half) as usize];
                     let dst = &mut row[(ma - region.m0) as usize..=(mb - region.m0) as usize];
-                    stats.sheet_samples += dst.len() as u64;
+                    t.stats.sheet_samples += dst.len() as u64;
                     for (o, v) in dst.iter_mut().zip(vals) {
-                        *o = o.mul_add(tv, *v, &mut sat);
+                        *o = o.mul_add(tv, *v, &mut t.sat);
                     }
                 }
             }
         }
     }
-    stats.saturations += sat as u64;
 }

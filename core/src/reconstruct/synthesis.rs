@@ -15,10 +15,10 @@
 //! by the region, so tiles assemble into exactly the full frame.
 
 use crate::num::Num;
-use crate::plan::{Plan, Region};
+use crate::plan::{Plan, Region, Tile};
 use crate::reconstruct::footprint::Taps;
-use crate::reconstruct::pyramid::{Tables, Weights};
-use crate::stats::Stats;
+use crate::reconstruct::pyramid::{Coded, Tables, Weights};
+use crate::reconstruct::sheet::SheetMut;
 use crate::wavelet::compress::MAX_LEVELS;
 use crate::wavelet::sparse::{Spans, Sparse};
 use crate::wavelet::{Shape, MAX_FILTER, PHI, PSI};
@@ -102,20 +102,16 @@ pub(crate) fn scratch_len(sh: &Shape, table_len: usize, dens: [usize; 2]) -> usi
 
 /// Adds plane `taps` of the wavelet volume over the non-empty `region`
 /// into the cleared `out` (row-major, `region.width()` a row).
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn reconstruct<N: Num>(
-    plan: &Plan,
-    sh: &Shape,
-    tabs: &Tables<N>,
-    coeffs: &Sparse,
+    t: &mut Tile,
+    coded: &Coded<N>,
     taps: &Taps<N>,
-    region: Region,
-    out: &mut [N],
+    sheet: SheetMut<N>,
     scratch: &mut [N],
-    stats: &mut Stats,
 ) {
-    let h = region.height();
-    let mut sat = 0u32;
+    let (plan, sh, tabs, coeffs) = (t.plan, coded.shape, coded.tables, coded.coeffs);
+    let h = sheet.region.height();
+    let region = sheet.region;
     let table = tabs.table(sh, sh.fin, PHI);
     let r = ranges(sh, table.len(), region);
     let sizes = r.map(|[x, y]| (len(x), len(y)));
@@ -126,7 +122,7 @@ pub(crate) fn reconstruct<N: Num>(
     let (approx, rest) = scratch.split_at_mut(split.approx);
     let (details, tmp) = rest.split_at_mut(split.details);
     let tmp = &mut tmp[..split.tmp];
-    let weights = Weights::new(sh, &tabs.filters, taps, &mut sat);
+    let weights = Weights::new(sh, &tabs.filters, taps, &mut t.sat);
     let lv = Level {
         plan,
         sh,
@@ -137,19 +133,16 @@ pub(crate) fn reconstruct<N: Num>(
     let g0 = sh.first;
     approx[..len(r[g0][0]) * len(r[g0][1])].fill(N::ZERO);
     if sh.approx {
-        lv.combine(0, 0, r[0], approx, &mut [], stats, &mut sat);
+        lv.combine(0, 0, r[0], approx, &mut [], t);
     }
     for g in sh.first..sh.fin {
         let area = len(r[g][0]) * len(r[g][1]);
         let d = &mut details[..3 * area];
         d.fill(N::ZERO);
-        lv.combine(1 + g, g, r[g], approx, d, stats, &mut sat);
-        synthesize(sh, tabs, r[g], r[g + 1], approx, d, tmp, &mut sat);
+        lv.combine(1 + g, g, r[g], approx, d, t);
+        synthesize(sh, tabs, r[g], r[g + 1], approx, d, tmp, &mut t.sat);
     }
-    splat(
-        sh, table, r[sh.fin], region, approx, tmp, out, stats, &mut sat,
-    );
-    stats.saturations += sat as u64;
+    splat(sh, table, r[sh.fin], approx, tmp, sheet, t);
 }
 
 /// What combining a level along the slicing axis reads.
@@ -172,8 +165,7 @@ impl<N: Num> Level<'_, N> {
         r: [Range; 2],
         approx: &mut [N],
         details: &mut [N],
-        stats: &mut Stats,
-        sat: &mut u32,
+        t: &mut Tile,
     ) {
         let (sh, ax) = (self.sh, self.plan.axes);
         let side: [usize; 3] = core::array::from_fn(|a| sh.side(g, a));
@@ -192,11 +184,11 @@ impl<N: Num> Level<'_, N> {
         self.coeffs.for_each_in(band, &spans, |c, value| {
             let bit = |a: usize| usize::from(band > 0 && c[a] >= side[a]);
             let local = |a: usize| c[a] - bit(a) * side[a];
-            let wz = win[bit(ax.a)].images(local(ax.a), side[ax.a], sat);
+            let wz = win[bit(ax.a)].images(local(ax.a), side[ax.a], &mut t.sat);
             if wz == N::ZERO {
                 return;
             }
-            let v = N::from_f32(value, sat).mul(wz, sat);
+            let v = N::from_f32(value, &mut t.sat).mul(wz, &mut t.sat);
             let plane = bit(ax.b) + 2 * bit(ax.c);
             let dst = if plane == 0 {
                 &mut approx[..area]
@@ -212,8 +204,8 @@ impl<N: Num> Level<'_, N> {
                 let mut x = first(local(ax.b), side[ax.b], r[0]);
                 while x <= r[0].1 {
                     let o = &mut dst[row + (x - r[0].0) as usize];
-                    *o = o.add(v, sat);
-                    stats.splats += 1;
+                    *o = o.add(v, &mut t.sat);
+                    t.stats.splats += 1;
                     x += sb;
                 }
                 y += sc;
@@ -327,18 +319,16 @@ fn synthesize<N: Num>(
 
 /// Splats the final grid's values `a` (ranges `r`) with the scaling table
 /// into the sheet region: along the rows into `tmp`, then the columns.
-#[allow(clippy::too_many_arguments)]
 fn splat<N: Num>(
     sh: &Shape,
     table: &[N],
     r: [Range; 2],
-    region: Region,
     a: &[N],
     tmp: &mut [N],
-    out: &mut [N],
-    stats: &mut Stats,
-    sat: &mut u32,
+    sheet: SheetMut<N>,
+    t: &mut Tile,
 ) {
+    let (region, out) = (sheet.region, sheet.data);
     if table.is_empty() {
         return; // not built: unreachable for a planned frame
     }
@@ -362,7 +352,7 @@ fn splat<N: Num>(
             let u = table[(n - step * l - t0) as usize];
             let dst = &mut tmp[(n - region.n0) as usize * wf..][..wf];
             for (o, c) in dst.iter_mut().zip(src) {
-                *o = o.mul_add(*c, u, sat);
+                *o = o.mul_add(*c, u, &mut t.sat);
             }
         }
     }
@@ -379,9 +369,9 @@ fn splat<N: Num>(
             let from = (ma - step * l - t0) as usize;
             let vals = &table[from..from + (mb - ma + 1) as usize];
             let dst = &mut row[(ma - region.m0) as usize..=(mb - region.m0) as usize];
-            stats.sheet_samples += dst.len() as u64;
+            t.stats.sheet_samples += dst.len() as u64;
             for (o, u) in dst.iter_mut().zip(vals) {
-                *o = o.mul_add(v, *u, sat);
+                *o = o.mul_add(v, *u, &mut t.sat);
             }
         }
     }

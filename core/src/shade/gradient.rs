@@ -63,8 +63,7 @@ impl<'s, N: Num> Gradient<'s, N> {
         z: f64,
         inv_in_plane: [N; 2],
         cur: Sheet<'s, N>,
-        prev: Neighbour<'s, N>,
-        next: Neighbour<'s, N>,
+        [prev, next]: [Neighbour<'s, N>; 2],
         sat: &mut u32,
     ) -> Self {
         let ax = plan.axes;

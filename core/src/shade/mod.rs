@@ -57,8 +57,9 @@ impl<N: Num> Light<N> {
     /// zero gradient counts as facing the viewer, without highlight.
     #[inline]
     fn factors(&self, g: [N; 3], sat: &mut u32) -> (N, N) {
-        let abs = |v: N| v.max(N::ZERO.sub(v, &mut 0));
-        let gmax = abs(g[0]).max(abs(g[1])).max(abs(g[2]));
+        // |v| (negating Q15.16's most negative value saturates, counted).
+        let abs = |v: N, sat: &mut u32| v.max(N::ZERO.sub(v, sat));
+        let gmax = abs(g[0], sat).max(abs(g[1], sat)).max(abs(g[2], sat));
         if gmax == N::ZERO {
             (self.ambient.add(self.diffuse, sat), N::ZERO)
         } else {
@@ -73,7 +74,7 @@ impl<N: Num> Light<N> {
                 .mul(self.eye[0], sat)
                 .mul_add(q[1], self.eye[1], sat)
                 .mul_add(q[2], self.eye[2], sat);
-            let ndl = abs(dot).div(len2.sqrt(), sat).min(N::ONE);
+            let ndl = abs(dot, sat).div(len2.sqrt(), sat).min(N::ONE);
             let lit = self.ambient.mul_add(self.diffuse, ndl, sat);
             (lit, self.specular.mul(powi(ndl, self.shininess, sat), sat))
         }
