@@ -19,12 +19,13 @@ use embedded_graphics_core::pixelcolor::raw::RawU16;
 use embedded_graphics_core::pixelcolor::Rgb565;
 use embedded_graphics_core::prelude::RawData;
 use embedded_graphics_core::Pixel;
+#[cfg(feature = "scene-c")]
 use hisplat_core::sparse::Sparse;
 #[cfg(feature = "scene-b")]
 use hisplat_core::Fast32;
 #[cfg(any(feature = "scene-a", feature = "scene-c"))]
 use hisplat_core::Q16;
-use hisplat_core::{draw_tile, Error, Frame, Num, Plan, Samples, Scene, Stats, Volume};
+use hisplat_core::{draw_tile, Error, Frame, Input, Num, Plan, Samples, Scene, Stats, Volume};
 #[cfg(feature = "text")]
 use panic_semihosting as _;
 
@@ -172,17 +173,14 @@ fn ok<T>(what: &str, r: Result<T, Error>) -> T {
 /// and ticks (planning and tables included).
 fn render<N: Num>(
     scene: &Scene,
-    input: Result<Volume, Sparse>,
+    input: Input,
     tables: &mut [N],
     work: &mut [N],
     fb: &mut Framebuffer,
 ) -> (Stats, u64) {
     let start = ticks();
     let plan = ok("plan", Plan::new(scene, [N_SIDE; 3], [1.0; 3]));
-    let frame = match input {
-        Ok(vol) => ok("tables", Frame::new(&plan, vol, tables)),
-        Err(coeffs) => ok("tables", Frame::wavelet(&plan, coeffs, tables)),
-    };
+    let frame = ok("tables", Frame::from_input(&plan, input, tables));
     let mut stats = Stats {
         saturations: frame.setup_saturations() as u64,
         ..Stats::default()
@@ -288,14 +286,14 @@ fn main() -> ! {
     #[cfg(feature = "scene-a")]
     {
         let scene = scenes::ripples_scene();
-        let (s, t) = render::<Q16>(&scene, Ok(vol), tables, work, &mut fb);
+        let (s, t) = render::<Q16>(&scene, vol.into(), tables, work, &mut fb);
         report("scene", "a (complete, tent, fixed)", &fb, s, t * per_tick);
     }
 
     #[cfg(feature = "knobs")]
     for (name, scene) in scenes::knobs() {
         fb.px.fill(0);
-        let (s, t) = render::<Q16>(&scene, Ok(vol), tables, work, &mut fb);
+        let (s, t) = render::<Q16>(&scene, vol.into(), tables, work, &mut fb);
         report("knob", name, &fb, s, t * per_tick);
     }
 
@@ -303,11 +301,11 @@ fn main() -> ! {
     {
         let scene = scenes::ripples_scene();
         let (tables, work) = buffers!(f32);
-        let (s, t) = render::<f32>(&scene, Ok(vol), tables, work, &mut fb);
+        let (s, t) = render::<f32>(&scene, vol.into(), tables, work, &mut fb);
         report("scene", "b (complete, tent, f32)", &fb, s, t * per_tick);
 
         let (tables, work) = buffers!(Fast32);
-        let (s, t) = render::<Fast32>(&scene, Ok(vol), tables, work, &mut fb);
+        let (s, t) = render::<Fast32>(&scene, vol.into(), tables, work, &mut fb);
         report(
             "scene",
             "b' (complete, tent, f32 + micromath)",
@@ -321,7 +319,7 @@ fn main() -> ! {
     {
         let coeffs = ok("flash volume", Sparse::parse(scenes::HWV));
         let wavelet = scenes::wavelet_scene();
-        let (s, t) = render::<Q16>(&wavelet, Err(coeffs), tables, work, &mut fb);
+        let (s, t) = render::<Q16>(&wavelet, coeffs.into(), tables, work, &mut fb);
         report(
             "scene",
             "c (wavelet from flash, fixed)",
