@@ -142,15 +142,7 @@ impl<N: Num> Between<'_, N> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::transfer::ControlPoint;
-
-    fn pt(d: f32, a: f32) -> ControlPoint {
-        ControlPoint {
-            density: d,
-            rgb: [d, 1.0 - d, 0.5],
-            alpha: a,
-        }
-    }
+    use crate::scene::transfer::pt;
 
     #[test]
     fn lut_hits_nodes_exactly() {

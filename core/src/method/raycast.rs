@@ -90,16 +90,8 @@ fn ray<N: Num, const CH: usize>(
         let p = plan.to_index(x);
         let d = density(f, p, sat);
         let g = |sat: &mut u32| {
-            Some(gradient::world(
-                &inv_span,
-                |ax, sat| {
-                    let (mut lo, mut hi) = (p, p);
-                    lo[ax] -= grad_off;
-                    hi[ax] += grad_off;
-                    (density(f, hi, sat), density(f, lo, sat))
-                },
-                sat,
-            ))
+            let d = |x, sat: &mut u32| density(f, x, sat);
+            Some(gradient::around(&inv_span, p, grad_off, d, sat))
         };
         let sample = f.classify.sample::<CH>(d, dt_opacity, g, sat);
         if sample[CH - 1] <= N::ZERO {

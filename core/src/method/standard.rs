@@ -84,16 +84,8 @@ pub(crate) fn render<N: Num>(f: &Frame<N>, t: &mut Tile, accum: &mut [N], view: 
                 val[ch - 1] = tau;
                 if colour {
                     let g = |sat: &mut u32| {
-                        Some(gradient::world(
-                            &inv_span,
-                            |a, sat| {
-                                let (mut lo, mut hi) = (pos, pos);
-                                lo[a] -= grad_off;
-                                hi[a] += grad_off;
-                                (vol.density(hi, sat), vol.density(lo, sat))
-                            },
-                            sat,
-                        ))
+                        let d = |x, sat: &mut u32| vol.density(x, sat);
+                        Some(gradient::around(&inv_span, pos, grad_off, d, sat))
                     };
                     f.classify.shade(&mut rgb, g, &mut *sat);
                     for c in 0..3 {

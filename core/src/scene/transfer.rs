@@ -106,17 +106,20 @@ pub fn alpha_to_tau(alpha: f64) -> f64 {
     }
 }
 
+/// A test control point at density `d` with opacity `a` (its colour
+/// varies with `d`).
+#[cfg(test)]
+pub(crate) fn pt(d: f32, a: f32) -> ControlPoint {
+    ControlPoint {
+        density: d,
+        rgb: [d, 1.0 - d, 0.5],
+        alpha: a,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn pt(d: f32, a: f32) -> ControlPoint {
-        ControlPoint {
-            density: d,
-            rgb: [d, 1.0 - d, 0.5],
-            alpha: a,
-        }
-    }
 
     #[test]
     fn validation() {

@@ -13,21 +13,33 @@ pub(crate) fn central<N: Num>(hi: N, lo: N, inv: N, sat: &mut u32) -> N {
     hi.sub(lo, sat).mul(inv, sat)
 }
 
-/// The world-space gradient from the density pairs `(hi, lo)` that
-/// `pair(axis)` gives, `offset` apart along each world axis.
+/// The world-space gradient at position `p` (index space): along each
+/// world axis, the difference of `density` at `p ± offset`, times that
+/// axis' `inv_span` — on a volume's samples (integer positions) or on the
+/// reconstructed field (fractional ones).
 #[inline(always)]
-pub(crate) fn world<N: Num>(
+pub(crate) fn around<P, N>(
     inv_span: &[N; 3],
-    mut pair: impl FnMut(usize, &mut u32) -> (N, N),
+    p: [P; 3],
+    offset: P,
+    mut density: impl FnMut([P; 3], &mut u32) -> N,
     sat: &mut u32,
-) -> [N; 3] {
+) -> [N; 3]
+where
+    P: Copy + core::ops::Add<Output = P> + core::ops::Sub<Output = P>,
+    N: Num,
+{
     core::array::from_fn(|a| {
-        let (hi, lo) = pair(a, sat);
-        central(hi, lo, inv_span[a], sat)
+        let (mut lo, mut hi) = (p, p);
+        lo[a] = lo[a] - offset;
+        hi[a] = hi[a] + offset;
+        let h = density(hi, sat);
+        let l = density(lo, sat);
+        central(h, l, inv_span[a], sat)
     })
 }
 
-/// `1 / (2 offset spacing)` per world axis: the scale of [`world`]'s
+/// `1 / (2 offset spacing)` per world axis: the scale of [`around`]'s
 /// differences, `offset` in voxels either side.
 pub(crate) fn inverse_spans<N: Num>(offset: f64, spacing: [f64; 3], sat: &mut u32) -> [N; 3] {
     core::array::from_fn(|a| N::from_f64(0.5 / (offset * spacing[a]), sat))
