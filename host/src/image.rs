@@ -97,3 +97,39 @@ impl embedded_graphics::geometry::OriginDimensions for Image {
         embedded_graphics::geometry::Size::new(self.width, self.height)
     }
 }
+
+/// The images side by side, `cols` to a row, in the order given.
+pub fn contact_sheet(images: &[Image], cols: usize) -> Image {
+    let cols = cols.max(1);
+    let (w, h) = images.first().map_or((1, 1), |i| (i.width, i.height));
+    let rows = images.len().div_ceil(cols).max(1);
+    let mut out = Image::new(w * cols as u32, h * rows as u32);
+    for (k, img) in images.iter().enumerate() {
+        let (ox, oy) = ((k % cols) as u32 * w, (k / cols) as u32 * h);
+        for y in 0..img.height.min(h) {
+            for x in 0..img.width.min(w) {
+                let src = 3 * (y * img.width + x) as usize;
+                let dst = 3 * ((oy + y) * out.width + ox + x) as usize;
+                out.rgb[dst..dst + 3].copy_from_slice(&img.rgb[src..src + 3]);
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn contact_sheet_tiles_in_order() {
+        let mut a = Image::new(2, 1);
+        a.rgb = vec![1, 1, 1, 2, 2, 2];
+        let mut b = Image::new(2, 1);
+        b.rgb = vec![3, 3, 3, 4, 4, 4];
+        let s = contact_sheet(&[a.clone(), b, a], 2);
+        assert_eq!((s.width, s.height), (4, 2));
+        assert_eq!(&s.rgb[..12], &[1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4]);
+        assert_eq!(&s.rgb[12..18], &[1, 1, 1, 2, 2, 2]);
+    }
+}

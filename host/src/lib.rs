@@ -14,6 +14,7 @@ pub mod image;
 pub mod metrics;
 pub mod npy;
 pub mod phantom;
+pub mod plot;
 pub mod progress;
 pub mod scene;
 pub mod tradeoff;

@@ -138,7 +138,7 @@ pub fn main() -> ExitCode {
             .iter()
             .map(|p| Image::read_png(p))
             .collect::<Result<Vec<_>>>()
-            .and_then(|all| crate::tradeoff::contact_sheet(&all, *cols).write_png(output)),
+            .and_then(|all| crate::image::contact_sheet(&all, *cols).write_png(output)),
         Command::Phantom { name, output } => phantom::by_name(name).and_then(|p| {
             files::save(output, p.dims, [1.0; 3], &p.data)?;
             eprintln!(

@@ -11,7 +11,9 @@ use crate::scene::{kernel_name, reference_of};
 use crate::{compare, wavelets, Image, Numeric};
 
 pub(crate) fn run_tradeoff(a: &RenderArgs) -> Result<()> {
-    use crate::tradeoff::{contact_sheet, csv, pareto, svg, variants, Row};
+    use crate::image::contact_sheet;
+    use crate::plot::{png, svg};
+    use crate::tradeoff::{csv, pareto, variants, Row};
     let dir = &a.output;
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let job = Job::new(a)?;
@@ -105,7 +107,7 @@ pub(crate) fn run_tradeoff(a: &RenderArgs) -> Result<()> {
         job.threads
     );
     write("tradeoff.svg", svg(&rows, &front, &title))?;
-    crate::tradeoff::png(&rows, &front, &title).write_png(&dir.join("tradeoff.png"))?;
+    png(&rows, &front, &title).write_png(&dir.join("tradeoff.png"))?;
     contact_sheet(&images, 4).write_png(&dir.join("contact.png"))?;
     eprintln!("Pareto front (fastest first):");
     let mut best: Vec<&Row> = rows
