@@ -6,25 +6,35 @@
 //!
 //! ## Architecture
 //!
-//! One frame flows through these stages:
+//! One frame flows through stages, each a folder of the source whose
+//! module documentation says what enters and what leaves it (docs/DESIGN.md
+//! has the table):
 //!
-//! 1. **Plan** ([`Plan::new`]): from the [`Scene`] (method, kernel, camera,
-//!    transfer function, options) and the volume's size and spacing, decide
-//!    the principal axis, the front-to-back plane order, the sheet resolution
+//! 1. **What** (`scene`): the [`Scene`] — [`Method`] with the parameters
+//!    only it reads, kernel, camera, transfer function, shading, knobs.
+//!    The data (`input`, [`wavelet`]): a [`Volume`] of the caller's samples,
+//!    a closed-form [`Field`], or compressed coefficients read in place —
+//!    one [`Input`].
+//! 2. **Plan** (`plan`, [`Plan::new`]): validate the scene, then decide the
+//!    principal axis, the front-to-back plane order, the sheet resolution
 //!    `k`, the per-plane affine warp sheet → image, and the exact buffer
-//!    lengths ([`Plan::memory`]) for the shared tables and for one tile's
-//!    work. Nothing is allocated: the caller provides both buffers.
-//! 2. **Tables** ([`Frame::new`]): the transfer-function lookup table (with
-//!    the slab thickness and view-angle correction baked in) and the
-//!    footprint tables, built into the caller's `tables` buffer.
-//! 3. **Tiles** ([`Frame::render_tile`]): any rectangle of the image. For
-//!    every plane: reconstruct the density sheet over just the region the
-//!    tile reads ([`Splat::PerVoxel`] or [`Splat::Separable`]), classify and
-//!    shade it, warp it bilinearly into the tile and composite front to back.
-//!    Sheet values never depend on the region, so tiles of any shape assemble
-//!    into exactly the full frame, and the host can render tiles on many
-//!    threads without changing a bit.
-//! 4. **Output**: linear colour per pixel to a callback, [`to_rgb8`], or
+//!    lengths ([`Plan::memory`], which asks each method for its own) for
+//!    the shared tables and one tile's work. Nothing is allocated: the
+//!    caller provides both buffers.
+//! 3. **Tables** ([`Frame::new`], [`Frame::from_input`]): the
+//!    classification table (slab thickness and view-angle correction baked
+//!    in), the footprint tables, pre-integrated segments and the light,
+//!    built into the caller's `tables` buffer.
+//! 4. **Tiles** ([`Frame::render_tile`], the `method` stage): any rectangle
+//!    of the image, with one context (plan, rectangle, counters) handed to
+//!    every stage. For every plane: `reconstruct` the density sheet over
+//!    just the region the tile reads ([`Splat::PerVoxel`] or
+//!    [`Splat::Separable`]), `classify` and `shade` (one path for every
+//!    method), warp it bilinearly into the tile and `composite` front to
+//!    back. Sheet values never depend on the region, so tiles of any shape
+//!    assemble into exactly the full frame, and the host can render tiles
+//!    on many threads without changing a bit.
+//! 5. **Output**: linear colour per pixel to a callback, [`to_rgb8`], or
 //!    [`draw_tile`] into any `embedded_graphics` `DrawTarget`.
 //!
 //! Methods ([`Method`]): `Raycast` (reference), `Standard` (Westover),

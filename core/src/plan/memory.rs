@@ -8,7 +8,7 @@ pub struct Memory {
     /// Transfer-function table.
     pub lut: usize,
     /// Footprint tables (1D at sheet resolution, or the 2D footprint of
-    /// [`Method::Standard`]).
+    /// [`crate::Method::Standard`]).
     pub footprint: usize,
     /// Pre-integrated segment table.
     pub segments: usize,
@@ -17,17 +17,17 @@ pub struct Memory {
     /// Density sheets (a ring of three when shading needs z-gradients).
     pub sheets: usize,
     /// Classified (premultiplied colour and opacity) sheet, for
-    /// [`Classify::Sheet`].
+    /// [`crate::Classify::Sheet`].
     pub classified: usize,
     /// Gradient sheet (three components), for shading with
-    /// [`Classify::Pixel`].
+    /// [`crate::Classify::Pixel`].
     pub gradients: usize,
     /// Separable-pass scratch (z-combined slice and the first pass; for
     /// wavelets the per-level planes of the 2D synthesis).
     pub scratch: usize,
-    /// [`Method::Standard`]'s view-aligned sheet of optical depth and colour.
+    /// [`crate::Method::Standard`]'s view-aligned sheet of optical depth and colour.
     pub view_sheet: usize,
-    /// [`Method::Wavelet`]'s per-level footprint tables.
+    /// [`crate::Method::Wavelet`]'s per-level footprint tables.
     pub pyramid: usize,
 }
 

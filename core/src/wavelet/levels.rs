@@ -6,7 +6,7 @@
 use crate::wavelet::compress::MAX_LEVELS;
 use crate::wavelet::Wavelet;
 
-/// Which levels of a wavelet volume a [`Method::Wavelet`] scene renders.
+/// Which levels of a wavelet volume a [`crate::Method::Wavelet`] scene renders.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Levels {
