@@ -376,3 +376,50 @@ fn odd_volumes_views_and_sizes_never_panic_and_stay_in_range() {
     }
     assert!(rendered > 400);
 }
+
+/// Extreme zooms, spacings and sizes: every size the plan computes is
+/// checked, so each scene either renders a tile within bounds or is
+/// refused with a typed error — and nothing wraps (CI runs this with
+/// overflow checks on, the `checked` profile, where a wrap panics).
+#[test]
+fn extreme_zooms_spacings_and_sizes_are_refused_or_render() {
+    let data = [100u8; 4 * 5 * 6];
+    let mut outcomes = [0usize; 2];
+    for method in Method::ON_SAMPLES {
+        for zoom in [1e-300, 1e-30, 1e-12, 1e12, 1e30, 1e300] {
+            for spacing in [
+                [1.0, 1.0, 1.152_921_504_606_847e18],
+                [1e-200, 1.0, 1.0],
+                [1e300, 1e300, 1e300],
+                [1e-300; 3],
+                [1.0; 3],
+            ] {
+                for (w, h) in [(1, 1), (7, 3), (MAX_IMAGE_SIDE, 1)] {
+                    let mut s = ripples_scene(method, w, h);
+                    s.camera.zoom = zoom;
+                    let Ok(vol) = Volume::new(Samples::U8(&data), [4, 5, 6])
+                        .and_then(|v| v.with_spacing(spacing))
+                    else {
+                        continue;
+                    };
+                    let rendered = Plan::new(&s, vol.dims(), vol.spacing()).and_then(|plan| {
+                        let tile = Rect::new(0, 0, w.min(3), 1);
+                        let m = plan.memory(tile.w, tile.h)?;
+                        if m.tables() + m.work() > 1 << 24 {
+                            return Err(Error::TooLarge); // not allocated here
+                        }
+                        let mut tables = vec![0f32; m.tables()];
+                        let mut work = vec![0f32; m.work()];
+                        let frame = Frame::new(&plan, vol, &mut tables)?;
+                        frame.render_tile(tile, &mut work, |_, _, c| {
+                            assert!(c.iter().all(|v| v.is_finite() && *v >= 0.0), "{c:?}");
+                        })
+                    });
+                    outcomes[rendered.is_ok() as usize] += 1;
+                }
+            }
+        }
+    }
+    // Both outcomes occur: the cases reach the renderer, not only the checks.
+    assert!(outcomes[0] > 0 && outcomes[1] > 0, "{outcomes:?}");
+}

@@ -46,7 +46,9 @@ impl Plan {
             Method::Standard { .. } => standard::memory(self, px, &mut m)?,
             _ => highres::memory(self, w, h, &mut m)?,
         }
-        m.tables().checked_add(m.work()).ok_or(Error::TooLarge)?;
+        if !m.fits() {
+            return Err(Error::TooLarge);
+        }
         Ok(m)
     }
 }

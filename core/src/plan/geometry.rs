@@ -118,7 +118,10 @@ impl Plan {
             if lo.is_nan() || hi.is_nan() {
                 return (i64::MAX, i64::MIN); // nothing is needed
             }
-            (libm::floor(lo) as i64 - 1, libm::floor(hi) as i64 + 2)
+            (
+                (libm::floor(lo) as i64).saturating_sub(1),
+                (libm::floor(hi) as i64).saturating_add(2),
+            )
         };
         self.on_sheet(corners(&self.warp[0]), corners(&self.warp[1]))
     }
@@ -143,7 +146,8 @@ impl Plan {
                 + libm::fabs(aff.dy) * (h - 1) as f64
                 + libm::fabs(aff.dz) * extra_z;
             // floor(hi)+2 - (floor(lo)-1) + 1 <= ext + 5.
-            let n = libm::ceil(ext) as usize + 5;
+            // (Saturating: a huge extent is clipped to the sheet below.)
+            let n = (libm::ceil(ext) as usize).saturating_add(5);
             n.min(full) + 2 * grow
         };
         [
@@ -223,7 +227,10 @@ mod tests {
                 .iter()
                 .flatten()
                 .fold(f64::NEG_INFINITY, |a, &v| a.max(v));
-            (libm::floor(lo) as i64 - 1, libm::floor(hi) as i64 + 2)
+            (
+                (libm::floor(lo) as i64).saturating_sub(1),
+                (libm::floor(hi) as i64).saturating_add(2),
+            )
         };
         plan.on_sheet(corners(&plan.warp[0]), corners(&plan.warp[1]))
     }

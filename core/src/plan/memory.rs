@@ -34,10 +34,32 @@ pub struct Memory {
 impl Memory {
     /// Length of the shared tables buffer.
     pub fn tables(&self) -> usize {
-        self.lut + self.footprint + self.segments + self.pyramid
+        sum(&[self.lut, self.footprint, self.segments, self.pyramid])
     }
     /// Length of one tile's work buffer.
     pub fn work(&self) -> usize {
-        self.accum + self.sheets + self.classified + self.gradients + self.scratch + self.view_sheet
+        sum(&[
+            self.accum,
+            self.sheets,
+            self.classified,
+            self.gradients,
+            self.scratch,
+            self.view_sheet,
+        ])
     }
+    /// Whether both buffers, and the two together, have lengths that fit
+    /// `usize` (a plan hands out no other).
+    pub(crate) fn fits(&self) -> bool {
+        self.tables()
+            .checked_add(self.work())
+            .is_some_and(|n| n < usize::MAX)
+    }
+}
+
+/// The sum, or `usize::MAX` when it overflows (refused by [`Memory::fits`]).
+fn sum(parts: &[usize]) -> usize {
+    parts
+        .iter()
+        .try_fold(0usize, |a, &b| a.checked_add(b))
+        .unwrap_or(usize::MAX)
 }

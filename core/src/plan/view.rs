@@ -127,7 +127,18 @@ impl StandardFootprint {
         let (side, res) = match s.method {
             Method::Standard { footprint_res } => {
                 let res = footprint_res as f64 / spacing[0].min(spacing[1]).min(spacing[2]);
-                (2 * (libm::ceil(half * res) as usize) + 1, res)
+                // Table samples from the centre to the sphere's edge; NaN
+                // (a zero radius over an infinite resolution) and beyond
+                // usize are refused, not wrapped.
+                let reach = libm::ceil(half * res);
+                if !(reach >= 0.0 && reach < usize::MAX as f64) {
+                    return Err(Error::TooLarge);
+                }
+                let side = (reach as usize)
+                    .checked_mul(2)
+                    .and_then(|v| v.checked_add(1))
+                    .ok_or(Error::TooLarge)?;
+                (side, res)
             }
             _ => (0, 0.0),
         };

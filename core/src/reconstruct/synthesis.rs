@@ -65,14 +65,17 @@ struct Split {
 
 impl Split {
     /// From the (width, height) per grid `first..=fin` and the region's rows.
+    /// Saturating: a size beyond `usize` (a 32-bit target's, say) becomes
+    /// `usize::MAX`, which the plan's total then refuses as too large.
     fn new(sh: &Shape, sizes: &[(usize, usize); MAX_LEVELS + 1], rows: usize) -> Split {
-        let (mut approx, mut details, mut tmp) = (0, 0, sizes[sh.fin].0 * rows);
+        let area = |w: usize, h: usize| w.saturating_mul(h);
+        let (mut approx, mut details, mut tmp) = (0usize, 0usize, area(sizes[sh.fin].0, rows));
         for g in sh.first..=sh.fin {
             let (w, h) = sizes[g];
-            approx = approx.max(w * h);
+            approx = approx.max(area(w, h));
             if g < sh.fin {
-                details = details.max(3 * w * h);
-                tmp = tmp.max(2 * sizes[g + 1].0 * h);
+                details = details.max(area(w, h).saturating_mul(3));
+                tmp = tmp.max(area(sizes[g + 1].0, h).saturating_mul(2));
             }
         }
         Split {
@@ -82,7 +85,9 @@ impl Split {
         }
     }
     fn total(&self) -> usize {
-        self.approx + self.details + self.tmp
+        self.approx
+            .saturating_add(self.details)
+            .saturating_add(self.tmp)
     }
 }
 
