@@ -29,6 +29,16 @@ pub enum Error {
     Core(hisplat_core::Error),
     /// The system refused a resource (threads, a terminal).
     System(String),
+    /// `what` needs more memory than the budget allows ([`crate::budget`];
+    /// `need` is `None` when the size does not even fit 64 bits).
+    Budget {
+        /// The file or the work that needs it.
+        what: String,
+        /// Bytes needed.
+        need: Option<u64>,
+        /// Bytes allowed.
+        budget: u64,
+    },
 }
 
 /// The host's results.
@@ -64,6 +74,32 @@ impl fmt::Display for Error {
             Error::Format { path, reason } => write!(f, "{}: {reason}", path.display()),
             Error::Usage(what) | Error::System(what) => f.write_str(what),
             Error::Core(e) => write!(f, "{e}"),
+            Error::Budget { what, need, budget } => {
+                match need {
+                    Some(n) => write!(f, "{what}: needs {}", Size(*n))?,
+                    None => write!(f, "{what}: needs more than 2^64 bytes")?,
+                }
+                write!(
+                    f,
+                    ", more than the memory budget of {} (--max-memory)",
+                    Size(*budget)
+                )
+            }
+        }
+    }
+}
+
+/// A byte count as people read it: bytes, KiB, MiB or GiB.
+struct Size(u64);
+
+impl fmt::Display for Size {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let b = self.0 as f64;
+        match self.0 {
+            n if n < 1 << 10 => write!(f, "{n} bytes"),
+            n if n < 1 << 20 => write!(f, "{:.1} KiB", b / 1024.0),
+            n if n < 1 << 30 => write!(f, "{:.1} MiB", b / (1u64 << 20) as f64),
+            _ => write!(f, "{:.1} GiB", b / (1u64 << 30) as f64),
         }
     }
 }

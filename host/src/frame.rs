@@ -7,6 +7,7 @@ use rayon::prelude::*;
 pub use hisplat_core::Input;
 use hisplat_core::{to_rgb8, Frame, Num, Plan, Rect, Stats};
 
+use crate::budget;
 use crate::error::{Error, Result};
 
 use crate::image::Image;
@@ -85,10 +86,20 @@ pub fn render_with<'a, N: Num>(
     let max_w = tiles.iter().map(|t| t.w).max().unwrap_or(1);
     let max_h = tiles.iter().map(|t| t.h).max().unwrap_or(1);
     let mem = plan.memory(max_w, max_h)?;
+    let workers = threads.clamp(1, tiles.len().max(1));
+    // The tables, a work buffer per worker, and the frame's colours.
+    let n = std::mem::size_of::<N>();
+    let need = budget::bytes(mem.work(), n)
+        .and_then(|w| w.checked_mul(workers as u64))
+        .zip(budget::bytes(mem.tables(), n))
+        .and_then(|(w, t)| w.checked_add(t))
+        .zip(budget::bytes(w as usize * h as usize, 15))
+        .and_then(|(a, b)| a.checked_add(b));
+    budget::check(format!("a {w}x{h} render"), need)?;
     let mut tables = vec![N::ZERO; mem.tables()];
     let frame = Frame::from_input(plan, input.into(), &mut tables)?;
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.clamp(1, tiles.len().max(1)))
+        .num_threads(workers)
         .build()
         .map_err(|e| Error::System(format!("cannot start the render threads: {e}")))?;
     // Each worker keeps one work buffer for all the tiles it renders; the

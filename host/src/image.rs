@@ -2,7 +2,7 @@
 
 use crate::error::{Error, Result};
 use std::fs::File;
-use std::io::{BufReader, BufWriter};
+use std::io::BufReader;
 use std::path::Path;
 
 /// An 8-bit RGB image, rows top to bottom.
@@ -26,27 +26,41 @@ impl Image {
         }
     }
 
-    /// Writes a PNG.
-    pub fn write_png(&self, path: &Path) -> Result<()> {
-        let f = File::create(path).map_err(|e| Error::io(path, e))?;
-        let mut enc = png::Encoder::new(BufWriter::new(f), self.width, self.height);
+    /// The image as PNG bytes (`path` names the file they are for, in
+    /// errors).
+    pub fn png(&self, path: &Path) -> Result<Vec<u8>> {
+        let mut bytes = Vec::new();
+        let mut enc = png::Encoder::new(&mut bytes, self.width, self.height);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         let mut w = enc.write_header().map_err(|e| Error::format(path, e))?;
         w.write_image_data(&self.rgb)
-            .map_err(|e| Error::format(path, e))
+            .and_then(|()| w.finish())
+            .map_err(|e| Error::format(path, e))?;
+        Ok(bytes)
+    }
+
+    /// Writes a PNG, whole or not at all ([`crate::output`]).
+    pub fn write_png(&self, path: &Path) -> Result<()> {
+        crate::output::write(path, &self.png(path)?)
     }
 
     /// Reads an 8-bit PNG (grey, RGB or RGBA; alpha is dropped).
     pub fn read_png(path: &Path) -> Result<Image> {
         let err = |e: &dyn std::fmt::Display| Error::format(path, e);
         let f = File::open(path).map_err(|e| Error::io(path, e))?;
-        let mut dec = png::Decoder::new(BufReader::new(f));
+        // The header's size is checked against the memory budget before
+        // any pixel buffer is allocated (a 69-byte file may claim 200000²).
+        let limits = png::Limits {
+            bytes: usize::try_from(crate::budget::get()).unwrap_or(usize::MAX),
+        };
+        let mut dec = png::Decoder::new_with_limits(BufReader::new(f), limits);
         dec.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
         let mut reader = dec.read_info().map_err(|e| err(&e))?;
         let size = reader
             .output_buffer_size()
             .ok_or_else(|| err(&"image too large"))?;
+        crate::budget::check(path.display(), Some(size as u64))?;
         let mut buf = vec![0; size];
         let info = reader.next_frame(&mut buf).map_err(|e| err(&e))?;
         let px = info.width as usize * info.height as usize;

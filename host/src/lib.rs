@@ -6,6 +6,7 @@
 
 #![warn(missing_docs)]
 
+pub mod budget;
 pub mod cli;
 pub mod error;
 pub mod files;
@@ -13,6 +14,7 @@ pub mod frame;
 pub mod image;
 pub mod metrics;
 pub mod npy;
+pub mod output;
 pub mod phantom;
 pub mod plot;
 pub mod progress;

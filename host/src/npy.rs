@@ -2,11 +2,15 @@
 //! `(nz, ny, nx)`, so the data are in the volume memory order (x fastest).
 
 use crate::error::{Error, Result};
-use std::fs;
 use std::path::Path;
 
 /// Writes `data` (x fastest) as a float64 array of shape `(nz, ny, nx)`.
 pub fn write_f64(path: &Path, dims: [usize; 3], data: &[f64]) -> Result<()> {
+    crate::output::write(path, &encode_f64(path, dims, data)?)
+}
+
+/// The bytes of [`write_f64`]'s file (`path` names it in errors).
+pub fn encode_f64(path: &Path, dims: [usize; 3], data: &[f64]) -> Result<Vec<u8>> {
     let n: usize = dims.iter().product();
     if data.len() != n {
         return Err(Error::format(
@@ -30,14 +34,14 @@ pub fn write_f64(path: &Path, dims: [usize; 3], data: &[f64]) -> Result<()> {
     for v in data {
         out.extend_from_slice(&v.to_le_bytes());
     }
-    fs::write(path, out).map_err(|e| Error::io(path, e))
+    Ok(out)
 }
 
 /// Reads a 3D little-endian float64 or float32 C-order `.npy` array of shape
 /// `(nz, ny, nx)`; returns `(dims [nx, ny, nz], values)`.
 pub fn read_f64(path: &Path) -> Result<([usize; 3], Vec<f64>)> {
     let err = |m: &str| Error::format(path, m);
-    let bytes = fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = crate::files::read_file(path)?;
     if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
         return Err(err("not a .npy file (magic)"));
     }
@@ -88,18 +92,20 @@ pub fn read_f64(path: &Path) -> Result<([usize; 3], Vec<f64>)> {
     if dims.len() != 3 {
         return Err(err(&format!("expected a 3D array, got shape {dims:?}")));
     }
-    let n = dims
+    // The byte count is checked too: a shape of 2^61 floats overflows it.
+    let need = dims
         .iter()
-        .try_fold(1usize, |a, &d| a.checked_mul(d))
-        .ok_or_else(|| err("shape overflows"))?;
+        .try_fold(width, |a: usize, &d| a.checked_mul(d))
+        .ok_or_else(|| err(&format!("shape {dims:?} overflows the address space")))?;
+    let n = need / width;
     let body = &bytes[start + hlen..];
-    if body.len() != n * width {
+    if body.len() != need {
         return Err(err(&format!(
-            "{} data bytes for shape {dims:?} (expected {})",
+            "{} data bytes for shape {dims:?} (expected {need})",
             body.len(),
-            n * width
         )));
     }
+    crate::budget::check(path.display(), crate::budget::bytes(n, 8))?;
     let values: Vec<f64> = if width == 8 {
         body.chunks_exact(8)
             .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
@@ -129,6 +135,7 @@ pub fn read_f64(path: &Path) -> Result<([usize; 3], Vec<f64>)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::fs;
 
     #[test]
     fn round_trip_and_errors() {

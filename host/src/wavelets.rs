@@ -1,6 +1,7 @@
 //! Whole-volume wavelet work on the host: transforms and compression with
 //! the measured reconstruction error.
 
+use crate::budget;
 use crate::error::{Error, Result};
 use hisplat_core::compress::{keep_fraction, threshold, BasisMax, Compression};
 use hisplat_core::sparse::{encode, encoded_len, Sparse};
@@ -31,6 +32,11 @@ pub fn transform(
     levels: u32,
     inverse: bool,
 ) -> Result<Vec<f64>> {
+    let need = budget::bytes(data.len(), 8).zip(budget::bytes(scratch_len(dims), 8));
+    budget::check(
+        format!("a transform of {}x{}x{}", dims[0], dims[1], dims[2]),
+        need.and_then(|(a, b)| a.checked_add(b)),
+    )?;
     let mut out = data.to_vec();
     let mut scratch = vec![0.0; scratch_len(dims)];
     let r = if inverse {
@@ -139,7 +145,14 @@ pub fn compress_with(
 pub fn decode(bytes: &[u8]) -> Result<([usize; 3], Vec<f64>)> {
     let s = Sparse::parse(bytes)?;
     let dims = s.dims();
-    let mut c = vec![0.0f64; dims.iter().product()];
+    let n = dims.iter().try_fold(1usize, |a, &d| a.checked_mul(d));
+    // The coefficients, their synthesis and its scratch.
+    let need = n.and_then(|n| budget::bytes(n, 16));
+    budget::check(
+        format!("a {}x{}x{} wavelet volume", dims[0], dims[1], dims[2]),
+        need,
+    )?;
+    let mut c = vec![0.0f64; n.unwrap_or(0)];
     s.decode_into(&mut c, &mut 0)?;
     Ok((dims, transform(dims, &c, s.wavelet(), s.levels(), true)?))
 }

@@ -41,6 +41,17 @@ impl Rect {
     }
 }
 
+/// Samples in `lo..=hi`: 0 when empty, whatever the bounds (an empty
+/// region may hold `i64::MAX..=i64::MIN`, whose difference overflows).
+#[inline(always)]
+fn span(lo: i64, hi: i64) -> usize {
+    if hi < lo {
+        0
+    } else {
+        (hi.wrapping_sub(lo) as u64).saturating_add(1) as usize
+    }
+}
+
 /// A rectangle of sheet samples, inclusive bounds.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 pub(crate) struct Region {
@@ -62,11 +73,11 @@ impl Region {
     }
     #[inline(always)]
     pub fn width(&self) -> usize {
-        (self.m1 - self.m0 + 1).max(0) as usize
+        span(self.m0, self.m1)
     }
     #[inline(always)]
     pub fn height(&self) -> usize {
-        (self.n1 - self.n0 + 1).max(0) as usize
+        span(self.n0, self.n1)
     }
     pub fn union(self, o: Region) -> Region {
         if o.is_empty() {

@@ -258,7 +258,7 @@ fn synthesize_line<N: Num>(f: &Filters<N>, c: &[N], out: &mut [N], sat: &mut u32
 /// Scratch elements [`decompose`] and [`recompose`] need: two lines of the
 /// longest dimension.
 pub fn scratch_len(dims: [usize; 3]) -> usize {
-    2 * dims.iter().copied().max().unwrap_or(0)
+    dims.iter().copied().max().unwrap_or(0).saturating_mul(2)
 }
 
 fn check_volume(dims: [usize; 3], levels: u32, data: usize, scratch: usize) -> Result<(), Error> {

@@ -27,6 +27,14 @@ pub(crate) struct Source {
 }
 
 impl Source {
+    /// The files this source reads, named by their flags.
+    pub(crate) fn inputs(&self) -> Vec<(&'static str, &std::path::Path)> {
+        self.input
+            .iter()
+            .map(|p| ("--input", p.as_path()))
+            .collect()
+    }
+
     /// Normalised densities (u8 / 255, u16 / 65535, floats through
     /// --window or their range) of a volume file of any supported format,
     /// or the phantom's.
@@ -306,9 +314,19 @@ pub(crate) fn method_name(m: MethodArg) -> String {
 }
 
 /// `--window LO,HI`, if given.
+/// `--window LO,HI`, if given: finite, `LO < HI` (a reversed, empty or
+/// NaN window is refused, not replaced).
 pub(crate) fn parse_window(w: Option<&str>) -> Result<Option<(f32, f32)>> {
-    w.map(|w| parse_list::<f32>(w, 2, "--window").map(|v| (v[0], v[1])))
-        .transpose()
+    let Some(text) = w else {
+        return Ok(None);
+    };
+    let v = parse_list::<f32>(text, 2, "--window")?;
+    if !(v[0].is_finite() && v[1].is_finite() && v[0] < v[1]) {
+        return Err(Error::usage(format!(
+            "--window `{text}`: needs finite LO < HI"
+        )));
+    }
+    Ok(Some((v[0], v[1])))
 }
 
 pub(crate) fn parse_size(s: &str) -> Result<(u32, u32)> {

@@ -12,6 +12,9 @@ use crate::progress::Progress;
 use crate::scene::reference_of;
 use crate::{bands, files, phantom, wavelets, Numeric, Rendered};
 
+/// Most render threads (each holds a tile's work buffer).
+const MAX_THREADS: usize = 4096;
+
 /// A render request parsed once: the scene, the loaded volume and how to
 /// run it. `render` and `tradeoff` both start from one.
 pub(crate) struct Job {
@@ -39,6 +42,12 @@ impl Job {
         };
         let scene = scene_of(a)?;
         let window = parse_window(a.window.as_deref())?;
+        if a.threads > MAX_THREADS {
+            return Err(Error::usage(format!(
+                "--threads {}: at most {MAX_THREADS}",
+                a.threads
+            )));
+        }
         let threads = if a.threads == 0 {
             std::thread::available_parallelism().map_or(1, |n| n.get())
         } else {
@@ -213,6 +222,7 @@ pub(crate) fn load_input(a: &RenderArgs) -> Result<files::Loaded> {
             data: files::Data::F32(ph.data),
             range: (0.0, 1.0),
             non_finite: 0,
+            files: Vec::new(),
         });
     };
     let raw = match (&a.dims, &a.sample_type) {

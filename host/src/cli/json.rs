@@ -38,7 +38,8 @@ pub(crate) fn expand_json(args: Vec<String>) -> Result<Vec<String>> {
             .any(|a| a == &long || a.starts_with(&format!("{long}=")) || Some(a) == short.as_ref())
     };
     let extra = json_flags(obj, &given).map_err(|e| Error::usage(format!("{file}: {e}")))?;
-    let mut out = args[..at].to_vec();
+    // `--json FILE` stays, so the command knows the file it read.
+    let mut out = args[..at + 2].to_vec();
     out.extend(extra);
     out.extend_from_slice(&args[at + 2..]);
     Ok(out)

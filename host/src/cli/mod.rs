@@ -7,8 +7,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use crate::error::Result;
-use crate::{files, phantom, Image};
+use crate::{files, phantom};
 use args::{CompressArgs, RenderArgs, WaveletArgs};
 
 /// `println!` that stops quietly when standard output is closed (`hisplat
@@ -40,6 +39,10 @@ pub use json::scene_from_json;
 pub(crate) struct Cli {
     #[command(subcommand)]
     pub(crate) command: Command,
+    /// Memory budget for everything sized by a file's header or a plan
+    /// (e.g. 8G, 512M; default: half the physical memory).
+    #[arg(long, global = true, value_parser = crate::budget::parse)]
+    pub(crate) max_memory: Option<u64>,
 }
 
 #[derive(Subcommand)]
@@ -101,30 +104,44 @@ pub(crate) enum Command {
 
 /// Runs the command line on the process's arguments.
 pub fn main() -> ExitCode {
-    let args = match json::expand_json(std::env::args().collect()) {
+    run(std::env::args().collect())
+}
+
+/// Runs the command line on `args` (the program's name first): what
+/// `hisplat` does, callable in-process. Help and version requests exit the
+/// process as clap does; everything else returns.
+pub fn run(args: Vec<String>) -> ExitCode {
+    let args = match json::expand_json(args) {
         Ok(a) => a,
         Err(e) => {
             eprintln!("hisplat: {e}");
             return ExitCode::FAILURE;
         }
     };
-    let matches = <Cli as clap::CommandFactory>::command().get_matches_from(args);
-    let cli = match <Cli as clap::FromArgMatches>::from_arg_matches(&matches) {
-        Ok(c) => c,
+    let parsed = <Cli as clap::CommandFactory>::command()
+        .try_get_matches_from(args)
+        .and_then(|m| <Cli as clap::FromArgMatches>::from_arg_matches(&m).map(|c| (m, c)));
+    let (matches, cli) = match parsed {
+        Ok(p) => p,
+        Err(e) if e.use_stderr() => {
+            let _ = e.print();
+            return ExitCode::from(2);
+        }
         Err(e) => e.exit(),
     };
-    if let (Command::Render(a), Some(("render", m))) = (&cli.command, matches.subcommand()) {
-        if let Some(path) = &a.write_json {
-            let text =
-                serde_json::to_string_pretty(&json::options_json(m)).unwrap_or_default() + "\n";
-            if let Err(e) = std::fs::write(path, text) {
-                eprintln!("hisplat: {}: {e}", path.display());
-                return ExitCode::FAILURE;
-            }
-        }
+    if let Some(bytes) = cli.max_memory {
+        crate::budget::set(bytes);
     }
+    // The scene file `--write-json` asks for, written with the render's
+    // other outputs (not before the input is read).
+    let scene_file = match (&cli.command, matches.subcommand()) {
+        (Command::Render(a), Some(("render", m))) => a.write_json.as_ref().map(|_| {
+            serde_json::to_string_pretty(&json::options_json(m)).unwrap_or_default() + "\n"
+        }),
+        _ => None,
+    };
     let result = match &cli.command {
-        Command::Render(a) => render::run_render(a),
+        Command::Render(a) => render::run_render(a, scene_file),
         Command::Tradeoff(a) => tradeoff::run_tradeoff(a),
         Command::Wavelet(a) => wavelet::run_wavelet(a),
         Command::Compress(a) => wavelet::run_compress(a),
@@ -134,11 +151,7 @@ pub fn main() -> ExitCode {
             images,
             cols,
             output,
-        } => images
-            .iter()
-            .map(|p| Image::read_png(p))
-            .collect::<Result<Vec<_>>>()
-            .and_then(|all| crate::image::contact_sheet(&all, *cols).write_png(output)),
+        } => compare::run_montage(images, *cols, output),
         Command::Phantom { name, output } => phantom::by_name(name).and_then(|p| {
             files::save(output, p.dims, [1.0; 3], &p.data)?;
             eprintln!(

@@ -2,35 +2,42 @@
 
 use super::args::{method_name, RenderArgs};
 use super::job::Job;
+use std::path::Path;
+
 use crate::error::{Error, Result};
+use crate::output::{distinct, Outputs};
 use crate::scene::kernel_name;
 use crate::{compare, Image};
 
-pub(crate) fn run_render(a: &RenderArgs) -> Result<()> {
+/// Renders; `scene_file` is the text `--write-json` writes. Outputs are
+/// checked against the inputs first and written together at the end, once
+/// the image, its error and its statistics exist.
+pub(crate) fn run_render(a: &RenderArgs, scene_file: Option<String>) -> Result<()> {
+    let mut inputs: Vec<(&str, &Path)> = Vec::new();
+    inputs.extend(a.input.as_deref().map(|p| ("--input", p)));
+    inputs.extend(a.reference.as_deref().map(|p| ("--reference", p)));
+    inputs.extend(a.json.as_deref().map(|p| ("--json", p)));
+    let mut outputs = vec![("--output", a.output.as_path())];
+    outputs.extend(a.stats.as_deref().map(|p| ("--stats", p)));
+    outputs.extend(a.write_json.as_deref().map(|p| ("--write-json", p)));
+    distinct(&inputs, &outputs)?;
+    // A missing or damaged reference fails before the work, not after.
+    let reference = a.reference.as_deref().map(Image::read_png).transpose()?;
     let job = Job::new(a)?;
+    if let Some(l) = &job.loaded {
+        // The files a header led to (an .img, a raw data file) are inputs too.
+        let read: Vec<(&str, &Path)> = l.files.iter().map(|p| ("--input", p.as_path())).collect();
+        distinct(&read, &outputs)?;
+    }
     let (r, times, plan) = job.render(&job.scene, a.numeric, a.repeat, Some("render"))?;
     let median = times[times.len() / 2];
-    r.image.write_png(&a.output)?;
-    let error = match &a.reference {
-        Some(p) => Some(compare(&r.image, &Image::read_png(p)?)?),
-        None => None,
-    };
+    let error = reference
+        .map(|reference| compare(&r.image, &reference))
+        .transpose()?;
     let (width, height) = (job.scene.width, job.scene.height);
     let kernel = job.scene.kernel;
-    eprintln!(
-        "{}: {}x{} {} {} {} in {:.1} ms (median of {}), {} splats, {} sheet samples{}",
-        a.output.display(),
-        width,
-        height,
-        method_name(a.method),
-        kernel_name(kernel),
-        a.numeric.name(),
-        median,
-        times.len(),
-        r.stats.splats,
-        r.stats.sheet_samples,
-        error.map_or(String::new(), |e| format!(", mean error {:.3}", e.mean_abs)),
-    );
+    let mut out = Outputs::new();
+    out.stage(&a.output, &r.image.png(&a.output)?)?;
     if let Some(path) = &a.stats {
         let json = serde_json::json!({
             "method": method_name(a.method),
@@ -50,7 +57,25 @@ pub(crate) fn run_render(a: &RenderArgs) -> Result<()> {
             "error": error,
         });
         let text = serde_json::to_string_pretty(&json).map_err(Error::usage)?;
-        std::fs::write(path, text + "\n").map_err(|e| Error::io(path, e))?;
+        out.stage(path, (text + "\n").as_bytes())?;
     }
+    if let (Some(path), Some(text)) = (&a.write_json, scene_file) {
+        out.stage(path, text.as_bytes())?;
+    }
+    out.commit()?;
+    eprintln!(
+        "{}: {}x{} {} {} {} in {:.1} ms (median of {}), {} splats, {} sheet samples{}",
+        a.output.display(),
+        width,
+        height,
+        method_name(a.method),
+        kernel_name(kernel),
+        a.numeric.name(),
+        median,
+        times.len(),
+        r.stats.splats,
+        r.stats.sheet_samples,
+        error.map_or(String::new(), |e| format!(", mean error {:.3}", e.mean_abs)),
+    );
     Ok(())
 }

@@ -3,9 +3,12 @@
 use hisplat_core::sparse::Sparse;
 use hisplat_core::{Kernel, Scene};
 
+use std::path::Path;
+
 use super::args::RenderArgs;
 use super::job::Job;
 use crate::error::{Error, Result};
+use crate::output::{distinct, Outputs};
 use crate::progress::Progress;
 use crate::scene::{kernel_name, reference_of};
 use crate::{compare, wavelets, Image, Numeric};
@@ -15,8 +18,29 @@ pub(crate) fn run_tradeoff(a: &RenderArgs) -> Result<()> {
     use crate::plot::{png, svg};
     use crate::tradeoff::{csv, pareto, variants, Row};
     let dir = &a.output;
+    const FILES: [&str; 6] = [
+        "reference.png",
+        "analytic.png",
+        "tradeoff.csv",
+        "tradeoff.svg",
+        "tradeoff.png",
+        "contact.png",
+    ];
+    let paths = FILES.map(|f| dir.join(f));
+    let outputs: Vec<(&str, &Path)> = paths.iter().map(|p| ("--output", p.as_path())).collect();
+    let mut inputs: Vec<(&str, &Path)> = Vec::new();
+    inputs.extend(a.input.as_deref().map(|p| ("--input", p)));
+    inputs.extend(a.json.as_deref().map(|p| ("--json", p)));
+    distinct(&inputs, &outputs)?;
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let job = Job::new(a)?;
+    if let Some(l) = &job.loaded {
+        let read: Vec<(&str, &Path)> = l.files.iter().map(|p| ("--input", p.as_path())).collect();
+        distinct(&read, &outputs)?;
+    }
+    // Everything is written together at the end.
+    let mut out = Outputs::new();
+    let mut stage = |i: usize, bytes: &[u8]| out.stage(&paths[i], bytes);
     // One f64 reference per kernel (docs/DESIGN.md: the same kernel).
     let mut references: Vec<(Kernel, Image)> = Vec::new();
     let mut reference_for = |scene: &Scene| -> Result<Image> {
@@ -32,10 +56,10 @@ pub(crate) fn run_tradeoff(a: &RenderArgs) -> Result<()> {
         Ok(r.image)
     };
     let reference = reference_for(&job.scene)?;
-    reference.write_png(&dir.join("reference.png"))?;
+    stage(0, &reference.png(&paths[0])?)?;
     let analytic = job.render_analytic(&job.scene)?;
     if let Some(r) = &analytic {
-        r.image.write_png(&dir.join("analytic.png"))?;
+        stage(1, &r.image.png(&paths[1])?)?;
         let e = compare(&reference, &r.image)?;
         eprintln!(
             "analytic reference (ray cast through the closed form): the sampled reference is {:.3} from it",
@@ -90,11 +114,7 @@ pub(crate) fn run_tradeoff(a: &RenderArgs) -> Result<()> {
     }
     progress.finish();
     let front = pareto(&rows);
-    let write = |name: &str, text: String| {
-        let p = dir.join(name);
-        std::fs::write(&p, text).map_err(|e| Error::io(&p, e))
-    };
-    write("tradeoff.csv", csv(&rows, &front))?;
+    stage(2, csv(&rows, &front).as_bytes())?;
     let title = format!(
         "{} {}x{}, az {} el {}, {} threads",
         a.input
@@ -106,9 +126,10 @@ pub(crate) fn run_tradeoff(a: &RenderArgs) -> Result<()> {
         a.elevation,
         job.threads
     );
-    write("tradeoff.svg", svg(&rows, &front, &title))?;
-    png(&rows, &front, &title).write_png(&dir.join("tradeoff.png"))?;
-    contact_sheet(&images, 4).write_png(&dir.join("contact.png"))?;
+    stage(3, svg(&rows, &front, &title).as_bytes())?;
+    stage(4, &png(&rows, &front, &title).png(&paths[4])?)?;
+    stage(5, &contact_sheet(&images, 4).png(&paths[5])?)?;
+    out.commit()?;
     eprintln!("Pareto front (fastest first):");
     let mut best: Vec<&Row> = rows
         .iter()

@@ -2,10 +2,12 @@
 
 use super::args::{CompressArgs, WaveletArgs};
 use crate::error::{Error, Result};
+use crate::output::{distinct, Outputs};
 use crate::progress::Progress;
 use crate::{npy, wavelets};
 
 pub(crate) fn run_wavelet(a: &WaveletArgs) -> Result<()> {
+    distinct(&a.source.inputs(), &[("--output", &a.output)])?;
     let (dims, data) = a.source.load()?;
     let w = wavelets::parse_wavelet(&a.transform.wavelet)?;
     let out = wavelets::transform(dims, &data, w, a.transform.levels, a.inverse)?;
@@ -22,6 +24,9 @@ pub(crate) fn run_wavelet(a: &WaveletArgs) -> Result<()> {
 }
 
 pub(crate) fn run_compress(a: &CompressArgs) -> Result<()> {
+    let mut outputs = vec![("--output", a.output.as_path())];
+    outputs.extend(a.stats.as_deref().map(|p| ("--stats", p)));
+    distinct(&a.source.inputs(), &outputs)?;
     let (dims, data) = a.source.densities()?;
     let w = wavelets::parse_wavelet(&a.transform.wavelet)?;
     let how = match (a.threshold, a.keep) {
@@ -33,7 +38,13 @@ pub(crate) fn run_compress(a: &CompressArgs) -> Result<()> {
     let (bytes, r) =
         wavelets::compress_with(dims, &data, w, a.transform.levels, how, &|_| progress.inc())?;
     progress.finish();
-    std::fs::write(&a.output, &bytes).map_err(|e| Error::io(&a.output, e))?;
+    let mut out = Outputs::new();
+    out.stage(&a.output, &bytes)?;
+    if let Some(p) = &a.stats {
+        let text = serde_json::to_string_pretty(&r).map_err(Error::usage)?;
+        out.stage(p, (text + "\n").as_bytes())?;
+    }
+    out.commit()?;
     eprintln!(
         "{}: kept {} of {} ({:.2} %), {} bytes, L-inf bound {:.4}, error mean {:.2e} max {:.2e}",
         a.output.display(),
@@ -45,9 +56,5 @@ pub(crate) fn run_compress(a: &CompressArgs) -> Result<()> {
         r.mean_abs_error,
         r.max_abs_error
     );
-    if let Some(p) = &a.stats {
-        let text = serde_json::to_string_pretty(&r).map_err(Error::usage)?;
-        std::fs::write(p, text + "\n").map_err(|e| Error::io(p, e))?;
-    }
     Ok(())
 }

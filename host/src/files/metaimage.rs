@@ -1,14 +1,13 @@
 //! MetaImage: `.mhd` (with a data file) and `.mha` (data after the header).
 
-use std::fs;
 use std::path::Path;
 
 use super::header::{fields, get, numbers, three};
-use super::{count, decode, fail, read_limited, Kind, Loaded, Res};
+use super::{count, decode, fail, read_file, read_limited, Kind, Loaded, Res};
 use crate::error::Error;
 
 pub(super) fn read(path: &Path) -> Res<Loaded> {
-    let bytes = fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = read_file(path)?;
     // A .mha holds the data after the ElementDataFile = LOCAL line.
     let text_end = bytes
         .windows(b"ElementDataFile".len())
@@ -58,8 +57,17 @@ pub(super) fn read(path: &Path) -> Res<Loaded> {
         )?,
         None => [1.0; 3],
     };
-    let big = get(&f, "binarydatabyteordermsb").or_else(|| get(&f, "elementbyteordermsb"))
-        == Some("True");
+    let msb = get(&f, "binarydatabyteordermsb").or_else(|| get(&f, "elementbyteordermsb"));
+    let big = match msb.map(str::to_ascii_lowercase).as_deref() {
+        None | Some("false") | Some("0") => false,
+        Some("true") | Some("1") => true,
+        Some(v) => {
+            return fail(
+                path,
+                format!("BinaryDataByteOrderMSB `{v}` is neither True nor False"),
+            )
+        }
+    };
     let n = count(path, dims)?;
     let file = get(&f, "elementdatafile").unwrap_or("");
     if file.eq_ignore_ascii_case("LOCAL") {

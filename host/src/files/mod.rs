@@ -15,14 +15,15 @@ mod nifti;
 mod nrrd;
 mod write;
 
-pub use write::save;
+pub use write::{encode, save};
 
 use std::fs;
 use std::io::Read;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use hisplat_core::{Samples, Volume};
 
+use crate::budget;
 use crate::error::Error;
 use crate::npy;
 
@@ -53,6 +54,8 @@ pub struct Loaded {
     pub range: (f32, f32),
     /// NaN and infinite samples found.
     pub non_finite: usize,
+    /// The files the volume was read from (a header and its data file).
+    pub files: Vec<PathBuf>,
 }
 
 impl Loaded {
@@ -169,8 +172,17 @@ fn count(path: &Path, dims: [usize; 3]) -> Res<usize> {
     }
 }
 
-/// Reads a volume; `raw` describes headerless files.
+/// Reads a volume; `raw` describes headerless files. [`Loaded::files`]
+/// names every file read, the given one first.
 pub fn load(path: &Path, raw: Option<RawSpec>) -> Res<Loaded> {
+    let mut loaded = read_any(path, raw)?;
+    if loaded.files.first().map(PathBuf::as_path) != Some(path) {
+        loaded.files.insert(0, path.to_path_buf());
+    }
+    Ok(loaded)
+}
+
+fn read_any(path: &Path, raw: Option<RawSpec>) -> Res<Loaded> {
     let name = path.to_string_lossy().to_lowercase();
     if let Some(spec) = raw {
         let n = count(path, spec.dims)?;
@@ -212,7 +224,7 @@ pub fn load(path: &Path, raw: Option<RawSpec>) -> Res<Loaded> {
 
 /// Reads exactly `len` bytes of a file (refusing a shorter or longer one).
 pub(crate) fn read_limited(path: &Path, len: usize) -> Res<Vec<u8>> {
-    let meta = fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    let meta = regular(path)?;
     if meta.len() != len as u64 {
         return fail(
             path,
@@ -222,24 +234,48 @@ pub(crate) fn read_limited(path: &Path, len: usize) -> Res<Vec<u8>> {
             ),
         );
     }
+    budget::check(path.display(), Some(meta.len()))?;
     fs::read(path).map_err(|e| Error::io(path, e))
 }
 
-/// Reads `len` bytes from `r` (a decompressor), refusing more or fewer:
-/// a damaged or oversized stream cannot allocate beyond `len`.
-fn read_exact_stream(path: &Path, mut r: impl Read, len: usize) -> Res<Vec<u8>> {
-    let mut out = vec![0u8; len];
-    r.read_exact(&mut out).or_else(|e| {
-        fail(
+/// A regular file's metadata: a device, FIFO or folder named as a volume
+/// or its data file is refused (`/dev/zero` would never end, a FIFO might
+/// never answer).
+fn regular(path: &Path) -> Res<fs::Metadata> {
+    let meta = fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    if !meta.is_file() {
+        return fail(path, "not a regular file");
+    }
+    Ok(meta)
+}
+
+/// Reads a whole regular file within the memory budget.
+pub(crate) fn read_file(path: &Path) -> Res<Vec<u8>> {
+    let meta = regular(path)?;
+    budget::check(path.display(), Some(meta.len()))?;
+    fs::read(path).map_err(|e| Error::io(path, e))
+}
+
+/// Reads `len` bytes from `r` (a decompressor), refusing more or fewer.
+/// The need is checked against the memory budget first, and the buffer
+/// grows only as data arrives: a tiny stream claiming gigabytes ends early
+/// without allocating them.
+fn read_exact_stream(path: &Path, r: impl Read, len: usize) -> Res<Vec<u8>> {
+    budget::check(path.display(), Some(len as u64))?;
+    let mut out = Vec::with_capacity(len.min(1 << 24));
+    r.take(len as u64 + 1)
+        .read_to_end(&mut out)
+        .or_else(|e| fail(path, format!("damaged compressed data ({e})")))?;
+    match out.len().cmp(&len) {
+        std::cmp::Ordering::Less => fail(
             path,
-            format!("compressed data ended early or is damaged ({e})"),
-        )
-    })?;
-    let mut probe = [0u8; 1];
-    match r.read(&mut probe) {
-        Ok(0) => Ok(out),
-        Ok(_) => fail(path, "more data than the header describes"),
-        Err(e) => fail(path, format!("damaged compressed data ({e})")),
+            format!(
+                "compressed data ended early: {} of the {len} bytes the header describes",
+                out.len()
+            ),
+        ),
+        std::cmp::Ordering::Greater => fail(path, "more data than the header describes"),
+        std::cmp::Ordering::Equal => Ok(out),
     }
 }
 
@@ -269,6 +305,7 @@ fn finish(dims: [usize; 3], spacing: [f64; 3], data: Data) -> Loaded {
         data,
         range,
         non_finite,
+        files: Vec::new(),
     }
 }
 
@@ -298,6 +335,7 @@ fn decode(
     if spacing.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
         return fail(path, format!("spacing {spacing:?} is not positive"));
     }
+    budget::check(path.display(), budget::bytes(n, 4))?;
     let word = |c: &[u8]| -> u64 {
         let mut v = 0u64;
         if big {
@@ -335,5 +373,7 @@ fn decode(
                 .collect(),
         ),
     };
-    Ok(finish(dims, spacing, data))
+    let mut loaded = finish(dims, spacing, data);
+    loaded.files.push(path.to_path_buf());
+    Ok(loaded)
 }

@@ -3,15 +3,14 @@
 use std::io::Read;
 use std::path::PathBuf;
 
-use std::fs;
 use std::path::Path;
 
-use super::{count, decode, fail, read_exact_stream, read_limited, Kind, Loaded, Res};
+use super::{count, decode, fail, read_exact_stream, read_file, read_limited, Kind, Loaded, Res};
 use crate::error::Error;
 
 pub(super) fn read(path: &Path) -> Res<Loaded> {
     let name = path.to_string_lossy().to_lowercase();
-    let file = fs::read(path).map_err(|e| Error::io(path, e))?;
+    let file = read_file(path)?;
     let bytes = if name.ends_with(".gz") {
         // The header says how much to expect; read it first.
         let mut d = flate2::read::GzDecoder::new(&file[..]);

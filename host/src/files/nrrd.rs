@@ -1,14 +1,12 @@
 //! NRRD: `.nrrd` (attached) and `.nhdr` (detached), raw or gzip.
 
-use std::fs;
 use std::path::Path;
 
 use super::header::{fields, get, numbers, three};
-use super::{count, decode, fail, read_exact_stream, Kind, Loaded, Res};
-use crate::error::Error;
+use super::{count, decode, fail, read_exact_stream, read_file, read_limited, Kind, Loaded, Res};
 
 pub(super) fn read(path: &Path) -> Res<Loaded> {
-    let bytes = fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = read_file(path)?;
     if !bytes.starts_with(b"NRRD000") {
         return fail(path, "not an NRRD file (magic)");
     }
@@ -57,19 +55,27 @@ pub(super) fn read(path: &Path) -> Res<Loaded> {
         if v.len() != 9 {
             return fail(path, "`space directions` needs three 3-vectors");
         }
-        core::array::from_fn(|a| {
-            (v[3 * a] * v[3 * a] + v[3 * a + 1] * v[3 * a + 1] + v[3 * a + 2] * v[3 * a + 2]).sqrt()
-        })
+        core::array::from_fn(|a| norm([v[3 * a], v[3 * a + 1], v[3 * a + 2]]))
     } else {
         [1.0; 3]
     };
-    let big = get(&f, "endian") == Some("big");
+    let big = match get(&f, "endian").map(str::to_ascii_lowercase).as_deref() {
+        None | Some("little") => false,
+        Some("big") => true,
+        Some(e) => return fail(path, format!("NRRD endian `{e}` is neither little nor big")),
+    };
     let n = count(path, dims)?;
     let need = n * kind.size();
+    let mut data_file = None;
     let raw_data = match get(&f, "data file").or_else(|| get(&f, "datafile")) {
         Some(file) => {
             let p = path.parent().unwrap_or(Path::new(".")).join(file);
-            fs::read(&p).map_err(|e| Error::io(&p, e))?
+            data_file = Some(p.clone());
+            match get(&f, "encoding").unwrap_or("raw") {
+                // Raw data must be exactly what the header describes.
+                "raw" => read_limited(&p, need)?,
+                _ => read_file(&p)?,
+            }
         }
         None if attached => bytes[head_len..].to_vec(),
         None => return fail(path, "detached header without `data file`"),
@@ -86,5 +92,18 @@ pub(super) fn read(path: &Path) -> Res<Loaded> {
             )
         }
     };
-    decode(path, dims, spacing, kind, big, &data, 1.0, 0.0)
+    let mut loaded = decode(path, dims, spacing, kind, big, &data, 1.0, 0.0)?;
+    loaded.files.extend(data_file);
+    Ok(loaded)
+}
+
+/// The length of a vector, without the overflow or underflow of squaring
+/// its components (`space directions` of 1e-200 are a spacing of 1e-200,
+/// not 0).
+fn norm(v: [f64; 3]) -> f64 {
+    let m = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    if !(m > 0.0 && m.is_finite()) {
+        return m;
+    }
+    m * v.iter().map(|x| (x / m) * (x / m)).sum::<f64>().sqrt()
 }

@@ -1,16 +1,30 @@
 //! Writing float volumes: `.npy`, `.nrrd`, `.mhd` + `.raw`, `.nii`.
 
-use std::fs;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use super::{count, fail, Res};
-use crate::error::Error;
 use crate::npy;
+use crate::output::Outputs;
 
 /// Writes a float volume (x fastest) in the format its extension names:
 /// `.npy`, `.nrrd` (raw, little-endian float), `.mhd` (+ `.raw` beside it)
-/// or `.nii` (NIfTI-1, float32).
+/// or `.nii` (NIfTI-1, float32); every file whole or not at all.
 pub fn save(path: &Path, dims: [usize; 3], spacing: [f64; 3], data: &[f32]) -> Res<()> {
+    let mut out = Outputs::new();
+    for (p, bytes) in encode(path, dims, spacing, data)? {
+        out.stage(&p, &bytes)?;
+    }
+    out.commit()
+}
+
+/// The files of [`save`]: `(path, bytes)`, the data file of a `.mhd`
+/// first.
+pub fn encode(
+    path: &Path,
+    dims: [usize; 3],
+    spacing: [f64; 3],
+    data: &[f32],
+) -> Res<Vec<(PathBuf, Vec<u8>)>> {
     let n = count(path, dims)?;
     if data.len() != n {
         return fail(
@@ -20,10 +34,10 @@ pub fn save(path: &Path, dims: [usize; 3], spacing: [f64; 3], data: &[f32]) -> R
     }
     let name = path.to_string_lossy().to_lowercase();
     let body: Vec<u8> = data.iter().flat_map(|v| v.to_le_bytes()).collect();
-    let write = |p: &Path, bytes: &[u8]| fs::write(p, bytes).map_err(|e| Error::io(p, e));
+    let one = |bytes: Vec<u8>| Ok(vec![(path.to_path_buf(), bytes)]);
     if name.ends_with(".npy") {
         let v: Vec<f64> = data.iter().map(|&x| x as f64).collect();
-        return npy::write_f64(path, dims, &v);
+        return one(npy::encode_f64(path, dims, &v)?);
     }
     if name.ends_with(".nrrd") {
         let mut out = format!(
@@ -32,7 +46,7 @@ pub fn save(path: &Path, dims: [usize; 3], spacing: [f64; 3], data: &[f32]) -> R
         )
         .into_bytes();
         out.extend_from_slice(&body);
-        return write(path, &out);
+        return one(out);
     }
     if name.ends_with(".mhd") {
         let raw = path.with_extension("raw");
@@ -45,8 +59,7 @@ pub fn save(path: &Path, dims: [usize; 3], spacing: [f64; 3], data: &[f32]) -> R
              DimSize = {} {} {}\nElementSpacing = {} {} {}\nElementType = MET_FLOAT\nElementDataFile = {raw_name}\n",
             dims[0], dims[1], dims[2], spacing[0], spacing[1], spacing[2]
         );
-        write(&raw, &body)?;
-        return write(path, header.as_bytes());
+        return Ok(vec![(raw, body), (path.to_path_buf(), header.into_bytes())]);
     }
     if name.ends_with(".nii") {
         if dims.iter().any(|&d| d > i16::MAX as usize) {
@@ -86,7 +99,7 @@ pub fn save(path: &Path, dims: [usize; 3], spacing: [f64; 3], data: &[f32]) -> R
         h[112..116].copy_from_slice(&1f32.to_le_bytes()); // scl_slope
         h[344..348].copy_from_slice(b"n+1\0");
         h.extend_from_slice(&body);
-        return write(path, &h);
+        return one(h);
     }
     fail(path, "unknown output format (.npy, .nrrd, .mhd, .nii)")
 }
