@@ -45,7 +45,28 @@ pub struct Frame<'a, N> {
 
 impl<'a, N: Num> Frame<'a, N> {
     /// Builds the tables for `plan` into `tables`, which must hold at least
-    /// `plan.memory(..)?.tables()` elements.
+    /// `plan.memory(..)?.tables()` elements; a shorter buffer is an error
+    /// that says how much is needed.
+    ///
+    /// ```
+    /// use hisplat_core::*;
+    /// let tf = TransferFunction::new(&[
+    ///     ControlPoint { density: 0.0, rgb: [0.0; 3], alpha: 0.0 },
+    ///     ControlPoint { density: 1.0, rgb: [1.0; 3], alpha: 0.5 },
+    /// ])?;
+    /// let samples = [0u8; 4 * 4 * 4];
+    /// let vol = Volume::new(Samples::U8(&samples), [4, 4, 4])?;
+    /// let plan = Plan::new(&Scene::new(Method::Fast, tf), vol.dims(), vol.spacing())?;
+    /// let needed = plan.memory(1, 1)?.tables();
+    /// let mut short = vec![0f32; needed - 1];
+    /// assert_eq!(
+    ///     Frame::new(&plan, vol, &mut short).err(),
+    ///     Some(Error::BufferTooSmall { buffer: Buffer::Tables, needed, got: needed - 1 })
+    /// );
+    /// let mut tables = vec![0f32; needed];
+    /// assert!(Frame::new(&plan, vol, &mut tables).is_ok());
+    /// # Ok::<(), Error>(())
+    /// ```
     pub fn new(plan: &'a Plan, vol: Volume<'a>, tables: &'a mut [N]) -> Result<Self, Error> {
         Self::from_input(plan, Input::Samples(vol), tables)
     }

@@ -50,6 +50,50 @@ impl<E: fmt::Debug> core::error::Error for DrawError<E> {}
 
 /// Renders `tile` and draws it at its image position into `target`, whose
 /// colour type converts from [`Rgb888`] (Rgb888, Rgb565, Gray8, …).
+///
+/// ```
+/// use embedded_graphics_core::{draw_target::DrawTarget, geometry::{OriginDimensions, Size}};
+/// use embedded_graphics_core::pixelcolor::{Rgb888, RgbColor};
+/// use embedded_graphics_core::Pixel;
+/// use hisplat_core::*;
+///
+/// /// A 16×16 framebuffer.
+/// struct Screen([Rgb888; 256]);
+/// impl OriginDimensions for Screen {
+///     fn size(&self) -> Size { Size::new(16, 16) }
+/// }
+/// impl DrawTarget for Screen {
+///     type Color = Rgb888;
+///     type Error = core::convert::Infallible;
+///     fn draw_iter<I: IntoIterator<Item = Pixel<Rgb888>>>(&mut self, px: I) -> Result<(), Self::Error> {
+///         for Pixel(p, c) in px {
+///             self.0[(p.y * 16 + p.x) as usize] = c;
+///         }
+///         Ok(())
+///     }
+/// }
+///
+/// let samples = [200u8; 6 * 6 * 6];
+/// let vol = Volume::new(Samples::U8(&samples), [6, 6, 6])?;
+/// let tf = TransferFunction::new(&[
+///     ControlPoint { density: 0.0, rgb: [0.0; 3], alpha: 0.0 },
+///     ControlPoint { density: 1.0, rgb: [1.0, 0.5, 0.0], alpha: 1.0 },
+/// ])?;
+/// let mut scene = Scene::new(Method::Complete, tf);
+/// (scene.width, scene.height) = (16, 16);
+/// let plan = Plan::new(&scene, vol.dims(), vol.spacing())?;
+/// let mem = plan.memory(16, 4)?;
+/// let (mut tables, mut work) = (vec![0f32; mem.tables()], vec![0f32; mem.work()]);
+/// let frame = Frame::new(&plan, vol, &mut tables)?;
+/// let mut screen = Screen([Rgb888::new(0, 0, 0); 256]);
+/// for band in plan.full_frame().tiles(16, 4) {
+///     draw_tile(&frame, band, &mut work, &mut screen).unwrap();
+/// }
+/// // The middle shows the opaque volume: orange at density 200/255.
+/// let c = screen.0[8 * 16 + 8];
+/// assert!(c.r() > 150 && c.g() > 60 && c.b() == 0, "{c:?}");
+/// # Ok::<(), Error>(())
+/// ```
 pub fn draw_tile<N, D>(
     frame: &Frame<N>,
     tile: Rect,

@@ -25,7 +25,26 @@ use crate::scene::Method;
 use crate::stats::Stats;
 
 impl Plan {
-    /// Buffer lengths for tiles of at most `w × h` pixels.
+    /// Buffer lengths for tiles of at most `w × h` pixels: nothing a scene
+    /// does not use is asked for.
+    ///
+    /// ```
+    /// use hisplat_core::*;
+    /// let tf = TransferFunction::new(&[
+    ///     ControlPoint { density: 0.0, rgb: [0.0; 3], alpha: 0.0 },
+    ///     ControlPoint { density: 1.0, rgb: [1.0; 3], alpha: 0.5 },
+    /// ])?;
+    /// let mut scene = Scene::new(Method::Complete, tf.clone());
+    /// let shaded = { scene.shading = Some(Shading::default()); scene.clone() };
+    /// scene.shading = None;
+    /// let unshaded = Plan::new(&scene, [16; 3], [1.0; 3])?.memory(32, 8)?;
+    /// let lit = Plan::new(&shaded, [16; 3], [1.0; 3])?.memory(32, 8)?;
+    /// assert_eq!(unshaded.gradients, 0); // no gradient sheet without shading
+    /// assert!(lit.gradients > 0 && lit.work() > unshaded.work());
+    /// let rays = Plan::new(&Scene::new(Method::RAYCAST, tf), [16; 3], [1.0; 3])?;
+    /// assert_eq!(rays.memory(32, 8)?.work(), 0); // ray casting needs no tile memory
+    /// # Ok::<(), Error>(())
+    /// ```
     pub fn memory(&self, w: u32, h: u32) -> Result<Memory, Error> {
         if w == 0 || h == 0 {
             return Err(Error::ZeroSize);
@@ -58,7 +77,32 @@ impl<N: Num> Frame<'_, N> {
     /// tile.h)?.work()` elements) and calls `emit(x, y, rgb)` once per pixel
     /// of the tile, row by row, with the linear colour (background
     /// composited; for absorption-only scenes `1 - transmittance` in every
-    /// channel).
+    /// channel). Tiles of any shape assemble into exactly the full frame.
+    ///
+    /// ```
+    /// use hisplat_core::*;
+    /// let tf = TransferFunction::new(&[
+    ///     ControlPoint { density: 0.0, rgb: [0.0; 3], alpha: 0.0 },
+    ///     ControlPoint { density: 1.0, rgb: [1.0; 3], alpha: 0.5 },
+    /// ])?;
+    /// let samples: Vec<u8> = (0..8 * 8 * 8).map(|i| (i * 7 % 256) as u8).collect();
+    /// let vol = Volume::new(Samples::U8(&samples), [8, 8, 8])?;
+    /// let mut scene = Scene::new(Method::Complete, tf);
+    /// (scene.width, scene.height) = (12, 10);
+    /// let plan = Plan::new(&scene, vol.dims(), vol.spacing())?;
+    /// let mut tables = vec![0f32; plan.memory(12, 10)?.tables()];
+    /// let frame = Frame::new(&plan, vol, &mut tables)?;
+    /// let render = |w, h| -> Result<Vec<[f32; 3]>, Error> {
+    ///     let mut work = vec![0f32; plan.memory(w, h)?.work()];
+    ///     let mut image = vec![[0f32; 3]; 120];
+    ///     for tile in plan.full_frame().tiles(w, h) {
+    ///         frame.render_tile(tile, &mut work, |x, y, c| image[(y * 12 + x) as usize] = c)?;
+    ///     }
+    ///     Ok(image)
+    /// };
+    /// assert_eq!(render(12, 10)?, render(5, 3)?); // the same bits
+    /// # Ok::<(), Error>(())
+    /// ```
     pub fn render_tile(
         &self,
         tile: Rect,

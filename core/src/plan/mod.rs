@@ -105,6 +105,25 @@ impl Plan {
     /// Plans `scene` for a volume of `dims` samples at `spacing`: the
     /// scene is validated, the view decides the axes, sheet and warp, the
     /// method the planes and its own tables' sizes.
+    ///
+    /// ```
+    /// use hisplat_core::*;
+    /// let tf = TransferFunction::new(&[
+    ///     ControlPoint { density: 0.0, rgb: [0.0; 3], alpha: 0.0 },
+    ///     ControlPoint { density: 1.0, rgb: [1.0; 3], alpha: 0.5 },
+    /// ])?;
+    /// let mut scene = Scene::new(Method::Intermediate { slices: 3 }, tf);
+    /// scene.camera.azimuth = 90.0; // looking down -x: x is the slicing axis
+    /// let plan = Plan::new(&scene, [9, 5, 7], [1.0; 3])?;
+    /// assert_eq!(plan.axes().a, 0);
+    /// assert_eq!(plan.planes(), (9 - 1) * 3 + 1);
+    /// scene.camera.zoom = f64::NAN;
+    /// assert_eq!(
+    ///     Plan::new(&scene, [9, 5, 7], [1.0; 3]),
+    ///     Err(Error::OutOfRange(Parameter::Zoom))
+    /// );
+    /// # Ok::<(), Error>(())
+    /// ```
     pub fn new(scene: &Scene, dims: [usize; 3], spacing: [f64; 3]) -> Result<Plan, Error> {
         let scene = validate::scene(scene, dims, spacing)?;
         let s = &scene;

@@ -122,6 +122,20 @@ impl BasisMax {
 }
 
 /// Zeroes every detail coefficient with `|c| < t`.
+///
+/// ```
+/// use hisplat_core::compress::{threshold, BasisMax};
+/// use hisplat_core::wavelet::{decompose, scratch_len, Wavelet};
+/// let dims = [8, 8, 8];
+/// let mut c: Vec<f64> = (0..512).map(|i| ((i % 8) as f64 * 0.7).sin()).collect();
+/// let mut scratch = vec![0.0; scratch_len(dims)];
+/// decompose(Wavelet::Haar, &mut c, dims, 2, &mut scratch, &mut 0)?;
+/// let basis = BasisMax::new(Wavelet::Haar, dims, 2, &mut vec![0.0; 16])?;
+/// let kept = threshold(&mut c, &basis, 0.05)?;
+/// assert!(kept.kept < kept.total && kept.retained() < 1.0);
+/// assert!(kept.linf_bound >= 0.0); // what the dropped coefficients can change
+/// # Ok::<(), hisplat_core::Error>(())
+/// ```
 pub fn threshold<N: Num>(coeffs: &mut [N], basis: &BasisMax, t: f64) -> Result<Compression, Error> {
     let n = basis.dims.iter().product::<usize>();
     check_len(Buffer::Samples, n, coeffs.len())?;

@@ -195,6 +195,23 @@ impl<'a> Sparse<'a> {
     /// Checks the header, the size, that every coefficient is finite and
     /// that entries ascend by (band, index) within the volume; afterwards
     /// every access is in bounds.
+    ///
+    /// ```
+    /// use hisplat_core::sparse::{encode, encoded_len, Sparse};
+    /// use hisplat_core::wavelet::Wavelet;
+    /// let mut coeffs = [0f32; 4 * 4 * 4];
+    /// coeffs[0] = 1.5; // the approximation
+    /// coeffs[9] = -0.25; // a detail
+    /// let mut bytes = vec![0u8; encoded_len(&coeffs)];
+    /// let n = encode(&coeffs, [4, 4, 4], Wavelet::Haar, 2, &mut bytes)?;
+    /// let s = Sparse::parse(&bytes[..n])?; // in place: no copy
+    /// assert_eq!((s.dims(), s.len()), ([4, 4, 4], 2));
+    /// let mut back = [0f32; 64];
+    /// s.decode_into(&mut back, &mut 0)?;
+    /// assert_eq!(back, coeffs);
+    /// assert!(Sparse::parse(&bytes[..n - 1]).is_err()); // truncated
+    /// # Ok::<(), hisplat_core::Error>(())
+    /// ```
     pub fn parse(bytes: &'a [u8]) -> Result<Self, Error> {
         if bytes.len() < HEADER {
             return Err(Error::BadFormat("shorter than the 24-byte header"));

@@ -310,6 +310,18 @@ fn each_line<N: Num>(
 /// The 3D non-standard decomposition of `data` (`dims`, memory order x
 /// fastest) over `levels` levels, in place, in the Mallat layout.
 /// `scratch` holds [`scratch_len`] elements.
+///
+/// ```
+/// use hisplat_core::wavelet::{decompose, recompose, scratch_len, Wavelet};
+/// let dims = [8, 4, 4];
+/// let v: Vec<f64> = (0..128).map(|i| (i as f64 * 0.37).cos()).collect();
+/// let mut c = v.clone();
+/// let mut scratch = vec![0.0; scratch_len(dims)];
+/// decompose(Wavelet::BSpline2, &mut c, dims, 2, &mut scratch, &mut 0)?;
+/// recompose(Wavelet::BSpline2, &mut c, dims, 2, &mut scratch, &mut 0)?;
+/// assert!(c.iter().zip(&v).all(|(a, b)| (a - b).abs() < 1e-9)); // perfect reconstruction
+/// # Ok::<(), hisplat_core::Error>(())
+/// ```
 pub fn decompose<N: Num>(
     w: Wavelet,
     data: &mut [N],
