@@ -148,145 +148,211 @@ pub(crate) enum OnOff {
 
 #[derive(clap::Args)]
 pub(crate) struct RenderArgs {
-    /// Built-in phantom: ripples[:N] (Marschner–Lobb, N³, default 41) or sphere[:N].
-    #[arg(long, default_value = "ripples:41")]
+    /// Built-in phantom when no --input: ripples[:N] (Marschner–Lobb, N³,
+    /// default 41), sphere[:N], shepp-logan[:N] or shells[:N].
+    #[arg(help_heading = "Input", long, default_value = "ripples:41")]
     pub(crate) phantom: String,
     /// A volume file instead of the phantom: .nii, .nii.gz, .hdr/.img,
     /// .nrrd, .nhdr, .mhd/.mha, .npy, or raw with --dims and --type; with
     /// --method wavelet also a compressed .hwv (rendered in place).
-    #[arg(long)]
+    #[arg(help_heading = "Input", long)]
     pub(crate) input: Option<PathBuf>,
-    /// --method wavelet on a volume: compress it on the fly with this
-    /// family (haar, daub4, bspline2, bspline3, bspline4).
-    #[arg(long, default_value = "bspline2")]
-    pub(crate) wavelet: String,
-    /// --method wavelet on a volume: decomposition levels.
-    #[arg(long, default_value_t = 3)]
-    pub(crate) levels: u32,
-    /// --method wavelet on a volume: drop details below this magnitude.
-    #[arg(long, default_value_t = 0.0)]
-    pub(crate) threshold: f64,
-    /// --method wavelet on a volume: keep at most this fraction instead.
-    #[arg(long)]
-    pub(crate) keep: Option<f64>,
-    /// --method wavelet: leave out the finest L detail levels.
-    #[arg(long, default_value_t = 0)]
-    pub(crate) lod_drop: u32,
-    /// --method wavelet: render only this detail level (0 = coarsest).
-    #[arg(long)]
-    pub(crate) band: Option<u32>,
+    /// Density window LO,HI for non-8/16-bit data (default: the data range).
+    #[arg(help_heading = "Input", long, allow_hyphen_values = true)]
+    pub(crate) window: Option<String>,
     /// Raw files: dimensions X,Y,Z.
-    #[arg(long)]
+    #[arg(help_heading = "Input", long)]
     pub(crate) dims: Option<String>,
     /// Raw files: sample type (u8, i8, u16, i16, u32, i32, f32, f64).
-    #[arg(long = "type")]
+    #[arg(help_heading = "Input", long = "type")]
     pub(crate) sample_type: Option<String>,
     /// Raw files: big-endian samples.
-    #[arg(long)]
+    #[arg(help_heading = "Input", long)]
     pub(crate) big_endian: bool,
     /// Raw files: spacing X,Y,Z (other formats carry their own).
-    #[arg(long)]
+    #[arg(help_heading = "Input", long)]
     pub(crate) spacing: Option<String>,
-    /// Density window LO,HI for non-8/16-bit data (default: the data range).
-    #[arg(long, allow_hyphen_values = true)]
-    pub(crate) window: Option<String>,
     /// Rendering method.
-    #[arg(long, value_enum, default_value = "complete")]
+    #[arg(
+        help_heading = "Method and quality",
+        long,
+        value_enum,
+        default_value = "complete"
+    )]
     pub(crate) method: MethodArg,
     /// Reconstruction kernel: box, tent, quadratic, cubic, gaussian[:R:SIGMA], catmull-rom.
-    #[arg(long, default_value = "tent")]
+    #[arg(help_heading = "Method and quality", long, default_value = "tent")]
     pub(crate) kernel: String,
     /// Numeric type of the pipeline (f64 is a host-only reference).
-    #[arg(long, value_enum, default_value = "f32")]
+    #[arg(
+        help_heading = "Method and quality",
+        long,
+        value_enum,
+        default_value = "f32"
+    )]
     pub(crate) numeric: Numeric,
     /// Ray-casting step in voxel units.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(help_heading = "Method and quality", long, default_value_t = 0.5)]
     pub(crate) step: f64,
     /// Intermediate planes per slice spacing (method intermediate).
-    #[arg(long, default_value_t = 4)]
+    #[arg(help_heading = "Method and quality", long, default_value_t = 4)]
     pub(crate) slices: u32,
-    /// Transfer function: "d,r,g,b,a;…" with alpha per unit length.
-    #[arg(long, default_value = RIPPLES_TF, conflicts_with = "tf")]
-    pub(crate) tf_points: String,
-    /// Transfer function by preset (ripples-surface, ct-bone, ct-skin,
-    /// mri-head, xray) or a JSON file of [d, r, g, b, a] points.
-    #[arg(long)]
-    pub(crate) tf: Option<String>,
-    /// Background colour R,G,B in [0, 1].
-    #[arg(long, default_value = "0,0,0")]
-    pub(crate) background: String,
-    /// Camera azimuth in degrees (about +y).
-    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
-    pub(crate) azimuth: f64,
-    /// Camera elevation in degrees.
-    #[arg(long, default_value_t = 35.0, allow_negative_numbers = true)]
-    pub(crate) elevation: f64,
-    /// Zoom (1 fits the volume diagonal to the image).
-    #[arg(long, default_value_t = 1.3)]
-    pub(crate) zoom: f64,
-    /// Image size WxH.
-    #[arg(long, default_value = "256x256")]
-    pub(crate) size: String,
     /// Sheet samples per voxel (0: about one per pixel).
-    #[arg(long, default_value_t = 0)]
+    #[arg(help_heading = "Method and quality", long, default_value_t = 0)]
     pub(crate) sheet_res: u32,
-    /// What kernels see outside the volume.
-    #[arg(long, value_enum, default_value = "zero")]
-    pub(crate) boundary: BoundaryArg,
-    /// Headlight shading.
-    #[arg(long, value_enum, default_value = "on")]
-    pub(crate) shading: OnOff,
-    /// Central-difference offset for gradients, in voxels.
-    #[arg(long, default_value_t = 1.0)]
-    pub(crate) gradient_offset: f32,
-    /// X-ray mode: absorption only, image = 1 - transmittance.
-    #[arg(long)]
-    pub(crate) absorption_only: bool,
     /// Per-voxel or separable splatting.
-    #[arg(long, value_enum, default_value = "auto")]
+    #[arg(
+        help_heading = "Method and quality",
+        long,
+        value_enum,
+        default_value = "auto"
+    )]
     pub(crate) splat: SplatArg,
     /// Where the high-resolution methods classify and shade.
-    #[arg(long, value_enum, default_value = "pixel")]
+    #[arg(
+        help_heading = "Method and quality",
+        long,
+        value_enum,
+        default_value = "pixel"
+    )]
     pub(crate) classify: ClassifyArg,
     /// Pre-integrate the segments between planes with a SIDE×SIDE table
     /// (fast, complete, intermediate; 0: one sample per slab, as the thesis).
-    #[arg(long, default_value_t = 0)]
+    #[arg(help_heading = "Method and quality", long, default_value_t = 0)]
     pub(crate) preintegration: u32,
     /// Rows of the transfer-function table.
-    #[arg(long, default_value_t = 1024)]
+    #[arg(help_heading = "Method and quality", long, default_value_t = 1024)]
     pub(crate) lut_len: u32,
     /// Standard splatting: footprint-table samples per voxel.
-    #[arg(long, default_value_t = 8)]
+    #[arg(help_heading = "Method and quality", long, default_value_t = 8)]
     pub(crate) footprint_res: u32,
     /// Stop a ray once its transmittance is below this (0: never).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(help_heading = "Method and quality", long, default_value_t = 0.0)]
     pub(crate) early_termination: f32,
-    /// Render this many times and report the median time.
-    #[arg(long, default_value_t = 1)]
-    pub(crate) repeat: u32,
+    /// What kernels see outside the volume.
+    #[arg(
+        help_heading = "Method and quality",
+        long,
+        value_enum,
+        default_value = "zero"
+    )]
+    pub(crate) boundary: BoundaryArg,
+    /// Transfer function: a preset (ripples-surface, ct-bone, ct-skin,
+    /// mri-head, xray), a JSON file of [d, r, g, b, a] points, or the inline
+    /// form "d,r,g,b,a;d,r,g,b,a;…" (alpha per world unit).
+    #[arg(help_heading = "Transfer function and shading", long)]
+    pub(crate) tf: Option<String>,
+    /// Transfer function: "d,r,g,b,a;…" with alpha per unit length.
+    #[arg(help_heading = "Transfer function and shading", long, default_value = RIPPLES_TF, conflicts_with = "tf")]
+    pub(crate) tf_points: String,
+    /// Headlight shading.
+    #[arg(
+        help_heading = "Transfer function and shading",
+        long,
+        value_enum,
+        default_value = "on"
+    )]
+    pub(crate) shading: OnOff,
+    /// Central-difference offset for gradients, in voxels.
+    #[arg(
+        help_heading = "Transfer function and shading",
+        long,
+        default_value_t = 1.0
+    )]
+    pub(crate) gradient_offset: f32,
+    /// X-ray mode: absorption only, image = 1 - transmittance.
+    #[arg(help_heading = "Transfer function and shading", long)]
+    pub(crate) absorption_only: bool,
+    /// Background colour R,G,B in [0, 1].
+    #[arg(
+        help_heading = "Transfer function and shading",
+        long,
+        default_value = "0,0,0"
+    )]
+    pub(crate) background: String,
+    /// Camera azimuth in degrees (about +y).
+    #[arg(
+        help_heading = "View",
+        long,
+        default_value_t = 20.0,
+        allow_negative_numbers = true
+    )]
+    pub(crate) azimuth: f64,
+    /// Camera elevation in degrees.
+    #[arg(
+        help_heading = "View",
+        long,
+        default_value_t = 35.0,
+        allow_negative_numbers = true
+    )]
+    pub(crate) elevation: f64,
+    /// Zoom (1 fits the volume diagonal to the image).
+    #[arg(help_heading = "View", long, default_value_t = 1.3)]
+    pub(crate) zoom: f64,
+    /// Image size WxH.
+    #[arg(help_heading = "View", long, default_value = "256x256")]
+    pub(crate) size: String,
+    /// --method wavelet on a volume: compress it on the fly with this
+    /// family (haar, daub4, bspline2, bspline3, bspline4).
+    #[arg(
+        help_heading = "Wavelet splatting (--method wavelet)",
+        long,
+        default_value = "bspline2"
+    )]
+    pub(crate) wavelet: String,
+    /// --method wavelet on a volume: decomposition levels.
+    #[arg(
+        help_heading = "Wavelet splatting (--method wavelet)",
+        long,
+        default_value_t = 3
+    )]
+    pub(crate) levels: u32,
+    /// --method wavelet on a volume: drop details below this magnitude.
+    #[arg(
+        help_heading = "Wavelet splatting (--method wavelet)",
+        long,
+        default_value_t = 0.0
+    )]
+    pub(crate) threshold: f64,
+    /// --method wavelet on a volume: keep at most this fraction instead.
+    #[arg(help_heading = "Wavelet splatting (--method wavelet)", long)]
+    pub(crate) keep: Option<f64>,
+    /// --method wavelet: leave out the finest L detail levels.
+    #[arg(
+        help_heading = "Wavelet splatting (--method wavelet)",
+        long,
+        default_value_t = 0
+    )]
+    pub(crate) lod_drop: u32,
+    /// --method wavelet: render only this detail level (0 = coarsest).
+    #[arg(help_heading = "Wavelet splatting (--method wavelet)", long)]
+    pub(crate) band: Option<u32>,
+    /// Output PNG.
+    #[arg(help_heading = "Output", long, short, default_value = "out.png")]
+    pub(crate) output: PathBuf,
+    /// Write statistics as JSON here.
+    #[arg(help_heading = "Output", long)]
+    pub(crate) stats: Option<PathBuf>,
+    /// Compare the output against this PNG (error in the statistics).
+    #[arg(help_heading = "Output", long)]
+    pub(crate) reference: Option<PathBuf>,
+    /// Read options from a JSON scene file ({"flag": value, …}, as written by
+    /// --write-json); flags given on the command line win.
+    #[arg(help_heading = "Output", long)]
+    pub(crate) json: Option<PathBuf>,
+    /// Write every effective option of this render as a JSON scene file.
+    #[arg(help_heading = "Output", long)]
+    pub(crate) write_json: Option<PathBuf>,
     /// Threads (0: all cores). The image does not depend on it.
-    #[arg(long, default_value_t = 0)]
+    #[arg(help_heading = "Performance", long, default_value_t = 0)]
     pub(crate) threads: usize,
     /// Rows per tile (0: one band per thread). Every tile reconstructs the
     /// sheet region it sees, so small tiles repeat work at oblique views.
-    #[arg(long, default_value_t = 0)]
+    #[arg(help_heading = "Performance", long, default_value_t = 0)]
     pub(crate) tile_rows: u32,
-    /// Output PNG.
-    #[arg(long, short, default_value = "out.png")]
-    pub(crate) output: PathBuf,
-    /// Write statistics as JSON here.
-    #[arg(long)]
-    pub(crate) stats: Option<PathBuf>,
-    /// Read options from a JSON scene file ({"flag": value, …}, as written by
-    /// --write-json); flags given on the command line win.
-    #[arg(long)]
-    pub(crate) json: Option<PathBuf>,
-    /// Write every effective option of this render as a JSON scene file.
-    #[arg(long)]
-    pub(crate) write_json: Option<PathBuf>,
-    /// Compare the output against this PNG (error in the statistics).
-    #[arg(long)]
-    pub(crate) reference: Option<PathBuf>,
+    /// Render this many times and report the median time.
+    #[arg(help_heading = "Performance", long, default_value_t = 1)]
+    pub(crate) repeat: u32,
 }
 
 /// Parses `N` comma-separated values.

@@ -10,6 +10,14 @@ use hisplat_core::Scene;
 /// Expands `--json FILE` into the flags it holds, before parsing; flags the
 /// command line gives itself are not overridden.
 pub(crate) fn expand_json(args: Vec<String>) -> Result<Vec<String>> {
+    // `--json=FILE` is `--json FILE`.
+    let args: Vec<String> = args
+        .into_iter()
+        .flat_map(|a| match a.strip_prefix("--json=") {
+            Some(file) => vec!["--json".to_string(), file.to_string()],
+            None => vec![a],
+        })
+        .collect();
     let Some(at) = args.iter().position(|a| a == "--json") else {
         return Ok(args);
     };
@@ -37,6 +45,22 @@ pub(crate) fn expand_json(args: Vec<String>) -> Result<Vec<String>> {
         args.iter()
             .any(|a| a == &long || a.starts_with(&format!("{long}=")) || Some(a) == short.as_ref())
     };
+    // Every key must be a flag of the command the file is given to.
+    let command = args
+        .iter()
+        .skip(1)
+        .map(String::as_str)
+        .find(|a| cmd.find_subcommand(a).is_some())
+        .unwrap_or("render");
+    let known: Vec<&str> = cmd
+        .find_subcommand(command)
+        .map(|c| c.get_arguments().filter_map(|a| a.get_long()).collect())
+        .unwrap_or_default();
+    if let Some(key) = obj.keys().find(|k| !known.contains(&k.as_str())) {
+        return Err(Error::usage(format!(
+            "{file}: unknown option `{key}` (not a flag of `hisplat {command}`)"
+        )));
+    }
     let extra = json_flags(obj, &given).map_err(|e| Error::usage(format!("{file}: {e}")))?;
     // `--json FILE` stays, so the command knows the file it read.
     let mut out = args[..at + 2].to_vec();
@@ -172,6 +196,22 @@ mod tests {
             .map(String::from)
             .to_vec();
         assert!(expand_json(args).unwrap_err().to_string().contains("size"));
+        // An unknown key names the file and the key.
+        std::fs::write(&f, r#"{"bogus": 1}"#).unwrap();
+        let args = ["hisplat", "render", "--json", f.to_str().unwrap()]
+            .map(String::from)
+            .to_vec();
+        let e = expand_json(args).unwrap_err().to_string();
+        assert!(e.contains("bogus") && e.contains("s.json"), "{e}");
+        // --json=FILE is --json FILE.
+        std::fs::write(&f, r#"{"azimuth": 40}"#).unwrap();
+        let eq = format!("--json={}", f.to_str().unwrap());
+        let out = expand_json(["hisplat", "render", &eq].map(String::from).to_vec()).unwrap();
+        let cli = <Cli as clap::Parser>::try_parse_from(&out).unwrap();
+        let Command::Render(a) = cli.command else {
+            panic!("not render")
+        };
+        assert_eq!(a.azimuth, 40.0, "--json=FILE was ignored");
         std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -51,8 +51,9 @@ pub(crate) enum Command {
     Render(Box<RenderArgs>),
     /// Speed against accuracy: render the scene with every method and knob,
     /// time each (median of --repeat, at least 3), measure the error against
-    /// the f64 reference, and write tradeoff.csv, tradeoff.svg (Pareto front
-    /// marked) and contact.png into the --output directory.
+    /// the f64 reference, and write tradeoff.csv, tradeoff.svg and
+    /// tradeoff.png (Pareto front marked), contact.png and reference.png
+    /// into the --output folder (default ./tradeoff).
     Tradeoff(Box<RenderArgs>),
     /// Wavelet-transform a volume into Mallat-layout coefficients (.npy,
     /// float64, shape (nz, ny, nx)), or back with --inverse.
@@ -171,5 +172,27 @@ pub fn run(args: Vec<String>) -> ExitCode {
             eprintln!("hisplat: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `render --help` shows its options in groups, input first, and names
+    /// every built-in phantom and the inline transfer-function form.
+    #[test]
+    fn render_help_is_grouped() {
+        let mut cmd = <Cli as clap::CommandFactory>::command();
+        let help = cmd
+            .find_subcommand_mut("render")
+            .unwrap()
+            .render_long_help()
+            .to_string();
+        let at = |h: &str| help.find(h).unwrap_or_else(|| panic!("no {h} in {help}"));
+        assert!(at("Input:") < at("Method and quality:"));
+        assert!(at("Method and quality:") < at("Wavelet splatting"));
+        assert!(at("View:") < at("Output:") && at("Output:") < at("Performance:"));
+        assert!(help.contains("shepp-logan") && help.contains("d,r,g,b,a;"));
     }
 }

@@ -17,7 +17,7 @@ pub(crate) fn run_tradeoff(a: &RenderArgs) -> Result<()> {
     use crate::image::contact_sheet;
     use crate::plot::{png, svg};
     use crate::tradeoff::{csv, pareto, variants, Row};
-    let dir = &a.output;
+    let dir = &folder(&a.output);
     const FILES: [&str; 6] = [
         "reference.png",
         "analytic.png",
@@ -149,4 +149,25 @@ pub(crate) fn run_tradeoff(a: &RenderArgs) -> Result<()> {
         dir.display()
     );
     Ok(())
+}
+
+/// The folder `tradeoff` writes into: `-o DIR`, or `./tradeoff` when `-o`
+/// is left at render's default file name (`out.png`, not a folder name).
+fn folder(output: &Path) -> std::path::PathBuf {
+    if output == Path::new("out.png") {
+        "tradeoff".into()
+    } else {
+        output.to_path_buf()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_folder_is_not_named_like_an_image() {
+        assert_eq!(folder(Path::new("out.png")), Path::new("tradeoff"));
+        assert_eq!(folder(Path::new("runs/a")), Path::new("runs/a"));
+    }
 }
