@@ -124,3 +124,32 @@ fn counters_follow_the_thesis_definitions() {
     assert_eq!((rc.splats, rc.sheet_samples), (0, 0));
     assert!(rc.ray_samples > 0);
 }
+
+/// Progress comes in the steps the plan announces — every plane of every
+/// tile, every row for ray casting — and observing a tile changes none of
+/// its bits.
+#[test]
+fn progress_counts_the_announced_steps_and_changes_nothing() {
+    let ph = ripples(12);
+    let vol = Volume::new(Samples::F32(&ph.data), ph.dims).unwrap();
+    for method in Method::ON_SAMPLES {
+        let scene = ripples_scene(method, 24, 17);
+        let plan = Plan::new(&scene, vol.dims(), vol.spacing()).unwrap();
+        let m = plan.memory(24, 5).unwrap();
+        let mut tables = vec![0f32; m.tables()];
+        let frame = Frame::new(&plan, vol, &mut tables).unwrap();
+        let mut work = vec![0f32; m.work()];
+        for tile in plan.full_frame().tiles(24, 5) {
+            let (mut plain, mut observed, mut steps) = (Vec::new(), Vec::new(), 0);
+            frame
+                .render_tile(tile, &mut work, |_, _, c| plain.push(c))
+                .unwrap();
+            frame
+                .render_tile_observed(tile, &mut work, |_, _, c| observed.push(c), |n| steps += n)
+                .unwrap();
+            assert_eq!(plain, observed, "{method:?}");
+            assert_eq!(steps, plan.progress_steps(tile), "{method:?} {tile:?}");
+            assert!(steps > 1);
+        }
+    }
+}

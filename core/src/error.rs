@@ -103,6 +103,37 @@ impl Parameter {
     }
 }
 
+/// The rule a transfer function breaks (see [`Error::BadTransferFunction`]).
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum TfRule {
+    /// 1 to 16 control points.
+    Count,
+    /// Densities in `[0, 1]`.
+    Density,
+    /// Densities ascending (equal ones make a step).
+    Ascending,
+    /// Colour channels in `[0, 1]`.
+    Colour,
+    /// Opacity in `[0, 1]`.
+    Alpha,
+}
+
+impl TfRule {
+    /// The rule, in words.
+    pub fn text(&self) -> &'static str {
+        match self {
+            TfRule::Count => "needs 1 to 16 control points",
+            TfRule::Density => "its density must be in [0, 1]",
+            TfRule::Ascending => {
+                "its density is below the previous point's (densities must be ascending)"
+            }
+            TfRule::Colour => "its colour channels must be in [0, 1]",
+            TfRule::Alpha => "its alpha must be in [0, 1]",
+        }
+    }
+}
+
 /// What does not fit (see [`Error::Mismatch`]).
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -156,9 +187,14 @@ pub enum Error {
     OutOfRange(Parameter),
     /// An input does not fit the plan or the method it is handed to.
     Mismatch(Mismatch),
-    /// Transfer-function control points: empty, more than the capacity, not
-    /// ascending in density, or outside `[0, 1]`.
-    BadTransferFunction,
+    /// Transfer-function control points that break a rule: which point
+    /// (counting from 1; 0 for the list as a whole) and which rule.
+    BadTransferFunction {
+        /// The offending point, from 1 (0: the number of points).
+        point: usize,
+        /// The rule it breaks.
+        rule: TfRule,
+    },
     /// A tile that is empty or reaches outside the image.
     BadTile,
     /// A byte image (e.g. a compressed volume) that is malformed; the text
@@ -184,10 +220,12 @@ impl fmt::Display for Error {
             Error::TooLarge => f.write_str("sizes overflow the address space"),
             Error::OutOfRange(p) => f.write_str(p.rule()),
             Error::Mismatch(m) => f.write_str(m.what()),
-            Error::BadTransferFunction => f.write_str(
-                "transfer function: need 1..=16 control points, densities ascending in [0, 1], \
-                 colours and alpha in [0, 1]",
-            ),
+            Error::BadTransferFunction { point: 0, rule } => {
+                write!(f, "transfer function: {}", rule.text())
+            }
+            Error::BadTransferFunction { point, rule } => {
+                write!(f, "transfer function point {point}: {}", rule.text())
+            }
             Error::BadTile => f.write_str("tile is empty or outside the image"),
             Error::BadFormat(what) => write!(f, "malformed data: {what}"),
             Error::Unsupported(what) => write!(f, "unsupported: {what}"),

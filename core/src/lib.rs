@@ -112,7 +112,7 @@ mod error;
 mod num;
 mod stats;
 
-pub use error::{Buffer, Error, Mismatch, Parameter};
+pub use error::{Buffer, Error, Mismatch, Parameter, TfRule};
 pub use frame::Frame;
 pub use input::{Boundary, Field, Input, Samples, Volume};
 pub use num::{Fast32, Num, Q16};

@@ -72,14 +72,15 @@ pub fn render<'a, N: Num>(
     render_with::<N>(plan, input, tiles, threads, &|| {})
 }
 
-/// [`render`], calling `on_tile` after each tile (from the thread that
+/// [`render`], calling `on_step` at each step of each tile — a plane, or
+/// a row for ray casting ([`Plan::progress_steps`]) — from the thread that
 /// rendered it), e.g. to advance a progress bar.
 pub fn render_with<'a, N: Num>(
     plan: &Plan,
     input: impl Into<Input<'a>>,
     tiles: &[Rect],
     threads: usize,
-    on_tile: &(dyn Fn() + Sync),
+    on_step: &(dyn Fn() + Sync),
 ) -> Result<Rendered> {
     let start = Instant::now();
     let (w, h) = (plan.scene().width, plan.scene().height);
@@ -112,8 +113,12 @@ pub fn render_with<'a, N: Num>(
                 || vec![N::ZERO; mem.work()],
                 |work, &tile| {
                     let mut px = Vec::with_capacity(tile.area());
-                    let stats = frame.render_tile(tile, work, |_, _, c| px.push(c))?;
-                    on_tile();
+                    let stats = frame.render_tile_observed(
+                        tile,
+                        work,
+                        |_, _, c| px.push(c),
+                        |_| on_step(),
+                    )?;
                     Ok((px, stats))
                 },
             )
@@ -163,15 +168,15 @@ pub fn render_as_with<'a>(
     vol: impl Into<Input<'a>>,
     tiles: &[Rect],
     threads: usize,
-    on_tile: &(dyn Fn() + Sync),
+    on_step: &(dyn Fn() + Sync),
 ) -> Result<Rendered> {
     let vol = vol.into();
     match numeric {
-        Numeric::F32 => render_with::<f32>(plan, vol, tiles, threads, on_tile),
-        Numeric::Fixed => render_with::<hisplat_core::Q16>(plan, vol, tiles, threads, on_tile),
-        Numeric::F64 => render_with::<f64>(plan, vol, tiles, threads, on_tile),
+        Numeric::F32 => render_with::<f32>(plan, vol, tiles, threads, on_step),
+        Numeric::Fixed => render_with::<hisplat_core::Q16>(plan, vol, tiles, threads, on_step),
+        Numeric::F64 => render_with::<f64>(plan, vol, tiles, threads, on_step),
         Numeric::Micromath => {
-            render_with::<hisplat_core::Fast32>(plan, vol, tiles, threads, on_tile)
+            render_with::<hisplat_core::Fast32>(plan, vol, tiles, threads, on_step)
         }
     }
 }

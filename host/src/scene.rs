@@ -224,10 +224,11 @@ mod tests {
             .to_string()
             .contains("point 1"));
         std::fs::write(&p, r#"[[0.5,0,0,0,0],[0.2,0,0,0,0]]"#).unwrap();
-        assert!(load_tf(p.to_str().unwrap())
-            .unwrap_err()
-            .to_string()
-            .contains("ascending"));
+        let e = load_tf(p.to_str().unwrap()).unwrap_err().to_string();
+        assert!(e.contains("point 2") && e.contains("ascending"), "{e}");
+        // The inline form names the point and the rule too.
+        let e = parse_tf("0,0,0,0,0;0.5,1,2,1,0.5").unwrap_err().to_string();
+        assert!(e.contains("point 2") && e.contains("colour"), "{e}");
         assert!(load_tf("ct-bones")
             .unwrap_err()
             .to_string()

@@ -110,8 +110,8 @@ pub(crate) fn render<N: Num>(
     f: &Frame<N>,
     t: &mut Tile,
     mem: &Memory,
-    accum: &mut [N],
-    rest: &mut [N],
+    (accum, rest): (&mut [N], &mut [N]),
+    progress: &mut impl FnMut(u32),
 ) {
     let plan = f.plan;
     let (sheets, rest) = rest.split_at_mut(mem.sheets);
@@ -128,6 +128,7 @@ pub(crate) fn render<N: Num>(
     let mut needs = Needs::new(plan, t.rect);
     let in_plane = (ring > 1).then(|| Gradient::in_plane_scale(plan, &mut t.sat));
     for p in 0..plan.planes {
+        progress(1);
         // Keep planes p - reach ..= p + reach: build what is new.
         let first = if p == 0 { 0 } else { p + reach };
         for q in first..=(p + reach).min(plan.planes - 1) {

@@ -25,6 +25,15 @@ use crate::scene::Method;
 use crate::stats::Stats;
 
 impl Plan {
+    /// The steps [`Frame::render_tile_observed`] reports for `tile`: its
+    /// rows for ray casting, the planes for every other method.
+    pub fn progress_steps(&self, tile: Rect) -> u32 {
+        match self.scene.method {
+            Method::Raycast { .. } => tile.h,
+            _ => u32::try_from(self.planes).unwrap_or(u32::MAX),
+        }
+    }
+
     /// Buffer lengths for tiles of at most `w × h` pixels: nothing a scene
     /// does not use is asked for.
     ///
@@ -107,14 +116,28 @@ impl<N: Num> Frame<'_, N> {
         &self,
         tile: Rect,
         work: &mut [N],
+        emit: impl FnMut(u32, u32, [f32; 3]),
+    ) -> Result<Stats, Error> {
+        self.render_tile_observed(tile, work, emit, |_| {})
+    }
+
+    /// [`Frame::render_tile`], calling `progress(1)` at every step of the
+    /// tile — each plane, or each image row for ray casting;
+    /// [`Plan::progress_steps`] says how many there are (a progress bar
+    /// that moves in units a user can read, from any thread).
+    pub fn render_tile_observed(
+        &self,
+        tile: Rect,
+        work: &mut [N],
         mut emit: impl FnMut(u32, u32, [f32; 3]),
+        mut progress: impl FnMut(u32),
     ) -> Result<Stats, Error> {
         self.plan.check_tile(tile)?;
         let mem = self.plan.memory(tile.w, tile.h)?;
         check_len(Buffer::Work, mem.work(), work.len())?;
         let mut t = Tile::new(self.plan, tile);
         if let Method::Raycast { step } = self.plan.scene.method {
-            raycast::render(self, &mut t, step, &mut emit);
+            raycast::render(self, &mut t, step, &mut emit, &mut progress);
             return Ok(t.finish());
         }
         let (accum, rest) = work.split_at_mut(mem.accum);
@@ -128,10 +151,13 @@ impl<N: Num> Frame<'_, N> {
             }
         }
         match self.plan.scene.method {
-            Method::Standard { .. } => {
-                standard::render(self, &mut t, accum, &mut rest[..mem.view_sheet])
-            }
-            _ => highres::render(self, &mut t, &mem, accum, rest),
+            Method::Standard { .. } => standard::render(
+                self,
+                &mut t,
+                (accum, &mut rest[..mem.view_sheet]),
+                &mut progress,
+            ),
+            _ => highres::render(self, &mut t, &mem, (accum, rest), &mut progress),
         }
         self.emit_accum(tile, accum, &mut emit);
         Ok(t.finish())

@@ -16,11 +16,13 @@ pub(crate) fn render<N: Num>(
     t: &mut Tile,
     step: f64,
     emit: &mut impl FnMut(u32, u32, [f32; 3]),
+    progress: &mut impl FnMut(u32),
 ) {
     let colour = f.plan.colour();
     let bg = f.plan.scene.background;
     let (tile, stats, sat) = (t.rect, &mut t.stats, &mut t.sat);
     for py in tile.y..tile.y + tile.h {
+        progress(1);
         for px in tile.x..tile.x + tile.w {
             let mut acc = [N::ZERO, N::ZERO, N::ZERO, N::ONE];
             if colour {

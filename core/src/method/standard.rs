@@ -21,7 +21,12 @@ pub(super) fn memory(plan: &Plan, px: usize, m: &mut Memory) -> Result<(), Error
     Ok(())
 }
 
-pub(crate) fn render<N: Num>(f: &Frame<N>, t: &mut Tile, accum: &mut [N], view: &mut [N]) {
+pub(crate) fn render<N: Num>(
+    f: &Frame<N>,
+    t: &mut Tile,
+    (accum, view): (&mut [N], &mut [N]),
+    progress: &mut impl FnMut(u32),
+) {
     let Source::Samples(vol) = &f.source else {
         return; // the plan routes wavelet volumes elsewhere
     };
@@ -44,6 +49,7 @@ pub(crate) fn render<N: Num>(f: &Frame<N>, t: &mut Tile, accum: &mut [N], view: 
     let inv_span: [N; 3] = gradient::inverse_spans(grad_off as f64, plan.spacing, &mut *sat);
     let early = plan.early::<N>(&mut *sat);
     for p in 0..plan.planes {
+        progress(1);
         let z = plan.plane_z(p);
         let s = z as i64;
         // The first and last slabs are clipped to the box (half thick; a

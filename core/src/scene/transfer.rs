@@ -1,7 +1,7 @@
 //! Transfer function: density → (colour, extinction); its lookup table is
 //! the classification stage's (`classify::Lut`).
 
-use crate::error::Error;
+use crate::error::{Error, TfRule};
 
 /// Maximum number of control points.
 pub const MAX_POINTS: usize = 16;
@@ -32,19 +32,26 @@ impl TransferFunction {
     /// From control points, densities ascending (equal densities make a
     /// step).
     pub fn new(points: &[ControlPoint]) -> Result<Self, Error> {
+        let bad = |point, rule| Err(Error::BadTransferFunction { point, rule });
         if points.is_empty() || points.len() > MAX_POINTS {
-            return Err(Error::BadTransferFunction);
+            return bad(0, TfRule::Count);
         }
         let in01 = |v: f32| (0.0..=1.0).contains(&v);
         let mut prev = 0.0f32;
-        for p in points {
-            if !in01(p.density) || !in01(p.alpha) || !p.rgb.iter().all(|&c| in01(c)) {
-                return Err(Error::BadTransferFunction);
-            }
-            if p.density < prev {
-                return Err(Error::BadTransferFunction);
-            }
-            prev = p.density;
+        for (i, p) in points.iter().enumerate() {
+            let rule = if !in01(p.density) {
+                TfRule::Density
+            } else if !p.rgb.iter().all(|&c| in01(c)) {
+                TfRule::Colour
+            } else if !in01(p.alpha) {
+                TfRule::Alpha
+            } else if p.density < prev {
+                TfRule::Ascending
+            } else {
+                prev = p.density;
+                continue;
+            };
+            return bad(i + 1, rule);
         }
         let mut v = heapless::Vec::new();
         for p in points {
@@ -129,6 +136,14 @@ mod tests {
         assert!(TransferFunction::new(&[pt(f32::NAN, 0.5)]).is_err());
         assert!(TransferFunction::new(&[pt(0.0, 0.0); 17]).is_err());
         assert!(TransferFunction::new(&[pt(0.0, 0.0); 16]).is_ok());
+        let rule = |p: &[ControlPoint]| match TransferFunction::new(p) {
+            Err(Error::BadTransferFunction { point, rule }) => (point, rule),
+            r => panic!("{r:?}"),
+        };
+        assert_eq!(rule(&[pt(0.5, 0.1), pt(0.2, 0.1)]), (2, TfRule::Ascending));
+        assert_eq!(rule(&[pt(0.1, 0.1), pt(0.5, 1.5)]), (2, TfRule::Alpha));
+        assert_eq!(rule(&[pt(f32::NAN, 0.5)]), (1, TfRule::Density));
+        assert_eq!(rule(&[]), (0, TfRule::Count));
     }
 
     #[test]

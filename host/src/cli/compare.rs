@@ -32,6 +32,25 @@ pub(crate) fn run_montage(images: &[PathBuf], cols: usize, out: &Path) -> Result
         .iter()
         .map(|p| Image::read_png(p))
         .collect::<Result<Vec<_>>>()?;
+    if let Some(first) = all.first() {
+        for (p, img) in images.iter().zip(&all) {
+            if (img.width, img.height) != (first.width, first.height) {
+                eprintln!(
+                    "{}: {}x{}, shown in a {}x{} cell (the first image's size): {}",
+                    p.display(),
+                    img.width,
+                    img.height,
+                    first.width,
+                    first.height,
+                    if img.width > first.width || img.height > first.height {
+                        "cropped"
+                    } else {
+                        "padded with black"
+                    }
+                );
+            }
+        }
+    }
     let sheet = crate::image::contact_sheet(&all, cols);
     output::write(out, &sheet.png(out)?)
 }

@@ -195,15 +195,19 @@ impl Job {
         let mut times = Vec::new();
         let mut last = None;
         let repeat = repeat.max(1);
-        let progress = label.map(|l| Progress::new(u64::from(repeat) * tiles.len() as u64, l));
-        let on_tile = || {
+        // Progress in planes (rows for ray casting) of every tile.
+        let steps: u64 = tiles
+            .iter()
+            .map(|&t| u64::from(plan.progress_steps(t)))
+            .sum();
+        let progress = label.map(|l| Progress::new(u64::from(repeat) * steps, l));
+        let on_step = || {
             if let Some(p) = &progress {
                 p.inc();
             }
         };
         for _ in 0..repeat {
-            let r = render_as_with(numeric, &plan, input, &tiles, self.threads, &on_tile)
-                .map_err(|e| Error::usage(format!("render: {e}")))?;
+            let r = render_as_with(numeric, &plan, input, &tiles, self.threads, &on_step)?;
             times.push(r.time_ms);
             last = Some(r);
         }
