@@ -5,37 +5,12 @@
 //! fix it overwrote an input, exited 0 on a failed write, aborted on an
 //! allocation, panicked, or decoded silently wrong.
 
+mod common;
+
+use common::{dir, hisplat, s, serial};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 use std::time::Instant;
-
-/// A fresh folder for one test.
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hisplat-rel-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-/// The tests share the process's memory budget (one of them changes it):
-/// they run one at a time.
-static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
-fn serial() -> std::sync::MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-/// Runs `hisplat ARGS` in-process; true when it succeeded.
-fn hisplat(args: &[&str]) -> bool {
-    let mut all = vec!["hisplat".to_string()];
-    all.extend(args.iter().map(|s| s.to_string()));
-    hisplat_host::cli::run(all) == ExitCode::SUCCESS
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// A small float NIfTI-1 volume file.
 fn small_nii(d: &Path) -> PathBuf {

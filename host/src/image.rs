@@ -40,6 +40,54 @@ impl Image {
         Ok(bytes)
     }
 
+    /// An animated PNG of `frames` (all of the first frame's size), each
+    /// shown `delay_ms`, looping forever.
+    pub fn apng(frames: &[Image], delay_ms: u16, path: &Path) -> Result<Vec<u8>> {
+        let first = frames
+            .first()
+            .ok_or_else(|| Error::usage("an animation needs a frame"))?;
+        let err = |e: png::EncodingError| Error::format(path, e);
+        let mut bytes = Vec::new();
+        let mut enc = png::Encoder::new(&mut bytes, first.width, first.height);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let n = u32::try_from(frames.len()).map_err(|_| Error::usage("too many frames"))?;
+        enc.set_animated(n, 0).map_err(err)?;
+        enc.set_frame_delay(delay_ms, 1000).map_err(err)?;
+        let mut w = enc.write_header().map_err(err)?;
+        for f in frames {
+            if (f.width, f.height) != (first.width, first.height) {
+                return Err(Error::usage("animation frames differ in size"));
+            }
+            w.write_image_data(&f.rgb).map_err(err)?;
+        }
+        w.finish().map_err(err)?;
+        Ok(bytes)
+    }
+
+    /// A 16-bit RGB PNG of linear colours (`width × height`, row-major):
+    /// `round(clamp(v, 0, 1) · 65535)` per channel, 256 times finer steps
+    /// than the 8-bit image.
+    pub fn png16(width: u32, height: u32, linear: &[[f32; 3]], path: &Path) -> Result<Vec<u8>> {
+        let samples: Vec<u8> = linear
+            .iter()
+            .flatten()
+            .flat_map(|&v| {
+                let c = if v > 0.0 { v.min(1.0) } else { 0.0 };
+                ((c * 65535.0).round() as u16).to_be_bytes()
+            })
+            .collect();
+        let mut bytes = Vec::new();
+        let mut enc = png::Encoder::new(&mut bytes, width, height);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Sixteen);
+        let mut w = enc.write_header().map_err(|e| Error::format(path, e))?;
+        w.write_image_data(&samples)
+            .and_then(|()| w.finish())
+            .map_err(|e| Error::format(path, e))?;
+        Ok(bytes)
+    }
+
     /// Writes a PNG, whole or not at all ([`crate::output`]).
     pub fn write_png(&self, path: &Path) -> Result<()> {
         crate::output::write(path, &self.png(path)?)

@@ -69,3 +69,31 @@ pub fn tuned(m: hisplat_core::Method, step: f64, slices: u32) -> hisplat_core::M
         m => m,
     }
 }
+
+/// A fresh folder for one test.
+pub fn dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("hisplat-rel-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// For tests that share the process's memory budget (one of them changes
+/// it): they run one at a time.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+pub fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Runs `hisplat ARGS` in-process; true when it succeeded.
+pub fn hisplat(args: &[&str]) -> bool {
+    let mut all = vec!["hisplat".to_string()];
+    all.extend(args.iter().map(|s| s.to_string()));
+    hisplat_host::cli::run(all) == std::process::ExitCode::SUCCESS
+}
+
+/// A path as the command line takes it.
+pub fn s(p: &std::path::Path) -> &str {
+    p.to_str().unwrap()
+}

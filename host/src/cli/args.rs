@@ -330,6 +330,13 @@ pub(crate) struct RenderArgs {
     /// Output PNG.
     #[arg(help_heading = "Output", long, short, default_value = "out.png")]
     pub(crate) output: PathBuf,
+    /// Bits per PNG channel: 8, or 16 (quantised from the linear colour).
+    #[arg(help_heading = "Output", long, default_value_t = 8, value_parser = clap::value_parser!(u8).range(8..=16))]
+    pub(crate) bits: u8,
+    /// Turntable: N frames around the vertical axis (azimuth + 360° k/N),
+    /// written as OUTPUT-000.png … and OUTPUT as an animated PNG.
+    #[arg(help_heading = "Output", long, default_value_t = 0)]
+    pub(crate) orbit: u32,
     /// Write statistics as JSON here.
     #[arg(help_heading = "Output", long)]
     pub(crate) stats: Option<PathBuf>,

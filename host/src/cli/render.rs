@@ -2,12 +2,12 @@
 
 use super::args::{method_name, RenderArgs};
 use super::job::Job;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 use crate::output::{distinct, Outputs};
 use crate::scene::kernel_name;
-use crate::{compare, Image};
+use crate::{compare, Image, Rendered};
 
 /// Renders; `scene_file` is the text `--write-json` writes. Outputs are
 /// checked against the inputs first and written together at the end, once
@@ -17,7 +17,12 @@ pub(crate) fn run_render(a: &RenderArgs, scene_file: Option<String>) -> Result<(
     inputs.extend(a.input.as_deref().map(|p| ("--input", p)));
     inputs.extend(a.reference.as_deref().map(|p| ("--reference", p)));
     inputs.extend(a.json.as_deref().map(|p| ("--json", p)));
+    if a.bits != 8 && a.bits != 16 {
+        return Err(Error::usage(format!("--bits {}: 8 or 16", a.bits)));
+    }
+    let turntable: Vec<PathBuf> = (0..a.orbit).map(|k| numbered(&a.output, k)).collect();
     let mut outputs = vec![("--output", a.output.as_path())];
+    outputs.extend(turntable.iter().map(|p| ("--orbit", p.as_path())));
     outputs.extend(a.stats.as_deref().map(|p| ("--stats", p)));
     outputs.extend(a.write_json.as_deref().map(|p| ("--write-json", p)));
     distinct(&inputs, &outputs)?;
@@ -36,8 +41,26 @@ pub(crate) fn run_render(a: &RenderArgs, scene_file: Option<String>) -> Result<(
         .transpose()?;
     let (width, height) = (job.scene.width, job.scene.height);
     let kernel = job.scene.kernel;
+    let encode = |f: &Rendered, path: &Path| match a.bits {
+        16 => Image::png16(width, height, &f.linear, path),
+        _ => f.image.png(path),
+    };
     let mut out = Outputs::new();
-    out.stage(&a.output, &r.image.png(&a.output)?)?;
+    if a.orbit == 0 {
+        out.stage(&a.output, &encode(&r, &a.output)?)?;
+    } else {
+        // Frame k at azimuth + 360° k/N; frame 0 is the render above.
+        let mut images = vec![r.image.clone()];
+        out.stage(&turntable[0], &encode(&r, &turntable[0])?)?;
+        for (k, path) in turntable.iter().enumerate().skip(1) {
+            let mut s = job.scene.clone();
+            s.camera.azimuth += 360.0 * k as f64 / a.orbit as f64;
+            let (f, ..) = job.render(&s, a.numeric, 1, Some("orbit"))?;
+            out.stage(path, &encode(&f, path)?)?;
+            images.push(f.image);
+        }
+        out.stage(&a.output, &Image::apng(&images, 40, &a.output)?)?;
+    }
     if let Some(path) = &a.stats {
         let json = serde_json::json!({
             "method": method_name(a.method),
@@ -78,4 +101,13 @@ pub(crate) fn run_render(a: &RenderArgs, scene_file: Option<String>) -> Result<(
         error.map_or(String::new(), |e| format!(", mean error {:.3}", e.mean_abs)),
     );
     Ok(())
+}
+
+/// `turn.png`'s frame `k`: `turn-007.png` beside it.
+fn numbered(output: &Path, k: u32) -> PathBuf {
+    let stem = output.file_stem().unwrap_or_default().to_string_lossy();
+    let ext = output
+        .extension()
+        .map_or("png".into(), |e| e.to_string_lossy());
+    output.with_file_name(format!("{stem}-{k:03}.{ext}"))
 }
