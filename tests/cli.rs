@@ -99,3 +99,55 @@ fn the_orbits_first_frame_is_the_plain_render() {
     assert_eq!(Image::read_png(&turn).unwrap(), first);
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// The opacity a frame reports is `1 - T`, measured independently: the
+/// background shows through by `T`, so the same frame over white minus
+/// over black is `T` in every channel. The RGBA PNG carries it as alpha.
+#[test]
+fn rgba_alpha_is_the_frames_opacity() {
+    use hisplat_core::{Plan, Samples, Volume};
+    let ph = hisplat_host::phantom::ripples(16);
+    let vol = Volume::new(Samples::F32(&ph.data), ph.dims).unwrap();
+    let over = |bg: [f32; 3]| {
+        let mut s = hisplat_host::scene::ripples_scene(hisplat_core::Method::Complete, 24, 20);
+        s.background = bg;
+        let plan = Plan::new(&s, vol.dims(), vol.spacing()).unwrap();
+        hisplat_host::render::<f32>(&plan, vol, &[plan.full_frame()], 2).unwrap()
+    };
+    let (black, white) = (over([0.0; 3]), over([1.0; 3]));
+    assert_eq!(black.alpha, white.alpha);
+    for ((b, w), a) in black.linear.iter().zip(&white.linear).zip(&black.alpha) {
+        for c in 0..3 {
+            assert!(((w[c] - b[c]) - (1.0 - a)).abs() < 1e-6, "{b:?} {w:?} {a}");
+        }
+    }
+    assert!(black.alpha.iter().any(|&a| a > 0.5) && black.alpha.iter().any(|&a| a < 0.01));
+    // The PNG's alpha channel against the command line's own frames over
+    // black and over white (16 bits: quantisation well below the check).
+    let d = dir("alpha");
+    let png_of = |extra: &[&str], name: &str| {
+        let p = d.join(name);
+        let base = ["render", "--size", "24x20", "--bits", "16", "-o", s(&p)];
+        assert!(hisplat(&[&base[..], extra].concat()));
+        samples16(&p).1
+    };
+    let rgba = png_of(&["--alpha"], "a.png");
+    let black = png_of(&["--background", "0,0,0"], "b.png");
+    let white = png_of(&["--background", "1,1,1"], "w.png");
+    assert_eq!(rgba.len(), 4 * 24 * 20);
+    let mut checked = 0;
+    for (i, px) in rgba.chunks_exact(4).enumerate() {
+        // T in 16-bit units, from a channel that over white did not clip.
+        let Some(c) = (0..3).find(|&c| white[3 * i + c] < 65535) else {
+            continue;
+        };
+        let t = white[3 * i + c] as i32 - black[3 * i + c] as i32;
+        let want = 65535 - t;
+        let got = px[3] as i32;
+        assert!((got - want).abs() <= 2, "pixel {i}: {got} vs {want}");
+        checked += 1;
+    }
+    assert!(checked > 150, "{checked}");
+    assert!(rgba.chunks_exact(4).any(|p| p[3] > 40000) && rgba.chunks_exact(4).any(|p| p[3] == 0));
+    std::fs::remove_dir_all(&d).ok();
+}

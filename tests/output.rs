@@ -145,7 +145,12 @@ fn progress_counts_the_announced_steps_and_changes_nothing() {
                 .render_tile(tile, &mut work, |_, _, c| plain.push(c))
                 .unwrap();
             frame
-                .render_tile_observed(tile, &mut work, |_, _, c| observed.push(c), |n| steps += n)
+                .render_tile_observed(
+                    tile,
+                    &mut work,
+                    |_, _, c| observed.push([c[0], c[1], c[2]]),
+                    |n| steps += n,
+                )
                 .unwrap();
             assert_eq!(plain, observed, "{method:?}");
             assert_eq!(steps, plan.progress_steps(tile), "{method:?} {tile:?}");

@@ -48,8 +48,12 @@ impl Numeric {
 pub struct Rendered {
     /// 8-bit image.
     pub image: Image,
-    /// Linear colour per pixel (before quantisation), row-major.
+    /// Linear colour per pixel (before quantisation, background
+    /// composited), row-major.
     pub linear: Vec<[f32; 3]>,
+    /// Opacity per pixel, `1 - T` (the X-ray image itself in absorption-only
+    /// mode), row-major.
+    pub alpha: Vec<f32>,
     /// Counters summed over tiles.
     pub stats: Stats,
     /// Wall-clock time of the tile rendering (tables included), ms.
@@ -105,7 +109,7 @@ pub fn render_with<'a, N: Num>(
         .map_err(|e| Error::System(format!("cannot start the render threads: {e}")))?;
     // Each worker keeps one work buffer for all the tiles it renders; the
     // results come back in tile order whatever thread rendered them.
-    type TileOut = std::result::Result<(Vec<[f32; 3]>, Stats), hisplat_core::Error>;
+    type TileOut = std::result::Result<(Vec<[f32; 4]>, Stats), hisplat_core::Error>;
     let results: Vec<TileOut> = pool.install(|| {
         tiles
             .par_iter()
@@ -125,6 +129,7 @@ pub fn render_with<'a, N: Num>(
             .collect()
     });
     let mut linear = vec![[0f32; 3]; w as usize * h as usize];
+    let mut alpha = vec![0f32; w as usize * h as usize];
     let mut stats = Stats {
         saturations: frame.setup_saturations() as u64,
         ..Stats::default()
@@ -134,7 +139,9 @@ pub fn render_with<'a, N: Num>(
         stats += s;
         for (i, c) in px.into_iter().enumerate() {
             let (x, y) = (tile.x + i as u32 % tile.w, tile.y + i as u32 / tile.w);
-            linear[(y * w + x) as usize] = c;
+            let i = (y * w + x) as usize;
+            linear[i] = [c[0], c[1], c[2]];
+            alpha[i] = c[3];
         }
     }
     let time_ms = start.elapsed().as_secs_f64() * 1e3;
@@ -145,6 +152,7 @@ pub fn render_with<'a, N: Num>(
     Ok(Rendered {
         image,
         linear,
+        alpha,
         stats,
         time_ms,
     })

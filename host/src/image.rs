@@ -65,6 +65,58 @@ impl Image {
         Ok(bytes)
     }
 
+    /// An RGBA PNG (8 or 16 bits a channel) of a frame's linear colours
+    /// and opacities: straight (not premultiplied) colour, the `background`
+    /// the colours were composited over taken out again, so the image can
+    /// be laid over anything.
+    pub fn png_rgba(
+        (width, height): (u32, u32),
+        (linear, alpha): (&[[f32; 3]], &[f32]),
+        background: [f32; 3],
+        bits: u8,
+        path: &Path,
+    ) -> Result<Vec<u8>> {
+        let quantise = |v: f32| -> u16 {
+            let c = if v > 0.0 { v.min(1.0) } else { 0.0 };
+            if bits == 16 {
+                (c * 65535.0).round() as u16
+            } else {
+                (c * 255.0).round() as u16
+            }
+        };
+        let mut samples = Vec::with_capacity(linear.len() * 4 * bits as usize / 8);
+        for (c, &a) in linear.iter().zip(alpha) {
+            let straight: [f32; 3] = core::array::from_fn(|k| {
+                if a > 0.0 {
+                    (c[k] - (1.0 - a) * background[k]) / a
+                } else {
+                    0.0
+                }
+            });
+            for v in [straight[0], straight[1], straight[2], a] {
+                let q = quantise(v);
+                if bits == 16 {
+                    samples.extend(q.to_be_bytes());
+                } else {
+                    samples.push(q as u8);
+                }
+            }
+        }
+        let mut bytes = Vec::new();
+        let mut enc = png::Encoder::new(&mut bytes, width, height);
+        enc.set_color(png::ColorType::Rgba);
+        enc.set_depth(if bits == 16 {
+            png::BitDepth::Sixteen
+        } else {
+            png::BitDepth::Eight
+        });
+        let mut w = enc.write_header().map_err(|e| Error::format(path, e))?;
+        w.write_image_data(&samples)
+            .and_then(|()| w.finish())
+            .map_err(|e| Error::format(path, e))?;
+        Ok(bytes)
+    }
+
     /// A 16-bit RGB PNG of linear colours (`width × height`, row-major):
     /// `round(clamp(v, 0, 1) · 65535)` per channel, 256 times finer steps
     /// than the 8-bit image.

@@ -9,15 +9,17 @@ pub(crate) mod walker;
 use crate::num::Num;
 
 /// The linear colour of a finished pixel from its accumulator
-/// (`[r, g, b, T, …]`, or `[T, …]` in absorption-only mode).
+/// (`[r, g, b, T, …]`, or `[T, …]` in absorption-only mode), background
+/// composited, and its opacity `1 - T`.
 #[inline]
-pub(crate) fn final_colour<N: Num>(colour: bool, acc: &[N], bg: [f32; 3]) -> [f32; 3] {
+pub(crate) fn final_colour<N: Num>(colour: bool, acc: &[N], bg: [f32; 3]) -> [f32; 4] {
     if colour {
         let t = acc[3].to_f32();
-        [0, 1, 2].map(|c| acc[c].to_f32() + t * bg[c])
+        let [r, g, b] = [0, 1, 2].map(|c| acc[c].to_f32() + t * bg[c]);
+        [r, g, b, 1.0 - t]
     } else {
         let g = 1.0 - acc[0].to_f32();
-        [g; 3]
+        [g, g, g, g]
     }
 }
 

@@ -116,20 +116,23 @@ impl<N: Num> Frame<'_, N> {
         &self,
         tile: Rect,
         work: &mut [N],
-        emit: impl FnMut(u32, u32, [f32; 3]),
+        mut emit: impl FnMut(u32, u32, [f32; 3]),
     ) -> Result<Stats, Error> {
-        self.render_tile_observed(tile, work, emit, |_| {})
+        let rgb = |x, y, c: [f32; 4]| emit(x, y, [c[0], c[1], c[2]]);
+        self.render_tile_observed(tile, work, rgb, |_| {})
     }
 
-    /// [`Frame::render_tile`], calling `progress(1)` at every step of the
-    /// tile — each plane, or each image row for ray casting;
-    /// [`Plan::progress_steps`] says how many there are (a progress bar
-    /// that moves in units a user can read, from any thread).
+    /// [`Frame::render_tile`] with each pixel's opacity, `1 - T`, as a
+    /// fourth channel (the colour still has the background composited), and
+    /// `progress(1)` called at every step of the tile — each plane, or each
+    /// image row for ray casting; [`Plan::progress_steps`] says how many
+    /// there are (a progress bar that moves in units a user can read, from
+    /// any thread).
     pub fn render_tile_observed(
         &self,
         tile: Rect,
         work: &mut [N],
-        mut emit: impl FnMut(u32, u32, [f32; 3]),
+        mut emit: impl FnMut(u32, u32, [f32; 4]),
         mut progress: impl FnMut(u32),
     ) -> Result<Stats, Error> {
         self.plan.check_tile(tile)?;
@@ -163,7 +166,7 @@ impl<N: Num> Frame<'_, N> {
         Ok(t.finish())
     }
 
-    fn emit_accum(&self, tile: Rect, accum: &[N], emit: &mut impl FnMut(u32, u32, [f32; 3])) {
+    fn emit_accum(&self, tile: Rect, accum: &[N], emit: &mut impl FnMut(u32, u32, [f32; 4])) {
         let colour = self.plan.colour();
         let bg = self.plan.scene.background;
         for (i, px) in accum

@@ -15,7 +15,7 @@ pub(crate) fn render<N: Num>(
     f: &Frame<N>,
     t: &mut Tile,
     step: f64,
-    emit: &mut impl FnMut(u32, u32, [f32; 3]),
+    emit: &mut impl FnMut(u32, u32, [f32; 4]),
     progress: &mut impl FnMut(u32),
 ) {
     let colour = f.plan.colour();

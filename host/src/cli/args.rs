@@ -330,6 +330,10 @@ pub(crate) struct RenderArgs {
     /// Output PNG.
     #[arg(help_heading = "Output", long, short, default_value = "out.png")]
     pub(crate) output: PathBuf,
+    /// Write an RGBA PNG: the opacity as alpha, straight colour without the
+    /// background (so the image can be laid over anything).
+    #[arg(help_heading = "Output", long)]
+    pub(crate) alpha: bool,
     /// Bits per PNG channel: 8, or 16 (quantised from the linear colour).
     #[arg(help_heading = "Output", long, default_value_t = 8, value_parser = clap::value_parser!(u8).range(8..=16))]
     pub(crate) bits: u8,

@@ -41,8 +41,10 @@ pub(crate) fn run_render(a: &RenderArgs, scene_file: Option<String>) -> Result<(
         .transpose()?;
     let (width, height) = (job.scene.width, job.scene.height);
     let kernel = job.scene.kernel;
-    let encode = |f: &Rendered, path: &Path| match a.bits {
-        16 => Image::png16(width, height, &f.linear, path),
+    let bg = job.scene.background;
+    let encode = |f: &Rendered, path: &Path| match (a.alpha, a.bits) {
+        (true, bits) => Image::png_rgba((width, height), (&f.linear, &f.alpha), bg, bits, path),
+        (false, 16) => Image::png16(width, height, &f.linear, path),
         _ => f.image.png(path),
     };
     let mut out = Outputs::new();
