@@ -151,3 +151,39 @@ fn rgba_alpha_is_the_frames_opacity() {
     assert!(rgba.chunks_exact(4).any(|p| p[3] > 40000) && rgba.chunks_exact(4).any(|p| p[3] == 0));
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// `--pan X,Y` moves the picture by whole pixels: ray casting's pixels
+/// are exactly the unpanned ones shifted (the same ray positions), the
+/// splatting methods' within rounding of the warp.
+#[test]
+fn pan_shifts_the_picture() {
+    let d = dir("pan");
+    for (method, tolerance) in [("raycast", 0), ("complete", 1)] {
+        let (p0, p1) = (d.join("p0.png"), d.join("p1.png"));
+        let args = ["render", "--size", "40x30", "--method", method];
+        assert!(hisplat(&[&args[..], &["-o", s(&p0)]].concat()));
+        assert!(hisplat(
+            &[&args[..], &["--pan", "5,-3", "-o", s(&p1)]].concat()
+        ));
+        let (a, b) = (Image::read_png(&p0).unwrap(), Image::read_png(&p1).unwrap());
+        assert_ne!(a, b);
+        let mut worst = 0;
+        for y in 3..30 {
+            for x in 0..35 {
+                let (i, j) = (3 * (y * 40 + x), 3 * ((y - 3) * 40 + x + 5));
+                for c in 0..3 {
+                    worst = worst.max((a.rgb[i + c] as i32 - b.rgb[j + c] as i32).abs());
+                }
+            }
+        }
+        assert!(worst <= tolerance, "{method}: {worst}");
+    }
+    assert!(!hisplat(&[
+        "render",
+        "--pan",
+        "nan,0",
+        "-o",
+        s(&d.join("x.png"))
+    ]));
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -39,6 +39,7 @@ fn fast_box_equals_the_exact_piecewise_constant_integral() {
             azimuth: 0.0,
             elevation: 0.0,
             zoom: diag / dims[0] as f64,
+            pan: [0.0; 2],
         };
         s.sheet_res = k;
         s.splat = splat;
@@ -89,6 +90,7 @@ fn preintegrated_segments_are_exact_for_linear_density_along_the_ray() {
         azimuth: 0.0,
         elevation: 0.0,
         zoom: 1.3,
+        pan: [0.0; 2],
     };
     s.shading = None;
     s.absorption_only = true;

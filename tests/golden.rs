@@ -88,6 +88,7 @@ fn golden_scene(method: Method, az: f64, el: f64, mode: &str) -> Scene {
         azimuth: az,
         elevation: el,
         zoom: 1.3,
+        pan: [0.0; 2],
     };
     match mode {
         "unshaded" => s.shading = None,

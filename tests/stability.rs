@@ -88,6 +88,7 @@ fn camera() -> impl Strategy<Value = Camera> {
         azimuth,
         elevation,
         zoom,
+        pan: [0.0; 2],
     })
 }
 

@@ -83,6 +83,7 @@ fn tiles_and_threads_do_not_change_a_bit() {
                 azimuth: 33.0,
                 elevation: -21.0,
                 zoom: 1.4,
+                pan: [0.0; 2],
             };
             match variant {
                 0 => {}

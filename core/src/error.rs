@@ -27,6 +27,8 @@ pub enum Parameter {
     Azimuth,
     /// The camera's elevation.
     Elevation,
+    /// The camera's pan.
+    Pan,
     /// Ray casting's step.
     Step,
     /// Intermediate planes per slice.
@@ -73,6 +75,7 @@ impl Parameter {
             Parameter::Zoom => "zoom must be finite and positive (and give a finite pixel size)",
             Parameter::Azimuth => "azimuth must be finite",
             Parameter::Elevation => "elevation must be finite, within -90..=90 degrees",
+            Parameter::Pan => "pan must be finite, at most 10^6 pixels",
             Parameter::Step => {
                 "ray-casting step must be finite and positive, at most 2^24 samples per ray"
             }

@@ -30,6 +30,7 @@ pub fn ripples_scene(method: Method, width: u32, height: u32) -> Scene {
         azimuth: 20.0,
         elevation: 35.0,
         zoom: 1.3,
+        pan: [0.0; 2],
     };
     s.shading = Some(Shading::default());
     s

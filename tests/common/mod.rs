@@ -50,6 +50,7 @@ pub fn smooth_scene(method: hisplat_core::Method, w: u32, h: u32, view: (f64, f6
         azimuth: view.0,
         elevation: view.1,
         zoom: view.2,
+        pan: [0.0; 2],
     };
     s
 }

@@ -40,7 +40,7 @@ pub(crate) fn render<N: Num>(
     let centre = (side / 2) as f32;
     let scale = (plan.pixel * plan.std_res) as f32;
     let reach = plan.std_half / plan.pixel;
-    let (w, h) = (plan.scene.width as f64, plan.scene.height as f64);
+    let image_centre = plan.centre();
     let (x_end, y_end) = ((tile.x + tile.w - 1) as f64, (tile.y + tile.h - 1) as f64);
     let grad_off = plan
         .scene
@@ -75,8 +75,8 @@ pub(crate) fn render<N: Num>(
                 let world: [f64; 3] = core::array::from_fn(|a| {
                     (pos[a] as f64 - (dims[a] - 1) as f64 / 2.0) * plan.spacing[a]
                 });
-                let cx = dot(world, plan.basis.right) / plan.pixel + w / 2.0 - 0.5;
-                let cy = h / 2.0 - 0.5 - dot(world, plan.basis.up) / plan.pixel;
+                let cx = dot(world, plan.basis.right) / plan.pixel + image_centre[0] - 0.5;
+                let cy = image_centre[1] - 0.5 - dot(world, plan.basis.up) / plan.pixel;
                 let xa = libm::ceil(cx - reach).max(tile.x as f64);
                 let xb = libm::floor(cx + reach).min(x_end);
                 let ya = libm::ceil(cy - reach).max(tile.y as f64);

@@ -203,12 +203,20 @@ impl Plan {
         Ok(())
     }
 
+    /// Where the volume's centre appears in the image, in pixel coordinates:
+    /// the image's centre moved by the camera's pan.
+    pub(crate) fn centre(&self) -> [f64; 2] {
+        let (w, h) = (self.scene.width as f64, self.scene.height as f64);
+        let [px, py] = self.scene.camera.pan;
+        [w / 2.0 + px, h / 2.0 + py]
+    }
+
     /// World position of pixel centre `(px, py)` on the image plane through
     /// the volume centre.
     pub(crate) fn pixel_origin(&self, px: u32, py: u32) -> [f64; 3] {
-        let (w, h) = (self.scene.width as f64, self.scene.height as f64);
-        let x = (px as f64 + 0.5 - w / 2.0) * self.pixel;
-        let y = (h / 2.0 - (py as f64 + 0.5)) * self.pixel;
+        let [cx, cy] = self.centre();
+        let x = (px as f64 + 0.5 - cx) * self.pixel;
+        let y = (cy - (py as f64 + 0.5)) * self.pixel;
         let (r, u) = (self.basis.right, self.basis.up);
         [0, 1, 2].map(|i| x * r[i] + y * u[i])
     }
@@ -264,6 +272,7 @@ mod tests {
                     azimuth: azimuth as f64,
                     elevation: elevation as f64,
                     zoom: 1.0 + (azimuth + 180) as f64 / 360.0,
+                    pan: [0.0; 2],
                 };
                 let plan = Plan::new(&scene, [19, 23, 17], [1.0, 0.7, 1.3]).unwrap();
                 let tiles = Rect::new(0, 0, 97, 61)

@@ -82,10 +82,13 @@ impl View {
             let kr = k as f64 / spacing[axis];
             let rx = basis.right[axis] - g * basis.right[a];
             let uy = basis.up[axis] - g * basis.up[a];
-            let (w, h) = (s.width as f64, s.height as f64);
+            // The volume's centre sits at pixel (cx, cy): the image's centre
+            // moved by the pan.
+            let [px, py] = s.camera.pan;
+            let (cx, cy) = (s.width as f64 / 2.0 + px, s.height as f64 / 2.0 + py);
             Affine {
                 base: kr
-                    * ((0.5 - w / 2.0) * pixel * rx + (h / 2.0 - 0.5) * pixel * uy
+                    * ((0.5 - cx) * pixel * rx + (cy - 0.5) * pixel * uy
                         - g * (dims[a] - 1) as f64 / 2.0 * spacing[a])
                     + k as f64 * (dims[axis] - 1) as f64 / 2.0,
                 dx: kr * pixel * rx,

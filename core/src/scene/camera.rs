@@ -2,7 +2,7 @@
 
 use crate::error::{Error, Parameter};
 
-/// Azimuth and elevation in degrees, and a zoom factor.
+/// Azimuth and elevation in degrees, a zoom factor and a pan.
 #[derive(Clone, Copy, PartialEq, Debug)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Camera {
@@ -12,6 +12,9 @@ pub struct Camera {
     pub elevation: f64,
     /// Magnification; 1 fits the volume's diagonal to the image.
     pub zoom: f64,
+    /// Where the volume's centre appears, in pixels from the image's
+    /// centre (right, down): a pan of the view.
+    pub pan: [f64; 2],
 }
 
 impl Default for Camera {
@@ -20,6 +23,7 @@ impl Default for Camera {
             azimuth: 0.0,
             elevation: 0.0,
             zoom: 1.0,
+            pan: [0.0; 2],
         }
     }
 }
@@ -48,6 +52,13 @@ impl Camera {
         }
         if !(self.zoom.is_finite() && self.zoom > 0.0) {
             return Err(Error::OutOfRange(Parameter::Zoom));
+        }
+        if !self
+            .pan
+            .iter()
+            .all(|p| p.is_finite() && libm::fabs(*p) <= 1e6)
+        {
+            return Err(Error::OutOfRange(Parameter::Pan));
         }
         let (az, el) = (self.azimuth.to_radians(), self.elevation.to_radians());
         let (sa, ca) = (libm::sin(az), libm::cos(az));
@@ -103,6 +114,7 @@ mod tests {
                 azimuth: az,
                 elevation: el,
                 zoom: 1.0,
+                pan: [0.0; 2],
             }
             .basis()
             .unwrap();
@@ -123,6 +135,7 @@ mod tests {
                 azimuth: az,
                 elevation: el,
                 zoom,
+                pan: [0.0; 2],
             }
             .basis()
             .is_err()

@@ -292,6 +292,15 @@ pub(crate) struct RenderArgs {
     /// Image size WxH.
     #[arg(help_heading = "View", long, default_value = "256x256")]
     pub(crate) size: String,
+    /// Pan X,Y: where the volume's centre appears, in pixels from the
+    /// image's centre (right, down).
+    #[arg(
+        help_heading = "View",
+        long,
+        default_value = "0,0",
+        allow_hyphen_values = true
+    )]
+    pub(crate) pan: String,
     /// --method wavelet on a volume: compress it on the fly with this
     /// family (haar, daub4, bspline2, bspline3, bspline4).
     #[arg(
@@ -431,10 +440,12 @@ pub(crate) fn scene_of(a: &RenderArgs) -> Result<Scene> {
     let bg = parse_list::<f32>(&a.background, 3, "--background")?;
     scene.background = [bg[0], bg[1], bg[2]];
     scene.kernel = parse_kernel(&a.kernel)?;
+    let pan = parse_list::<f64>(&a.pan, 2, "--pan")?;
     scene.camera = Camera {
         azimuth: a.azimuth,
         elevation: a.elevation,
         zoom: a.zoom,
+        pan: [pan[0], pan[1]],
     };
     scene.width = width;
     scene.height = height;
