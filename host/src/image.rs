@@ -212,6 +212,40 @@ impl embedded_graphics::geometry::OriginDimensions for Image {
     }
 }
 
+/// [`contact_sheet`] with a caption under every image (white strip,
+/// black text, cut to the cell's width).
+pub fn labelled_sheet(images: &[Image], labels: &[String], cols: usize) -> Image {
+    use embedded_graphics::mono_font::{ascii::FONT_6X10, MonoTextStyle};
+    use embedded_graphics::pixelcolor::Rgb888;
+    use embedded_graphics::prelude::*;
+    use embedded_graphics::text::{Baseline, Text};
+    const STRIP: u32 = 14;
+    let cols = cols.max(1);
+    let (w, h) = images.first().map_or((1, 1), |i| (i.width, i.height));
+    let captioned: Vec<Image> = images
+        .iter()
+        .zip(labels.iter().map(Some).chain(std::iter::repeat(None)))
+        .map(|(img, label)| {
+            let mut cell = Image::new(w, h + STRIP);
+            cell.rgb[3 * (w * h) as usize..].fill(255);
+            for y in 0..img.height.min(h) {
+                for x in 0..img.width.min(w) {
+                    let (src, dst) = (3 * (y * img.width + x) as usize, 3 * (y * w + x) as usize);
+                    cell.rgb[dst..dst + 3].copy_from_slice(&img.rgb[src..src + 3]);
+                }
+            }
+            let fits: String = label
+                .map(|l| l.chars().take((w / 6) as usize).collect())
+                .unwrap_or_default();
+            let style = MonoTextStyle::new(&FONT_6X10, Rgb888::BLACK);
+            let at = Point::new(2, h as i32 + 2);
+            let _ = Text::with_baseline(&fits, at, style, Baseline::Top).draw(&mut cell);
+            cell
+        })
+        .collect();
+    contact_sheet(&captioned, cols)
+}
+
 /// The images side by side, `cols` to a row, in the order given.
 pub fn contact_sheet(images: &[Image], cols: usize) -> Image {
     let cols = cols.max(1);
@@ -245,5 +279,12 @@ mod tests {
         assert_eq!((s.width, s.height), (4, 2));
         assert_eq!(&s.rgb[..12], &[1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4]);
         assert_eq!(&s.rgb[12..18], &[1, 1, 1, 2, 2, 2]);
+        // Captions: a strip under each image, with text in it.
+        let img = Image::new(60, 10);
+        let l = labelled_sheet(&[img.clone(), img], &["complete".into(), "fast".into()], 2);
+        assert_eq!((l.width, l.height), (120, 24));
+        assert!(l.rgb[..3 * 120 * 10].iter().all(|&v| v == 0), "images kept");
+        let strip = &l.rgb[3 * 120 * 10..];
+        assert!(strip.contains(&0) && strip.contains(&255), "text on white");
     }
 }

@@ -41,6 +41,32 @@ impl Axes {
     }
 
     /// The Pareto front's points, left to right.
+    /// Where each row's label goes: beside its point, moved down a line
+    /// at a time while it would overlap a label placed before it (labels
+    /// are 6 px a character, 11 px a line, as the raster font draws them).
+    fn labels(&self, rows: &[Row]) -> Vec<(f64, f64)> {
+        let mut placed: Vec<(f64, f64, f64)> = Vec::new(); // x, y, width
+        let mut order: Vec<usize> = (0..rows.len()).collect();
+        order.sort_by(|&i, &j| self.point(&rows[i]).1.total_cmp(&self.point(&rows[j]).1));
+        let mut at = vec![(0.0, 0.0); rows.len()];
+        for i in order {
+            let (px, py) = self.point(&rows[i]);
+            let width = 6.0 * rows[i].label.chars().count() as f64;
+            let (x, mut y) = (px + 6.0, py - 4.0);
+            let hits = |y: f64, placed: &[(f64, f64, f64)]| {
+                placed
+                    .iter()
+                    .any(|&(ox, oy, ow)| x < ox + ow && ox < x + width && (y - oy).abs() < 11.0)
+            };
+            while hits(y, &placed) {
+                y += 11.0;
+            }
+            placed.push((x, y, width));
+            at[i] = (x, y);
+        }
+        at
+    }
+
     fn front(&self, rows: &[Row], front: &[bool]) -> Vec<(f64, f64)> {
         let mut line: Vec<(f64, f64)> = rows
             .iter()
@@ -114,14 +140,12 @@ pub fn svg(rows: &[Row], front: &[bool], title: &str) -> String {
         pts.join(" ")
     )
     .unwrap();
-    for (r, f) in rows.iter().zip(front) {
+    for ((r, f), (lx, ly)) in rows.iter().zip(front).zip(ax.labels(rows)) {
         let (px, py) = ax.point(r);
         let colour = if *f { "#d33" } else { "#357" };
         writeln!(
             s,
-            "<circle cx=\"{px:.1}\" cy=\"{py:.1}\" r=\"4\" fill=\"{colour}\"/><text x=\"{:.1}\" y=\"{:.1}\" fill=\"{colour}\">{}</text>",
-            px + 6.0,
-            py - 4.0,
+            "<circle cx=\"{px:.1}\" cy=\"{py:.1}\" r=\"4\" fill=\"{colour}\"/><text x=\"{lx:.1}\" y=\"{ly:.1}\" fill=\"{colour}\">{}</text>",
             escape(&r.label)
         )
         .unwrap();
@@ -200,19 +224,13 @@ pub fn png(rows: &[Row], front: &[bool], title: &str) -> Image {
     let _ = Polyline::new(&line)
         .into_styled(PrimitiveStyle::with_stroke(red, 2))
         .draw(&mut img);
-    for (r, f) in rows.iter().zip(front) {
+    for ((r, f), (lx, ly)) in rows.iter().zip(front).zip(ax.labels(rows)) {
         let (x, y) = ax.point(r);
         let c = if *f { red } else { blue };
         let _ = Circle::with_center(p(x, y), 8)
             .into_styled(PrimitiveStyle::with_fill(c))
             .draw(&mut img);
-        text(
-            &mut img,
-            &r.label,
-            p(x + 6.0, y - 4.0),
-            small(c),
-            Alignment::Left,
-        );
+        text(&mut img, &r.label, p(lx, ly), small(c), Alignment::Left);
     }
     img
 }
@@ -267,5 +285,23 @@ mod tests {
         let (x, y) = ax.point(&rows[2]);
         let i = 3 * (y.round() as usize * img.width as usize + x.round() as usize);
         assert_eq!(&img.rgb[i..i + 3], &[0x33, 0x55, 0x77]);
+    }
+
+    /// Points that crowd together get labels that do not overlap.
+    #[test]
+    fn crowded_labels_do_not_overlap() {
+        let rows: Vec<Row> = (0..6)
+            .map(|i| row(&format!("variant {i}"), 10.0 + 0.01 * i as f64, 1.0))
+            .collect();
+        let ax = Axes::new(&rows);
+        let at = ax.labels(&rows);
+        for (i, a) in at.iter().enumerate() {
+            for b in &at[..i] {
+                assert!(
+                    (a.1 - b.1).abs() >= 11.0 || (a.0 - b.0).abs() >= 60.0,
+                    "{a:?} {b:?}"
+                );
+            }
+        }
     }
 }

@@ -14,7 +14,8 @@ use crate::scene::{kernel_name, reference_of};
 use crate::{compare, wavelets, Image, Numeric};
 
 pub(crate) fn run_tradeoff(a: &RenderArgs) -> Result<()> {
-    use crate::image::contact_sheet;
+    ignored_flags(a)?;
+    use crate::image::labelled_sheet;
     use crate::plot::{png, svg};
     use crate::tradeoff::{csv, pareto, variants, Row};
     let dir = &folder(&a.output);
@@ -128,7 +129,8 @@ pub(crate) fn run_tradeoff(a: &RenderArgs) -> Result<()> {
     );
     stage(3, svg(&rows, &front, &title).as_bytes())?;
     stage(4, &png(&rows, &front, &title).png(&paths[4])?)?;
-    stage(5, &contact_sheet(&images, 4).png(&paths[5])?)?;
+    let labels: Vec<String> = rows.iter().map(|r| r.label.clone()).collect();
+    stage(5, &labelled_sheet(&images, &labels, 4).png(&paths[5])?)?;
     out.commit()?;
     eprintln!("Pareto front (fastest first):");
     let mut best: Vec<&Row> = rows
@@ -151,6 +153,27 @@ pub(crate) fn run_tradeoff(a: &RenderArgs) -> Result<()> {
     Ok(())
 }
 
+/// Refuses the render flags that tradeoff has no use for (it writes its own
+/// files, times every variant itself and renders one view), instead of
+/// ignoring them silently.
+fn ignored_flags(a: &RenderArgs) -> Result<()> {
+    let given = [
+        ("--stats", a.stats.is_some()),
+        ("--reference", a.reference.is_some()),
+        ("--write-json", a.write_json.is_some()),
+        ("--orbit", a.orbit > 0),
+        ("--bits", a.bits != 8),
+        ("--alpha", a.alpha),
+    ];
+    match given.iter().find(|(_, on)| *on) {
+        Some((flag, _)) => Err(Error::usage(format!(
+            "tradeoff does not use {flag} (it writes tradeoff.csv, .svg, .png, contact.png and \
+             reference.png into its folder)"
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// The folder `tradeoff` writes into: `-o DIR`, or `./tradeoff` when `-o`
 /// is left at render's default file name (`out.png`, not a folder name).
 fn folder(output: &Path) -> std::path::PathBuf {
@@ -164,6 +187,28 @@ fn folder(output: &Path) -> std::path::PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn render_only_flags_are_refused() {
+        use clap::Parser;
+        let parse = |extra: &[&str]| {
+            let args = [&["hisplat", "tradeoff"][..], extra].concat();
+            match super::super::Cli::try_parse_from(args).unwrap().command {
+                super::super::Command::Tradeoff(a) => ignored_flags(&a),
+                _ => unreachable!(),
+            }
+        };
+        assert!(parse(&[]).is_ok());
+        for flag in [
+            &["--stats", "s.json"][..],
+            &["--orbit", "3"],
+            &["--alpha"],
+            &["--bits", "16"],
+        ] {
+            let e = parse(flag).unwrap_err().to_string();
+            assert!(e.contains(flag[0]), "{e}");
+        }
+    }
 
     #[test]
     fn the_default_folder_is_not_named_like_an_image() {
