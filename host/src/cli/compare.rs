@@ -34,23 +34,46 @@ pub(crate) fn run_montage(images: &[PathBuf], cols: usize, out: &Path) -> Result
         .collect::<Result<Vec<_>>>()?;
     if let Some(first) = all.first() {
         for (p, img) in images.iter().zip(&all) {
-            if (img.width, img.height) != (first.width, first.height) {
-                eprintln!(
-                    "{}: {}x{}, shown in a {}x{} cell (the first image's size): {}",
-                    p.display(),
-                    img.width,
-                    img.height,
-                    first.width,
-                    first.height,
-                    if img.width > first.width || img.height > first.height {
-                        "cropped"
-                    } else {
-                        "padded with black"
-                    }
-                );
+            if let Some(note) = fit_note(img, first) {
+                eprintln!("{}: {note}", p.display());
             }
         }
     }
     let sheet = crate::image::contact_sheet(&all, cols);
     output::write(out, &sheet.png(out)?)
+}
+
+/// What happens to `img` in a cell the size of `first`, when it does not
+/// fit exactly.
+fn fit_note(img: &Image, first: &Image) -> Option<String> {
+    let (w, h) = (first.width, first.height);
+    if (img.width, img.height) == (w, h) {
+        return None;
+    }
+    let what = if img.width > w || img.height > h {
+        "cropped"
+    } else {
+        "padded with black"
+    };
+    Some(format!(
+        "{}x{}, shown in a {w}x{h} cell (the first image's size): {what}",
+        img.width, img.height
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn images_that_do_not_fit_their_cell_are_reported() {
+        let first = Image::new(8, 8);
+        assert_eq!(fit_note(&Image::new(8, 8), &first), None);
+        assert!(fit_note(&Image::new(9, 8), &first)
+            .unwrap()
+            .contains("cropped"));
+        assert!(fit_note(&Image::new(4, 4), &first)
+            .unwrap()
+            .contains("padded"));
+    }
 }
