@@ -263,17 +263,11 @@ fn escape(s: &str) -> String {
 mod tests {
     use super::*;
     use crate::tradeoff::pareto;
-    use crate::tradeoff::tests::row;
+    use crate::tradeoff::tests::{five_rows, row};
 
     #[test]
     fn the_plots_mark_the_front() {
-        let rows = [
-            row("a", 1.0, 5.0),
-            row("b", 2.0, 1.0),
-            row("c", 3.0, 2.0),
-            row("d", 1.0, 6.0),
-            row("e", 10.0, 0.1),
-        ];
+        let rows = five_rows();
         let svg = svg(&rows, &pareto(&rows), "t <x>");
         assert!(svg.contains("<polyline") && svg.contains("t &lt;x&gt;"));
         // The raster plot has the front in red where the SVG has it.

@@ -242,15 +242,20 @@ pub(crate) mod tests {
         }
     }
 
-    #[test]
-    fn the_pareto_front_keeps_only_undominated_points() {
-        let rows = [
+    /// Five points: a, b and e on the front, c and d dominated.
+    pub(crate) fn five_rows() -> [Row; 5] {
+        [
             row("a", 1.0, 5.0),
             row("b", 2.0, 1.0),
             row("c", 3.0, 2.0),
             row("d", 1.0, 6.0),
             row("e", 10.0, 0.1),
-        ];
+        ]
+    }
+
+    #[test]
+    fn the_pareto_front_keeps_only_undominated_points() {
+        let rows = five_rows();
         assert_eq!(pareto(&rows), vec![true, true, false, false, true]);
         assert!(csv(&rows, &pareto(&rows)).lines().count() == 6);
     }
