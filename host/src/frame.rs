@@ -92,13 +92,14 @@ pub fn render_with<'a, N: Num>(
     let max_h = tiles.iter().map(|t| t.h).max().unwrap_or(1);
     let mem = plan.memory(max_w, max_h)?;
     let workers = threads.clamp(1, tiles.len().max(1));
-    // The tables, a work buffer per worker, and the frame's colours.
+    // The tables, a work buffer per worker, and per pixel the linear colour
+    // and opacity (16 bytes) and the 8-bit image (3).
     let n = std::mem::size_of::<N>();
     let need = budget::bytes(mem.work(), n)
         .and_then(|w| w.checked_mul(workers as u64))
         .zip(budget::bytes(mem.tables(), n))
         .and_then(|(w, t)| w.checked_add(t))
-        .zip(budget::bytes(w as usize * h as usize, 15))
+        .zip(budget::bytes(w as usize * h as usize, 19))
         .and_then(|(a, b)| a.checked_add(b));
     budget::check(format!("a {w}x{h} render"), need)?;
     let mut tables = vec![N::ZERO; mem.tables()];
