@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use super::header::{fields, get, numbers, three};
-use super::{count, decode, fail, read_file, read_limited, Kind, Loaded, Res};
+use super::{count, decode, fail, read_exact_stream, read_file, read_limited, Kind, Loaded, Res};
 use crate::error::Error;
 
 pub(super) fn read(path: &Path) -> Res<Loaded> {
@@ -25,9 +25,7 @@ pub(super) fn read(path: &Path) -> Res<Loaded> {
     if get(&f, "ndims") != Some("3") {
         return fail(path, "only 3D MetaImage volumes are supported (NDims = 3)");
     }
-    if get(&f, "compresseddata").is_some_and(|v| v.eq_ignore_ascii_case("true")) {
-        return fail(path, "compressed MetaImage data is not supported");
-    }
+    let compressed = get(&f, "compresseddata").is_some_and(|v| v.eq_ignore_ascii_case("true"));
     let kind = match get(&f, "elementtype").unwrap_or("") {
         "MET_UCHAR" => Kind::U8,
         "MET_CHAR" => Kind::I8,
@@ -69,11 +67,24 @@ pub(super) fn read(path: &Path) -> Res<Loaded> {
         }
     };
     let n = count(path, dims)?;
+    let need = n * kind.size();
     let file = get(&f, "elementdatafile").unwrap_or("");
-    if file.eq_ignore_ascii_case("LOCAL") {
-        return decode(path, dims, spacing, kind, big, &bytes[text_end..], 1.0, 0.0);
-    }
-    let p = path.parent().unwrap_or(Path::new(".")).join(file);
-    let data = read_limited(&p, n * kind.size())?;
-    decode(&p, dims, spacing, kind, big, &data, 1.0, 0.0)
+    let (from, stored) = if file.eq_ignore_ascii_case("LOCAL") {
+        (path.to_path_buf(), bytes[text_end..].to_vec())
+    } else {
+        let p = path.parent().unwrap_or(Path::new(".")).join(file);
+        let stored = if compressed {
+            read_file(&p)?
+        } else {
+            read_limited(&p, need)?
+        };
+        (p, stored)
+    };
+    // CompressedData = True: a zlib stream of exactly the samples.
+    let data = if compressed {
+        read_exact_stream(&from, flate2::read::ZlibDecoder::new(&stored[..]), need)?
+    } else {
+        stored
+    };
+    decode(&from, dims, spacing, kind, big, &data, 1.0, 0.0)
 }

@@ -210,6 +210,12 @@ fn read_any(path: &Path, raw: Option<RawSpec>) -> Res<Loaded> {
     if name.ends_with(".nii") || name.ends_with(".nii.gz") || name.ends_with(".hdr") {
         return nifti::read(path);
     }
+    if name.ends_with(".img") {
+        // An Analyze/NIfTI pair named by its data file: read the header.
+        let mut loaded = nifti::read(&path.with_extension("hdr"))?;
+        loaded.files.insert(0, path.with_extension("hdr"));
+        return Ok(loaded);
+    }
     if name.ends_with(".nrrd") || name.ends_with(".nhdr") {
         return nrrd::read(path);
     }

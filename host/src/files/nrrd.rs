@@ -32,8 +32,10 @@ pub(super) fn read(path: &Path) -> Res<Loaded> {
     let kind = match get(&f, "type").unwrap_or("") {
         "uchar" | "unsigned char" | "uint8" | "uint8_t" => Kind::U8,
         "signed char" | "int8" | "int8_t" => Kind::I8,
-        "ushort" | "unsigned short" | "uint16" | "uint16_t" => Kind::U16,
-        "short" | "signed short" | "int16" | "int16_t" => Kind::I16,
+        "ushort" | "unsigned short" | "unsigned short int" | "uint16" | "uint16_t" => Kind::U16,
+        "short" | "short int" | "signed short" | "signed short int" | "int16" | "int16_t" => {
+            Kind::I16
+        }
         "uint" | "unsigned int" | "uint32" | "uint32_t" => Kind::U32,
         "int" | "signed int" | "int32" | "int32_t" => Kind::I32,
         "float" => Kind::F32,
@@ -66,24 +68,45 @@ pub(super) fn read(path: &Path) -> Res<Loaded> {
     };
     let n = count(path, dims)?;
     let need = n * kind.size();
+    // `byte skip`: bytes before the data (after decompression); -1 means the
+    // data are the last bytes of a raw file.
+    let skip = match get(&f, "byte skip") {
+        None => 0i64,
+        Some(v) => match v.trim().parse::<i64>() {
+            Ok(k) if k >= -1 => k,
+            _ => {
+                return fail(
+                    path,
+                    format!("`byte skip: {v}` is neither -1 nor a byte count"),
+                )
+            }
+        },
+    };
+    let encoding = get(&f, "encoding").unwrap_or("raw");
+    if skip == -1 && encoding != "raw" {
+        return fail(path, "`byte skip: -1` needs raw encoding");
+    }
+    let with_skip = need
+        .checked_add(skip.max(0) as usize)
+        .ok_or_else(|| crate::error::Error::format(path, "byte skip overflows"))?;
     let mut data_file = None;
     let raw_data = match get(&f, "data file").or_else(|| get(&f, "datafile")) {
         Some(file) => {
             let p = path.parent().unwrap_or(Path::new(".")).join(file);
             data_file = Some(p.clone());
-            match get(&f, "encoding").unwrap_or("raw") {
+            match encoding {
                 // Raw data must be exactly what the header describes.
-                "raw" => read_limited(&p, need)?,
+                "raw" if skip >= 0 => read_limited(&p, with_skip)?,
                 _ => read_file(&p)?,
             }
         }
         None if attached => bytes[head_len..].to_vec(),
         None => return fail(path, "detached header without `data file`"),
     };
-    let data = match get(&f, "encoding").unwrap_or("raw") {
+    let data = match encoding {
         "raw" => raw_data,
         "gzip" | "gz" => {
-            read_exact_stream(path, flate2::read::GzDecoder::new(&raw_data[..]), need)?
+            read_exact_stream(path, flate2::read::GzDecoder::new(&raw_data[..]), with_skip)?
         }
         e => {
             return fail(
@@ -92,7 +115,17 @@ pub(super) fn read(path: &Path) -> Res<Loaded> {
             )
         }
     };
-    let mut loaded = decode(path, dims, spacing, kind, big, &data, 1.0, 0.0)?;
+    let data = match skip {
+        -1 if data.len() >= need => &data[data.len() - need..],
+        -1 => {
+            return fail(
+                path,
+                format!("{} data bytes, but {need} are needed", data.len()),
+            )
+        }
+        k => data.get(k as usize..).unwrap_or(&[]),
+    };
+    let mut loaded = decode(path, dims, spacing, kind, big, data, 1.0, 0.0)?;
     loaded.files.extend(data_file);
     Ok(loaded)
 }

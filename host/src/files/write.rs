@@ -8,7 +8,8 @@ use crate::output::Outputs;
 
 /// Writes a float volume (x fastest) in the format its extension names:
 /// `.npy`, `.nrrd` (raw, little-endian float), `.mhd` (+ `.raw` beside it)
-/// or `.nii` (NIfTI-1, float32); every file whole or not at all.
+/// or `.nii`/`.nii.gz` (NIfTI-1, float32, millimetres, qform and sform
+/// set); every file whole or not at all.
 pub fn save(path: &Path, dims: [usize; 3], spacing: [f64; 3], data: &[f32]) -> Res<()> {
     let mut out = Outputs::new();
     for (p, bytes) in encode(path, dims, spacing, data)? {
@@ -61,7 +62,7 @@ pub fn encode(
         );
         return Ok(vec![(raw, body), (path.to_path_buf(), header.into_bytes())]);
     }
-    if name.ends_with(".nii") {
+    if name.ends_with(".nii") || name.ends_with(".nii.gz") {
         if dims.iter().any(|&d| d > i16::MAX as usize) {
             return fail(path, "NIfTI-1 dimensions must be below 32768");
         }
@@ -97,9 +98,37 @@ pub fn encode(
         }
         h[108..112].copy_from_slice(&352f32.to_le_bytes()); // vox_offset
         h[112..116].copy_from_slice(&1f32.to_le_bytes()); // scl_slope
+        h[123] = 2; // xyzt_units: millimetres
+                    // qform and sform (code 1, scanner): axes along x, y, z, the volume
+                    // centred on the origin as hisplat places it (docs/DESIGN.md).
+        let origin: [f32; 3] =
+            core::array::from_fn(|a| (-((dims[a] - 1) as f64) / 2.0 * spacing[a]) as f32);
+        h[252..254].copy_from_slice(&1i16.to_le_bytes());
+        h[254..256].copy_from_slice(&1i16.to_le_bytes());
+        for (a, o) in origin.iter().enumerate() {
+            h[268 + 4 * a..272 + 4 * a].copy_from_slice(&o.to_le_bytes());
+            let mut row = [0f32; 4];
+            row[a] = spacing[a] as f32;
+            row[3] = *o;
+            for (i, v) in row.iter().enumerate() {
+                let at = 280 + 16 * a + 4 * i;
+                h[at..at + 4].copy_from_slice(&v.to_le_bytes());
+            }
+        }
         h[344..348].copy_from_slice(b"n+1\0");
         h.extend_from_slice(&body);
+        if name.ends_with(".gz") {
+            use std::io::Write as _;
+            let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+            gz.write_all(&h)
+                .and_then(|()| gz.finish())
+                .map(|bytes| h = bytes)
+                .map_err(|e| crate::error::Error::io(path, e))?;
+        }
         return one(h);
     }
-    fail(path, "unknown output format (.npy, .nrrd, .mhd, .nii)")
+    fail(
+        path,
+        "unknown output format (.npy, .nrrd, .mhd, .nii, .nii.gz)",
+    )
 }
