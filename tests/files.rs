@@ -62,6 +62,9 @@ fn files_from_other_tools_read_exactly() {
     ));
     let i = load(&fixture("vol_i16.nii"), None).unwrap();
     assert_eq!(i.range, (0.0, 234.0));
+    // Integer data report the range they use, not their type's.
+    let u = load(&fixture("vol_u16.nii"), None).unwrap();
+    assert_eq!(u.range, (0.0, 234.0));
 }
 
 #[test]

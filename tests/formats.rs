@@ -144,3 +144,37 @@ fn nifti_written_gzipped_with_orientation_and_units() {
     assert_eq!((f32_at(280), f32_at(292)), (1.0, -5.5)); // srow_x: spacing, origin
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// `--spacing` replaces a file's own spacing: the render equals the one of
+/// the same samples stored with that spacing.
+#[test]
+fn spacing_overrides_the_files() {
+    let d = dir("spacing");
+    let ph = hisplat_host::phantom::by_name("ripples:12").unwrap();
+    let (a, b) = (d.join("a.nii"), d.join("b.nrrd"));
+    hisplat_host::files::save(&a, ph.dims, [1.0; 3], &ph.data).unwrap();
+    hisplat_host::files::save(&b, ph.dims, [1.0, 1.0, 2.0], &ph.data).unwrap();
+    let render = |input: &std::path::Path, extra: &[&str], out: &str| {
+        let o = d.join(out);
+        let args = [
+            &[
+                "render",
+                "--size",
+                "32x32",
+                "--azimuth",
+                "60",
+                "--input",
+                s(input),
+            ][..],
+            extra,
+            &["-o", s(&o)],
+        ]
+        .concat();
+        assert!(hisplat(&args));
+        std::fs::read(o).unwrap()
+    };
+    let overridden = render(&a, &["--spacing", "1,1,2"], "o.png");
+    assert_eq!(overridden, render(&b, &[], "b.png"));
+    assert_ne!(overridden, render(&a, &[], "a.png"));
+    std::fs::remove_dir_all(&d).ok();
+}

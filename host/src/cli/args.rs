@@ -169,7 +169,8 @@ pub(crate) struct RenderArgs {
     /// Raw files: big-endian samples.
     #[arg(help_heading = "Input", long)]
     pub(crate) big_endian: bool,
-    /// Raw files: spacing X,Y,Z (other formats carry their own).
+    /// Spacing X,Y,Z: for raw files, and for any other file it replaces the
+    /// file's own (saying so).
     #[arg(help_heading = "Input", long)]
     pub(crate) spacing: Option<String>,
     /// Rendering method.

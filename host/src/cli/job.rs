@@ -249,7 +249,18 @@ pub(crate) fn load_input(a: &RenderArgs) -> Result<files::Loaded> {
         (None, None) => None,
         _ => return Err(Error::usage("raw files need both --dims and --type")),
     };
-    let v = files::load(path, raw)?;
+    let mut v = files::load(path, raw)?;
+    if let (Some(s), None) = (&a.spacing, &a.dims) {
+        // --spacing overrides what the file says, and says so.
+        let s = parse_list::<f64>(s, 3, "--spacing")?;
+        eprintln!(
+            "{}: spacing {:?} from the file replaced by --spacing {:?}",
+            path.display(),
+            v.spacing,
+            s
+        );
+        v.spacing = [s[0], s[1], s[2]];
+    }
     if v.non_finite > 0 {
         eprintln!(
             "{}: {} NaN or infinite samples: NaN and -Inf render as density 0, +Inf as 1",

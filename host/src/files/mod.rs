@@ -50,7 +50,7 @@ pub struct Loaded {
     pub spacing: [f64; 3],
     /// The samples, x fastest.
     pub data: Data,
-    /// Smallest and largest finite value (f32 data) or the type's range.
+    /// Smallest and largest finite value the data hold.
     pub range: (f32, f32),
     /// NaN and infinite samples found.
     pub non_finite: usize,
@@ -285,10 +285,20 @@ fn read_exact_stream(path: &Path, r: impl Read, len: usize) -> Res<Vec<u8>> {
     }
 }
 
+/// The smallest and largest of `v` ((0, 0) when empty).
+fn int_range(v: impl Iterator<Item = f32>) -> (f32, f32) {
+    v.fold(None, |r: Option<(f32, f32)>, x| {
+        Some(r.map_or((x, x), |(lo, hi)| (lo.min(x), hi.max(x))))
+    })
+    .unwrap_or((0.0, 0.0))
+}
+
 fn finish(dims: [usize; 3], spacing: [f64; 3], data: Data) -> Loaded {
     let (range, non_finite) = match &data {
-        Data::U8(_) => ((0.0, 255.0), 0),
-        Data::U16(_) => ((0.0, 65535.0), 0),
+        // Integer samples: the range the data use (what `info` reports),
+        // not the type's.
+        Data::U8(v) => (int_range(v.iter().map(|&x| x as f32)), 0),
+        Data::U16(v) => (int_range(v.iter().map(|&x| x as f32)), 0),
         Data::F32(v) => {
             let (mut lo, mut hi, mut bad) = (f32::INFINITY, f32::NEG_INFINITY, 0);
             for &x in v {
