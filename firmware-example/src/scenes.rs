@@ -58,7 +58,7 @@ pub fn ripples_scene() -> Scene {
         azimuth: 20.0,
         elevation: 35.0,
         zoom: 1.3,
-    pan: [0.0; 2],
+        pan: [0.0; 2],
     };
     s.shading = Some(Shading::default());
     s.lut_len = 256;
