@@ -127,7 +127,7 @@ fuzz_target!(|c: Case| {
         azimuth: c.camera.0,
         elevation: c.camera.1,
         zoom: c.camera.2,
-    pan: [0.0; 2],
+        pan: [0.0; 2],
     };
     s.width = c.size.0 as u32;
     s.height = c.size.1 as u32;
