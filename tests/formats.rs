@@ -112,6 +112,8 @@ fn a_pair_named_by_its_img_reads_through_its_header() {
     std::fs::write(d.join("pair.img"), &b).unwrap();
     let by_img = load(&d.join("pair.img"), None).unwrap();
     assert_eq!(by_img.data, as_f32(&v));
+    // Both files are named as read, each once, the given one first.
+    assert_eq!(by_img.files, [d.join("pair.img"), d.join("pair.hdr")]);
     let by_hdr = load(&d.join("pair.hdr"), None).unwrap();
     assert_eq!(
         (by_img.dims, by_img.spacing, &by_img.data),

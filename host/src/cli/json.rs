@@ -52,10 +52,15 @@ pub(crate) fn expand_json(args: Vec<String>) -> Result<Vec<String>> {
         .map(String::as_str)
         .find(|a| cmd.find_subcommand(a).is_some())
         .unwrap_or("render");
+    // (The global flags, e.g. --max-memory, are the command's too: a file
+    // written with them must replay.)
     let known: Vec<&str> = cmd
         .find_subcommand(command)
-        .map(|c| c.get_arguments().filter_map(|a| a.get_long()).collect())
-        .unwrap_or_default();
+        .into_iter()
+        .flat_map(|c| c.get_arguments())
+        .chain(cmd.get_arguments())
+        .filter_map(|a| a.get_long())
+        .collect();
     if let Some(key) = obj.keys().find(|k| !known.contains(&k.as_str())) {
         return Err(Error::usage(format!(
             "{file}: unknown option `{key}` (not a flag of `hisplat {command}`)"
@@ -203,6 +208,16 @@ mod tests {
             .to_vec();
         let e = expand_json(args).unwrap_err().to_string();
         assert!(e.contains("bogus") && e.contains("s.json"), "{e}");
+        // Global flags, as --write-json writes them, are known too.
+        std::fs::write(&f, r#"{"max-memory": "2G", "azimuth": 5}"#).unwrap();
+        let args = ["hisplat", "render", "--json", f.to_str().unwrap()]
+            .map(String::from)
+            .to_vec();
+        let out = expand_json(args).unwrap();
+        assert!(
+            <Cli as clap::Parser>::try_parse_from(&out).is_ok(),
+            "{out:?}"
+        );
         // --json=FILE is --json FILE.
         std::fs::write(&f, r#"{"azimuth": 40}"#).unwrap();
         let eq = format!("--json={}", f.to_str().unwrap());

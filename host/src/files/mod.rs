@@ -176,9 +176,8 @@ fn count(path: &Path, dims: [usize; 3]) -> Res<usize> {
 /// names every file read, the given one first.
 pub fn load(path: &Path, raw: Option<RawSpec>) -> Res<Loaded> {
     let mut loaded = read_any(path, raw)?;
-    if loaded.files.first().map(PathBuf::as_path) != Some(path) {
-        loaded.files.insert(0, path.to_path_buf());
-    }
+    loaded.files.retain(|p| p != path);
+    loaded.files.insert(0, path.to_path_buf());
     Ok(loaded)
 }
 
@@ -213,7 +212,7 @@ fn read_any(path: &Path, raw: Option<RawSpec>) -> Res<Loaded> {
     if name.ends_with(".img") {
         // An Analyze/NIfTI pair named by its data file: read the header.
         let mut loaded = nifti::read(&path.with_extension("hdr"))?;
-        loaded.files.insert(0, path.with_extension("hdr"));
+        loaded.files.push(path.with_extension("hdr"));
         return Ok(loaded);
     }
     if name.ends_with(".nrrd") || name.ends_with(".nhdr") {
