@@ -12,7 +12,7 @@
 
 use crate::input::Boundary;
 use crate::num::Num;
-use crate::plan::{Plan, Region, Tile};
+use crate::plan::{Region, Tile};
 use crate::reconstruct::footprint::Taps;
 use crate::reconstruct::pyramid::{Coded, Tables, Weights};
 use crate::reconstruct::sheet::voxel_range;
@@ -32,7 +32,6 @@ struct Node {
 
 /// What every node's splat reads.
 struct Ctx<'a, N> {
-    plan: &'a Plan,
     sh: &'a Shape,
     tabs: &'a Tables<'a, N>,
     coeffs: &'a Sparse<'a>,
@@ -65,7 +64,6 @@ pub(crate) fn reconstruct<N: Num>(
     reach[ax.b] = voxels(region.m0, region.m1);
     reach[ax.c] = voxels(region.n0, region.n1);
     let cx = Ctx {
-        plan,
         sh,
         tabs,
         coeffs,
@@ -140,9 +138,8 @@ impl<N: Num> Ctx<'_, N> {
     }
 
     /// Splats the type-`p` coefficient of `band` at node `(g, pos)`.
-    #[allow(clippy::too_many_arguments)]
     fn splat(&self, band: usize, g: usize, p: usize, pos: [i64; 3], out: &mut [N], t: &mut Tile) {
-        let (sh, ax, dims) = (self.sh, self.plan.axes, self.plan.dims);
+        let (sh, ax, dims) = (self.sh, t.plan.axes, t.plan.dims);
         let bit = |a: usize| (p >> a) & 1;
         let mallat: [usize; 3] = core::array::from_fn(|a| {
             let s = sh.side(g, a);

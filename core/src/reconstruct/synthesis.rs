@@ -15,7 +15,7 @@
 //! by the region, so tiles assemble into exactly the full frame.
 
 use crate::num::Num;
-use crate::plan::{Plan, Region, Tile};
+use crate::plan::{Region, Tile};
 use crate::reconstruct::footprint::Taps;
 use crate::reconstruct::pyramid::{Coded, Tables, Weights};
 use crate::reconstruct::sheet::SheetMut;
@@ -114,7 +114,7 @@ pub(crate) fn reconstruct<N: Num>(
     sheet: SheetMut<N>,
     scratch: &mut [N],
 ) {
-    let (plan, sh, tabs, coeffs) = (t.plan, coded.shape, coded.tables, coded.coeffs);
+    let (sh, tabs, coeffs) = (coded.shape, coded.tables, coded.coeffs);
     let h = sheet.region.height();
     let region = sheet.region;
     let table = tabs.table(sh, sh.fin, PHI);
@@ -129,7 +129,6 @@ pub(crate) fn reconstruct<N: Num>(
     let tmp = &mut tmp[..split.tmp];
     let weights = Weights::new(sh, &tabs.filters, taps, &mut t.sat);
     let lv = Level {
-        plan,
         sh,
         coeffs,
         weights: &weights,
@@ -152,7 +151,6 @@ pub(crate) fn reconstruct<N: Num>(
 
 /// What combining a level along the slicing axis reads.
 struct Level<'a, N> {
-    plan: &'a Plan,
     sh: &'a Shape,
     coeffs: &'a Sparse<'a>,
     weights: &'a Weights<N>,
@@ -172,7 +170,7 @@ impl<N: Num> Level<'_, N> {
         details: &mut [N],
         t: &mut Tile,
     ) {
-        let (sh, ax) = (self.sh, self.plan.axes);
+        let (sh, ax) = (self.sh, t.plan.axes);
         let side: [usize; 3] = core::array::from_fn(|a| sh.side(g, a));
         let win = &self.weights.w[g];
         let kinds: &[usize] = if band == 0 { &[PHI] } else { &[PHI, PSI] };
