@@ -14,6 +14,7 @@
 //! without shading, no separable scratch for per-voxel splatting, no sheets
 //! at all for ray casting.
 
+mod footprint;
 mod geometry;
 mod memory;
 mod tile;
@@ -29,7 +30,8 @@ use crate::error::{Error, Parameter};
 use crate::scene::camera::Basis;
 use crate::scene::{Method, Scene};
 use crate::wavelet::Shape;
-use view::{StandardFootprint, View};
+use footprint::StandardFootprint;
+use view::View;
 
 /// Largest image side.
 pub const MAX_IMAGE_SIDE: u32 = 1 << 15;
