@@ -337,9 +337,10 @@ pub(crate) struct RenderArgs {
     /// --method wavelet: render only this detail level (0 = coarsest).
     #[arg(help_heading = "Wavelet splatting (--method wavelet)", long)]
     pub(crate) band: Option<u32>,
-    /// Output PNG.
-    #[arg(help_heading = "Output", long, short, default_value = "out.png")]
-    pub(crate) output: PathBuf,
+    /// Output: the PNG of `render` (default out.png), the folder of
+    /// `tradeoff` (default ./tradeoff).
+    #[arg(help_heading = "Output", long, short)]
+    pub(crate) output: Option<PathBuf>,
     /// Write an RGBA PNG: the opacity as alpha, straight colour without the
     /// background (so the image can be laid over anything).
     #[arg(help_heading = "Output", long)]

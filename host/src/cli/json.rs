@@ -194,7 +194,11 @@ mod tests {
         };
         assert!(matches!(a.method, MethodArg::Fast));
         assert_eq!(a.azimuth, 7.0, "the command line wins");
-        assert_eq!(a.output, PathBuf::from("b.png"), "-o counts as --output");
+        assert_eq!(
+            a.output,
+            Some(PathBuf::from("b.png")),
+            "-o counts as --output"
+        );
         assert!(a.absorption_only && !a.big_endian);
         std::fs::write(&f, r#"{"size": [1, 2]}"#).unwrap();
         let args = ["hisplat", "render", "--json", f.to_str().unwrap()]

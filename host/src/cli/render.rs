@@ -20,8 +20,9 @@ pub(crate) fn run_render(a: &RenderArgs, scene_file: Option<String>) -> Result<(
     if a.bits != 8 && a.bits != 16 {
         return Err(Error::usage(format!("--bits {}: 8 or 16", a.bits)));
     }
-    let turntable: Vec<PathBuf> = (0..a.orbit).map(|k| numbered(&a.output, k)).collect();
-    let mut outputs = vec![("--output", a.output.as_path())];
+    let output = a.output.clone().unwrap_or_else(|| "out.png".into());
+    let turntable: Vec<PathBuf> = (0..a.orbit).map(|k| numbered(&output, k)).collect();
+    let mut outputs = vec![("--output", output.as_path())];
     outputs.extend(turntable.iter().map(|p| ("--orbit", p.as_path())));
     outputs.extend(a.stats.as_deref().map(|p| ("--stats", p)));
     outputs.extend(a.write_json.as_deref().map(|p| ("--write-json", p)));
@@ -49,7 +50,7 @@ pub(crate) fn run_render(a: &RenderArgs, scene_file: Option<String>) -> Result<(
     };
     let mut out = Outputs::new();
     if a.orbit == 0 {
-        out.stage(&a.output, &encode(&r, &a.output)?)?;
+        out.stage(&output, &encode(&r, &output)?)?;
     } else {
         // Frame k at azimuth + 360° k/N; frame 0 is the render above.
         let mut images = vec![r.image.clone()];
@@ -61,7 +62,7 @@ pub(crate) fn run_render(a: &RenderArgs, scene_file: Option<String>) -> Result<(
             out.stage(path, &encode(&f, path)?)?;
             images.push(f.image);
         }
-        out.stage(&a.output, &Image::apng(&images, 40, &a.output)?)?;
+        out.stage(&output, &Image::apng(&images, 40, &output)?)?;
     }
     if let Some(path) = &a.stats {
         let json = serde_json::json!({
@@ -90,7 +91,7 @@ pub(crate) fn run_render(a: &RenderArgs, scene_file: Option<String>) -> Result<(
     out.commit()?;
     eprintln!(
         "{}: {}x{} {} {} {} in {:.1} ms (median of {}), {} splats, {} sheet samples{}",
-        a.output.display(),
+        output.display(),
         width,
         height,
         method_name(a.method),

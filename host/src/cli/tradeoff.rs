@@ -18,7 +18,7 @@ pub(crate) fn run_tradeoff(a: &RenderArgs) -> Result<()> {
     use crate::image::labelled_sheet;
     use crate::plot::{png, svg};
     use crate::tradeoff::{csv, pareto, variants, Row};
-    let dir = &folder(&a.output);
+    let dir = &folder(a.output.as_deref());
     const FILES: [&str; 6] = [
         "reference.png",
         "analytic.png",
@@ -174,19 +174,27 @@ fn ignored_flags(a: &RenderArgs) -> Result<()> {
     }
 }
 
-/// The folder `tradeoff` writes into: `-o DIR`, or `./tradeoff` when `-o`
-/// is left at render's default file name (`out.png`, not a folder name).
-fn folder(output: &Path) -> std::path::PathBuf {
-    if output == Path::new("out.png") {
-        "tradeoff".into()
-    } else {
-        output.to_path_buf()
-    }
+/// The folder `tradeoff` writes into: `-o DIR`, else `./tradeoff`.
+fn folder(output: Option<&Path>) -> std::path::PathBuf {
+    output.map_or_else(|| "tradeoff".into(), Path::to_path_buf)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_default_folder_is_not_named_like_an_image() {
+        assert_eq!(folder(None), Path::new("tradeoff"));
+        assert_eq!(folder(Some(Path::new("runs/a"))), Path::new("runs/a"));
+        // Without -o, tradeoff gets no file name to turn into a folder.
+        use clap::Parser;
+        let cli = super::super::Cli::try_parse_from(["hisplat", "tradeoff"]).unwrap();
+        let super::super::Command::Tradeoff(a) = cli.command else {
+            unreachable!()
+        };
+        assert_eq!(a.output, None);
+    }
 
     #[test]
     fn render_only_flags_are_refused() {
@@ -208,11 +216,5 @@ mod tests {
             let e = parse(flag).unwrap_err().to_string();
             assert!(e.contains(flag[0]), "{e}");
         }
-    }
-
-    #[test]
-    fn the_default_folder_is_not_named_like_an_image() {
-        assert_eq!(folder(Path::new("out.png")), Path::new("tradeoff"));
-        assert_eq!(folder(Path::new("runs/a")), Path::new("runs/a"));
     }
 }
