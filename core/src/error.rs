@@ -13,6 +13,8 @@ pub enum Buffer {
     Tables,
     /// A tile's working memory (sheets, accumulators, scratch).
     Work,
+    /// A volume's brick summary ([`crate::Bricks`]).
+    Bricks,
 }
 
 /// A parameter that has a range (see [`Error::OutOfRange`]).
@@ -149,6 +151,8 @@ pub enum Mismatch {
     FieldNeedsRaycast,
     /// The coefficients' dimensions, family or levels are not the plan's.
     CoefficientsAndPlan,
+    /// The brick summary was built for a volume of other dimensions.
+    BricksAndVolume,
 }
 
 impl Mismatch {
@@ -156,6 +160,7 @@ impl Mismatch {
     pub fn what(&self) -> &'static str {
         match self {
             Mismatch::VolumeAndPlan => "the volume's dimensions or spacing are not the plan's",
+            Mismatch::BricksAndVolume => "the brick summary was built for another volume",
             Mismatch::WaveletNeedsCoefficients => {
                 "a wavelet plan renders coefficients (Frame::wavelet), not samples"
             }

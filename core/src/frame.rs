@@ -8,6 +8,7 @@ use crate::input::{Field, Input, Volume};
 use crate::num::Num;
 use crate::plan::Plan;
 use crate::reconstruct::footprint;
+use crate::reconstruct::occupancy::Occupancy;
 use crate::reconstruct::pyramid::Tables;
 use crate::scene::Method;
 use crate::shade::Light;
@@ -40,6 +41,9 @@ pub struct Frame<'a, N> {
     /// Per-frame slice weights (see `footprint::z_table_len`).
     pub(crate) ztable: &'a [N],
     pub(crate) segments: Option<Segments<'a, N>>,
+    /// Which bricks may show (with a brick summary, for the
+    /// high-resolution methods without pre-integrated segments).
+    pub(crate) occupancy: Option<Occupancy<'a>>,
     setup_saturations: u32,
 }
 
@@ -181,9 +185,19 @@ impl<'a, N: Num> Frame<'a, N> {
             }
             (Input::Coeffs(_), ..) => return Err(Error::Mismatch(Mismatch::CoefficientsAndPlan)),
         };
+        // Segments record every visited pixel's density for the next plane:
+        // skipping a pixel would change what they see.
+        let occupancy = match source {
+            Source::Samples(vol) if s.method.sheets() && segments.is_none() => vol
+                .bricks()
+                .filter(|_| vol.boundary() == crate::input::Boundary::Zero)
+                .and_then(|b| Occupancy::new(plan, b, lut.visible(), fp)),
+            _ => None,
+        };
         Ok(Frame {
             plan,
             source,
+            occupancy,
             classify: Classifier { lut, light },
             footprint: fp,
             ztable: zt,

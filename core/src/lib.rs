@@ -114,7 +114,7 @@ mod stats;
 
 pub use error::{Buffer, Error, Mismatch, Parameter, TfRule};
 pub use frame::Frame;
-pub use input::{Boundary, Field, Input, Samples, Volume};
+pub use input::{Boundary, Bricks, Field, Input, Samples, Volume, BRICK, REACH};
 pub use num::{Fast32, Num, Q16};
 pub use output::{draw_tile, to_rgb8, to_u8, DrawError};
 pub use plan::{

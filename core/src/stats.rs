@@ -18,6 +18,10 @@ pub struct Stats {
     pub sheet_samples: u64,
     /// Ray-casting samples (reconstructions along rays).
     pub ray_samples: u64,
+    /// Pixel visits of the high-resolution methods that read the sheet
+    /// (those the brick mask, the sheet's edge and early termination did
+    /// not skip).
+    pub pixel_visits: u64,
     /// Fixed-point results that did not fit and were clamped (always 0 for
     /// the float types, except NaN conversions).
     pub saturations: u64,
@@ -28,6 +32,7 @@ impl AddAssign for Stats {
         self.splats += o.splats;
         self.sheet_samples += o.sheet_samples;
         self.ray_samples += o.ray_samples;
+        self.pixel_visits += o.pixel_visits;
         self.saturations += o.saturations;
     }
 }

@@ -4,6 +4,7 @@
 
 use crate::num::{bilerp, Num};
 use crate::plan::{Rect, Region, Tile};
+use crate::reconstruct::occupancy::Mask;
 
 /// One pixel's bilinear footprint on the sheet: the lower corner, the
 /// upper corner (clamped to the sheet) and the weights.
@@ -48,20 +49,23 @@ impl<N: Num> Bilinear<N> {
 
 /// Calls `body(accumulator, footprint, corners)` for every pixel of the tile
 /// whose ray meets the sheet at plane `z`, is not terminated, whose
-/// footprint lies in `region` and for whose cell `(i, j)–(i1, j1)`
-/// `corners` answers (what it read there, or `None` to skip the pixel).
+/// footprint lies in `region`, whose cell `(i, j)–(i1, j1)` the `mask`
+/// (when given) says may show, and for which `corners` answers (what it
+/// read there, or `None` to skip the pixel).
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn for_each_pixel<N: Num, C>(
     t: &mut Tile,
     z: f64,
     region: Region,
+    mask: Option<&Mask<N>>,
     (accum, stride): (&mut [N], usize),
     corners: impl Fn([i64; 4]) -> Option<C>,
     mut body: impl FnMut(&mut [N], &Bilinear<N>, C, &mut u32),
 ) {
     let (plan, tile) = (t.plan, t.rect);
     let early = plan.early::<N>(&mut t.sat);
-    let sat = &mut t.sat;
+    let (sat, visits) = (&mut t.sat, &mut t.stats.pixel_visits);
     let [wu, wv] = plan.warp;
     let ub = (wu.base + z * wu.dz) as f32;
     let vb = (wv.base + z * wv.dz) as f32;
@@ -82,10 +86,16 @@ pub(crate) fn for_each_pixel<N: Num, C>(
         narrow(region.n0),
         narrow(region.n1),
     );
+    // Rows are clipped to the region (inside the sheet), not the sheet: a
+    // pixel outside it is skipped below anyway.
+    let (ru, rv) = (
+        (region.m0.max(0) as f32, (region.m1 as f32).min(sw)),
+        (region.n0.max(0) as f32, (region.n1 as f32).min(sh)),
+    );
     for py in tile.y..tile.y + tile.h {
         let au = ub + py as f32 * uy;
         let av = vb + py as f32 * vy;
-        let (x0, x1) = row_span(au, ux, sw, av, vx, sh, tile);
+        let (x0, x1) = row_span((au, ux, ru), (av, vx, rv), tile);
         let row0 = (py - tile.y) as usize * tile.w as usize;
         for px in x0..x1 {
             let u = au + px as f32 * ux;
@@ -99,12 +109,8 @@ pub(crate) fn for_each_pixel<N: Num, C>(
             let i1 = (i + 1).min(last_m);
             let j1 = (j + 1).min(last_n);
             if i < m0 || i1 > m1 || j < n0 || j1 > n1 {
-                continue; // (unreachable with the plan's margins)
+                continue; // outside what the plane reads (or can show)
             }
-            let (i, j, i1, j1) = (i as i64, j as i64, i1 as i64, j1 as i64);
-            let Some(c) = corners([i, j, i1, j1]) else {
-                continue;
-            };
             let acc_i = (row0 + (px - tile.x) as usize) * stride;
             let Some(acc) = accum.get_mut(acc_i..acc_i + stride) else {
                 continue;
@@ -114,6 +120,14 @@ pub(crate) fn for_each_pixel<N: Num, C>(
                     continue;
                 }
             }
+            let (i, j, i1, j1) = (i as i64, j as i64, i1 as i64, j1 as i64);
+            if mask.is_some_and(|m| !m.may_show(i, j, i1, j1)) {
+                continue;
+            }
+            *visits += 1;
+            let Some(c) = corners([i, j, i1, j1]) else {
+                continue;
+            };
             let b = Bilinear {
                 lo: (i, j),
                 hi: (i1, j1),
@@ -141,24 +155,35 @@ pub(crate) fn inside_fraction(uv: (f32, f32), step: [f32; 2], size: [f32; 2]) ->
     t.clamp(0.0, 1.0)
 }
 
+/// An axis of a tile row: the sheet coordinate `a + px d` of pixel `px`
+/// and the interval `[lo, hi]` it must lie in.
+type Axis = (f32, f32, (f32, f32));
+
 /// Columns `[x0, x1)` of the tile row whose sheet coordinates may lie in
-/// `[0, su] × [0, sv]`: a conservative interval, in single precision (a
+/// both axes' intervals: a conservative interval, in single precision (a
 /// row's bounds cost a few FPU operations, not soft-float divisions); the
 /// exact test is per pixel. Its slack: two pixels, and the f32 rounding of
 /// the pixel's coordinate `a + px d` and of the bounds themselves, each a
 /// few units of 2^-24 of the magnitudes involved (1e-6 is eight of them).
-fn row_span(au: f32, ux: f32, su: f32, av: f32, vx: f32, sv: f32, tile: Rect) -> (u32, u32) {
+fn row_span(u: Axis, v: Axis, tile: Rect) -> (u32, u32) {
     let (mut lo, mut hi) = (tile.x as f32, (tile.x + tile.w) as f32);
     let far = hi;
-    for (a, d, s) in [(au, ux, su), (av, vx, sv)] {
+    for (a, d, (s0, s1)) in [u, v] {
         let ad = libm::fabsf(d);
-        // Nearly constant along the row (or NaN): no bound from this axis.
         if !(ad >= 1e-2) {
+            // Nearly constant along the row: the row is out when its whole
+            // range `a ± far |d|` (and the rounding) misses the interval;
+            // NaN bounds nothing.
+            let reach = far * ad + (libm::fabsf(a) + libm::fabsf(s0) + libm::fabsf(s1)) * 1e-6;
+            if a + reach < s0 || a - reach > s1 {
+                return (tile.x, tile.x);
+            }
             continue;
         }
-        let (t0, t1) = (-a / d, (s - a) / d);
+        let (t0, t1) = ((s0 - a) / d, (s1 - a) / d);
         let (t0, t1) = if t0 < t1 { (t0, t1) } else { (t1, t0) };
-        let slack = 2.0 + (libm::fabsf(a) + s + far * ad) * 1e-6 / ad;
+        let size = libm::fabsf(s0) + libm::fabsf(s1);
+        let slack = 2.0 + (libm::fabsf(a) + size + far * ad) * 1e-6 / ad;
         lo = lo.max(libm::floorf(t0 - slack));
         hi = hi.min(libm::ceilf(t1 + slack) + 1.0);
     }
@@ -194,10 +219,17 @@ mod tests {
                 (a, d)
             };
             let ((au, ux), (av, vx)) = (axis(), axis());
-            let (x0, x1) = row_span(au, ux, side, av, vx, side, tile);
+            // The whole sheet, or a part of it (a region).
+            let (s0, s1) = if case % 5 < 2 {
+                (0.0, side)
+            } else {
+                let a = libm::floorf(next() * side);
+                (a, a + libm::floorf(next() * (side - a)))
+            };
+            let (x0, x1) = row_span((au, ux, (s0, s1)), (av, vx, (s0, s1)), tile);
             for px in tile.x..tile.x + tile.w {
                 let (u, v) = (au + px as f32 * ux, av + px as f32 * vx);
-                if u >= 0.0 && u <= side && v >= 0.0 && v <= side {
+                if u >= s0 && u <= s1 && v >= s0 && v <= s1 {
                     assert!(
                         x0 <= px && px < x1,
                         "case {case}: {px} outside [{x0}, {x1})"

@@ -6,9 +6,11 @@
 //! window and boundary. Leaves: densities in `[0, 1]` in the numeric type,
 //! by position or along lines.
 
+mod bricks;
 mod field;
 mod volume;
 
+pub use bricks::{Bricks, BRICK, REACH};
 pub use field::Field;
 pub use volume::{Boundary, Samples, Volume};
 

@@ -1,6 +1,7 @@
 //! A read-only view of the caller's volume samples.
 
-use crate::error::{check_len, sample_count, Buffer, Error, Parameter};
+use super::bricks::Bricks;
+use crate::error::{check_len, sample_count, Buffer, Error, Mismatch, Parameter};
 use crate::num::Num;
 
 /// The caller's samples, in memory order `x + nx*(y + ny*z)`.
@@ -45,6 +46,7 @@ pub struct Volume<'a> {
     spacing: [f64; 3],
     window: (f32, f32),
     boundary: Boundary,
+    bricks: Option<Bricks<'a>>,
 }
 
 impl<'a> Volume<'a> {
@@ -62,6 +64,7 @@ impl<'a> Volume<'a> {
             spacing: [1.0; 3],
             window: (0.0, 1.0),
             boundary: Boundary::Zero,
+            bricks: None,
         })
     }
 
@@ -81,6 +84,28 @@ impl<'a> Volume<'a> {
         }
         self.window = (lo, hi);
         Ok(self)
+    }
+
+    /// Attaches the volume's brick summary ([`Bricks::build`] of this
+    /// volume, with its window): frames then skip the bricks their transfer
+    /// function makes transparent, with the same bytes. A summary of other
+    /// dimensions is refused; one of other samples would skip wrongly.
+    pub fn with_bricks(mut self, bricks: Bricks<'a>) -> Result<Self, Error> {
+        if bricks.dims() != self.dims {
+            return Err(Error::Mismatch(Mismatch::BricksAndVolume));
+        }
+        self.bricks = Some(bricks);
+        Ok(self)
+    }
+
+    /// The attached brick summary.
+    pub fn bricks(&self) -> Option<Bricks<'a>> {
+        self.bricks
+    }
+
+    /// The samples.
+    pub(crate) fn samples(&self) -> Samples<'a> {
+        self.samples
     }
 
     /// Sets how kernels see the outside of the volume.

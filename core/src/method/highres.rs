@@ -19,6 +19,7 @@ use crate::frame::{Frame, Source};
 use crate::num::Num;
 use crate::plan::{checked_mul, Memory, Plan, Rect, Region, Tile, MAX_GRAD_REACH};
 use crate::reconstruct::footprint::{taps, z_table_len};
+use crate::reconstruct::occupancy::{self, Mask, Occupancy};
 use crate::reconstruct::pyramid::Coded;
 use crate::reconstruct::sheet::{reconstruct, Sheet, SheetMut};
 use crate::reconstruct::{octree, synthesis};
@@ -30,47 +31,76 @@ use crate::wavelet::PHI;
 /// and with shading also what the neighbouring planes read (their z
 /// gradients look here), grown by the gradient offset — past the sheet's
 /// edge too, so gradients there see what the kernel sees outside the box.
-fn density_region(needs: &mut Needs, p: usize) -> Region {
+fn density_region<N: Num>(needs: &mut Needs<N>, p: usize, cells: &mut [N]) -> Region {
     let plan = needs.plan;
     if plan.grad_reach == 0 {
-        return needs.get(p);
+        return needs.get(p, cells);
     }
     // Plane p is read by the planes whose z difference reaches it.
     let reach = plan.grad_reach;
     let last = (p + reach).min(plan.planes - 1);
-    let r = (p.saturating_sub(reach)..=last).fold(Region::EMPTY, |r, q| r.union(needs.get(q)));
+    let r =
+        (p.saturating_sub(reach)..=last).fold(Region::EMPTY, |r, q| r.union(needs.get(q, cells)));
     r.grow(plan.grad_offset as i64)
 }
 
-/// What the tile's pixels read at each plane ([`Plan::needed`]) for a
-/// sliding window of planes: every plane's region is asked for by up to
-/// `2 reach + 2` others, and computed once (double precision is software
-/// arithmetic on a single-precision FPU).
-struct Needs<'p> {
+/// What the tile's pixels read at each plane ([`Plan::needed`]), less the
+/// bricks that cannot show, for a sliding window of planes: every plane's
+/// region is asked for by up to `2 reach + 2` others, and computed once
+/// (double precision is software arithmetic on a single-precision FPU).
+struct Needs<'p, N> {
     plan: &'p Plan,
     tile: Rect,
+    occupancy: Option<(Occupancy<'p>, &'p [N])>,
     regions: [Region; RING],
     planes: [usize; RING],
 }
 
-impl<'p> Needs<'p> {
-    fn new(plan: &'p Plan, tile: Rect) -> Self {
+impl<'p, N: Num> Needs<'p, N> {
+    fn new(f: &Frame<'p, N>, tile: Rect) -> Self {
         Needs {
-            plan,
+            plan: f.plan,
             tile,
+            occupancy: f.occupancy.map(|o| (o, f.ztable)),
             regions: [Region::EMPTY; RING],
             planes: [usize::MAX; RING],
         }
     }
 
-    fn get(&mut self, q: usize) -> Region {
+    /// Plane `q`'s region (`cells` is scratch for its mask).
+    fn get(&mut self, q: usize, cells: &mut [N]) -> Region {
         let slot = q % RING;
         if self.planes[slot] != q {
             let plan = self.plan;
-            self.regions[slot] = plan.needed(self.tile, plan.plane_z(q));
+            let need = plan.needed(self.tile, plan.plane_z(q));
+            self.regions[slot] = match self.mask(q, need, cells) {
+                // A pixel reads its cell's corners: one sample more below.
+                Some((_, shows)) => need.intersect(Region {
+                    m0: shows.m0 - 1,
+                    n0: shows.n0 - 1,
+                    ..shows
+                }),
+                None => need,
+            };
             self.planes[slot] = q;
         }
         self.regions[slot]
+    }
+
+    /// Plane `q`'s mask over `need` and the samples its visible bricks
+    /// cover (`None` without a brick summary).
+    fn mask<'m>(
+        &self,
+        q: usize,
+        need: Region,
+        cells: &'m mut [N],
+    ) -> Option<(Mask<'m, N>, Region)> {
+        let (occ, zt) = self.occupancy.as_ref()?;
+        let plan = self.plan;
+        // The plane's own weights, recomputed: its reconstruction counts
+        // their saturations once; this bound would count them again.
+        let taps = taps::<N>(plan, zt, plan.plane_index(q), &mut 0);
+        Some(occ.plane(plan, &taps, need, cells))
     }
 }
 
@@ -83,6 +113,7 @@ pub(super) fn memory(plan: &Plan, w: u32, h: u32, m: &mut Memory) -> Result<(), 
     m.footprint = 2 * plan.half_width + 1 + z_table_len(plan);
     m.accum = checked_mul(px, plan.accum_stride())?;
     let (dens, need) = plan.sheet_bounds(w, h);
+    m.mask = occupancy::cells_len(plan, need);
     let ring = plan.ring();
     m.sheets = checked_mul(ring, checked_mul(dens[0], dens[1])?)?;
     let need_len = checked_mul(need[0], need[1])?;
@@ -116,8 +147,9 @@ pub(crate) fn render<N: Num>(
     let plan = f.plan;
     let (sheets, rest) = rest.split_at_mut(mem.sheets);
     let (classified, rest) = rest.split_at_mut(mem.classified);
-    let (gradients, scratch) = rest.split_at_mut(mem.gradients);
-    let scratch = &mut scratch[..mem.scratch];
+    let (gradients, rest) = rest.split_at_mut(mem.gradients);
+    let (scratch, rest) = rest.split_at_mut(mem.scratch);
+    let cells = &mut rest[..mem.mask];
     let (ring, reach) = (plan.ring(), plan.grad_reach);
     let mut slots = Slots {
         sheets,
@@ -125,21 +157,23 @@ pub(crate) fn render<N: Num>(
         ring,
         slot_len: mem.sheets / ring,
     };
-    let mut needs = Needs::new(plan, t.rect);
+    let mut needs = Needs::new(f, t.rect);
     let in_plane = (ring > 1).then(|| Gradient::in_plane_scale(plan, &mut t.sat));
     for p in 0..plan.planes {
         progress(1);
         // Keep planes p - reach ..= p + reach: build what is new.
         let first = if p == 0 { 0 } else { p + reach };
         for q in first..=(p + reach).min(plan.planes - 1) {
-            let region = density_region(&mut needs, q);
+            let region = density_region(&mut needs, q, cells);
             slots.build(f, t, q, region, scratch);
         }
         let z = plan.plane_z(p);
-        let need = needs.get(p);
+        let need = needs.get(p, cells);
         if need.is_empty() {
             continue;
         }
+        let mask = needs.mask(p, plan.needed(t.rect, z), cells);
+        let mask = mask.as_ref().map(|m| &m.0);
         let cur = slots.get(p);
         if plan.scene.classify == Classify::Pixel
             && f.segments.is_none()
@@ -163,7 +197,7 @@ pub(crate) fn render<N: Num>(
                     data: classified,
                     region: need,
                 };
-                composite_classified(f, t, at, &cls, accum);
+                composite_classified(f, t, at, &cls, mask, accum);
             }
             Classify::Pixel => {
                 let g = grad.as_ref().map(|g| {
@@ -173,7 +207,7 @@ pub(crate) fn render<N: Num>(
                         region: need,
                     }
                 });
-                composite_densities(f, t, at, &cur, g.as_ref(), accum);
+                composite_densities(f, t, at, &cur, g.as_ref(), mask, accum);
             }
         }
     }

@@ -8,6 +8,7 @@ use crate::composite::walker::{for_each_pixel, inside_fraction, Bilinear};
 use crate::frame::Frame;
 use crate::num::Num;
 use crate::plan::{Plan, Region, Tile};
+use crate::reconstruct::occupancy::Mask;
 use crate::reconstruct::sheet::Sheet;
 use crate::shade::gradient::Gradient;
 
@@ -63,28 +64,43 @@ pub(super) fn composite_classified<N: Num>(
     t: &mut Tile,
     at: Plane<N>,
     cls: &Sheet<N>,
+    mask: Option<&Mask<N>>,
     accum: &mut [N],
 ) {
-    fn go<N: Num, const CH: usize>(t: &mut Tile, z: f64, cls: &Sheet<N>, accum: &mut [N]) {
+    fn go<N: Num, const CH: usize>(
+        t: &mut Tile,
+        z: f64,
+        cls: &Sheet<N>,
+        mask: Option<&Mask<N>>,
+        accum: &mut [N],
+    ) {
         let d = cls.data;
         let alpha = |k: usize| d.get(k * CH + CH - 1).copied().unwrap_or(N::ZERO);
         let all = |_| Some(());
-        for_each_pixel(t, z, cls.region, (accum, CH), all, |acc, b, (), sat| {
-            let idx = b.idx(&cls.region);
-            if idx.iter().all(|&k| alpha(k) == N::ZERO) {
-                return; // transparent: nothing to add
-            }
-            let mut sample = [N::ZERO; CH];
-            for (c, s) in sample.iter_mut().enumerate() {
-                *s = b.lerp::<CH>(d, &idx, c, sat);
-            }
-            over(acc, &sample, sat);
-        });
+        for_each_pixel(
+            t,
+            z,
+            cls.region,
+            mask,
+            (accum, CH),
+            all,
+            |acc, b, (), sat| {
+                let idx = b.idx(&cls.region);
+                if idx.iter().all(|&k| alpha(k) == N::ZERO) {
+                    return; // transparent: nothing to add
+                }
+                let mut sample = [N::ZERO; CH];
+                for (c, s) in sample.iter_mut().enumerate() {
+                    *s = b.lerp::<CH>(d, &idx, c, sat);
+                }
+                over(acc, &sample, sat);
+            },
+        );
     }
     if f.plan.colour() {
-        go::<N, 4>(t, at.z, cls, accum)
+        go::<N, 4>(t, at.z, cls, mask, accum)
     } else {
-        go::<N, 1>(t, at.z, cls, accum)
+        go::<N, 1>(t, at.z, cls, mask, accum)
     }
 }
 
@@ -107,6 +123,7 @@ pub(super) fn composite_densities<N: Num>(
     at: Plane<N>,
     cur: &Sheet<N>,
     grad: Option<&Sheet<N>>,
+    mask: Option<&Mask<N>>,
     accum: &mut [N],
 ) {
     #[inline(never)]
@@ -116,6 +133,7 @@ pub(super) fn composite_densities<N: Num>(
         at: Plane<N>,
         cur: &Sheet<N>,
         grad: Option<&Sheet<N>>,
+        mask: Option<&Mask<N>>,
         accum: &mut [N],
     ) {
         let d = cur.data;
@@ -153,35 +171,44 @@ pub(super) fn composite_densities<N: Num>(
             let len = plan.slab_len();
             let (first, last) = (at.p == 0, at.p + 1 == plan.planes);
             let all = |_| Some(());
-            for_each_pixel(t, at.z, region, (accum, stride), all, |acc, b, (), sat| {
-                let dens = b.lerp::<1>(d, &b.idx(&cr), 0, sat);
-                let (front, seen) = (acc[CH], acc[CH + 1]);
-                // Every visited pixel records its density for the next segment.
-                acc[CH] = dens;
-                acc[CH + 1] = here;
-                let g = gradient(b, sat);
-                if seen == before {
-                    if !((front <= lo && dens <= lo) || (front >= hi && dens >= hi)) {
-                        let mut v: [N; CH] = seg.lookup(front, dens, sat);
-                        if CH == 4 {
-                            let a = v[CH - 1];
-                            f.classify.shade_premultiplied(&mut v[..3], a, g, sat);
+            // (No mask: segments see every pixel.)
+            for_each_pixel(
+                t,
+                at.z,
+                region,
+                None,
+                (accum, stride),
+                all,
+                |acc, b, (), sat| {
+                    let dens = b.lerp::<1>(d, &b.idx(&cr), 0, sat);
+                    let (front, seen) = (acc[CH], acc[CH + 1]);
+                    // Every visited pixel records its density for the next segment.
+                    acc[CH] = dens;
+                    acc[CH + 1] = here;
+                    let g = gradient(b, sat);
+                    if seen == before {
+                        if !((front <= lo && dens <= lo) || (front >= hi && dens >= hi)) {
+                            let mut v: [N; CH] = seg.lookup(front, dens, sat);
+                            if CH == 4 {
+                                let a = v[CH - 1];
+                                f.classify.shade_premultiplied(&mut v[..3], a, g, sat);
+                            }
+                            over(&mut acc[..CH], &v, sat);
                         }
-                        over(&mut acc[..CH], &v, sat);
-                    }
-                } else if !first {
-                    // Entered through a side face since the previous plane.
-                    let inside = inside_fraction(b.uv, [-step[0], -step[1]], size);
-                    partial::<N, CH>(f, &mut acc[..CH], dens, g, inside as f64 * len, sat);
-                }
-                if !last {
-                    // Leaves through a side face before the next plane?
-                    let inside = inside_fraction(b.uv, step, size);
-                    if inside < 1.0 {
+                    } else if !first {
+                        // Entered through a side face since the previous plane.
+                        let inside = inside_fraction(b.uv, [-step[0], -step[1]], size);
                         partial::<N, CH>(f, &mut acc[..CH], dens, g, inside as f64 * len, sat);
                     }
-                }
-            });
+                    if !last {
+                        // Leaves through a side face before the next plane?
+                        let inside = inside_fraction(b.uv, step, size);
+                        if inside < 1.0 {
+                            partial::<N, CH>(f, &mut acc[..CH], dens, g, inside as f64 * len, sat);
+                        }
+                    }
+                },
+            );
             return;
         }
         // Bilinear values lie between the corners: when all four are on one
@@ -200,6 +227,7 @@ pub(super) fn composite_densities<N: Num>(
             t,
             at.z,
             region,
+            mask,
             (accum, stride),
             corners,
             |acc, b, c, sat| {
@@ -215,9 +243,9 @@ pub(super) fn composite_densities<N: Num>(
         );
     }
     if f.plan.colour() {
-        go::<N, 4>(f, t, at, cur, grad, accum)
+        go::<N, 4>(f, t, at, cur, grad, mask, accum)
     } else {
-        go::<N, 1>(f, t, at, cur, grad, accum)
+        go::<N, 1>(f, t, at, cur, grad, mask, accum)
     }
 }
 

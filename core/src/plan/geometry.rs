@@ -93,6 +93,20 @@ impl Region {
             n1: self.n1.max(o.n1),
         }
     }
+    /// The samples in both regions.
+    pub fn intersect(self, o: Region) -> Region {
+        let r = Region {
+            m0: self.m0.max(o.m0),
+            m1: self.m1.min(o.m1),
+            n0: self.n0.max(o.n0),
+            n1: self.n1.min(o.n1),
+        };
+        if r.is_empty() {
+            Region::EMPTY
+        } else {
+            r
+        }
+    }
     /// Grows by `d` samples on every side (past the sheet's edge, too).
     pub fn grow(self, d: i64) -> Region {
         if self.is_empty() {

@@ -7,12 +7,15 @@
 //!
 //! - `footprint`: the 1D kernel tables at sheet resolution, the per-plane
 //!   slice weights, and standard splatting's 2D view footprint;
+//! - `occupancy`: which sheet bricks a plane may show, from the volume's
+//!   brick summary and the frame's transfer function (what is skipped);
 //! - `sheet`: per-voxel and separable splatting of samples;
 //! - `pyramid`: wavelet levels' footprint tables and slab weights;
 //! - `synthesis`, `octree`: the separable and the direct (thesis) paths of
 //!   wavelet splatting.
 
 pub(crate) mod footprint;
+pub(crate) mod occupancy;
 pub(crate) mod octree;
 pub(crate) mod pyramid;
 pub(crate) mod sheet;

@@ -230,6 +230,15 @@ pub(crate) struct RenderArgs {
     /// Stop a ray once its transmittance is below this (0: never).
     #[arg(help_heading = "Method and quality", long, default_value_t = 0.0)]
     pub(crate) early_termination: f32,
+    /// Skip the bricks of 8³ voxels the transfer function makes transparent
+    /// (a summary built once per volume; the same image either way).
+    #[arg(
+        help_heading = "Method and quality",
+        long,
+        value_enum,
+        default_value = "on"
+    )]
+    pub(crate) skip_empty: OnOff,
     /// What kernels see outside the volume.
     #[arg(
         help_heading = "Method and quality",

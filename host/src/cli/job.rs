@@ -3,9 +3,9 @@
 
 use hisplat_core::sparse::Sparse;
 use hisplat_core::wavelet::Wavelet;
-use hisplat_core::{Boundary, Input, Levels, Method, Plan, Scene, Volume};
+use hisplat_core::{Boundary, Bricks, Input, Levels, Method, Plan, Scene, Volume};
 
-use super::args::{parse_list, parse_window, scene_of, BoundaryArg, MethodArg, RenderArgs};
+use super::args::{parse_list, parse_window, scene_of, BoundaryArg, MethodArg, OnOff, RenderArgs};
 use crate::error::{Error, Result};
 use crate::frame::render_as_with;
 use crate::progress::Progress;
@@ -28,6 +28,8 @@ pub(crate) struct Job {
     pub(crate) tile_rows: u32,
     /// The phantom's closed form, if it has one (ripples).
     pub(crate) analytic: Option<phantom::RipplesField>,
+    /// `--skip-empty`: the volume's brick summary, built on first use.
+    pub(crate) bricks: Option<std::sync::OnceLock<Vec<[f32; 2]>>>,
 }
 
 impl Job {
@@ -64,6 +66,7 @@ impl Job {
             },
             threads,
             tile_rows: a.tile_rows,
+            bricks: (a.skip_empty == OnOff::On).then(Default::default),
             analytic: a
                 .input
                 .is_none()
@@ -133,7 +136,17 @@ impl Job {
         let l = self.loaded.as_ref().ok_or_else(|| {
             Error::usage("a compressed .hwv volume renders only with --method wavelet")
         })?;
-        Ok(l.volume(self.window)?.with_boundary(self.boundary))
+        let vol = l.volume(self.window)?.with_boundary(self.boundary);
+        let Some(cache) = &self.bricks else {
+            return Ok(vol);
+        };
+        let summary = cache.get_or_init(|| {
+            let mut buf = vec![[0f32; 2]; Bricks::len(vol.dims())];
+            // A buffer of the length asked for is never refused.
+            let _ = Bricks::build(&vol, &mut buf);
+            buf
+        });
+        Ok(vol.with_bricks(Bricks::view(summary, vol.dims())?)?)
     }
 
     /// Renders `scene` `repeat` times; the last frame, the sorted times and

@@ -1,0 +1,237 @@
+//! A volume's density range in bricks: what lets a frame skip the space
+//! its transfer function makes transparent.
+//!
+//! Built once per volume (a pass over the samples, a few KB for a head),
+//! classified per frame in a few microseconds: a brick whose densities all
+//! map to zero opacity is neither reconstructed nor visited. The skip is
+//! exact — compositing zero changes nothing — so a frame renders the same
+//! bytes with or without bricks.
+
+use super::volume::{Samples, Volume};
+use crate::error::{check_len, Buffer, Error};
+
+/// Voxels along each side of a brick.
+pub const BRICK: usize = 8;
+
+/// Voxels beyond each face that a brick's range also covers: a sheet
+/// sample reads voxels up to the kernel's radius away, and a sheet brick at
+/// `k` samples per voxel reaches `1 - 1/k` voxel further, so ranges that
+/// include three voxels around serve every kernel of radius up to two.
+pub const REACH: usize = 3;
+
+/// The density range `[min, max]` of every brick of `BRICK³` voxels, each
+/// widened by [`REACH`] voxels on every side (zero where that leaves the
+/// volume: the medium ends at the box), in the caller's buffer.
+#[derive(Clone, Copy, Debug)]
+pub struct Bricks<'a> {
+    /// `[min, max]` per brick, x fastest.
+    range: &'a [[f32; 2]],
+    /// Bricks along x, y, z.
+    count: [usize; 3],
+    /// The volume's dimensions (bricks are only used with their volume).
+    dims: [usize; 3],
+}
+
+/// Bricks along each axis of a volume of `dims`.
+fn count(dims: [usize; 3]) -> [usize; 3] {
+    dims.map(|n| n.div_ceil(BRICK))
+}
+
+/// The voxels of brick `b` with its reach, clipped to `0..n`, and whether
+/// the reach left the volume.
+fn span(b: usize, n: usize) -> (usize, usize, bool) {
+    let lo = (b * BRICK).saturating_sub(REACH);
+    let hi = b * BRICK + BRICK - 1 + REACH;
+    let outside = b * BRICK < REACH || hi >= n;
+    (lo, hi.min(n - 1), outside)
+}
+
+impl<'a> Bricks<'a> {
+    /// Elements of the buffer [`Bricks::build`] needs for a volume of
+    /// `dims` (one `[min, max]` pair per brick).
+    pub fn len(dims: [usize; 3]) -> usize {
+        let [x, y, z] = count(dims);
+        x.saturating_mul(y).saturating_mul(z)
+    }
+
+    /// Summarises `vol` into `out` (at least [`Bricks::len`] pairs).
+    ///
+    /// ```
+    /// use hisplat_core::*;
+    /// let mut samples = [0u8; 16 * 8 * 8];
+    /// samples[9] = 200; // one bright voxel in the second brick along x
+    /// let vol = Volume::new(Samples::U8(&samples), [16, 8, 8])?;
+    /// let mut buf = vec![[0f32; 2]; Bricks::len(vol.dims())];
+    /// let bricks = Bricks::build(&vol, &mut buf)?;
+    /// assert_eq!(bricks.range([1, 0, 0]), Some([0.0, 200.0 / 255.0]));
+    /// // The first brick's reach covers voxels 0..=10: it sees the voxel too.
+    /// assert_eq!(bricks.range([0, 0, 0]), Some([0.0, 200.0 / 255.0]));
+    /// # Ok::<(), Error>(())
+    /// ```
+    pub fn build(vol: &Volume, out: &'a mut [[f32; 2]]) -> Result<Bricks<'a>, Error> {
+        let dims = vol.dims();
+        let c = count(dims);
+        let n = Self::len(dims);
+        check_len(Buffer::Bricks, n, out.len())?;
+        let out = &mut out[..n];
+        out.fill([f32::INFINITY, f32::NEG_INFINITY]);
+        // Ranges along x for one row, then folded into every brick whose
+        // widened y and z ranges hold the row.
+        for z in 0..dims[2] {
+            for y in 0..dims[1] {
+                let first = dims[0] * (y + dims[1] * z);
+                let bz = bricks_holding(z, c[2]);
+                let by = bricks_holding(y, c[1]);
+                for bx in 0..c[0] {
+                    let (lo, hi, _) = span(bx, dims[0]);
+                    let r = row_range(vol.samples(), vol, first + lo, first + hi);
+                    for z_b in bz.clone() {
+                        for y_b in by.clone() {
+                            let cell = &mut out[bx + c[0] * (y_b + c[1] * z_b)];
+                            cell[0] = cell[0].min(r[0]);
+                            cell[1] = cell[1].max(r[1]);
+                        }
+                    }
+                }
+            }
+        }
+        // Where a brick's reach leaves the volume its kernels see zeros.
+        for (i, cell) in out.iter_mut().enumerate() {
+            let b = [i % c[0], (i / c[0]) % c[1], i / (c[0] * c[1])];
+            if (0..3).any(|a| span(b[a], dims[a]).2) {
+                cell[0] = cell[0].min(0.0);
+            }
+        }
+        Ok(Bricks {
+            range: out,
+            count: c,
+            dims,
+        })
+    }
+
+    /// A summary [`Bricks::build`] wrote earlier into `summary`, for a
+    /// volume of `dims` (kept by the caller across frames: the summary is
+    /// built once per volume and window).
+    pub fn view(summary: &'a [[f32; 2]], dims: [usize; 3]) -> Result<Bricks<'a>, Error> {
+        let n = Self::len(dims);
+        check_len(Buffer::Bricks, n, summary.len())?;
+        Ok(Bricks {
+            range: &summary[..n],
+            count: count(dims),
+            dims,
+        })
+    }
+
+    /// Bricks along x, y and z.
+    pub fn count(&self) -> [usize; 3] {
+        self.count
+    }
+
+    /// The dimensions of the volume summarised.
+    pub fn dims(&self) -> [usize; 3] {
+        self.dims
+    }
+
+    /// Brick `b`'s `[min, max]` density (with its reach), or `None` past the
+    /// last brick.
+    pub fn range(&self, b: [usize; 3]) -> Option<[f32; 2]> {
+        let c = self.count;
+        if (0..3).any(|a| b[a] >= c[a]) {
+            return None;
+        }
+        self.range.get(b[0] + c[0] * (b[1] + c[1] * b[2])).copied()
+    }
+}
+
+/// The bricks whose widened range along an axis holds voxel `v`.
+fn bricks_holding(v: usize, count: usize) -> core::ops::Range<usize> {
+    let lo = v.saturating_sub(BRICK - 1 + REACH).div_ceil(BRICK);
+    let hi = ((v + REACH) / BRICK).min(count - 1);
+    lo..hi + 1
+}
+
+/// `[min, max]` density of memory indices `lo..=hi` (one row).
+fn row_range(samples: Samples, vol: &Volume, lo: usize, hi: usize) -> [f32; 2] {
+    // The densities are monotone in the stored value: the extremes of the
+    // raw values are the extremes of the densities.
+    match samples {
+        Samples::U8(s) => {
+            let row = s.get(lo..=hi).unwrap_or(&[]);
+            let (a, b) = row
+                .iter()
+                .fold((u8::MAX, 0), |(a, b), &v| (a.min(v), b.max(v)));
+            [a as f32 / 255.0, b as f32 / 255.0]
+        }
+        Samples::U16(s) => {
+            let row = s.get(lo..=hi).unwrap_or(&[]);
+            let (a, b) = row
+                .iter()
+                .fold((u16::MAX, 0), |(a, b), &v| (a.min(v), b.max(v)));
+            [a as f32 / 65535.0, b as f32 / 65535.0]
+        }
+        Samples::F32(_) => (lo..=hi).fold([f32::INFINITY, f32::NEG_INFINITY], |r, i| {
+            let d = vol.density_f64(i) as f32;
+            [r[0].min(d), r[1].max(d)]
+        }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every brick's range is the extremes of the voxels in its widened
+    /// box, zero included where the box leaves the volume.
+    #[test]
+    fn ranges_match_the_definition() {
+        let dims = [19, 9, 17];
+        let mut bits = crate::testing::xorshift(0x1234_5678);
+        let s: [u8; 19 * 9 * 17] = core::array::from_fn(|_| {
+            let v = bits.next().unwrap_or(0);
+            if v.is_multiple_of(5) {
+                (v >> 8) as u8
+            } else {
+                0
+            }
+        });
+        let vol = Volume::new(Samples::U8(&s), dims).unwrap();
+        let mut buf = [[0f32; 2]; 3 * 2 * 3];
+        let bricks = Bricks::build(&vol, &mut buf).unwrap();
+        assert_eq!(bricks.count(), [3, 2, 3]);
+        for bz in 0..3 {
+            for by in 0..2 {
+                for bx in 0..3 {
+                    let b = [bx, by, bz];
+                    let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+                    for z in -3i64..11 {
+                        for y in -3i64..11 {
+                            for x in -3i64..11 {
+                                let p = [x + 8 * bx as i64, y + 8 * by as i64, z + 8 * bz as i64];
+                                let d = vol.density::<f32>(p, &mut 0);
+                                lo = lo.min(d);
+                                hi = hi.max(d);
+                            }
+                        }
+                    }
+                    assert_eq!(bricks.range(b), Some([lo, hi]), "brick {b:?}");
+                }
+            }
+        }
+        assert_eq!(bricks.range([3, 0, 0]), None);
+    }
+
+    #[test]
+    fn a_short_buffer_is_an_error() {
+        let s = [0u8; 9];
+        let vol = Volume::new(Samples::U8(&s), [9, 1, 1]).unwrap();
+        let mut buf = [[0f32; 2]; 1];
+        assert!(matches!(
+            Bricks::build(&vol, &mut buf),
+            Err(Error::BufferTooSmall {
+                buffer: Buffer::Bricks,
+                needed: 2,
+                got: 1
+            })
+        ));
+    }
+}

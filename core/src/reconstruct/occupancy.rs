@@ -1,0 +1,222 @@
+//! Where a plane's sheet can show: the volume's [`Bricks`] classified by
+//! the frame's transfer function, per plane, as a mask over sheet bricks.
+//!
+//! A sheet sample is a weighted sum of the voxels within the kernel's
+//! reach, so it lies within the voxels' range scaled by the weights' sums
+//! (the gains, read off the frame's own tables) and widened by the
+//! rounding of every product. When that whole interval maps to zero
+//! opacity (at or below the table's `lo`, at or above its `hi`), no pixel
+//! whose four corners lie in such bricks can show: it is neither
+//! reconstructed nor visited, and the frame's bytes do not change.
+
+use crate::input::{Bricks, BRICK};
+use crate::num::Num;
+use crate::plan::{Plan, Region};
+use crate::reconstruct::footprint::Taps;
+
+/// Per-frame classification of the bricks: the visible density range and
+/// the in-plane gains.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Occupancy<'a> {
+    bricks: Bricks<'a>,
+    /// Densities at or below `lo` or at or above `hi` are transparent.
+    visible: (f32, f32),
+    /// Largest sum of |weight| of one sheet sample's in-plane footprint.
+    gain: f32,
+    /// Smallest sum of weights of an in-plane footprint (`None` when a
+    /// weight is negative: no lower bound).
+    floor: Option<f32>,
+    /// Products a sheet sample sums in-plane.
+    terms: f32,
+}
+
+/// Sheet samples per sheet brick along each axis (`BRICK` voxels).
+fn side(plan: &Plan) -> i64 {
+    (BRICK as i64) * plan.k as i64
+}
+
+impl<'a> Occupancy<'a> {
+    /// `None` when the bricks cannot bound the scene's sheets: a kernel
+    /// reaching past the bricks' reach, or a periodic boundary.
+    pub fn new<N: Num>(
+        plan: &Plan,
+        bricks: Bricks<'a>,
+        visible: (N, N),
+        footprint: &[N],
+    ) -> Option<Self> {
+        if plan.scene.kernel.radius() > 2.0 || bricks.dims() != plan.dims {
+            return None;
+        }
+        let k = plan.k as usize;
+        // Sample m reads table entries t ≡ m + T (mod k): one sum per phase.
+        let (mut gain, mut floor, mut negative) = (0f32, f32::INFINITY, false);
+        for phase in 0..k {
+            let (mut abs, mut sum) = (0f32, 0f32);
+            for v in footprint.iter().skip(phase).step_by(k) {
+                let v = v.to_f32();
+                abs += libm::fabsf(v);
+                sum += v;
+                negative |= v < 0.0;
+            }
+            gain = gain.max(abs);
+            floor = floor.min(sum);
+        }
+        let taps = footprint.len() / k + 1;
+        Some(Occupancy {
+            bricks,
+            visible: (visible.0.to_f32(), visible.1.to_f32()),
+            gain: gain * gain,
+            floor: (!negative).then_some(floor * floor),
+            terms: (taps * taps) as f32,
+        })
+    }
+
+    /// Marks in `cells` which sheet bricks over `region` of the plane with
+    /// slice weights `taps` may show, and returns the mask and the sheet
+    /// samples the visible bricks cover (empty when none may show).
+    pub fn plane<'m, N: Num>(
+        &self,
+        plan: &Plan,
+        taps: &Taps<N>,
+        region: Region,
+        cells: &'m mut [N],
+    ) -> (Mask<'m, N>, Region) {
+        let s = side(plan);
+        let (c0, c1) = (
+            (region.m0 / s, region.n0 / s),
+            (region.m1 / s, region.n1 / s),
+        );
+        let w = (c1.0 - c0.0 + 1).max(0) as usize;
+        let h = (c1.1 - c0.1 + 1).max(0) as usize;
+        let mut bbox = Region::EMPTY;
+        let Some(cells) = cells.get_mut(..w * h).filter(|_| !region.is_empty()) else {
+            return (Mask::everything(s), region);
+        };
+        // The slices the plane reads, as brick layers.
+        let weights = &taps.weights[..taps.len.min(taps.weights.len())];
+        let used = |i: usize| weights[i] != N::ZERO;
+        let top = plan.dims[plan.axes.a] as i64 - 1;
+        let first = (0..weights.len()).find(|&i| used(i));
+        let last = (0..weights.len()).rev().find(|&i| used(i));
+        let (layers_lo, layers_hi) = match (first, last) {
+            (Some(a), Some(b)) => (
+                (taps.first + a as i64).max(0),
+                (taps.first + b as i64).min(top),
+            ),
+            _ => (1, 0),
+        };
+        let (gz, gz_min) = weights.iter().fold((0f32, Some(0f32)), |(a, m), w| {
+            let w = w.to_f32();
+            (a + libm::fabsf(w), m.filter(|_| w >= 0.0).map(|m| m + w))
+        });
+        // Rounding: half a unit of Q15.16 per product, doubled, and the
+        // relative error of f32 sums; generous on purpose (the bound only
+        // decides what is skipped).
+        let eps = (weights.len() as f32 * self.terms + 8.0) * (1.0 / 32768.0);
+        let up = gz * self.gain * (1.0 + 1.0 / 4096.0);
+        let down = gz_min
+            .zip(self.floor)
+            .map(|(z, f)| z * f * (1.0 - 1.0 / 4096.0));
+        let (lo, hi) = self.visible;
+        let shows = |r: [f32; 2]| {
+            if !(lo < hi) {
+                return false; // the whole table is transparent
+            }
+            let top = r[1] * up + eps;
+            let bottom = down.map_or(f32::NEG_INFINITY, |d| r[0].max(0.0) * d - eps);
+            // NaN-safe: anything not provably transparent shows.
+            !(top <= lo || bottom >= hi)
+        };
+        let ax = plan.axes;
+        for (row, cy) in cells.chunks_exact_mut(w).zip(c0.1..) {
+            for (cell, cx) in row.iter_mut().zip(c0.0..) {
+                let mut any = false;
+                if layers_lo <= layers_hi {
+                    for bz in layers_lo as usize / BRICK..=layers_hi as usize / BRICK {
+                        let mut b = [0usize; 3];
+                        (b[ax.a], b[ax.b], b[ax.c]) = (bz, cx as usize, cy as usize);
+                        // A brick past the last one is outside: it shows
+                        // (the conservative answer).
+                        if self.bricks.range(b).is_none_or(shows) {
+                            any = true;
+                            break;
+                        }
+                    }
+                }
+                *cell = if any { N::ONE } else { N::ZERO };
+                if any {
+                    let r = Region {
+                        m0: cx * s,
+                        m1: cx * s + s - 1,
+                        n0: cy * s,
+                        n1: cy * s + s - 1,
+                    };
+                    bbox = bbox.union(r);
+                }
+            }
+        }
+        let mask = Mask {
+            cells,
+            origin: c0,
+            width: w,
+            recip: recip(s),
+        };
+        (mask, bbox)
+    }
+}
+
+/// `floor(2^32 / s) + 1`: `(i * recip) >> 32 = i / s` exactly for every
+/// `0 <= i < 2^22` and `s <= 2^10` (the error `i (recip s - 2^32) / s 2^32`
+/// stays below `1/s`).
+fn recip(s: i64) -> u64 {
+    (1u64 << 32) / s.max(1) as u64 + 1
+}
+
+/// Which sheet bricks of a plane may show (`ONE`) or cannot (`ZERO`).
+pub(crate) struct Mask<'m, N> {
+    cells: &'m [N],
+    /// The first cell's brick coordinates.
+    origin: (i64, i64),
+    width: usize,
+    recip: u64,
+}
+
+impl<N: Num> Mask<'_, N> {
+    /// A mask that shows everything (no bricks, or no buffer).
+    fn everything(s: i64) -> Self {
+        Mask {
+            cells: &[],
+            origin: (0, 0),
+            width: 0,
+            recip: recip(s),
+        }
+    }
+
+    /// Whether a pixel whose cell has corners `(i, j)` and `(i1, j1)` may
+    /// show: one of the bricks holding a corner may.
+    #[inline(always)]
+    pub fn may_show(&self, i: i64, j: i64, i1: i64, j1: i64) -> bool {
+        if self.cells.is_empty() {
+            return true;
+        }
+        let cell = |v: i64| ((v.max(0) as u64 * self.recip) >> 32) as i64;
+        let (x0, x1, y0, y1) = (cell(i), cell(i1), cell(j), cell(j1));
+        let at = |x: i64, y: i64| {
+            let (dx, dy) = (x - self.origin.0, y - self.origin.1);
+            if dx < 0 || dy < 0 || dx as usize >= self.width {
+                return true;
+            }
+            self.cells
+                .get(dx as usize + dy as usize * self.width)
+                .is_none_or(|&c| c != N::ZERO)
+        };
+        at(x0, y0) || at(x1, y0) || at(x0, y1) || at(x1, y1)
+    }
+}
+
+/// Mask cells for a region of `need` samples (the plan's bound of what a
+/// tile reads at one plane).
+pub(crate) fn cells_len(plan: &Plan, need: [usize; 2]) -> usize {
+    let s = side(plan) as usize;
+    (need[0] / s + 2).saturating_mul(need[1] / s + 2)
+}
