@@ -79,6 +79,7 @@ pub(crate) fn run_render(a: &RenderArgs, scene_file: Option<String>) -> Result<(
             "splats": r.stats.splats,
             "sheet_samples": r.stats.sheet_samples,
             "ray_samples": r.stats.ray_samples,
+            "pixel_visits": r.stats.pixel_visits,
             "saturations": r.stats.saturations,
             "error": error,
         });
