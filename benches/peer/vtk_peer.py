@@ -27,65 +27,12 @@ Conventions bridged (see README.md, "Against VTK"):
   specular on its own light kit) differs from hisplat's headlight, so the
   comparison is made without shading.
 """
-import argparse, csv, json, math, os, subprocess, sys, tempfile, time
+import argparse, csv, math, os, sys, tempfile, time
 
 import numpy as np
 import vtk
-from vtk.util import numpy_support
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-OUT = os.path.join(ROOT, "benches", "peer", "results")
-BIN = os.path.join(ROOT, "target", "release", "hisplat")
-
-# d, r, g, b, alpha (per world unit)
-SCENES = {
-    "ripples": dict(
-        volume="ripples.nii", window=(0.0, 1.0), azimuth=30.0, elevation=30.0, zoom=1.3,
-        tf=[(0, 0, 0, 0, 0), (0.3, 0.2, 0.3, 0.8, 0), (0.5, 1, 0.7, 0.3, 0.25),
-            (0.7, 0.9, 0.9, 0.9, 0), (1, 0, 0, 0, 0)],
-    ),
-    "mni": dict(
-        volume=os.path.join(ROOT, "data", "mni.nii.gz"), window=(0.0, 255.0),
-        azimuth=90.0, elevation=0.0, zoom=1.0,
-        tf=[(0, 0, 0, 0, 0), (0.35, 0, 0, 0, 0), (0.45, 0.8, 0.55, 0.45, 0.05),
-            (0.6, 0.95, 0.85, 0.75, 0.4), (1, 1, 1, 1, 0.8)],
-    ),
-}
-# The same head seen from above: hisplat slices along z, the volume's
-# contiguous axis, where the lateral view slices across x (strided reads).
-SCENES["mni-top"] = dict(SCENES["mni"], azimuth=0.0, elevation=0.0)
-
-
-def speedups(rows):
-    """For each VTK setting: the fastest hisplat row at equal or lower error."""
-    out = []
-    for label, t, e in rows:
-        if not label.startswith("vtk"):
-            continue
-        ok = [r for r in rows if r[0].startswith("hisplat") and r[2] <= e]
-        best = min(ok, key=lambda r: r[1]) if ok else None
-        out.append((label, t, e, best))
-    return out
-
-
-def run(cmd):
-    r = subprocess.run(cmd, capture_output=True, text=True)
-    if r.returncode != 0:
-        sys.exit(f"{' '.join(cmd)}\n{r.stderr}")
-    return r
-
-
-def tf_arg(tf):
-    return ";".join(",".join(str(v) for v in p) for p in tf)
-
-
-def basis(az, el):
-    """hisplat's camera (core/src/camera.rs): eye, right, up."""
-    a, e = math.radians(az), math.radians(el)
-    eye = np.array([math.cos(e) * math.sin(a), math.sin(e), math.cos(e) * math.cos(a)])
-    r = np.cross([0.0, 1.0, 0.0], eye)
-    r = r / np.linalg.norm(r) if np.linalg.norm(r) > 1e-12 else np.array([1.0, 0, 0])
-    return eye, r, np.cross(eye, r)
+from common import OUT, SCENES, basis, error, hisplat, reference, run, table
 
 
 def vtk_render(sc, size, step, repeat, threads, png):
@@ -153,23 +100,6 @@ def vtk_render(sc, size, step, repeat, threads, png):
     return sorted(times)[len(times) // 2]
 
 
-def hisplat(sc, size, extra, repeat, threads, png, reference=None):
-    cmd = [BIN, "render", "--input", sc["volume"], "--window", "%g,%g" % sc["window"],
-           "--tf-points", tf_arg(sc["tf"]), "--shading", "off",
-           "--azimuth", str(sc["azimuth"]), "--elevation", str(sc["elevation"]),
-           "--zoom", str(sc["zoom"]), "--size", f"{size}x{size}", "--threads", str(threads),
-           "--repeat", str(repeat), "-o", png] + extra
-    stats = png + ".json"
-    cmd += ["--stats", stats] + (["--reference", reference] if reference else [])
-    run(cmd)
-    return json.load(open(stats))
-
-
-def error(a, b):
-    out = run([BIN, "compare", a, b]).stdout.split()
-    return float(out[1])
-
-
 def svg(rows, title, path):
     w, h, m = 720, 440, 70
     lt = [math.log10(r[1]) for r in rows]
@@ -201,7 +131,7 @@ def main():
     ap.add_argument("--size", type=int, default=512)
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--scenes", default="ripples,mni,mni-top")
+    ap.add_argument("--scenes", default="ripples,mni,mni-top,mni-grey")
     a = ap.parse_args()
     os.makedirs(OUT, exist_ok=True)
     run(["cargo", "build", "--release", "-q", "-p", "hisplat-host"])
@@ -214,8 +144,7 @@ def main():
         if not os.path.isabs(sc["volume"]):
             sc["volume"] = os.path.join(tmp, sc["volume"])
         ref = os.path.join(OUT, f"{name}-reference.png")
-        hisplat(sc, a.size, ["--method", "raycast", "--numeric", "f64", "--step", "0.05",
-                             "--lut-len", "65536"], 1, a.threads, ref)
+        reference(sc, a.size, a.threads, ref)
         rows = []
         for step in [1.0, 0.5, 0.25]:
             png = os.path.join(OUT, f"{name}-vtk-{step}.png")
@@ -242,17 +171,7 @@ def main():
             wr.writerow(["renderer", "time_ms", "mean_abs_error"])
             wr.writerows([(l, f"{t:.2f}", f"{e:.4f}") for l, t, e in rows])
         svg(rows, f"{name} {a.size}x{a.size}, {a.threads} threads, unshaded", os.path.join(OUT, f"{name}.svg"))
-        with open(os.path.join(OUT, f"{name}.md"), "w") as f:
-            f.write("| renderer | time (ms) | mean error |\n|---|---|---|\n")
-            for l, t, e in rows:
-                f.write(f"| {l} | {t:.1f} | {e:.3f} |\n")
-            f.write("\n| VTK setting | VTK ms / error | fastest hisplat at equal or lower error | speed-up |\n|---|---|---|---|\n")
-            for l, t, e, best in speedups(rows):
-                if best:
-                    f.write(f"| {l} | {t:.1f} / {e:.3f} | {best[0]}: {best[1]:.1f} / {best[2]:.3f} | {t / best[1]:.2f}x |\n")
-                else:
-                    f.write(f"| {l} | {t:.1f} / {e:.3f} | none | - |\n")
-        print(open(os.path.join(OUT, f"{name}.md")).read(), flush=True)
+        print(table(os.path.join(OUT, f"{name}.md"), rows, "VTK"), flush=True)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,143 @@
+#!/usr/bin/env python3
+"""hisplat side by side with VolPack (Lacroute & Levoy's shear-warp).
+
+VolPack classifies the volume once per transfer function into run-length
+encoded copies, then per frame skips transparent voxel runs and opaque
+intermediate pixels, composites at volume resolution and warps once. This
+script builds `volpack_peer.c` against Debian's libvolpack1-dev, renders
+the same scenes as hisplat (same camera, transfer function, image size; one
+thread, unshaded) and measures both against the same f64 reference (hisplat
+ray casting, step 0.05) with hisplat's error metric.
+
+    apt-get install -y libvolpack1-dev && pip install numpy
+    python3 benches/peer/volpack_peer.py [--size 256] [--repeat 5] [--scenes mni,mni-top,mni-grey]
+
+Conventions bridged:
+- camera: the view matrix's rows are hisplat's right, up and eye vectors
+  (VolPack looks down eye -z); the window is hisplat's image in world
+  units (pixel = diag / (size * zoom)); object -> world scales VolPack's
+  unit cube (longest side 1) to the volume's extent in world units.
+- opacity: VolPack's per-voxel opacity is hisplat's alpha per world unit
+  over one voxel's spacing, 1 - (1 - a)^s; VolPack corrects it for the
+  view angle itself. Colours are the transfer function's, times opacity.
+- image: VolPack's row 0 is the bottom; the peer writes rows top first.
+  Voxel and pixel centres are half a unit apart in the two conventions
+  (checked: on the MNI head the error is 1.28 without the two shifts,
+  0.50 with them, 0.85-2.3 with the other combinations).
+- u8 volumes only (VolPack's 8-bit classifier index).
+"""
+import argparse, gzip, math, os, struct, subprocess, sys, tempfile, zlib
+
+import numpy as np
+
+from common import OUT, ROOT, SCENES, basis, error, hisplat, reference, run, table, tf_eval
+
+SRC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "volpack_peer.c")
+
+
+def read_nifti_u8(path):
+    """dims, spacing and the u8 samples of a NIfTI-1 file (gzip or not)."""
+    raw = (gzip.open if path.endswith(".gz") else open)(path, "rb").read()
+    dims = struct.unpack("<8h", raw[40:56])
+    kind = struct.unpack("<h", raw[70:72])[0]
+    pixdim = struct.unpack("<8f", raw[76:108])
+    offset = int(struct.unpack("<f", raw[108:112])[0])
+    if kind != 2:
+        sys.exit(f"{path}: VolPack's peer needs u8 samples (datatype {kind})")
+    n = dims[1] * dims[2] * dims[3]
+    return dims[1:4], pixdim[1:4], raw[offset:offset + n]
+
+
+def png(path, rgb):
+    """Writes an 8-bit RGB image (h x w x 3) as PNG."""
+    h, w, _ = rgb.shape
+    rows = b"".join(b"\0" + rgb[y].tobytes() for y in range(h))
+    chunk = lambda t, d: struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d))
+    with open(path, "wb") as f:
+        f.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
+                + chunk(b"IDAT", zlib.compress(rows)) + chunk(b"IEND", b""))
+
+
+def read_ppm(path):
+    data = open(path, "rb").read()
+    parts = data.split(b"\n", 3)
+    w, h = map(int, parts[1].split())
+    return np.frombuffer(parts[3], dtype=np.uint8).reshape(h, w, 3)
+
+
+def volpack(exe, sc, raw, dims, spacing, size, repeat, out_png):
+    ext = [(dims[i] - 1) * spacing[i] for i in range(3)]
+    diag = math.sqrt(sum(e * e for e in ext))
+    pixel = diag / size / sc["zoom"]
+    eye, right, up = basis(sc["azimuth"], sc["elevation"])
+    # Object space: the unit cube scaled by the longest side, in voxels;
+    # VolPack centres voxel i at i - n/2 + 1/2 of that, hisplat at
+    # i - (n - 1)/2: half a voxel apart.
+    side = max(dims)
+    model = np.diag([side * spacing[0], side * spacing[1], side * spacing[2], 1.0])
+    model[:3, 3] = [0.5 * spacing[i] for i in range(3)]
+    view = np.identity(4)
+    view[0, :3], view[1, :3], view[2, :3] = right, up, eye
+    # VolPack's pixel centres sit on integer image coordinates, hisplat's
+    # half a pixel inside: half a pixel apart too.
+    view[0, 3] = view[1, 3] = -0.5 * pixel
+    s = spacing[0]
+    # Opacity of one voxel's length at each of the 256 densities.
+    lines = []
+    for v in range(256):
+        r, g, b, a = tf_eval(sc["tf"], v / 255.0)
+        # VolPack's colours are on the image's scale, 0-255.
+        lines.append(f"{255 * r} {255 * g} {255 * b} {1.0 - (1.0 - min(a, 1.0)) ** s}")
+    ppm = out_png + ".ppm"
+    cmd = [exe, raw, *map(str, dims), str(size), str(repeat), ppm,
+           ",".join(f"{x:.12g}" for x in model.flatten()),
+           ",".join(f"{x:.12g}" for x in view.flatten()),
+           f"{pixel * size / 2:.12g},{pixel * size / 2:.12g},{2 * diag:.12g}"]
+    r = subprocess.run(cmd, input="\n".join(lines) + "\n", capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit(f"volpack: {r.stderr}")
+    times = dict(kv.split("=") for kv in r.stdout.split())
+    png(out_png, read_ppm(ppm))
+    return float(times["classify_ms"]), float(times["render_ms"])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--size", type=int, default=256)
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--scenes", default="mni,mni-top,mni-grey")
+    a = ap.parse_args()
+    os.makedirs(OUT, exist_ok=True)
+    run(["cargo", "build", "--release", "-q", "-p", "hisplat-host"])
+    tmp = tempfile.mkdtemp()
+    exe = os.path.join(tmp, "volpack_peer")
+    run(["gcc", "-O2", "-o", exe, SRC, "-lvolpack", "-lm"])
+    for name in a.scenes.split(","):
+        sc = dict(SCENES[name])
+        dims, spacing, data = read_nifti_u8(sc["volume"])
+        raw = os.path.join(tmp, "volume.raw")
+        open(raw, "wb").write(data)
+        ref = os.path.join(OUT, f"{name}-{a.size}-reference.png")
+        reference(sc, a.size, 2, ref)
+        rows = []
+        png_vp = os.path.join(OUT, f"{name}-{a.size}-volpack.png")
+        classify, t = volpack(exe, sc, raw, dims, spacing, a.size, a.repeat, png_vp)
+        rows.append(("volpack", t, error(png_vp, ref)))
+        print(f"{name}: volpack {t:.1f} ms (classification {classify:.0f} ms) error {rows[-1][2]:.3f}", flush=True)
+        for label, extra in [
+            ("hisplat fast", ["--method", "fast"]),
+            ("hisplat complete", ["--method", "complete"]),
+            ("hisplat fast, early termination", ["--method", "fast", "--early-termination", "3.1e-5"]),
+        ]:
+            slug = "-".join(label.split()[1:]).replace(",", "")
+            out = os.path.join(OUT, f"{name}-{a.size}-{slug}.png")
+            st = hisplat(sc, a.size, extra, a.repeat, 1, out, ref)
+            rows.append((label, st["time_ms"], st["error"]["mean_abs"]))
+            print(f"{name}: {label:<36} {st['time_ms']:7.1f} ms  error {rows[-1][2]:.3f}", flush=True)
+        md = table(os.path.join(OUT, f"{name}-{a.size}-volpack.md"), rows, "VolPack")
+        print(f"(VolPack classifies in {classify:.0f} ms per transfer function; hisplat's "
+              f"brick summary is built once per volume, classified per frame)\n" + md, flush=True)
+
+
+if __name__ == "__main__":
+    main()
