@@ -1,6 +1,6 @@
 //! Empty-space skipping is exact: with the volume's brick summary attached a
 //! frame renders the same bits as without it — for every high-resolution
-//! method, kernel, classification order, shading, numeric type, tile shape
+//! method and ray casting, both warps, every kernel, classification order, shading, numeric type, tile shape
 //! and transfer function (transparent at the bottom, at the top, nowhere,
 //! everywhere) — and it does skip work.
 
@@ -9,7 +9,7 @@ mod common;
 use common::*;
 use hisplat_core::{
     Bricks, Camera, Classify, ControlPoint, Kernel, Method, Num, Rect, Samples, Scene, Shading,
-    TransferFunction, Volume, Q16,
+    TransferFunction, Volume, Warp, Q16,
 };
 
 /// Blobs of several densities in empty space, and a dense slab: bricks
@@ -101,6 +101,7 @@ fn skipping_changes_no_bit_and_saves_work() {
         Method::Fast,
         Method::Complete,
         Method::Intermediate { slices: 3 },
+        Method::Raycast { step: 0.7 },
     ];
     let mut bits = 0x2545_F491u32;
     let mut next = |m: u32| {
@@ -111,7 +112,7 @@ fn skipping_changes_no_bit_and_saves_work() {
     };
     let (mut cases, mut saved, mut total) = (0, 0u64, 0u64);
     for case in 0..160 {
-        let mut s = Scene::new(methods[case % 3], tfs[case % tfs.len()].clone());
+        let mut s = Scene::new(methods[case % 4], tfs[case % tfs.len()].clone());
         s.kernel = kernels[next(kernels.len() as u32) as usize];
         (s.width, s.height) = (37, 29);
         s.camera = Camera {
@@ -132,6 +133,11 @@ fn skipping_changes_no_bit_and_saves_work() {
         });
         s.absorption_only = next(6) == 0;
         s.early_termination = [0.0, 0.0, 0.05][next(3) as usize];
+        s.warp = if next(3) == 0 {
+            Warp::Once
+        } else {
+            Warp::PerPlane
+        };
         let tiles: Vec<Rect> = if case % 2 == 0 {
             vec![Rect::new(0, 0, 37, 29)]
         } else {

@@ -4,7 +4,9 @@
 mod common;
 
 use common::*;
-use hisplat_core::{Camera, Classify, Method, Num, Plan, Rect, Samples, Scene, Splat, Volume, Q16};
+use hisplat_core::{
+    Camera, Classify, Method, Num, Plan, Rect, Samples, Scene, Splat, Volume, Warp, Q16,
+};
 use hisplat_host::scene::ripples_scene;
 use hisplat_host::{bands, render};
 
@@ -106,6 +108,13 @@ fn tiles_and_threads_do_not_change_a_bit() {
             }
             check::<f32>(&s, vol);
             check::<Q16>(&s, vol);
+            if !matches!(method, Method::Raycast { .. } | Method::Standard { .. }) {
+                // Composited in sheet space and warped once: the tiles'
+                // intermediate samples overlap, and agree.
+                s.warp = Warp::Once;
+                check::<f32>(&s, vol);
+                check::<Q16>(&s, vol);
+            }
         }
     }
 }

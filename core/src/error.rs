@@ -67,6 +67,8 @@ pub enum Parameter {
     LodDrop,
     /// The detail band rendered alone.
     Band,
+    /// Warping once (needs the core's `warp-once` feature).
+    Warp,
 }
 
 impl Parameter {
@@ -74,6 +76,7 @@ impl Parameter {
     pub fn rule(&self) -> &'static str {
         match self {
             Parameter::Spacing => "spacing: every component must be finite and positive",
+            Parameter::Warp => "warp once needs the core built with its warp-once feature",
             Parameter::Zoom => "zoom must be finite and positive (and give a finite pixel size)",
             Parameter::Azimuth => "azimuth must be finite",
             Parameter::Elevation => "elevation must be finite, within -90..=90 degrees",

@@ -41,8 +41,9 @@ pub struct Frame<'a, N> {
     /// Per-frame slice weights (see `footprint::z_table_len`).
     pub(crate) ztable: &'a [N],
     pub(crate) segments: Option<Segments<'a, N>>,
-    /// Which bricks may show (with a brick summary, for the
-    /// high-resolution methods without pre-integrated segments).
+    /// Which bricks may show (with a brick summary: for ray casting with
+    /// the B-splines, and the high-resolution methods without
+    /// pre-integrated segments).
     pub(crate) occupancy: Option<Occupancy<'a>>,
     setup_saturations: u32,
 }
@@ -187,13 +188,21 @@ impl<'a, N: Num> Frame<'a, N> {
         };
         // Segments record every visited pixel's density for the next plane:
         // skipping a pixel would change what they see.
-        let occupancy = match source {
-            Source::Samples(vol) if s.method.sheets() && segments.is_none() => vol
-                .bricks()
-                .filter(|_| vol.boundary() == crate::input::Boundary::Zero)
-                .and_then(|b| Occupancy::new(plan, b, lut.visible(), fp)),
+        // (A core built without `skip-empty` leaves the skipping out.)
+        let bricks = match source {
+            Source::Samples(vol)
+                if cfg!(feature = "skip-empty")
+                    && vol.boundary() == crate::input::Boundary::Zero =>
+            {
+                vol.bricks()
+            }
             _ => None,
         };
+        let occupancy = bricks.and_then(|b| match s.method {
+            Method::Raycast { .. } => Occupancy::for_rays(plan, b, lut.visible()),
+            m if m.sheets() && segments.is_none() => Occupancy::new(plan, b, lut.visible(), fp),
+            _ => None,
+        });
         Ok(Frame {
             plan,
             source,
@@ -204,6 +213,15 @@ impl<'a, N: Num> Frame<'a, N> {
             segments,
             setup_saturations: sat,
         })
+    }
+
+    /// Which bricks may show: `None` without a summary, and always in a core
+    /// built without `skip-empty` (whose skipping code is then left out).
+    #[inline(always)]
+    pub(crate) fn occupancy(&self) -> Option<&Occupancy<'a>> {
+        self.occupancy
+            .as_ref()
+            .filter(|_| cfg!(feature = "skip-empty"))
     }
 
     /// The plan.

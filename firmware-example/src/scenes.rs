@@ -4,7 +4,9 @@
 // describe the same frames. Only `hisplat_core` and `libm` are used.
 
 use hisplat_core::wavelet::Wavelet;
-use hisplat_core::{Camera, ControlPoint, Levels, Method, Rect, Scene, Shading, TransferFunction};
+use hisplat_core::{
+    Camera, ControlPoint, Levels, Method, Rect, Scene, Shading, TransferFunction, Warp,
+};
 
 /// Image side (Rgb565 framebuffer).
 pub const SIZE: u32 = 128;
@@ -68,13 +70,18 @@ pub fn ripples_scene() -> Scene {
 /// Scene (a) with one speed-for-accuracy knob turned at a time, then
 /// combined — what each buys on the device (`knobs` feature; README,
 /// "Knobs"). All fixed point, rendered into the framebuffer's corner.
-pub fn knobs() -> [(&'static str, Scene); 8] {
+pub fn knobs() -> [(&'static str, Scene); 9] {
     type Knob = fn(&mut Scene);
     let early: Knob = |s| s.early_termination = 0.05;
     let fast: Knob = |s| s.method = Method::Fast;
     let unshaded: Knob = |s| s.shading = None;
     let side96: Knob = |s| (s.width, s.height) = (96, 96);
     let side64: Knob = |s| (s.width, s.height) = (64, 64);
+    // Composite in sheet space at two sheet samples per voxel, warp once.
+    let once: Knob = |s| {
+        s.warp = Warp::Once;
+        s.sheet_res = 2;
+    };
     let with = |knobs: &[Knob]| {
         let mut s = ripples_scene();
         knobs.iter().for_each(|k| k(&mut s));
@@ -92,6 +99,7 @@ pub fn knobs() -> [(&'static str, Scene); 8] {
             "64x64 unshaded fast, early termination 0.05",
             with(&[side64, unshaded, fast, early]),
         ),
+        ("warp once, sheet 2x", with(&[once])),
     ]
 }
 

@@ -6,7 +6,8 @@
 
 pub(crate) mod walker;
 
-use crate::num::Num;
+use crate::num::{bilerp, Num};
+use crate::plan::{Plan, Rect, Region};
 
 /// The linear colour of a finished pixel from its accumulator
 /// (`[r, g, b, T, …]`, or `[T, …]` in absorption-only mode), background
@@ -33,4 +34,64 @@ pub(crate) fn over<N: Num>(acc: &mut [N], sample: &[N], sat: &mut u32) {
         acc[c] = acc[c].mul_add(t, sample[c], sat);
     }
     acc[last] = t.sub(t.mul(sample[last], sat), sat).max(N::ZERO);
+}
+
+/// The warp-once output: every pixel of `tile` interpolates the
+/// accumulators (`[C…, T]` and what follows) of its four intermediate
+/// neighbours in `inter` (row-major, `stride` values each; outside it, the
+/// empty accumulator) and calls `emit(x, y, colour)` with the finished
+/// colour, row by row.
+pub(crate) fn resample<N: Num>(
+    plan: &Plan,
+    (tile, inter): (Rect, Region),
+    (accum, stride): (&[N], usize),
+    sat: &mut u32,
+    emit: &mut impl FnMut(u32, u32, [f32; 4]),
+) {
+    let colour = plan.colour();
+    let ch = if colour { 4 } else { 1 };
+    let bg = plan.scene.background;
+    let [wu, wv] = plan.warp;
+    let (ub, vb) = (wu.base as f32, wv.base as f32);
+    let (ux, uy, vx, vy) = (wu.dx as f32, wu.dy as f32, wv.dx as f32, wv.dy as f32);
+    let width = inter.width() as i64;
+    let mut empty = [N::ZERO; 4];
+    empty[ch - 1] = N::ONE;
+    let at = |a: i64, b: i64, c: usize| {
+        let (da, db) = (a.wrapping_sub(inter.m0), b.wrapping_sub(inter.n0));
+        if da < 0 || db < 0 || da >= width || b > inter.n1 {
+            return empty[c];
+        }
+        accum
+            .get((db * width + da) as usize * stride + c)
+            .copied()
+            .unwrap_or(empty[c])
+    };
+    for py in tile.y..tile.y + tile.h {
+        for px in tile.x..tile.x + tile.w {
+            let u = ub + py as f32 * uy + px as f32 * ux;
+            let v = vb + py as f32 * vy + px as f32 * vx;
+            // Far outside every sheet (or NaN): the background.
+            let (a, b) = (libm::floorf(u), libm::floorf(v));
+            let px_acc: [N; 4] = if libm::fabsf(a) < 1e9 && libm::fabsf(b) < 1e9 {
+                let (fa, fb) = (N::from_fraction(u - a, sat), N::from_fraction(v - b, sat));
+                let (a, b) = (a as i64, b as i64);
+                core::array::from_fn(|c| {
+                    if c >= ch {
+                        return N::ZERO;
+                    }
+                    let corners = [
+                        at(a, b, c),
+                        at(a + 1, b, c),
+                        at(a, b + 1, c),
+                        at(a + 1, b + 1, c),
+                    ];
+                    bilerp(corners, fa, fb, sat)
+                })
+            } else {
+                empty
+            };
+            emit(px, py, final_colour(colour, &px_acc[..ch], bg));
+        }
+    }
 }

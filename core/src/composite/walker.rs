@@ -3,7 +3,7 @@
 //! methods).
 
 use crate::num::{bilerp, Num};
-use crate::plan::{Rect, Region, Tile};
+use crate::plan::{Region, Tile};
 use crate::reconstruct::occupancy::Mask;
 
 /// One pixel's bilinear footprint on the sheet: the lower corner, the
@@ -47,14 +47,65 @@ impl<N: Num> Bilinear<N> {
     }
 }
 
-/// Calls `body(accumulator, footprint, corners)` for every pixel of the tile
-/// whose ray meets the sheet at plane `z`, is not terminated, whose
+/// Where a plane's walk goes: a rectangle of integer points (the tile's
+/// pixels, or its intermediate samples when warping once), their
+/// accumulators row-major, and the affine map of point `(x, y)` to the
+/// sheet coordinate `base + x dx + y dy` at the plane.
+struct Grid {
+    x0: i32,
+    y0: i32,
+    w: u32,
+    h: u32,
+    /// `(base, dx, dy)` for the sheet's columns and rows.
+    u: (f32, f32, f32),
+    v: (f32, f32, f32),
+}
+
+impl Grid {
+    // One copy for every walk (each is inlined into its pixel stage).
+    #[inline(never)]
+    fn new(t: &Tile, z: f64) -> Grid {
+        let plan = t.plan;
+        let [wu, wv] = plan.warp;
+        if !plan.once() {
+            return Grid {
+                x0: t.rect.x as i32,
+                y0: t.rect.y as i32,
+                w: t.rect.w,
+                h: t.rect.h,
+                u: ((wu.base + z * wu.dz) as f32, wu.dx as f32, wu.dy as f32),
+                v: ((wv.base + z * wv.dz) as f32, wv.dx as f32, wv.dy as f32),
+            };
+        }
+        // Intermediate sample (a, b) is the ray through sheet coordinate
+        // (a, b) at plane position 0: at plane z it meets the sheet at
+        // (a, b) + z dz — a translation. Points beyond 2^30 cannot meet a
+        // sheet of at most 2^20.
+        let r = t.inter.intersect(Region {
+            m0: -(1 << 30),
+            m1: 1 << 30,
+            n0: -(1 << 30),
+            n1: 1 << 30,
+        });
+        Grid {
+            x0: r.m0 as i32,
+            y0: r.n0 as i32,
+            w: r.width() as u32,
+            h: r.height() as u32,
+            u: ((z * wu.dz) as f32, 1.0, 0.0),
+            v: ((z * wv.dz) as f32, 0.0, 1.0),
+        }
+    }
+}
+
+/// Calls `body(accumulator, footprint, corners)` for every point of the
+/// tile — its pixels, or its intermediate samples when the frame warps
+/// once — whose ray meets the sheet at plane `z`, is not terminated, whose
 /// footprint lies in `region`, whose cell `(i, j)–(i1, j1)` the `mask`
 /// (when given) says may show, and for which `corners` answers (what it
-/// read there, or `None` to skip the pixel).
+/// read there, or `None` to skip the point).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn for_each_pixel<N: Num, C>(
+pub(crate) fn walk<N: Num, C>(
     t: &mut Tile,
     z: f64,
     region: Region,
@@ -63,13 +114,13 @@ pub(crate) fn for_each_pixel<N: Num, C>(
     corners: impl Fn([i64; 4]) -> Option<C>,
     mut body: impl FnMut(&mut [N], &Bilinear<N>, C, &mut u32),
 ) {
-    let (plan, tile) = (t.plan, t.rect);
+    let g = Grid::new(t, z);
+    let plan = t.plan;
     let early = plan.early::<N>(&mut t.sat);
-    let (sat, visits) = (&mut t.sat, &mut t.stats.pixel_visits);
-    let [wu, wv] = plan.warp;
-    let ub = (wu.base + z * wu.dz) as f32;
-    let vb = (wv.base + z * wv.dz) as f32;
-    let (ux, uy, vx, vy) = (wu.dx as f32, wu.dy as f32, wv.dx as f32, wv.dy as f32);
+    let (sat, total) = (&mut t.sat, &mut t.stats.pixel_visits);
+    // Counted in a register, added once per plane.
+    let mut visits = 0u32;
+    let ((ub, ux, uy), (vb, vx, vy)) = (g.u, g.v);
     let (sw, sh) = ((plan.sheet[0] - 1) as f32, (plan.sheet[1] - 1) as f32);
     // The cell test in 32 bits (two instructions fewer per comparison on
     // 32-bit cores): pixel cells lie in [0, 2^20], so clamping the bounds
@@ -87,17 +138,26 @@ pub(crate) fn for_each_pixel<N: Num, C>(
         narrow(region.n1),
     );
     // Rows are clipped to the region (inside the sheet), not the sheet: a
-    // pixel outside it is skipped below anyway.
+    // point outside it is skipped below anyway.
     let (ru, rv) = (
-        (region.m0.max(0) as f32, (region.m1 as f32).min(sw)),
-        (region.n0.max(0) as f32, (region.n1 as f32).min(sh)),
+        (m0.max(0) as f32, (m1 as f32).min(sw)),
+        (n0.max(0) as f32, (n1 as f32).min(sh)),
     );
-    for py in tile.y..tile.y + tile.h {
+    for row in 0..g.h {
+        let py = g.y0.wrapping_add(row as i32);
         let au = ub + py as f32 * uy;
         let av = vb + py as f32 * vy;
-        let (x0, x1) = row_span((au, ux, ru), (av, vx, rv), tile);
-        let row0 = (py - tile.y) as usize * tile.w as usize;
-        for px in x0..x1 {
+        let (c0, c1) = row_span((au, ux, ru), (av, vx, rv), (g.x0, g.w));
+        let row0 = row as usize * g.w as usize;
+        for col in c0..c1 {
+            let px = g.x0.wrapping_add(col as i32);
+            // A finished point first: it costs a load and a comparison.
+            let acc_i = (row0 + col as usize) * stride;
+            if let Some(e) = early {
+                if accum.get(acc_i + t_index).is_some_and(|&t| t < e) {
+                    continue;
+                }
+            }
             let u = au + px as f32 * ux;
             let v = av + px as f32 * vx;
             if !(u >= 0.0 && u <= sw && v >= 0.0 && v <= sh) {
@@ -111,21 +171,15 @@ pub(crate) fn for_each_pixel<N: Num, C>(
             if i < m0 || i1 > m1 || j < n0 || j1 > n1 {
                 continue; // outside what the plane reads (or can show)
             }
-            let acc_i = (row0 + (px - tile.x) as usize) * stride;
-            let Some(acc) = accum.get_mut(acc_i..acc_i + stride) else {
-                continue;
-            };
-            if let Some(e) = early {
-                if acc[t_index] < e {
-                    continue;
-                }
-            }
             let (i, j, i1, j1) = (i as i64, j as i64, i1 as i64, j1 as i64);
             if mask.is_some_and(|m| !m.may_show(i, j, i1, j1)) {
                 continue;
             }
-            *visits += 1;
+            visits = visits.wrapping_add(1);
             let Some(c) = corners([i, j, i1, j1]) else {
+                continue;
+            };
+            let Some(acc) = accum.get_mut(acc_i..acc_i + stride) else {
                 continue;
             };
             let b = Bilinear {
@@ -138,6 +192,7 @@ pub(crate) fn for_each_pixel<N: Num, C>(
             body(acc, &b, c, sat);
         }
     }
+    *total += visits as u64;
 }
 
 /// The fraction of the segment from sheet point `uv` (inside `[0, size]`)
@@ -165,30 +220,33 @@ type Axis = (f32, f32, (f32, f32));
 /// exact test is per pixel. Its slack: two pixels, and the f32 rounding of
 /// the pixel's coordinate `a + px d` and of the bounds themselves, each a
 /// few units of 2^-24 of the magnitudes involved (1e-6 is eight of them).
-fn row_span(u: Axis, v: Axis, tile: Rect) -> (u32, u32) {
-    let (mut lo, mut hi) = (tile.x as f32, (tile.x + tile.w) as f32);
-    let far = hi;
+fn row_span(u: Axis, v: Axis, (x0, w): (i32, u32)) -> (u32, u32) {
+    // In column units: point x0 + col has coordinate a0 + col d (the
+    // walker's own product (x0 + col) d rounds within the slack below).
+    let (mut lo, mut hi) = (0.0f32, w as f32);
+    let far = libm::fabsf(x0 as f32) + w as f32;
     for (a, d, (s0, s1)) in [u, v] {
         let ad = libm::fabsf(d);
+        let a0 = a + x0 as f32 * d;
         if !(ad >= 1e-2) {
             // Nearly constant along the row: the row is out when its whole
             // range `a ± far |d|` (and the rounding) misses the interval;
             // NaN bounds nothing.
             let reach = far * ad + (libm::fabsf(a) + libm::fabsf(s0) + libm::fabsf(s1)) * 1e-6;
             if a + reach < s0 || a - reach > s1 {
-                return (tile.x, tile.x);
+                return (0, 0);
             }
             continue;
         }
-        let (t0, t1) = ((s0 - a) / d, (s1 - a) / d);
+        let (t0, t1) = ((s0 - a0) / d, (s1 - a0) / d);
         let (t0, t1) = if t0 < t1 { (t0, t1) } else { (t1, t0) };
         let size = libm::fabsf(s0) + libm::fabsf(s1);
-        let slack = 2.0 + (libm::fabsf(a) + size + far * ad) * 1e-6 / ad;
+        let slack = 2.0 + (libm::fabsf(a) + libm::fabsf(a0) + size + far * ad) * 1e-6 / ad;
         lo = lo.max(libm::floorf(t0 - slack));
         hi = hi.min(libm::ceilf(t1 + slack) + 1.0);
     }
     if !(hi > lo) {
-        return (tile.x, tile.x);
+        return (0, 0);
     }
     (lo as u32, hi as u32)
 }
@@ -206,7 +264,10 @@ mod tests {
         for case in 0..20_000 {
             let scale = [1.0f32, 64.0, 4096.0, (1 << 20) as f32][case % 4];
             let side = (next() * scale).max(1.0);
-            let tile = Rect::new((next() * 300.0) as u32, 0, 1 + (next() * 400.0) as u32, 1);
+            // Rows of pixels, and rows of intermediate samples that start
+            // left of the origin.
+            let first = (next() * 300.0) as i32 - if case % 7 == 0 { 500 } else { 0 };
+            let width = 1 + (next() * 400.0) as u32;
             let mut axis = || {
                 let d = (next() - 0.5) * [0.05f32, 1.0, 8.0][case % 3];
                 // Half the cases put the sheet's edge on a pixel of the row,
@@ -214,7 +275,7 @@ mod tests {
                 let a = if case % 2 == 0 {
                     (next() - 0.5) * 3.0 * scale
                 } else {
-                    -libm::floorf(tile.x as f32 + next() * tile.w as f32) * d
+                    -libm::floorf(first as f32 + next() * width as f32) * d
                 };
                 (a, d)
             };
@@ -226,13 +287,14 @@ mod tests {
                 let a = libm::floorf(next() * side);
                 (a, a + libm::floorf(next() * (side - a)))
             };
-            let (x0, x1) = row_span((au, ux, (s0, s1)), (av, vx, (s0, s1)), tile);
-            for px in tile.x..tile.x + tile.w {
+            let (c0, c1) = row_span((au, ux, (s0, s1)), (av, vx, (s0, s1)), (first, width));
+            for col in 0..width {
+                let px = first + col as i32;
                 let (u, v) = (au + px as f32 * ux, av + px as f32 * vx);
                 if u >= s0 && u <= s1 && v >= s0 && v <= s1 {
                     assert!(
-                        x0 <= px && px < x1,
-                        "case {case}: {px} outside [{x0}, {x1})"
+                        c0 <= col && col < c1,
+                        "case {case}: column {col} outside [{c0}, {c1})"
                     );
                 }
             }

@@ -51,17 +51,19 @@ fn density_region<N: Num>(needs: &mut Needs<N>, p: usize, cells: &mut [N]) -> Re
 struct Needs<'p, N> {
     plan: &'p Plan,
     tile: Rect,
+    inter: Region,
     occupancy: Option<(Occupancy<'p>, &'p [N])>,
     regions: [Region; RING],
     planes: [usize; RING],
 }
 
 impl<'p, N: Num> Needs<'p, N> {
-    fn new(f: &Frame<'p, N>, tile: Rect) -> Self {
+    fn new(f: &Frame<'p, N>, t: &Tile) -> Self {
         Needs {
             plan: f.plan,
-            tile,
-            occupancy: f.occupancy.map(|o| (o, f.ztable)),
+            tile: t.rect,
+            inter: t.inter,
+            occupancy: f.occupancy().map(|&o| (o, f.ztable)),
             regions: [Region::EMPTY; RING],
             planes: [usize::MAX; RING],
         }
@@ -71,8 +73,7 @@ impl<'p, N: Num> Needs<'p, N> {
     fn get(&mut self, q: usize, cells: &mut [N]) -> Region {
         let slot = q % RING;
         if self.planes[slot] != q {
-            let plan = self.plan;
-            let need = plan.needed(self.tile, plan.plane_z(q));
+            let need = self.untrimmed(q);
             self.regions[slot] = match self.mask(q, need, cells) {
                 // A pixel reads its cell's corners: one sample more below.
                 Some((_, shows)) => need.intersect(Region {
@@ -87,6 +88,23 @@ impl<'p, N: Num> Needs<'p, N> {
         self.regions[slot]
     }
 
+    /// What the tile's pixels (or intermediate samples) read at plane `q`.
+    fn untrimmed(&self, q: usize) -> Region {
+        let z = self.plan.plane_z(q);
+        if self.plan.once() {
+            self.plan.needed_once(self.inter, z)
+        } else {
+            self.plan.needed(self.tile, z)
+        }
+    }
+
+    /// Plane `q`'s mask over what the tile reads there (`None` without a
+    /// brick summary: nothing is computed).
+    fn mask_of<'m>(&self, q: usize, cells: &'m mut [N]) -> Option<Mask<'m, N>> {
+        self.occupancy?;
+        self.mask(q, self.untrimmed(q), cells).map(|m| m.0)
+    }
+
     /// Plane `q`'s mask over `need` and the samples its visible bricks
     /// cover (`None` without a brick summary).
     fn mask<'m>(
@@ -95,6 +113,9 @@ impl<'p, N: Num> Needs<'p, N> {
         need: Region,
         cells: &'m mut [N],
     ) -> Option<(Mask<'m, N>, Region)> {
+        if !cfg!(feature = "skip-empty") {
+            return None;
+        }
         let (occ, zt) = self.occupancy.as_ref()?;
         let plan = self.plan;
         // The plane's own weights, recomputed: its reconstruction counts
@@ -111,7 +132,13 @@ pub(super) fn memory(plan: &Plan, w: u32, h: u32, m: &mut Memory) -> Result<(), 
     let px = checked_mul(w as usize, h as usize)?;
     let acc_ch = if plan.colour() { 4 } else { 1 };
     m.footprint = 2 * plan.half_width + 1 + z_table_len(plan);
-    m.accum = checked_mul(px, plan.accum_stride())?;
+    let samples = if plan.once() {
+        let [iw, ih] = plan.intermediate_bound(w, h);
+        checked_mul(iw, ih)?
+    } else {
+        px
+    };
+    m.accum = checked_mul(samples, plan.accum_stride())?;
     let (dens, need) = plan.sheet_bounds(w, h);
     m.mask = occupancy::cells_len(plan, need);
     let ring = plan.ring();
@@ -157,7 +184,7 @@ pub(crate) fn render<N: Num>(
         ring,
         slot_len: mem.sheets / ring,
     };
-    let mut needs = Needs::new(f, t.rect);
+    let mut needs = Needs::new(f, t);
     let in_plane = (ring > 1).then(|| Gradient::in_plane_scale(plan, &mut t.sat));
     for p in 0..plan.planes {
         progress(1);
@@ -172,8 +199,8 @@ pub(crate) fn render<N: Num>(
         if need.is_empty() {
             continue;
         }
-        let mask = needs.mask(p, plan.needed(t.rect, z), cells);
-        let mask = mask.as_ref().map(|m| &m.0);
+        let mask = needs.mask_of(p, cells);
+        let mask = mask.as_ref();
         let cur = slots.get(p);
         if plan.scene.classify == Classify::Pixel
             && f.segments.is_none()
@@ -268,5 +295,84 @@ impl<N: Num> Slots<'_, N> {
             data: &self.sheets[slot * self.slot_len..][..self.slot_len],
             region: self.regions[slot],
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::input::{Samples, Volume};
+    use crate::scene::camera::Camera;
+    use crate::scene::transfer::{pt, TransferFunction};
+    use crate::scene::{Method, Scene, Shading, Warp};
+
+    /// Every region a tile's plane loop asks for fits the buffers the plan
+    /// sized: the density slots, and the classified or gradient sheet (a
+    /// shorter slot would render an empty sheet, not panic — so only this
+    /// bound keeps the image right).
+    #[test]
+    fn every_region_fits_its_buffer() {
+        let tf = TransferFunction::new(&[pt(0.0, 0.0), pt(1.0, 0.5)]).unwrap();
+        let samples = [0u8; 13 * 11 * 9];
+        let vol = Volume::new(Samples::U8(&samples), [13, 11, 9]).unwrap();
+        let mut checked = 0;
+        for (case, method) in [
+            Method::Fast,
+            Method::Complete,
+            Method::Intermediate { slices: 3 },
+        ]
+        .into_iter()
+        .cycle()
+        .take(240)
+        .enumerate()
+        {
+            let mut s = Scene::new(method, tf.clone());
+            (s.width, s.height) = (41, 37);
+            s.camera = Camera {
+                azimuth: (case * 37 % 360) as f64 - 180.0,
+                elevation: (case * 23 % 170) as f64 - 85.0,
+                zoom: 0.6 + (case % 7) as f64 * 0.3,
+                pan: [0.0; 2],
+            };
+            s.sheet_res = [0, 1, 2, 3][case / 3 % 4];
+            s.warp = if case % 2 == 0 {
+                Warp::Once
+            } else {
+                Warp::PerPlane
+            };
+            s.shading = (case % 5 != 0).then(|| Shading {
+                offset: [1.0, 2.0, 3.0][case % 3],
+                ..Shading::default()
+            });
+            s.lut_len = 256;
+            let Ok(plan) = Plan::new(&s, vol.dims(), vol.spacing()) else {
+                continue;
+            };
+            let mut tables = [0f32; 4096];
+            let Ok(frame) = Frame::new(&plan, vol, &mut tables) else {
+                continue;
+            };
+            let (tw, th) = ([1, 5, 16, 41][case % 4], [1, 7, 37][case % 3]);
+            let mem = plan.memory(tw, th).unwrap();
+            let slot = mem.sheets / plan.ring();
+            let need_cap = mem.classified.max(mem.gradients / 3).max(1);
+            for tile in plan.full_frame().tiles(tw, th) {
+                let t = Tile::new(&plan, tile);
+                let mut needs = Needs::new(&frame, &t);
+                for q in 0..plan.planes {
+                    let d = density_region(&mut needs, q, &mut []);
+                    let n = needs.get(q, &mut []);
+                    assert!(d.width() * d.height() <= slot, "case {case}: density {d:?}");
+                    if mem.classified + mem.gradients > 0 {
+                        assert!(
+                            n.width() * n.height() <= need_cap,
+                            "case {case}: need {n:?}"
+                        );
+                    }
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 20_000, "{checked}");
     }
 }

@@ -16,7 +16,7 @@ mod raycast;
 mod standard;
 
 use crate::classify::{segment::Segments, Lut};
-use crate::composite::final_colour;
+use crate::composite::{final_colour, resample};
 use crate::error::{check_len, Buffer, Error};
 use crate::frame::Frame;
 use crate::num::Num;
@@ -145,7 +145,17 @@ impl<N: Num> Frame<'_, N> {
         }
         let (accum, rest) = work.split_at_mut(mem.accum);
         let ch = if self.plan.colour() { 4 } else { 1 };
-        for px in accum.chunks_exact_mut(self.plan.accum_stride()) {
+        let stride = self.plan.accum_stride();
+        // Warping once, the accumulators are the tile's intermediate
+        // samples (the plan sizes them for the largest tile).
+        let once = self.plan.once();
+        let used = if once {
+            t.inter.width().saturating_mul(t.inter.height())
+        } else {
+            tile.area()
+        };
+        let accum = &mut accum[..used.saturating_mul(stride).min(mem.accum)];
+        for px in accum.chunks_exact_mut(stride) {
             px.fill(N::ZERO);
             px[ch - 1] = N::ONE;
             if px.len() > ch {
@@ -162,7 +172,17 @@ impl<N: Num> Frame<'_, N> {
             ),
             _ => highres::render(self, &mut t, &mem, (accum, rest), &mut progress),
         }
-        self.emit_accum(tile, accum, &mut emit);
+        if once {
+            resample(
+                self.plan,
+                (tile, t.inter),
+                (accum, stride),
+                &mut t.sat,
+                &mut emit,
+            );
+        } else {
+            self.emit_accum(tile, accum, &mut emit);
+        }
         Ok(t.finish())
     }
 

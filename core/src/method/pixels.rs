@@ -4,7 +4,7 @@
 
 use crate::classify::Opacity;
 use crate::composite::over;
-use crate::composite::walker::{for_each_pixel, inside_fraction, Bilinear};
+use crate::composite::walker::{inside_fraction, walk, Bilinear};
 use crate::frame::Frame;
 use crate::num::Num;
 use crate::plan::{Plan, Region, Tile};
@@ -77,7 +77,7 @@ pub(super) fn composite_classified<N: Num>(
         let d = cls.data;
         let alpha = |k: usize| d.get(k * CH + CH - 1).copied().unwrap_or(N::ZERO);
         let all = |_| Some(());
-        for_each_pixel(
+        walk(
             t,
             z,
             cls.region,
@@ -172,7 +172,7 @@ pub(super) fn composite_densities<N: Num>(
             let (first, last) = (at.p == 0, at.p + 1 == plan.planes);
             let all = |_| Some(());
             // (No mask: segments see every pixel.)
-            for_each_pixel(
+            walk(
                 t,
                 at.z,
                 region,
@@ -223,7 +223,7 @@ pub(super) fn composite_densities<N: Num>(
             let dmax = c[0].max(c[1]).max(c[2].max(c[3]));
             (!(dmax <= lo || dmin >= hi)).then_some(c)
         };
-        for_each_pixel(
+        walk(
             t,
             at.z,
             region,

@@ -90,6 +90,9 @@ fn ray<N: Num, const CH: usize>(
         let s = s0 + (i as f64 + 0.5) * dt;
         let x = [0, 1, 2].map(|a| q[a] - s * e[a]);
         let p = plan.to_index(x);
+        if f.occupancy().is_some_and(|o| !o.sample_may_show(p)) {
+            continue; // in a brick the transfer function makes transparent
+        }
         let d = density(f, p, sat);
         let g = |sat: &mut u32| {
             let d = |x, sat: &mut u32| density(f, x, sat);

@@ -151,6 +151,117 @@ impl Plan {
         self.on_sheet(corners(&self.warp[0]), corners(&self.warp[1]))
     }
 
+    /// The intermediate samples the pixels of `tile` read when the sheets
+    /// are composited in sheet space ([`crate::Warp::Once`]): intermediate
+    /// sample `(a, b)` is the ray through sheet coordinate `(a, b)` at
+    /// plane position 0, so pixel `(x, y)` sits at the warp's base plane
+    /// and reads its four neighbours there.
+    pub(crate) fn intermediate(&self, tile: Rect) -> Region {
+        let span = |aff: &Affine| {
+            let (x0, x1) = (tile.x as f64, (tile.x + tile.w - 1) as f64);
+            let (y0, y1) = (tile.y as f64, (tile.y + tile.h - 1) as f64);
+            let at = |x: f64, y: f64| aff.base + x * aff.dx + y * aff.dy;
+            let ((xl, xh), (yl, yh)) = (
+                if aff.dx >= 0.0 { (x0, x1) } else { (x1, x0) },
+                if aff.dy >= 0.0 { (y0, y1) } else { (y1, y0) },
+            );
+            let (lo, hi) = (at(xl, yl), at(xh, yh));
+            if lo.is_nan() || hi.is_nan() {
+                return (i64::MAX, i64::MIN);
+            }
+            // Rounding of the per-pixel f32 coordinates: one sample of slack.
+            (
+                (libm::floor(lo) as i64).saturating_sub(1),
+                (libm::floor(hi) as i64).saturating_add(2),
+            )
+        };
+        // Only samples whose ray meets the sheet at some plane matter.
+        let reach = |aff: &Affine, side: usize| {
+            let drift = aff.dz * (self.dims[self.axes.a] - 1) as f64;
+            (
+                libm::floor(-drift.max(0.0)) as i64 - 1,
+                libm::ceil(side as f64 - 1.0 - drift.min(0.0)) as i64 + 1,
+            )
+        };
+        let ((m0, m1), (n0, n1)) = (span(&self.warp[0]), span(&self.warp[1]));
+        let ((rm0, rm1), (rn0, rn1)) = (
+            reach(&self.warp[0], self.sheet[0]),
+            reach(&self.warp[1], self.sheet[1]),
+        );
+        Region {
+            m0: m0.max(rm0),
+            m1: m1.min(rm1),
+            n0: n0.max(rn0),
+            n1: n1.min(rn1),
+        }
+        .intersect(Region {
+            m0: i64::MIN / 4,
+            m1: i64::MAX / 4,
+            n0: i64::MIN / 4,
+            n1: i64::MAX / 4,
+        })
+    }
+
+    /// A plane's whole-sample offset and fraction of the intermediate image
+    /// (`Warp::Once`): intermediate sample `a` reads sheet coordinate
+    /// `a + whole + fraction`.
+    pub(crate) fn plane_offset(&self, z: f64) -> [(i64, f64); 2] {
+        self.warp.map(|aff| {
+            let o = aff.dz * z;
+            let whole = libm::floor(o);
+            if !whole.is_finite() {
+                return (i64::MAX / 4, 0.0);
+            }
+            let whole = whole.clamp(-((1u64 << 40) as f64), (1u64 << 40) as f64);
+            (whole as i64, o - whole)
+        })
+    }
+
+    /// Sheet samples the intermediate samples `inter` read at plane `z`,
+    /// clipped to the sheet.
+    pub(crate) fn needed_once(&self, inter: Region, z: f64) -> Region {
+        if inter.is_empty() {
+            return Region::EMPTY;
+        }
+        // The walker's f32 coordinate a + offset may round across an
+        // integer: one sample of slack on each side of the cells.
+        let [(iu, _), (iv, _)] = self.plane_offset(z);
+        self.on_sheet(
+            (
+                inter.m0.saturating_add(iu).saturating_sub(1),
+                inter.m1.saturating_add(iu).saturating_add(2),
+            ),
+            (
+                inter.n0.saturating_add(iv).saturating_sub(1),
+                inter.n1.saturating_add(iv).saturating_add(2),
+            ),
+        )
+        .intersect(Region {
+            m0: 0,
+            m1: self.sheet[0] as i64 - 1,
+            n0: 0,
+            n1: self.sheet[1] as i64 - 1,
+        })
+    }
+
+    /// Upper bound of the intermediate samples of a tile of `w × h` pixels
+    /// (columns, rows).
+    pub(crate) fn intermediate_bound(&self, w: u32, h: u32) -> [usize; 2] {
+        let bound = |aff: &Affine, side: usize| {
+            let ext = libm::fabs(aff.dx) * (w - 1) as f64 + libm::fabs(aff.dy) * (h - 1) as f64;
+            let drift = libm::fabs(aff.dz * (self.dims[self.axes.a] - 1) as f64);
+            let tile = (libm::ceil(ext) as usize).saturating_add(5);
+            let all = (libm::ceil(drift) as usize)
+                .saturating_add(side)
+                .saturating_add(5);
+            tile.min(all)
+        };
+        [
+            bound(&self.warp[0], self.sheet[0]),
+            bound(&self.warp[1], self.sheet[1]),
+        ]
+    }
+
     /// The sample ranges `m0..=m1` and `n0..=n1` clipped to the sheet.
     fn on_sheet(&self, (m0, m1): (i64, i64), (n0, n1): (i64, i64)) -> Region {
         let (w, h) = (self.sheet[0] as i64, self.sheet[1] as i64);
@@ -170,9 +281,12 @@ impl Plan {
             let ext = libm::fabs(aff.dx) * (w - 1) as f64
                 + libm::fabs(aff.dy) * (h - 1) as f64
                 + libm::fabs(aff.dz) * extra_z;
-            // floor(hi)+2 - (floor(lo)-1) + 1 <= ext + 5.
+            // floor(hi)+2 - (floor(lo)-1) + 1 <= ext + 5; warping once, the
+            // intermediate samples carry that slack, their cells one sample
+            // more and the rounding one on each side (`needed_once`).
             // (Saturating: a huge extent is clipped to the sheet below.)
-            let n = (libm::ceil(ext) as usize).saturating_add(5);
+            let slack = if self.once() { 8 } else { 5 };
+            let n = (libm::ceil(ext) as usize).saturating_add(slack);
             n.min(full) + 2 * grow
         };
         [

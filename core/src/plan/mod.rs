@@ -28,7 +28,7 @@ pub(crate) use tile::Tile;
 
 use crate::error::{Error, Parameter};
 use crate::scene::camera::Basis;
-use crate::scene::{Method, Scene};
+use crate::scene::{Method, Scene, Warp};
 use crate::wavelet::Shape;
 use footprint::StandardFootprint;
 use view::View;
@@ -97,6 +97,9 @@ pub struct Plan {
     pub(crate) std_res: f64,
     /// [`Method::Wavelet`]'s level structure.
     pub(crate) pyramid: Option<Shape>,
+    /// Composite in sheet space and warp once ([`crate::Warp::Once`], a
+    /// high-resolution method).
+    once: bool,
 }
 
 pub(crate) fn checked_mul(a: usize, b: usize) -> Result<usize, Error> {
@@ -169,6 +172,7 @@ impl Plan {
             Method::Wavelet(lv) => Some(validate::levels(&lv, dims, s.splat, k, half_width)?),
             _ => None,
         };
+        let once = s.warp == Warp::Once && s.method.sheets();
         Ok(Plan {
             lut_rows: s.lut_len as usize,
             scene,
@@ -191,6 +195,7 @@ impl Plan {
             std_half: standard.half,
             std_res: standard.res,
             pyramid,
+            once,
         })
     }
 
@@ -230,6 +235,14 @@ impl Plan {
     /// The whole image as a tile.
     pub fn full_frame(&self) -> Rect {
         Rect::new(0, 0, self.scene.width, self.scene.height)
+    }
+
+    /// Whether the frame composites in sheet space and warps once (always
+    /// false in a core built without the `warp-once` feature, whose code
+    /// is then left out).
+    #[inline(always)]
+    pub(crate) fn once(&self) -> bool {
+        cfg!(feature = "warp-once") && self.once
     }
 
     /// The early-termination threshold in `N` (`None` when off).

@@ -1,6 +1,6 @@
 //! One tile's context, handed to every stage that works for it.
 
-use super::{Plan, Rect};
+use super::{Plan, Rect, Region};
 use crate::stats::Stats;
 
 /// A tile being rendered: the plan it belongs to, its rectangle of the
@@ -9,6 +9,9 @@ use crate::stats::Stats;
 pub(crate) struct Tile<'p> {
     pub plan: &'p Plan,
     pub rect: Rect,
+    /// The intermediate samples the tile reads ([`crate::Warp::Once`]; empty
+    /// otherwise): its accumulators.
+    pub inter: Region,
     pub stats: Stats,
     /// Saturations so far, in the counter type the numeric operations take
     /// (folded into `stats` by [`Tile::finish`]).
@@ -18,9 +21,15 @@ pub(crate) struct Tile<'p> {
 impl<'p> Tile<'p> {
     /// A tile of `plan` covering `rect`, nothing counted yet.
     pub fn new(plan: &'p Plan, rect: Rect) -> Self {
+        let inter = if plan.once() {
+            plan.intermediate(rect)
+        } else {
+            Region::EMPTY
+        };
         Tile {
             plan,
             rect,
+            inter,
             stats: Stats::default(),
             sat: 0,
         }

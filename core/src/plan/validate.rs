@@ -3,7 +3,7 @@
 
 use super::{MAX_IMAGE_SIDE, MAX_RES};
 use crate::error::{Error, Parameter};
-use crate::scene::{Classify, Method, Scene, Splat};
+use crate::scene::{Classify, Method, Scene, Splat, Warp};
 use crate::wavelet::{check_levels, Levels, Shape};
 
 /// The scene as planned: every parameter in range, and absorption-only
@@ -35,6 +35,9 @@ pub(super) fn scene(s: &Scene, dims: [usize; 3], spacing: [f64; 3]) -> Result<Sc
         if !(1..=256).contains(&footprint_res) {
             return Err(Error::OutOfRange(Parameter::FootprintRes));
         }
+    }
+    if s.warp == Warp::Once && !cfg!(feature = "warp-once") {
+        return Err(Error::OutOfRange(Parameter::Warp));
     }
     if !(s.early_termination >= 0.0 && s.early_termination < 1.0) {
         return Err(Error::OutOfRange(Parameter::EarlyTermination));

@@ -71,6 +71,58 @@ impl<'a> Occupancy<'a> {
         })
     }
 
+    /// For ray casting with a non-negative kernel whose weights sum to one
+    /// at every point (the B-splines and the box): a sample lies within
+    /// its voxels' range (`None` for other kernels).
+    pub fn for_rays<N: Num>(plan: &Plan, bricks: Bricks<'a>, visible: (N, N)) -> Option<Self> {
+        let partition = plan.scene.kernel.bspline_order().is_some()
+            || plan.scene.kernel == crate::scene::kernel::Kernel::Box;
+        if !partition || plan.scene.kernel.radius() > 2.0 || bricks.dims() != plan.dims {
+            return None;
+        }
+        Some(Occupancy {
+            bricks,
+            visible: (visible.0.to_f32(), visible.1.to_f32()),
+            gain: 1.0,
+            floor: Some(1.0),
+            // At most 4³ weights, each rounded.
+            terms: 64.0,
+        })
+    }
+
+    /// Whether a ray sample at index position `p` may show: the brick
+    /// holding `p` (whose range reaches every voxel the kernel reads
+    /// there) may.
+    #[inline]
+    pub fn sample_may_show(&self, p: [f64; 3]) -> bool {
+        let mut b = [0usize; 3];
+        for a in 0..3 {
+            let v = libm::floor(p[a]);
+            if !(v >= 0.0 && v < self.bricks.dims()[a] as f64) {
+                return true; // at or past the box's faces: the conservative answer
+            }
+            b[a] = v as usize / BRICK;
+        }
+        let eps = (self.terms + 8.0) * (1.0 / 32768.0);
+        self.bricks
+            .range(b)
+            .is_none_or(|r| self.shows(r, 1.0 + 1.0 / 4096.0, Some(1.0 - 1.0 / 4096.0), eps))
+    }
+
+    /// Whether a sample of the range `r` scaled by at most `up` (at least
+    /// `down`, when the weights are non-negative) and rounded by `eps` may
+    /// fall in the visible densities.
+    fn shows(&self, r: [f32; 2], up: f32, down: Option<f32>, eps: f32) -> bool {
+        let (lo, hi) = self.visible;
+        if !(lo < hi) {
+            return false; // the whole table is transparent
+        }
+        let top = r[1] * up + eps;
+        let bottom = down.map_or(f32::NEG_INFINITY, |d| r[0].max(0.0) * d - eps);
+        // NaN-safe: anything not provably transparent shows.
+        !(top <= lo || bottom >= hi)
+    }
+
     /// Marks in `cells` which sheet bricks over `region` of the plane with
     /// slice weights `taps` may show, and returns the mask and the sheet
     /// samples the visible bricks cover (empty when none may show).
@@ -117,16 +169,7 @@ impl<'a> Occupancy<'a> {
         let down = gz_min
             .zip(self.floor)
             .map(|(z, f)| z * f * (1.0 - 1.0 / 4096.0));
-        let (lo, hi) = self.visible;
-        let shows = |r: [f32; 2]| {
-            if !(lo < hi) {
-                return false; // the whole table is transparent
-            }
-            let top = r[1] * up + eps;
-            let bottom = down.map_or(f32::NEG_INFINITY, |d| r[0].max(0.0) * d - eps);
-            // NaN-safe: anything not provably transparent shows.
-            !(top <= lo || bottom >= hi)
-        };
+        let shows = |r: [f32; 2]| self.shows(r, up, down, eps);
         let ax = plan.axes;
         for (row, cy) in cells.chunks_exact_mut(w).zip(c0.1..) {
             for (cell, cx) in row.iter_mut().zip(c0.0..) {
@@ -193,8 +236,10 @@ impl<N: Num> Mask<'_, N> {
     }
 
     /// Whether a pixel whose cell has corners `(i, j)` and `(i1, j1)` may
-    /// show: one of the bricks holding a corner may.
-    #[inline(always)]
+    /// show: one of the bricks holding a corner may. (Out of line on
+    /// bare-metal targets, where flash is the budget; inlined elsewhere.)
+    #[cfg_attr(target_os = "none", inline(never))]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
     pub fn may_show(&self, i: i64, j: i64, i1: i64, j1: i64) -> bool {
         if self.cells.is_empty() {
             return true;

@@ -121,6 +121,24 @@ pub enum Classify {
     Sheet,
 }
 
+/// Where the high-resolution methods composite (a knob: speed for
+/// accuracy).
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Warp {
+    /// Every sheet is warped into the image and composited at the pixels
+    /// (the thesis: each pixel interpolates each sheet).
+    #[default]
+    PerPlane,
+    /// Sheets are composited in sheet space, one intermediate sample per
+    /// sheet sample at the plane's constant offset, and the intermediate
+    /// image is warped into the output once (the shear-warp
+    /// factorisation): the work follows the sheets' resolution, not the
+    /// image's, and every output pixel interpolates the composited colour
+    /// and transmittance of its four intermediate neighbours.
+    Once,
+}
+
 /// Phong-style headlight shading.
 #[derive(Clone, Copy, PartialEq, Debug)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -193,6 +211,9 @@ pub struct Scene {
     pub lut_len: u32,
     /// Stop a pixel once its transmittance falls below this (0: never).
     pub early_termination: f32,
+    /// Warp every plane into the image, or composite in sheet space and
+    /// warp once (high-resolution methods).
+    pub warp: Warp,
     /// Background colour behind the volume.
     pub background: [f32; 3],
 }
@@ -201,8 +222,8 @@ impl Scene {
     /// A scene with the library's defaults: tent kernel, front view at zoom
     /// 1, 256×256, automatic sheet resolution, **unshaded**, separable
     /// splatting (per-voxel for standard splatting), per-pixel
-    /// classification, a 1024-row table, no early termination, black
-    /// background. (The `hisplat` command line starts from other defaults —
+    /// classification, a 1024-row table, no early termination, every plane
+    /// warped into the image, black background. (The `hisplat` command line starts from other defaults —
     /// shaded, zoom 1.3 — see its `--help`.)
     pub fn new(method: Method, transfer: TransferFunction) -> Self {
         Scene {
@@ -224,6 +245,7 @@ impl Scene {
             preintegration: None,
             lut_len: 1024,
             early_termination: 0.0,
+            warp: Warp::PerPlane,
             background: [0.0; 3],
         }
     }

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use clap::ValueEnum;
-use hisplat_core::{Camera, Classify, Levels, Method, Scene, Shading, Splat};
+use hisplat_core::{Camera, Classify, Levels, Method, Scene, Shading, Splat, Warp};
 
 use crate::error::{Error, Result};
 use crate::scene::{load_tf, parse_kernel, parse_tf, RIPPLES_TF};
@@ -141,6 +141,15 @@ pub(crate) enum BoundaryArg {
 }
 
 #[derive(Clone, Copy, ValueEnum, PartialEq)]
+pub(crate) enum WarpArg {
+    /// Every plane into the image (the thesis).
+    PerPlane,
+    /// Composite in sheet space, warp once.
+    Once,
+}
+
+/// On or off.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub(crate) enum OnOff {
     On,
     Off,
@@ -239,6 +248,16 @@ pub(crate) struct RenderArgs {
         default_value = "on"
     )]
     pub(crate) skip_empty: OnOff,
+    /// High-resolution methods: warp every plane into the image, or
+    /// composite in sheet space at the sheet's resolution and warp once
+    /// (shear-warp; faster, blurrier when the image is finer than the sheet).
+    #[arg(
+        help_heading = "Method and quality",
+        long,
+        value_enum,
+        default_value = "per-plane"
+    )]
+    pub(crate) warp: WarpArg,
     /// What kernels see outside the volume.
     #[arg(
         help_heading = "Method and quality",
@@ -479,6 +498,10 @@ pub(crate) fn scene_of(a: &RenderArgs) -> Result<Scene> {
     scene.lut_len = a.lut_len;
     scene.preintegration = (a.preintegration > 0).then_some(a.preintegration);
     scene.early_termination = a.early_termination;
+    scene.warp = match a.warp {
+        WarpArg::PerPlane => Warp::PerPlane,
+        WarpArg::Once => Warp::Once,
+    };
     Ok(scene)
 }
 

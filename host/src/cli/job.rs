@@ -206,7 +206,10 @@ impl Job {
             // A band's sheet regions stay in the cache across planes (on
             // the MNI head one thread renders 32-row bands 1.3x faster than
             // one 256-row band).
-            scene.height.div_ceil(self.threads as u32).min(DEFAULT_TILE_ROWS)
+            scene
+                .height
+                .div_ceil(self.threads as u32)
+                .min(DEFAULT_TILE_ROWS)
         } else {
             self.tile_rows
         };
