@@ -13,6 +13,11 @@ pub const RIPPLES_TF: &str =
 
 /// The ray-casting step of the reference image (docs/DESIGN.md).
 pub const REFERENCE_STEP: f64 = 0.05;
+/// The command line's early termination: a pixel stops once less than
+/// 2^-10 of its light is left, so no pixel moves by more than 2^-10 of the
+/// brightest colour (0.25 grey levels unshaded, 0.33 shaded) — the bound
+/// `tests/termination.rs` checks.
+pub const DEFAULT_EARLY_TERMINATION: f32 = 1.0 / 1024.0;
 /// Transfer-function rows of the reference image: fine enough that the
 /// table is not what limits its accuracy.
 pub const REFERENCE_LUT_LEN: u32 = 1 << 16;

@@ -236,8 +236,10 @@ pub(crate) struct RenderArgs {
     /// Standard splatting: footprint-table samples per voxel.
     #[arg(help_heading = "Method and quality", long, default_value_t = 8)]
     pub(crate) footprint_res: u32,
-    /// Stop a ray once its transmittance is below this (0: never).
-    #[arg(help_heading = "Method and quality", long, default_value_t = 0.0)]
+    /// Stop a ray once its transmittance is below this (0: never). The
+    /// default, 2^-10, moves no pixel by more than 2^-10 of the brightest
+    /// colour (0.25 grey levels unshaded).
+    #[arg(help_heading = "Method and quality", long, default_value_t = crate::scene::DEFAULT_EARLY_TERMINATION)]
     pub(crate) early_termination: f32,
     /// Skip the bricks of 8³ voxels the transfer function makes transparent
     /// (a summary built once per volume; the same image either way).
