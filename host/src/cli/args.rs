@@ -398,9 +398,10 @@ pub(crate) struct RenderArgs {
     /// Threads (0: all cores). The image does not depend on it.
     #[arg(help_heading = "Performance", long, default_value_t = 0)]
     pub(crate) threads: usize,
-    /// Rows per tile (0: bands of 32 rows, fewer when the threads need
-    /// more bands). Every tile reconstructs the sheet region it sees: small
-    /// tiles repeat work at oblique views, large ones fall out of the cache.
+    /// Rows per tile (0: the thinnest band from 32 rows that reconstructs at
+    /// most twice the sheet samples of the cheapest). Every tile
+    /// reconstructs the sheet region it sees: small tiles repeat work at
+    /// oblique views, large ones fall out of the cache.
     #[arg(help_heading = "Performance", long, default_value_t = 0)]
     pub(crate) tile_rows: u32,
     /// Render this many times and report the median time.

@@ -17,8 +17,34 @@ const MAX_THREADS: usize = 4096;
 
 /// A render request parsed once: the scene, the loaded volume and how to
 /// run it. `render` and `tradeoff` both start from one.
-/// Rows of a tile when `--tile-rows` is 0.
-const DEFAULT_TILE_ROWS: u32 = 32;
+/// The rows of a band when `--tile-rows` is 0: the thinnest band, from
+/// 32 rows, whose frame reconstructs at most twice the sheet samples of the
+/// cheapest choice (at most one band per thread). Thin bands keep the
+/// voxels a band's sheets read in the cache across planes (MNI head,
+/// lateral, one thread: 32 rows 1.6x faster than 256 at 1.7x the samples);
+/// at oblique views neighbouring bands read overlapping regions and thin
+/// bands repeat that work (the grey-matter view: 32 rows 0.6-0.8x at 4.3x,
+/// 128 rows as fast as 256 at 2x).
+fn band_rows(plan: &Plan, threads: u32) -> u32 {
+    let (w, h) = (plan.scene().width, plan.scene().height);
+    let widest = h.div_ceil(threads.max(1)).max(1);
+    let cost = |rows: u32| {
+        let bands = u64::from(h.div_ceil(rows));
+        plan.memory(w, rows)
+            .map_or(u64::MAX, |m| bands.saturating_mul(m.sheets as u64))
+            .max(1)
+    };
+    let candidates: Vec<u32> = (0..)
+        .map(|k| 32u32 << k)
+        .take_while(|&r| r < widest)
+        .chain([widest])
+        .collect();
+    let best = candidates.iter().map(|&r| cost(r)).min().unwrap_or(0);
+    candidates
+        .into_iter()
+        .find(|&r| cost(r) <= best.saturating_mul(2))
+        .unwrap_or(widest)
+}
 
 pub(crate) struct Job {
     pub(crate) scene: Scene,
@@ -203,13 +229,7 @@ impl Job {
         let plan =
             Plan::new(scene, dims, spacing).map_err(|e| Error::usage(format!("scene: {e}")))?;
         let rows = if self.tile_rows == 0 {
-            // A band's sheet regions stay in the cache across planes (on
-            // the MNI head one thread renders 32-row bands 1.3x faster than
-            // one 256-row band).
-            scene
-                .height
-                .div_ceil(self.threads as u32)
-                .min(DEFAULT_TILE_ROWS)
+            band_rows(&plan, self.threads as u32)
         } else {
             self.tile_rows
         };
