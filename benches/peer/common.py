@@ -11,7 +11,7 @@ BIN = os.path.join(ROOT, "target", "release", "hisplat")
 # d, r, g, b, alpha (per world unit)
 SCENES = {
     "ripples": dict(
-        volume="ripples.nii", window=(0.0, 1.0), azimuth=30.0, elevation=30.0, zoom=1.3,
+        volume="ripples41.nii", window=(0.0, 1.0), azimuth=30.0, elevation=30.0, zoom=1.3,
         tf=[(0, 0, 0, 0, 0), (0.3, 0.2, 0.3, 0.8, 0), (0.5, 1, 0.7, 0.3, 0.25),
             (0.7, 0.9, 0.9, 0.9, 0), (1, 0, 0, 0, 0)],
     ),
@@ -25,6 +25,9 @@ SCENES = {
 # The same head seen from above: hisplat slices along z, the volume's
 # contiguous axis, where the lateral view slices across x (strided reads).
 SCENES["mni-top"] = dict(SCENES["mni"], azimuth=0.0, elevation=0.0)
+# The MNI head upsampled twice along every axis (394 x 466 x 378, 69 M
+# voxels, trilinear), written by `upsampled()` on first use.
+SCENES["mni2x"] = dict(SCENES["mni"], volume=os.path.join(OUT, "mni2x.nii"))
 # Grey matter only: a narrow band of the T1 densities, everything else clear.
 SCENES["mni-grey"] = dict(
     SCENES["mni"], azimuth=60.0, elevation=20.0,
@@ -102,3 +105,52 @@ def table(path, rows, peer):
             else:
                 f.write(f"| {l} | {t:.1f} / {e:.3f} | none | - |\n")
     return open(path).read()
+
+
+def read_nifti_u8(path):
+    """dims, spacing and the u8 samples of a NIfTI-1 file (gzip or not)."""
+    import gzip, struct
+    raw = (gzip.open if path.endswith(".gz") else open)(path, "rb").read()
+    dims = struct.unpack("<8h", raw[40:56])
+    kind = struct.unpack("<h", raw[70:72])[0]
+    pixdim = struct.unpack("<8f", raw[76:108])
+    offset = int(struct.unpack("<f", raw[108:112])[0])
+    if kind != 2:
+        sys.exit(f"{path}: u8 samples needed (datatype {kind})")
+    n = dims[1] * dims[2] * dims[3]
+    return dims[1:4], pixdim[1:4], raw[offset:offset + n]
+
+
+def write_nifti_u8(path, dims, spacing, data):
+    """A minimal NIfTI-1 file of u8 samples (x fastest)."""
+    import struct
+    hdr = bytearray(348)
+    struct.pack_into("<i", hdr, 0, 348)
+    struct.pack_into("<8h", hdr, 40, 3, *dims, 1, 1, 1, 1)
+    struct.pack_into("<hh", hdr, 70, 2, 8)
+    struct.pack_into("<8f", hdr, 76, 1.0, *spacing, 1, 1, 1, 1)
+    struct.pack_into("<f", hdr, 108, 352.0)
+    struct.pack_into("<f", hdr, 112, 1.0)
+    hdr[123] = 10  # xyzt_units: mm, s
+    hdr[344:348] = b"n+1\0"
+    with open(path, "wb") as f:
+        f.write(bytes(hdr) + b"\0\0\0\0" + data)
+
+
+def upsampled(src, dst):
+    """`src` upsampled twice along every axis by linear interpolation
+    (samples 2i copy, 2i+1 average their neighbours; the last repeats)."""
+    if os.path.exists(dst):
+        return
+    dims, spacing, data = read_nifti_u8(src)
+    v = np.frombuffer(data, dtype=np.uint8).reshape(dims[2], dims[1], dims[0]).astype(np.float32)
+    for axis in range(3):
+        n = v.shape[axis]
+        out = np.repeat(v, 2, axis=axis)
+        nxt = np.take(v, np.minimum(np.arange(n) + 1, n - 1), axis=axis)
+        odd = [slice(None)] * 3
+        odd[axis] = slice(1, None, 2)
+        out[tuple(odd)] = (v + nxt) / 2
+        v = out
+    dims2 = (v.shape[2], v.shape[1], v.shape[0])
+    write_nifti_u8(dst, dims2, [s / 2 for s in spacing], np.rint(v).astype(np.uint8).tobytes())

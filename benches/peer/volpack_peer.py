@@ -26,26 +26,13 @@ Conventions bridged:
   0.50 with them, 0.85-2.3 with the other combinations).
 - u8 volumes only (VolPack's 8-bit classifier index).
 """
-import argparse, gzip, math, os, struct, subprocess, sys, tempfile, zlib
+import argparse, math, os, struct, subprocess, sys, tempfile, zlib
 
 import numpy as np
 
-from common import OUT, ROOT, SCENES, basis, error, hisplat, reference, run, table, tf_eval
+from common import OUT, SCENES, basis, error, hisplat, read_nifti_u8, reference, run, table, tf_eval
 
 SRC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "volpack_peer.c")
-
-
-def read_nifti_u8(path):
-    """dims, spacing and the u8 samples of a NIfTI-1 file (gzip or not)."""
-    raw = (gzip.open if path.endswith(".gz") else open)(path, "rb").read()
-    dims = struct.unpack("<8h", raw[40:56])
-    kind = struct.unpack("<h", raw[70:72])[0]
-    pixdim = struct.unpack("<8f", raw[76:108])
-    offset = int(struct.unpack("<f", raw[108:112])[0])
-    if kind != 2:
-        sys.exit(f"{path}: VolPack's peer needs u8 samples (datatype {kind})")
-    n = dims[1] * dims[2] * dims[3]
-    return dims[1:4], pixdim[1:4], raw[offset:offset + n]
 
 
 def png(path, rgb):

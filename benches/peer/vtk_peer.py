@@ -32,7 +32,7 @@ import argparse, csv, math, os, sys, tempfile, time
 import numpy as np
 import vtk
 
-from common import OUT, SCENES, basis, error, hisplat, reference, run, table
+from common import BIN, OUT, SCENES, basis, error, hisplat, reference, run, table, upsampled
 
 
 def vtk_render(sc, size, step, repeat, threads, png):
@@ -131,47 +131,46 @@ def main():
     ap.add_argument("--size", type=int, default=512)
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--scenes", default="ripples,mni,mni-top,mni-grey")
+    ap.add_argument("--scenes", default="ripples,mni,mni-top,mni-grey,mni2x")
     a = ap.parse_args()
     os.makedirs(OUT, exist_ok=True)
     run(["cargo", "build", "--release", "-q", "-p", "hisplat-host"])
     tmp = tempfile.mkdtemp()
-    if not os.path.exists(os.path.join(tmp, "ripples.nii")):
-        run([BIN, "phantom", "ripples:64", "-o", os.path.join(tmp, "ripples.nii")])
+    run([BIN, "phantom", "ripples:41", "-o", os.path.join(tmp, "ripples41.nii")])
     vtk.vtkMultiThreader.SetGlobalMaximumNumberOfThreads(a.threads)
     for name in a.scenes.split(","):
         sc = dict(SCENES[name])
+        if name == "mni2x":
+            upsampled(SCENES["mni"]["volume"], sc["volume"])
         if not os.path.isabs(sc["volume"]):
             sc["volume"] = os.path.join(tmp, sc["volume"])
-        ref = os.path.join(OUT, f"{name}-reference.png")
+        ref = os.path.join(OUT, f"{name}-{a.size}-reference.png")
         reference(sc, a.size, a.threads, ref)
         rows = []
         for step in [1.0, 0.5, 0.25]:
-            png = os.path.join(OUT, f"{name}-vtk-{step}.png")
+            png = os.path.join(OUT, f"{name}-{a.size}-vtk-{step}.png")
             t = vtk_render(sc, a.size, step, a.repeat, a.threads, png)
             rows.append((f"vtk L={step}", t, error(png, ref)))
             print(f"{name}: {rows[-1][0]:<44} {t:9.1f} ms  error {rows[-1][2]:.3f}", flush=True)
         for label, extra in [
-            ("hisplat complete", ["--method", "complete"]),
-            # VTK stops a ray once its 15-bit opacity saturates; this is
-            # hisplat's equivalent (transmittance below 2^-15).
-            ("hisplat complete, early termination", ["--method", "complete", "--early-termination", "3.1e-5"]),
+            ("hisplat defaults (complete)", []),
+            ("hisplat fast", ["--method", "fast"]),
+            ("hisplat complete, no early termination", ["--method", "complete", "--early-termination", "0"]),
             ("hisplat intermediate M=2", ["--method", "intermediate", "--slices", "2"]),
-            ("hisplat intermediate M=2, early termination", ["--method", "intermediate", "--slices", "2", "--early-termination", "3.1e-5"]),
-            ("hisplat intermediate M=4", ["--method", "intermediate", "--slices", "4"]),
+            ("hisplat fast, warp once", ["--method", "fast", "--warp", "once"]),
             ("hisplat raycast L=0.5", ["--method", "raycast", "--step", "0.5"]),
         ]:
             slug = "-".join(label.split()[1:]).replace(",", "").replace("=", "")
-            png = os.path.join(OUT, f"{name}-{slug}.png")
+            png = os.path.join(OUT, f"{name}-{a.size}-{slug}.png")
             st = hisplat(sc, a.size, extra, a.repeat, a.threads, png, ref)
             rows.append((label, st["time_ms"], st["error"]["mean_abs"]))
             print(f"{name}: {label:<44} {st['time_ms']:9.1f} ms  error {rows[-1][2]:.3f}", flush=True)
-        with open(os.path.join(OUT, f"{name}.csv"), "w", newline="") as f:
+        with open(os.path.join(OUT, f"{name}-{a.size}.csv"), "w", newline="") as f:
             wr = csv.writer(f)
             wr.writerow(["renderer", "time_ms", "mean_abs_error"])
             wr.writerows([(l, f"{t:.2f}", f"{e:.4f}") for l, t, e in rows])
-        svg(rows, f"{name} {a.size}x{a.size}, {a.threads} threads, unshaded", os.path.join(OUT, f"{name}.svg"))
-        print(table(os.path.join(OUT, f"{name}.md"), rows, "VTK"), flush=True)
+        svg(rows, f"{name} {a.size}x{a.size}, {a.threads} threads, unshaded", os.path.join(OUT, f"{name}-{a.size}.svg"))
+        print(table(os.path.join(OUT, f"{name}-{a.size}.md"), rows, "VTK"), flush=True)
 
 
 if __name__ == "__main__":
