@@ -1,14 +1,15 @@
 //! Criterion benchmarks: every method on the ripples phantom (41³ → 256²),
 //! kernels, f32 against fixed point, per-voxel against separable splatting,
 //! a 128³ phantom → 512², and the floor: one multiply-add per sheet sample
-//! per plane over the same sheet sizes. All single-threaded, full frame,
-//! tables included.
+//! per plane over the same sheet sizes; the MNI head (`data/mni.nii.gz`)
+//! with and without its brick summary, and the summary's own cost. All
+//! single-threaded, full frame, tables included.
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use hisplat_core::{Frame, Kernel, Method, Num, Plan, Samples, Scene, Splat, Volume, Q16};
+use hisplat_core::{Bricks, Frame, Kernel, Method, Num, Plan, Samples, Scene, Splat, Volume, Q16};
 use hisplat_host::phantom;
 use hisplat_host::scene::ripples_scene;
 
@@ -148,5 +149,40 @@ fn benches(c: &mut Criterion) {
     bench_floor(c, "ripples128-512", &s, big.dims);
 }
 
-criterion_group!(render, benches);
+/// The MNI head, lateral, unshaded, 256², early termination at 2^-10:
+/// `fast` without and with the brick summary (the same image), and the
+/// summary's build (once per volume) and the frame's classification of it.
+fn head(c: &mut Criterion) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/mni.nii.gz");
+    let Ok(loaded) = hisplat_host::files::load(&path, None) else {
+        return;
+    };
+    let plain = loaded.volume(None).unwrap();
+    let mut summary = vec![[0f32; 2]; Bricks::len(plain.dims())];
+    Bricks::build(&plain, &mut summary).unwrap();
+    let mut g = c.benchmark_group("mni-256");
+    g.sample_size(10).measurement_time(Duration::from_secs(3));
+    let mut scratch = summary.clone();
+    g.bench_function("bricks/build", |b| {
+        b.iter(|| black_box(Bricks::build(&plain, &mut scratch).is_ok()))
+    });
+    g.finish();
+    let skipping = plain
+        .with_bricks(Bricks::view(&summary, plain.dims()).unwrap())
+        .unwrap();
+    let mut s = ripples_scene(Method::Fast, 256, 256);
+    s.transfer = hisplat_host::scene::parse_tf(
+        "0,0,0,0,0;0.35,0,0,0,0;0.45,0.8,0.55,0.45,0.05;0.6,0.95,0.85,0.75,0.4;1,1,1,1,0.8",
+    )
+    .unwrap();
+    s.shading = None;
+    s.camera.azimuth = 90.0;
+    s.camera.elevation = 0.0;
+    s.camera.zoom = 1.0;
+    s.early_termination = hisplat_host::scene::DEFAULT_EARLY_TERMINATION;
+    bench_frame::<f32>(c, "mni-256", "fast/unshaded/plain".into(), &s, plain);
+    bench_frame::<f32>(c, "mni-256", "fast/unshaded/bricks".into(), &s, skipping);
+}
+
+criterion_group!(render, benches, head);
 criterion_main!(render);

@@ -1,5 +1,5 @@
 """What the peer scripts share: the scenes, hisplat's camera, running the
-hisplat binary and its error metric (see README.md, "Against VTK")."""
+hisplat binary and its error metric (see README.md, "Against VTK and VolPack")."""
 import json, math, os, subprocess, sys
 
 import numpy as np

@@ -13,7 +13,7 @@ hisplat binary is built with cargo. Usage:
 
     python3 benches/peer/vtk_peer.py [--size 512] [--repeat 5] [--scenes ripples,mni]
 
-Conventions bridged (see README.md, "Against VTK"):
+Conventions bridged (see README.md, "Against VTK and VolPack"):
 - camera: hisplat's pixel is diag/(max(w,h)·zoom) world units, so VTK's
   ParallelScale = pixel·h/2; the view direction and up vector are computed
   from hisplat's azimuth/elevation formula; focal point = volume centre.
