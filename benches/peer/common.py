@@ -36,6 +36,15 @@ SCENES["mni-grey"] = dict(
 )
 
 
+def start(ap):
+    """Parses the script's arguments, makes the results folder and builds
+    the hisplat binary."""
+    a = ap.parse_args()
+    os.makedirs(OUT, exist_ok=True)
+    run(["cargo", "build", "--release", "-q", "-p", "hisplat-host"])
+    return a
+
+
 def run(cmd):
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:

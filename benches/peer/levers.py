@@ -12,7 +12,7 @@ thread), early termination at 2^-10 and warping once (--warp once).
 """
 import argparse, os, statistics
 
-from common import OUT, SCENES, hisplat, reference, run
+from common import OUT, SCENES, hisplat, reference, start
 
 OFF = ["--skip-empty", "off", "--early-termination", "0"]
 
@@ -24,9 +24,7 @@ def main():
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--method", default="fast")
     ap.add_argument("--scenes", default="mni,mni-top,mni-grey")
-    a = ap.parse_args()
-    os.makedirs(OUT, exist_ok=True)
-    run(["cargo", "build", "--release", "-q", "-p", "hisplat-host"])
+    a = start(ap)
     band = str(-(-a.size // a.threads))
     configs = [
         ("all off", OFF + ["--tile-rows", band]),

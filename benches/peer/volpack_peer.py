@@ -30,7 +30,7 @@ import argparse, math, os, struct, subprocess, sys, tempfile, zlib
 
 import numpy as np
 
-from common import OUT, SCENES, basis, error, hisplat, read_nifti_u8, reference, run, table, tf_eval
+from common import OUT, SCENES, basis, error, hisplat, read_nifti_u8, reference, run, start, table, tf_eval
 
 SRC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "volpack_peer.c")
 
@@ -93,9 +93,7 @@ def main():
     ap.add_argument("--size", type=int, default=256)
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--scenes", default="mni,mni-top,mni-grey")
-    a = ap.parse_args()
-    os.makedirs(OUT, exist_ok=True)
-    run(["cargo", "build", "--release", "-q", "-p", "hisplat-host"])
+    a = start(ap)
     tmp = tempfile.mkdtemp()
     exe = os.path.join(tmp, "volpack_peer")
     run(["gcc", "-O2", "-o", exe, SRC, "-lvolpack", "-lm"])

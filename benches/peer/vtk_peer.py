@@ -32,7 +32,7 @@ import argparse, csv, math, os, sys, tempfile, time
 import numpy as np
 import vtk
 
-from common import BIN, OUT, SCENES, basis, error, hisplat, reference, run, table, upsampled
+from common import BIN, OUT, SCENES, basis, error, hisplat, reference, run, start, table, upsampled
 
 
 def vtk_render(sc, size, step, repeat, threads, png):
@@ -132,9 +132,7 @@ def main():
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--scenes", default="ripples,mni,mni-top,mni-grey,mni2x")
-    a = ap.parse_args()
-    os.makedirs(OUT, exist_ok=True)
-    run(["cargo", "build", "--release", "-q", "-p", "hisplat-host"])
+    a = start(ap)
     tmp = tempfile.mkdtemp()
     run([BIN, "phantom", "ripples:41", "-o", os.path.join(tmp, "ripples41.nii")])
     vtk.vtkMultiThreader.SetGlobalMaximumNumberOfThreads(a.threads)

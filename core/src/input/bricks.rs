@@ -150,24 +150,24 @@ fn bricks_holding(v: usize, count: usize) -> core::ops::Range<usize> {
     lo..hi + 1
 }
 
+/// The smallest and largest value of `row` (`(top, 0)` when it is empty).
+fn extremes<T: Copy + Ord + Default>(row: &[T], top: T) -> (T, T) {
+    row.iter()
+        .fold((top, T::default()), |(a, b), &v| (a.min(v), b.max(v)))
+}
+
 /// `[min, max]` density of memory indices `lo..=hi` (one row).
 fn row_range(samples: Samples, vol: &Volume, lo: usize, hi: usize) -> [f32; 2] {
     // The densities are monotone in the stored value: the extremes of the
     // raw values are the extremes of the densities.
     match samples {
         Samples::U8(s) => {
-            let row = s.get(lo..=hi).unwrap_or(&[]);
-            let (a, b) = row
-                .iter()
-                .fold((u8::MAX, 0), |(a, b), &v| (a.min(v), b.max(v)));
-            [a as f32 / 255.0, b as f32 / 255.0]
+            let (a, b) = extremes(s.get(lo..=hi).unwrap_or(&[]), u8::MAX);
+            [f32::from(a) / 255.0, f32::from(b) / 255.0]
         }
         Samples::U16(s) => {
-            let row = s.get(lo..=hi).unwrap_or(&[]);
-            let (a, b) = row
-                .iter()
-                .fold((u16::MAX, 0), |(a, b), &v| (a.min(v), b.max(v)));
-            [a as f32 / 65535.0, b as f32 / 65535.0]
+            let (a, b) = extremes(s.get(lo..=hi).unwrap_or(&[]), u16::MAX);
+            [f32::from(a) / 65535.0, f32::from(b) / 65535.0]
         }
         Samples::F32(_) => (lo..=hi).fold([f32::INFINITY, f32::NEG_INFINITY], |r, i| {
             let d = vol.density_f64(i) as f32;
