@@ -202,18 +202,17 @@ impl Plan {
         })
     }
 
-    /// A plane's whole-sample offset and fraction of the intermediate image
+    /// A plane's whole-sample offset of the intermediate image
     /// (`Warp::Once`): intermediate sample `a` reads sheet coordinate
-    /// `a + whole + fraction`.
-    pub(crate) fn plane_offset(&self, z: f64) -> [(i64, f64); 2] {
+    /// `a + z dz`, whose whole part is `a + whole` (the walker rounds the
+    /// sum in f32, within a sample of it).
+    fn plane_offset(&self, z: f64) -> [i64; 2] {
         self.warp.map(|aff| {
-            let o = aff.dz * z;
-            let whole = libm::floor(o);
+            let whole = libm::floor(aff.dz * z);
             if !whole.is_finite() {
-                return (i64::MAX / 4, 0.0);
+                return i64::MAX / 4;
             }
-            let whole = whole.clamp(-((1u64 << 40) as f64), (1u64 << 40) as f64);
-            (whole as i64, o - whole)
+            whole.clamp(-((1u64 << 40) as f64), (1u64 << 40) as f64) as i64
         })
     }
 
@@ -225,7 +224,7 @@ impl Plan {
         }
         // The walker's f32 coordinate a + offset may round across an
         // integer: one sample of slack on each side of the cells.
-        let [(iu, _), (iv, _)] = self.plane_offset(z);
+        let [iu, iv] = self.plane_offset(z);
         self.on_sheet(
             (
                 inter.m0.saturating_add(iu).saturating_sub(1),
