@@ -24,16 +24,20 @@ pub(crate) fn final_colour<N: Num>(colour: bool, acc: &[N], bg: [f32; 3]) -> [f3
     }
 }
 
-/// Composites one sample `(premultiplied rgb, alpha)` into accumulator `acc`
-/// front to back: `C += T c; T -= T a`.
+/// Composites one sample `(premultiplied rgb, alpha)` (or `[alpha]`) into
+/// the first `CH` values of accumulator `acc` front to back: `C += T c;
+/// T -= T a`. (The channel count is a constant: the loop unrolls and checks
+/// no bounds.)
 #[inline(always)]
-pub(crate) fn over<N: Num>(acc: &mut [N], sample: &[N], sat: &mut u32) {
-    let last = acc.len() - 1;
-    let t = acc[last];
-    for c in 0..last {
+pub(crate) fn over<N: Num, const CH: usize>(acc: &mut [N], sample: &[N; CH], sat: &mut u32) {
+    let Some(acc) = acc.get_mut(..CH) else {
+        return;
+    };
+    let t = acc[CH - 1];
+    for c in 0..CH - 1 {
         acc[c] = acc[c].mul_add(t, sample[c], sat);
     }
-    acc[last] = t.sub(t.mul(sample[last], sat), sat).max(N::ZERO);
+    acc[CH - 1] = t.sub(t.mul(sample[CH - 1], sat), sat).max(N::ZERO);
 }
 
 /// The warp-once output: every pixel of `tile` interpolates the

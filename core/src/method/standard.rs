@@ -133,7 +133,11 @@ pub(crate) fn render<N: Num>(
             for c in 0..ch - 1 {
                 sample[c] = v[c].div(tau, &mut *sat).mul(a, &mut *sat);
             }
-            over(acc, &sample[..ch], &mut *sat);
+            if ch == 4 {
+                over(acc, &sample, &mut *sat);
+            } else {
+                over(acc, &[sample[0]], &mut *sat);
+            }
         }
     }
 }
