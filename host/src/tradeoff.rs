@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 
 use hisplat_core::wavelet::Wavelet;
-use hisplat_core::{Classify, Kernel, Levels, Method, Scene, Splat};
+use hisplat_core::{Classify, Kernel, Levels, Method, Scene, Splat, Warp};
 
 use crate::frame::Numeric;
 
@@ -36,7 +36,7 @@ pub struct Coding {
 /// The variants of `base` measured: each method and its knobs (ray step,
 /// intermediate planes, sheet resolution, kernel, per-voxel splatting,
 /// per-sheet classification, pre-integration, fixed point, the micromath
-/// backend, early termination and, when every side of `dims` divides by
+/// backend, early termination, warping once and, when every side of `dims` divides by
 /// 2³, wavelet splatting at several retained fractions on both paths).
 /// Each is measured against the f64 reference with its own kernel.
 pub fn variants(base: &Scene, dims: [usize; 3]) -> Vec<Variant> {
@@ -138,6 +138,28 @@ pub fn variants(base: &Scene, dims: [usize; 3]) -> Vec<Variant> {
                 Numeric::F32,
             );
         }
+    }
+    add(
+        "complete early-termination 0.05".into(),
+        &|s| {
+            s.method = Method::Complete;
+            s.early_termination = 0.05;
+        },
+        Numeric::F32,
+    );
+    for (label, method, k) in [
+        ("fast warp-once", Method::Fast, 0),
+        ("complete warp-once k=2", Method::Complete, 2),
+    ] {
+        add(
+            label.into(),
+            &|s| {
+                s.method = method;
+                s.warp = Warp::Once;
+                s.sheet_res = k;
+            },
+            Numeric::F32,
+        );
     }
     for m in [2, 4, 8] {
         add(
