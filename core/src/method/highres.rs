@@ -19,7 +19,7 @@ use crate::frame::{Frame, Source};
 use crate::num::Num;
 use crate::plan::{checked_mul, Memory, Plan, Rect, Region, Tile, MAX_GRAD_REACH};
 use crate::reconstruct::footprint::{taps, z_table_len};
-use crate::reconstruct::occupancy::{self, Mask, Occupancy};
+use crate::reconstruct::occupancy::{self, Mask, Occupancy, Shape};
 use crate::reconstruct::pyramid::Coded;
 use crate::reconstruct::sheet::{reconstruct, Sheet, SheetMut};
 use crate::reconstruct::{octree, synthesis};
@@ -53,6 +53,8 @@ struct Needs<'p, N> {
     tile: Rect,
     inter: Region,
     occupancy: Option<(Occupancy<'p>, &'p [N])>,
+    /// The plane whose mask the cells hold, and its shape.
+    held: Option<(usize, Shape)>,
     regions: [Region; RING],
     planes: [usize; RING],
 }
@@ -64,6 +66,7 @@ impl<'p, N: Num> Needs<'p, N> {
             tile: t.rect,
             inter: t.inter,
             occupancy: f.occupancy().map(|&o| (o, f.ztable)),
+            held: None,
             regions: [Region::EMPTY; RING],
             planes: [usize::MAX; RING],
         }
@@ -74,15 +77,20 @@ impl<'p, N: Num> Needs<'p, N> {
         let slot = q % RING;
         if self.planes[slot] != q {
             let need = self.untrimmed(q);
-            self.regions[slot] = match self.mask(q, need, cells) {
+            let (region, held) = match self.mask(q, need, cells) {
                 // A pixel reads its cell's corners: one sample more below.
-                Some((_, shows)) => need.intersect(Region {
-                    m0: shows.m0 - 1,
-                    n0: shows.n0 - 1,
-                    ..shows
-                }),
-                None => need,
+                Some((mask, shows)) => (
+                    need.intersect(Region {
+                        m0: shows.m0 - 1,
+                        n0: shows.n0 - 1,
+                        ..shows
+                    }),
+                    Some((q, mask.shape())),
+                ),
+                None => (need, None),
             };
+            self.regions[slot] = region;
+            self.held = held;
             self.planes[slot] = q;
         }
         self.regions[slot]
@@ -100,9 +108,17 @@ impl<'p, N: Num> Needs<'p, N> {
 
     /// Plane `q`'s mask over what the tile reads there (`None` without a
     /// brick summary: nothing is computed).
-    fn mask_of<'m>(&self, q: usize, cells: &'m mut [N]) -> Option<Mask<'m, N>> {
+    fn mask_of<'m>(&mut self, q: usize, cells: &'m mut [N]) -> Option<Mask<'m, N>> {
         self.occupancy?;
-        self.mask(q, self.untrimmed(q), cells).map(|m| m.0)
+        // Unshaded, the plane's own region was the last one computed.
+        if let Some((p, shape)) = self.held {
+            if p == q {
+                return Some(shape.over(cells));
+            }
+        }
+        let mask = self.mask(q, self.untrimmed(q), cells).map(|m| m.0);
+        self.held = mask.as_ref().map(|m| (q, m.shape()));
+        mask
     }
 
     /// Plane `q`'s mask over `need` and the samples its visible bricks

@@ -224,7 +224,39 @@ pub(crate) struct Mask<'m, N> {
     recip: u64,
 }
 
+/// Where a mask's cells sit, without the cells: a mask computed into a
+/// buffer can be looked at again while the buffer holds it.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Shape {
+    origin: (i64, i64),
+    width: usize,
+    len: usize,
+    recip: u64,
+}
+
+impl Shape {
+    /// The mask of this shape whose cells are the start of `cells`.
+    pub fn over<N: Num>(self, cells: &[N]) -> Mask<'_, N> {
+        Mask {
+            cells: cells.get(..self.len).unwrap_or(&[]),
+            origin: self.origin,
+            width: self.width,
+            recip: self.recip,
+        }
+    }
+}
+
 impl<N: Num> Mask<'_, N> {
+    /// Its shape.
+    pub fn shape(&self) -> Shape {
+        Shape {
+            origin: self.origin,
+            width: self.width,
+            len: self.cells.len(),
+            recip: self.recip,
+        }
+    }
+
     /// A mask that shows everything (no bricks, or no buffer).
     fn everything(s: i64) -> Self {
         Mask {
