@@ -386,7 +386,10 @@ fn odd_volumes_views_and_sizes_never_panic_and_stay_in_range() {
 fn extreme_zooms_spacings_and_sizes_are_refused_or_render() {
     let data = [100u8; 4 * 5 * 6];
     let mut outcomes = [0usize; 2];
-    for method in Method::ON_SAMPLES {
+    for (method, warp) in Method::ON_SAMPLES
+        .into_iter()
+        .flat_map(|m| [(m, Warp::PerPlane), (m, Warp::Once)])
+    {
         for zoom in [1e-300, 1e-30, 1e-12, 1e12, 1e30, 1e300] {
             for spacing in [
                 [1.0, 1.0, 1.152_921_504_606_847e18],
@@ -398,6 +401,7 @@ fn extreme_zooms_spacings_and_sizes_are_refused_or_render() {
                 for (w, h) in [(1, 1), (7, 3), (MAX_IMAGE_SIDE, 1)] {
                     let mut s = ripples_scene(method, w, h);
                     s.camera.zoom = zoom;
+                    s.warp = warp;
                     let Ok(vol) = Volume::new(Samples::U8(&data), [4, 5, 6])
                         .and_then(|v| v.with_spacing(spacing))
                     else {
@@ -423,4 +427,38 @@ fn extreme_zooms_spacings_and_sizes_are_refused_or_render() {
     }
     // Both outcomes occur: the cases reach the renderer, not only the checks.
     assert!(outcomes[0] > 0 && outcomes[1] > 0, "{outcomes:?}");
+}
+
+/// The fuzzer's case (fuzz/seeds/render/repro-warp-once-drift): warping
+/// once at denormal spacings, whose planes drift past every i64 — the
+/// intermediate image's reach saturates instead of wrapping.
+#[test]
+fn warp_once_at_denormal_spacings_does_not_wrap() {
+    let data = [7u8; 13 * 18];
+    let vol = Volume::new(Samples::U8(&data), [1, 13, 18])
+        .and_then(|v| {
+            v.with_spacing([
+                1.58590211317e-313,
+                8.313805000061522e-275,
+                1.3483157431776567e-300,
+            ])
+        })
+        .unwrap();
+    let mut s = ripples_scene(Method::Intermediate { slices: 6 }, 6, 6);
+    s.camera.azimuth = 1.2132797677859895e-279;
+    s.camera.elevation = 1.2132797677859895e-279;
+    s.camera.zoom = 2.1811016869016692e29;
+    s.sheet_res = 6;
+    s.warp = Warp::Once;
+    if let Ok(plan) = Plan::new(&s, vol.dims(), vol.spacing()) {
+        let m = plan.memory(6, 6).unwrap();
+        let mut tables = vec![0f32; m.tables()];
+        let mut work = vec![0f32; m.work()];
+        let frame = Frame::new(&plan, vol, &mut tables).unwrap();
+        frame
+            .render_tile(plan.full_frame(), &mut work, |_, _, c| {
+                assert!(c.iter().all(|v| v.is_finite()), "{c:?}");
+            })
+            .unwrap();
+    }
 }

@@ -1,13 +1,15 @@
 //! The core's entry points with arbitrary scenes, volumes and buffer
 //! lengths: `Plan::new`, `Plan::memory`, `Frame::new` and `render_tile`
 //! return a typed error or an image whose colours are finite — no panic,
-//! whatever the numbers (NaN, infinities, zero sizes, short buffers).
+//! whatever the numbers (NaN, infinities, zero sizes, short buffers) — and
+//! the volume's brick summary changes no bit of it (empty-space skipping
+//! is exact).
 #![no_main]
 
 use arbitrary::Arbitrary;
 use hisplat_core::{
-    Camera, Classify, ControlPoint, Frame, Kernel, Method, Num, Plan, Rect, Samples, Scene,
-    Shading, Splat, TransferFunction, Volume, Q16,
+    Bricks, Camera, Classify, ControlPoint, Frame, Kernel, Method, Num, Plan, Rect, Samples, Scene,
+    Shading, Splat, TransferFunction, Volume, Warp, Q16,
 };
 use libfuzzer_sys::fuzz_target;
 
@@ -37,33 +39,51 @@ struct Case {
     footprint_res: u8,
     short_tables: u16,
     short_work: u16,
+    warp_once: bool,
 }
 
-fn run<N: Num>(c: &Case, scene: &Scene, vol: Volume) {
-    let Ok(plan) = Plan::new(scene, vol.dims(), vol.spacing()) else {
-        return;
-    };
+/// The tile's colours with `vol` (`None` when a buffer or a plan refuses).
+fn colours<N: Num>(c: &Case, scene: &Scene, vol: Volume) -> Option<Vec<[u32; 3]>> {
+    let plan = Plan::new(scene, vol.dims(), vol.spacing()).ok()?;
     let (x, y, w, h) = c.tile;
     let tile = Rect::new(x as u32, y as u32, w as u32, h as u32);
-    let Ok(m) = plan.memory(tile.w.max(1), tile.h.max(1)) else {
-        return;
-    };
+    let m = plan.memory(tile.w.max(1), tile.h.max(1)).ok()?;
     if m.tables() + m.work() > 1 << 22 {
-        return;
+        return None;
     }
     // Buffers as needed, or short by an arbitrary amount.
     let mut tables = vec![N::ZERO; m.tables().saturating_sub(c.short_tables as usize % 3)];
     let mut work = vec![N::ZERO; m.work().saturating_sub(c.short_work as usize % 3)];
-    let Ok(frame) = Frame::new(&plan, vol, &mut tables) else {
+    let frame = Frame::new(&plan, vol, &mut tables).ok()?;
+    let mut out = Vec::new();
+    frame
+        .render_tile(tile, &mut work, |_, _, rgb| {
+            assert!(rgb.iter().all(|v| v.is_finite()), "colour {rgb:?}");
+            out.push(rgb.map(f32::to_bits));
+        })
+        .ok()?;
+    Some(out)
+}
+
+fn run<N: Num>(c: &Case, scene: &Scene, vol: Volume) {
+    let plain = colours::<N>(c, scene, vol);
+    let mut summary = vec![[0f32; 2]; Bricks::len(vol.dims())];
+    let Ok(bricks) = Bricks::build(&vol, &mut summary) else {
         return;
     };
-    let _ = frame.render_tile(tile, &mut work, |_, _, rgb| {
-        assert!(rgb.iter().all(|v| v.is_finite()), "colour {rgb:?}");
-    });
+    let Ok(skipping) = vol.with_bricks(bricks) else {
+        return;
+    };
+    assert_eq!(
+        plain,
+        colours::<N>(c, scene, skipping),
+        "bricks changed the image"
+    );
 }
 
 fuzz_target!(|c: Case| {
-    let dims = c.dims.map(|d| d as usize % 9);
+    // Up to three bricks a side.
+    let dims = c.dims.map(|d| d as usize % 19);
     let n: usize = dims.iter().product();
     // Short sample lists repeat, so most inputs reach the renderer.
     let samples: Vec<u16> = (0..n)
@@ -148,6 +168,9 @@ fuzz_target!(|c: Case| {
     s.preintegration = (c.preintegration > 0).then_some(c.preintegration as u32);
     s.early_termination = c.early_termination;
     s.lut_len = c.lut_len as u32;
+    if c.warp_once {
+        s.warp = Warp::Once;
+    }
     if c.fixed {
         run::<Q16>(&c, &s, vol);
     } else {

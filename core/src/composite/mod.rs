@@ -66,8 +66,14 @@ pub(crate) fn resample<N: Num>(
         if da < 0 || db < 0 || da >= width || b > inter.n1 {
             return empty[c];
         }
+        // (Saturating: a far-off sample reads past the end, as nothing.)
+        let k = (db as u64)
+            .saturating_mul(width as u64)
+            .saturating_add(da as u64)
+            .saturating_mul(stride as u64)
+            .saturating_add(c as u64);
         accum
-            .get((db * width + da) as usize * stride + c)
+            .get(usize::try_from(k).unwrap_or(usize::MAX))
             .copied()
             .unwrap_or(empty[c])
     };

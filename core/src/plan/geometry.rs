@@ -178,9 +178,10 @@ impl Plan {
         // Only samples whose ray meets the sheet at some plane matter.
         let reach = |aff: &Affine, side: usize| {
             let drift = aff.dz * (self.dims[self.axes.a] - 1) as f64;
+            // (Saturating: a grazing view's drift may pass every i64.)
             (
-                libm::floor(-drift.max(0.0)) as i64 - 1,
-                libm::ceil(side as f64 - 1.0 - drift.min(0.0)) as i64 + 1,
+                (libm::floor(-drift.max(0.0)) as i64).saturating_sub(1),
+                (libm::ceil(side as f64 - 1.0 - drift.min(0.0)) as i64).saturating_add(1),
             )
         };
         let ((m0, m1), (n0, n1)) = (span(&self.warp[0]), span(&self.warp[1]));
