@@ -109,6 +109,9 @@ impl<'p, N: Num> Needs<'p, N> {
     /// Plane `q`'s mask over what the tile reads there (`None` without a
     /// brick summary: nothing is computed).
     fn mask_of<'m>(&mut self, q: usize, cells: &'m mut [N]) -> Option<Mask<'m, N>> {
+        if !cfg!(feature = "skip-empty") {
+            return None;
+        }
         self.occupancy?;
         // Unshaded, the plane's own region was the last one computed.
         if let Some((p, shape)) = self.held {
