@@ -75,25 +75,30 @@ impl<'a> Bricks<'a> {
         check_len(Buffer::Bricks, n, out.len())?;
         let out = &mut out[..n];
         out.fill([f32::INFINITY, f32::NEG_INFINITY]);
-        // Ranges along x for one row, then folded into every brick whose
-        // widened y and z ranges hold the row.
-        for z in 0..dims[2] {
-            for y in 0..dims[1] {
-                let first = dims[0] * (y + dims[1] * z);
-                let bz = bricks_holding(z, c[2]);
-                let by = bricks_holding(y, c[1]);
-                for bx in 0..c[0] {
-                    let (lo, hi, _) = span(bx, dims[0]);
-                    let r = row_range(vol.samples(), vol, first + lo, first + hi);
-                    for z_b in bz.clone() {
-                        for y_b in by.clone() {
-                            let cell = &mut out[bx + c[0] * (y_b + c[1] * z_b)];
-                            cell[0] = cell[0].min(r[0]);
-                            cell[1] = cell[1].max(r[1]);
-                        }
-                    }
-                }
+        // Integer samples are folded as stored (exact in f32) and divided
+        // once at the end: the densities are monotone in the stored value.
+        match vol.samples() {
+            Samples::U8(s) => {
+                fold_rows(dims, out, |row, b0, w| windows(s, row, b0, w, u8::MAX));
+                out.iter_mut().for_each(|r| *r = r.map(|v| v / 255.0));
             }
+            Samples::U16(s) => {
+                fold_rows(dims, out, |row, b0, w| windows(s, row, b0, w, u16::MAX));
+                out.iter_mut().for_each(|r| *r = r.map(|v| v / 65535.0));
+            }
+            Samples::F32(_) => fold_rows(dims, out, |(first, _), b0, w| {
+                let n = dims[0];
+                w.iter_mut().enumerate().for_each(|(k, r)| {
+                    let (lo, hi, _) = span(b0 + k, n);
+                    *r = (first + lo..=first + hi).fold(
+                        [f32::INFINITY, f32::NEG_INFINITY],
+                        |[a, b], k| {
+                            let d = vol.density_f64(k) as f32;
+                            [a.min(d), b.max(d)]
+                        },
+                    );
+                })
+            }),
         }
         // Where a brick's reach leaves the volume its kernels see zeros.
         for (i, cell) in out.iter_mut().enumerate() {
@@ -156,23 +161,55 @@ fn extremes<T: Copy + Ord + Default>(row: &[T], top: T) -> (T, T) {
         .fold((top, T::default()), |(a, b), &v| (a.min(v), b.max(v)))
 }
 
-/// `[min, max]` density of memory indices `lo..=hi` (one row).
-fn row_range(samples: Samples, vol: &Volume, lo: usize, hi: usize) -> [f32; 2] {
-    // The densities are monotone in the stored value: the extremes of the
-    // raw values are the extremes of the densities.
-    match samples {
-        Samples::U8(s) => {
-            let (a, b) = extremes(s.get(lo..=hi).unwrap_or(&[]), u8::MAX);
-            [f32::from(a) / 255.0, f32::from(b) / 255.0]
+/// The windows of bricks `b0..` of one row (`(first, n)`: its first memory
+/// index and length) into `w`, as stored values.
+fn windows<T: Copy + Ord + Default + Into<f32>>(
+    s: &[T],
+    (first, n): (usize, usize),
+    b0: usize,
+    w: &mut [[f32; 2]],
+    top: T,
+) {
+    for (k, r) in w.iter_mut().enumerate() {
+        let (lo, hi, _) = span(b0 + k, n);
+        let (a, b) = extremes(s.get(first + lo..=first + hi).unwrap_or(&[]), top);
+        *r = [a.into(), b.into()];
+    }
+}
+
+/// Folds every brick's widened window along x (`windows(row, b0, w)` fills
+/// the windows of bricks `b0..` of a row into `w`), row by row, into every
+/// brick whose widened y and z ranges hold the row.
+fn fold_rows(
+    dims: [usize; 3],
+    out: &mut [[f32; 2]],
+    windows: impl Fn((usize, usize), usize, &mut [[f32; 2]]),
+) {
+    let c = count(dims);
+    // One row's windows, a bounded batch of bricks at a time.
+    const BATCH: usize = 64;
+    let mut w = [[0f32; 2]; BATCH];
+    for z in 0..dims[2] {
+        let bz = bricks_holding(z, c[2]);
+        for y in 0..dims[1] {
+            let first = dims[0] * (y + dims[1] * z);
+            let by = bricks_holding(y, c[1]);
+            for b0 in (0..c[0]).step_by(BATCH) {
+                let nb = BATCH.min(c[0] - b0);
+                windows((first, dims[0]), b0, &mut w[..nb]);
+                for (k, r) in w[..nb].iter().enumerate() {
+                    let bx = b0 + k;
+                    for z_b in bz.clone() {
+                        for y_b in by.clone() {
+                            if let Some(cell) = out.get_mut(bx + c[0] * (y_b + c[1] * z_b)) {
+                                cell[0] = cell[0].min(r[0]);
+                                cell[1] = cell[1].max(r[1]);
+                            }
+                        }
+                    }
+                }
+            }
         }
-        Samples::U16(s) => {
-            let (a, b) = extremes(s.get(lo..=hi).unwrap_or(&[]), u16::MAX);
-            [f32::from(a) / 65535.0, f32::from(b) / 65535.0]
-        }
-        Samples::F32(_) => (lo..=hi).fold([f32::INFINITY, f32::NEG_INFINITY], |r, i| {
-            let d = vol.density_f64(i) as f32;
-            [r[0].min(d), r[1].max(d)]
-        }),
     }
 }
 
@@ -182,25 +219,13 @@ mod tests {
 
     /// Every brick's range is the extremes of the voxels in its widened
     /// box, zero included where the box leaves the volume.
-    #[test]
-    fn ranges_match_the_definition() {
-        let dims = [19, 9, 17];
-        let mut bits = crate::testing::xorshift(0x1234_5678);
-        let s: [u8; 19 * 9 * 17] = core::array::from_fn(|_| {
-            let v = bits.next().unwrap_or(0);
-            if v.is_multiple_of(5) {
-                (v >> 8) as u8
-            } else {
-                0
-            }
-        });
-        let vol = Volume::new(Samples::U8(&s), dims).unwrap();
-        let mut buf = [[0f32; 2]; 3 * 2 * 3];
-        let bricks = Bricks::build(&vol, &mut buf).unwrap();
-        assert_eq!(bricks.count(), [3, 2, 3]);
-        for bz in 0..3 {
-            for by in 0..2 {
-                for bx in 0..3 {
+    fn check(dims: [usize; 3], s: &[u8], buf: &mut [[f32; 2]]) {
+        let vol = Volume::new(Samples::U8(s), dims).unwrap();
+        let bricks = Bricks::build(&vol, buf).unwrap();
+        let c = bricks.count();
+        for bz in 0..c[2] {
+            for by in 0..c[1] {
+                for bx in 0..c[0] {
                     let b = [bx, by, bz];
                     let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
                     for z in -3i64..11 {
@@ -213,11 +238,32 @@ mod tests {
                             }
                         }
                     }
-                    assert_eq!(bricks.range(b), Some([lo, hi]), "brick {b:?}");
+                    assert_eq!(bricks.range(b), Some([lo, hi]), "{dims:?}: brick {b:?}");
                 }
             }
         }
-        assert_eq!(bricks.range([3, 0, 0]), None);
+        assert_eq!(bricks.range([c[0], 0, 0]), None);
+    }
+
+    fn sparse(bits: &mut impl Iterator<Item = u32>) -> u8 {
+        let v = bits.next().unwrap_or(0);
+        if v.is_multiple_of(5) {
+            (v >> 8) as u8
+        } else {
+            0
+        }
+    }
+
+    #[test]
+    fn ranges_match_the_definition() {
+        let mut bits = crate::testing::xorshift(0x1234_5678);
+        let s: [u8; 19 * 9 * 17] = core::array::from_fn(|_| sparse(&mut bits));
+        let mut buf = [[0f32; 2]; 3 * 2 * 3];
+        check([19, 9, 17], &s, &mut buf);
+        // Rows longer than a batch of 64 bricks (and a partial last brick).
+        let s: [u8; 530 * 3 * 2] = core::array::from_fn(|_| sparse(&mut bits));
+        let mut buf = [[0f32; 2]; 67];
+        check([530, 3, 2], &s, &mut buf);
     }
 
     #[test]
