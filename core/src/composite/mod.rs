@@ -61,21 +61,20 @@ pub(crate) fn resample<N: Num>(
     let width = inter.width() as i64;
     let mut empty = [N::ZERO; 4];
     empty[ch - 1] = N::ONE;
-    let at = |a: i64, b: i64, c: usize| {
+    // An intermediate sample's accumulator (`None` outside `inter`: the
+    // empty one).
+    let at = |a: i64, b: i64| {
         let (da, db) = (a.wrapping_sub(inter.m0), b.wrapping_sub(inter.n0));
         if da < 0 || db < 0 || da >= width || b > inter.n1 {
-            return empty[c];
+            return None;
         }
         // (Saturating: a far-off sample reads past the end, as nothing.)
         let k = (db as u64)
             .saturating_mul(width as u64)
             .saturating_add(da as u64)
-            .saturating_mul(stride as u64)
-            .saturating_add(c as u64);
-        accum
-            .get(usize::try_from(k).unwrap_or(usize::MAX))
-            .copied()
-            .unwrap_or(empty[c])
+            .saturating_mul(stride as u64);
+        let k = usize::try_from(k).unwrap_or(usize::MAX);
+        accum.get(k..k.saturating_add(ch))
     };
     for py in tile.y..tile.y + tile.h {
         for px in tile.x..tile.x + tile.w {
@@ -86,17 +85,13 @@ pub(crate) fn resample<N: Num>(
             let px_acc: [N; 4] = if libm::fabsf(a) < 1e9 && libm::fabsf(b) < 1e9 {
                 let (fa, fb) = (N::from_fraction(u - a, sat), N::from_fraction(v - b, sat));
                 let (a, b) = (a as i64, b as i64);
+                let corners = [at(a, b), at(a + 1, b), at(a, b + 1), at(a + 1, b + 1)];
                 core::array::from_fn(|c| {
                     if c >= ch {
                         return N::ZERO;
                     }
-                    let corners = [
-                        at(a, b, c),
-                        at(a + 1, b, c),
-                        at(a, b + 1, c),
-                        at(a + 1, b + 1, c),
-                    ];
-                    bilerp(corners, fa, fb, sat)
+                    let value = |q: Option<&[N]>| q.map_or(empty[c], |v| v[c]);
+                    bilerp(corners.map(value), fa, fb, sat)
                 })
             } else {
                 empty

@@ -79,14 +79,9 @@ impl Grid {
         }
         // Intermediate sample (a, b) is the ray through sheet coordinate
         // (a, b) at plane position 0: at plane z it meets the sheet at
-        // (a, b) + z dz — a translation. Points beyond 2^30 cannot meet a
-        // sheet of at most 2^20.
-        let r = t.inter.intersect(Region {
-            m0: -(1 << 30),
-            m1: 1 << 30,
-            n0: -(1 << 30),
-            n1: 1 << 30,
-        });
+        // (a, b) + z dz — a translation. (`Plan::intermediate` keeps the
+        // rectangle within ±2^30: i32.)
+        let r = t.inter;
         Grid {
             x0: r.m0 as i32,
             y0: r.n0 as i32,
@@ -210,12 +205,13 @@ pub(crate) fn inside_fraction(uv: (f32, f32), step: [f32; 2], size: [f32; 2]) ->
     t.clamp(0.0, 1.0)
 }
 
-/// An axis of a tile row: the sheet coordinate `a + px d` of pixel `px`
-/// and the interval `[lo, hi]` it must lie in.
+/// An axis of a row: the sheet coordinate `a + px d` of point `px` and the
+/// interval `[lo, hi]` it must lie in.
 type Axis = (f32, f32, (f32, f32));
 
-/// Columns `[x0, x1)` of the tile row whose sheet coordinates may lie in
-/// both axes' intervals: a conservative interval, in single precision (a
+/// Columns `[c0, c1)` of a row of `w` points, the first at `x0`, whose
+/// sheet coordinates may lie in both axes' intervals (columns count from
+/// the row's first point): a conservative interval, in single precision (a
 /// row's bounds cost a few FPU operations, not soft-float divisions); the
 /// exact test is per pixel. Its slack: two pixels, and the f32 rounding of
 /// the pixel's coordinate `a + px d` and of the bounds themselves, each a

@@ -96,6 +96,16 @@ impl<'p, N: Num> Needs<'p, N> {
         self.regions[slot]
     }
 
+    /// The bricks' classification and the slice weights: `None` without a
+    /// summary, and always in a core built without `skip-empty` (said here,
+    /// where the compiler sees it, so the masks' code is left out).
+    #[inline(always)]
+    fn occupancy(&self) -> Option<&(Occupancy<'p>, &'p [N])> {
+        self.occupancy
+            .as_ref()
+            .filter(|_| cfg!(feature = "skip-empty"))
+    }
+
     /// What the tile's pixels (or intermediate samples) read at plane `q`.
     fn untrimmed(&self, q: usize) -> Region {
         let z = self.plan.plane_z(q);
@@ -109,10 +119,7 @@ impl<'p, N: Num> Needs<'p, N> {
     /// Plane `q`'s mask over what the tile reads there (`None` without a
     /// brick summary: nothing is computed).
     fn mask_of<'m>(&mut self, q: usize, cells: &'m mut [N]) -> Option<Mask<'m, N>> {
-        if !cfg!(feature = "skip-empty") {
-            return None;
-        }
-        self.occupancy?;
+        self.occupancy()?;
         // Unshaded, the plane's own region was the last one computed.
         if let Some((p, shape)) = self.held {
             if p == q {
@@ -132,10 +139,7 @@ impl<'p, N: Num> Needs<'p, N> {
         need: Region,
         cells: &'m mut [N],
     ) -> Option<(Mask<'m, N>, Region)> {
-        if !cfg!(feature = "skip-empty") {
-            return None;
-        }
-        let (occ, zt) = self.occupancy.as_ref()?;
+        let (occ, zt) = self.occupancy()?;
         let plan = self.plan;
         // The plane's own weights, recomputed: its reconstruction counts
         // their saturations once; this bound would count them again.

@@ -195,11 +195,15 @@ impl Plan {
             n0: n0.max(rn0),
             n1: n1.min(rn1),
         }
+        // The walker keeps intermediate coordinates in i32 and f32: beyond
+        // 2^30 an f32 coordinate is 64 samples coarse and meets no sheet
+        // meaningfully, so the rectangle stops there (one clamp, which the
+        // walk and the resample both see).
         .intersect(Region {
-            m0: i64::MIN / 4,
-            m1: i64::MAX / 4,
-            n0: i64::MIN / 4,
-            n1: i64::MAX / 4,
+            m0: -(1 << 30),
+            m1: 1 << 30,
+            n0: -(1 << 30),
+            n1: 1 << 30,
         })
     }
 

@@ -103,10 +103,27 @@ impl<'a> Occupancy<'a> {
             }
             b[a] = v as usize / BRICK;
         }
-        let eps = (self.terms + 8.0) * (1.0 / 32768.0);
+        // One weight of one along the ray's own axis: the ray's kernel
+        // weights are all in the in-plane terms.
+        let (up, down, eps) = self.margins((1.0, Some(1.0)), 1);
         self.bricks
             .range(b)
-            .is_none_or(|r| self.shows(r, 1.0 + 1.0 / 4096.0, Some(1.0 - 1.0 / 4096.0), eps))
+            .is_none_or(|r| self.shows(r, up, down, eps))
+    }
+
+    /// The bound's factors for a sample of `slices` slice weights whose
+    /// |weights| sum to `gz` (and whose weights sum to `gz_min` when none
+    /// is negative): the largest and smallest gains and the rounding.
+    /// Rounding: half a unit of Q15.16 per product, doubled, and the
+    /// relative error of f32 sums; generous on purpose (the bound only
+    /// decides what is skipped).
+    fn margins(&self, (gz, gz_min): (f32, Option<f32>), slices: usize) -> (f32, Option<f32>, f32) {
+        let eps = (slices as f32 * self.terms + 8.0) * (1.0 / 32768.0);
+        let up = gz * self.gain * (1.0 + 1.0 / 4096.0);
+        let down = gz_min
+            .zip(self.floor)
+            .map(|(z, f)| z * f * (1.0 - 1.0 / 4096.0));
+        (up, down, eps)
     }
 
     /// Whether a sample of the range `r` scaled by at most `up` (at least
@@ -157,18 +174,11 @@ impl<'a> Occupancy<'a> {
             ),
             _ => (1, 0),
         };
-        let (gz, gz_min) = weights.iter().fold((0f32, Some(0f32)), |(a, m), w| {
+        let sums = weights.iter().fold((0f32, Some(0f32)), |(a, m), w| {
             let w = w.to_f32();
             (a + libm::fabsf(w), m.filter(|_| w >= 0.0).map(|m| m + w))
         });
-        // Rounding: half a unit of Q15.16 per product, doubled, and the
-        // relative error of f32 sums; generous on purpose (the bound only
-        // decides what is skipped).
-        let eps = (weights.len() as f32 * self.terms + 8.0) * (1.0 / 32768.0);
-        let up = gz * self.gain * (1.0 + 1.0 / 4096.0);
-        let down = gz_min
-            .zip(self.floor)
-            .map(|(z, f)| z * f * (1.0 - 1.0 / 4096.0));
+        let (up, down, eps) = self.margins(sums, weights.len());
         let shows = |r: [f32; 2]| self.shows(r, up, down, eps);
         let ax = plan.axes;
         for (row, cy) in cells.chunks_exact_mut(w).zip(c0.1..) {
@@ -198,13 +208,13 @@ impl<'a> Occupancy<'a> {
                 }
             }
         }
-        let mask = Mask {
-            cells,
+        let shape = Shape {
             origin: c0,
             width: w,
+            len: cells.len(),
             recip: recip(s),
         };
-        (mask, bbox)
+        (shape.over(cells), bbox)
     }
 }
 
@@ -218,16 +228,14 @@ fn recip(s: i64) -> u64 {
 /// Which sheet bricks of a plane may show (`ONE`) or cannot (`ZERO`).
 pub(crate) struct Mask<'m, N> {
     cells: &'m [N],
-    /// The first cell's brick coordinates.
-    origin: (i64, i64),
-    width: usize,
-    recip: u64,
+    shape: Shape,
 }
 
 /// Where a mask's cells sit, without the cells: a mask computed into a
 /// buffer can be looked at again while the buffer holds it.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Shape {
+    /// The first cell's brick coordinates.
     origin: (i64, i64),
     width: usize,
     len: usize,
@@ -239,9 +247,7 @@ impl Shape {
     pub fn over<N: Num>(self, cells: &[N]) -> Mask<'_, N> {
         Mask {
             cells: cells.get(..self.len).unwrap_or(&[]),
-            origin: self.origin,
-            width: self.width,
-            recip: self.recip,
+            shape: self,
         }
     }
 }
@@ -249,22 +255,18 @@ impl Shape {
 impl<N: Num> Mask<'_, N> {
     /// Its shape.
     pub fn shape(&self) -> Shape {
-        Shape {
-            origin: self.origin,
-            width: self.width,
-            len: self.cells.len(),
-            recip: self.recip,
-        }
+        self.shape
     }
 
     /// A mask that shows everything (no bricks, or no buffer).
     fn everything(s: i64) -> Self {
-        Mask {
-            cells: &[],
+        Shape {
             origin: (0, 0),
             width: 0,
+            len: 0,
             recip: recip(s),
         }
+        .over(&[])
     }
 
     /// Whether a pixel whose cell has corners `(i, j)` and `(i1, j1)` may
@@ -276,15 +278,16 @@ impl<N: Num> Mask<'_, N> {
         if self.cells.is_empty() {
             return true;
         }
-        let cell = |v: i64| ((v.max(0) as u64 * self.recip) >> 32) as i64;
+        let sh = &self.shape;
+        let cell = |v: i64| ((v.max(0) as u64 * sh.recip) >> 32) as i64;
         let (x0, x1, y0, y1) = (cell(i), cell(i1), cell(j), cell(j1));
         let at = |x: i64, y: i64| {
-            let (dx, dy) = (x - self.origin.0, y - self.origin.1);
-            if dx < 0 || dy < 0 || dx as usize >= self.width {
+            let (dx, dy) = (x - sh.origin.0, y - sh.origin.1);
+            if dx < 0 || dy < 0 || dx as usize >= sh.width {
                 return true;
             }
             self.cells
-                .get(dx as usize + dy as usize * self.width)
+                .get(dx as usize + dy as usize * sh.width)
                 .is_none_or(|&c| c != N::ZERO)
         };
         at(x0, y0) || at(x1, y0) || at(x0, y1) || at(x1, y1)

@@ -57,8 +57,10 @@ pub(crate) struct Job {
     pub(crate) tile_rows: u32,
     /// The phantom's closed form, if it has one (ripples).
     pub(crate) analytic: Option<phantom::RipplesField>,
-    /// `--skip-empty`: the volume's brick summary, built on first use.
-    pub(crate) bricks: Option<std::sync::OnceLock<Vec<[f32; 2]>>>,
+    /// `--skip-empty`: the volume's brick summary, built on first use
+    /// (`None` inside when it could not be: no skipping, never a summary
+    /// that was not built).
+    pub(crate) bricks: Option<std::sync::OnceLock<Option<Vec<[f32; 2]>>>>,
 }
 
 impl Job {
@@ -166,16 +168,18 @@ impl Job {
             Error::usage("a compressed .hwv volume renders only with --method wavelet")
         })?;
         let vol = l.volume(self.window)?.with_boundary(self.boundary);
-        let Some(cache) = &self.bricks else {
-            return Ok(vol);
-        };
-        let summary = cache.get_or_init(|| {
-            let mut buf = vec![[0f32; 2]; Bricks::len(vol.dims())];
-            // A buffer of the length asked for is never refused.
-            let _ = Bricks::build(&vol, &mut buf);
-            buf
+        let built = self.bricks.as_ref().and_then(|cache| {
+            cache
+                .get_or_init(|| {
+                    let mut buf = vec![[0f32; 2]; Bricks::len(vol.dims())];
+                    Bricks::build(&vol, &mut buf).is_ok().then_some(buf)
+                })
+                .as_ref()
         });
-        Ok(vol.with_bricks(Bricks::view(summary, vol.dims())?)?)
+        match built {
+            Some(summary) => Ok(vol.with_bricks(Bricks::view(summary, vol.dims())?)?),
+            None => Ok(vol),
+        }
     }
 
     /// Renders `scene` `repeat` times; the last frame, the sorted times and
