@@ -180,3 +180,165 @@ fn spacing_overrides_the_files() {
     assert_ne!(overridden, render(&a, &[], "a.png"));
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// A `.npy` file written by hand (format 1.0): `descr`, order, shape and
+/// the stored bytes.
+fn npy(descr: &str, fortran: bool, shape: [usize; 3], body: &[u8]) -> Vec<u8> {
+    let mut h = format!(
+        "{{'descr': '{descr}', 'fortran_order': {}, 'shape': ({}, {}, {}), }}",
+        if fortran { "True" } else { "False" },
+        shape[0],
+        shape[1],
+        shape[2]
+    );
+    while (10 + h.len() + 1) % 64 != 0 {
+        h.push(' ');
+    }
+    h.push('\n');
+    let mut out = b"\x93NUMPY\x01\x00".to_vec();
+    out.extend((h.len() as u16).to_le_bytes());
+    out.extend(h.as_bytes());
+    out.extend(body);
+    out
+}
+
+#[test]
+fn npy_every_type_byte_order_and_axis_order() {
+    use hisplat_host::files::{load_with, Options};
+    use hisplat_host::npy::Axes;
+    let d = dir("npy");
+    // A 4 x 3 x 2 volume (x fastest) with distinct values -60..55.
+    let dims = [4usize, 3, 2];
+    let vol: Vec<i32> = (0..24).map(|i| 5 * i - 60).collect();
+    let at = |x: usize, y: usize, z: usize| vol[x + 4 * (y + 3 * z)];
+    // Each element as stored, for an array whose index k is volume axis
+    // axes[k], in C or Fortran storage order.
+    let stored = |axes: [usize; 3], fortran: bool| -> Vec<i32> {
+        let shape = axes.map(|a| dims[a]);
+        let mut out = vec![0; 24];
+        for i0 in 0..shape[0] {
+            for i1 in 0..shape[1] {
+                for i2 in 0..shape[2] {
+                    let mut p = [0; 3];
+                    p[axes[0]] = i0;
+                    p[axes[1]] = i1;
+                    p[axes[2]] = i2;
+                    let off = if fortran {
+                        i0 + shape[0] * (i1 + shape[1] * i2)
+                    } else {
+                        i2 + shape[2] * (i1 + shape[1] * i0)
+                    };
+                    out[off] = at(p[0], p[1], p[2]);
+                }
+            }
+        }
+        out
+    };
+    type Enc = fn(i32, bool) -> Vec<u8>;
+    let types: [(&str, Enc); 8] = [
+        ("i1", |v, _| vec![v as i8 as u8]),
+        ("i2", |v, be| {
+            if be {
+                (v as i16).to_be_bytes().to_vec()
+            } else {
+                (v as i16).to_le_bytes().to_vec()
+            }
+        }),
+        ("u4", |v, be| {
+            if be {
+                ((v + 60) as u32).to_be_bytes().to_vec()
+            } else {
+                ((v + 60) as u32).to_le_bytes().to_vec()
+            }
+        }),
+        ("i4", |v, be| {
+            if be {
+                v.to_be_bytes().to_vec()
+            } else {
+                v.to_le_bytes().to_vec()
+            }
+        }),
+        ("f4", |v, be| {
+            if be {
+                (v as f32).to_be_bytes().to_vec()
+            } else {
+                (v as f32).to_le_bytes().to_vec()
+            }
+        }),
+        ("f8", |v, be| {
+            if be {
+                (v as f64).to_be_bytes().to_vec()
+            } else {
+                (v as f64).to_le_bytes().to_vec()
+            }
+        }),
+        ("u1", |v, _| vec![(v + 60) as u8]),
+        ("u2", |v, be| {
+            if be {
+                ((v + 60) as u16).to_be_bytes().to_vec()
+            } else {
+                ((v + 60) as u16).to_le_bytes().to_vec()
+            }
+        }),
+    ];
+    let p = d.join("a.npy");
+    for (ty, enc) in types {
+        let unsigned = ty.starts_with('u');
+        let expect: Vec<f64> = vol
+            .iter()
+            .map(|&v| (v + if unsigned { 60 } else { 0 }) as f64)
+            .collect();
+        for (axes, name) in [([2, 1, 0], "zyx"), ([0, 1, 2], "xyz"), ([1, 2, 0], "yzx")] {
+            for fortran in [false, true] {
+                for be in [false, true] {
+                    let body: Vec<u8> = stored(axes, fortran)
+                        .iter()
+                        .flat_map(|&v| enc(v, be))
+                        .collect();
+                    let descr = format!(
+                        "{}{ty}",
+                        if ty.ends_with('1') {
+                            '|'
+                        } else if be {
+                            '>'
+                        } else {
+                            '<'
+                        }
+                    );
+                    std::fs::write(&p, npy(&descr, fortran, axes.map(|a| dims[a]), &body)).unwrap();
+                    let opts = Options {
+                        axes: Axes::parse(name).unwrap(),
+                        ..Options::default()
+                    };
+                    let l = load_with(&p, &opts).unwrap_or_else(|e| panic!("{descr} {name}: {e}"));
+                    assert_eq!(l.dims, dims, "{descr} {name} fortran {fortran}");
+                    let got: Vec<f64> = match &l.data {
+                        Data::U8(v) => v.iter().map(|&x| x as f64).collect(),
+                        Data::U16(v) => v.iter().map(|&x| x as f64).collect(),
+                        Data::F32(v) => v.iter().map(|&x| x as f64).collect(),
+                    };
+                    assert_eq!(got, expect, "{descr} {name} fortran {fortran}");
+                    // u1 and u2 keep their type; the rest are converted.
+                    assert_eq!(
+                        matches!(l.data, Data::F32(_)),
+                        !matches!(ty, "u1" | "u2"),
+                        "{descr}"
+                    );
+                }
+            }
+        }
+    }
+    // What is refused says why.
+    std::fs::write(&p, npy("<c8", false, [1, 1, 1], &[0; 8])).unwrap();
+    assert!(load(&p, None)
+        .unwrap_err()
+        .to_string()
+        .contains("not supported"));
+    std::fs::write(&p, npy("<i2", false, [2, 2, 2], &[0; 15])).unwrap();
+    assert!(load(&p, None)
+        .unwrap_err()
+        .to_string()
+        .contains("data bytes"));
+    assert!(Axes::parse("xxz").is_err() && Axes::parse("xy").is_err());
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -1,5 +1,6 @@
-//! NumPy `.npy` files (format 1.0) of float64 volumes: C order, shape
-//! `(nz, ny, nx)`, so the data are in the volume memory order (x fastest).
+//! NumPy `.npy` files: any integer or float array read (through `npyz`),
+//! float64 written (C order, shape `(nz, ny, nx)`: the volume's memory
+//! order, x fastest).
 
 use crate::error::{Error, Result};
 use std::path::Path;
@@ -37,99 +38,191 @@ pub fn encode_f64(path: &Path, dims: [usize; 3], data: &[f64]) -> Result<Vec<u8>
     Ok(out)
 }
 
-/// Reads a 3D little-endian float64 or float32 C-order `.npy` array of shape
-/// `(nz, ny, nx)`; returns `(dims [nx, ny, nz], values)`.
-pub fn read_f64(path: &Path) -> Result<([usize; 3], Vec<f64>)> {
-    let err = |m: &str| Error::format(path, m);
+/// Which volume axis each index of an array names: `zyx` (the default,
+/// NumPy's image convention `a[z, y, x]`, so a C-order array is in the
+/// volume's memory order) or any other order of the three letters
+/// (`xyz` for an array indexed `a[x, y, z]`, as nibabel's
+/// `get_fdata()` returns a NIfTI volume).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Axes(pub [usize; 3]);
+
+impl Default for Axes {
+    fn default() -> Self {
+        Axes([2, 1, 0])
+    }
+}
+
+impl Axes {
+    /// From `--axes` (`zyx`, `xyz`, …).
+    pub fn parse(s: &str) -> Result<Axes> {
+        let letters: Vec<Option<usize>> = s
+            .chars()
+            .map(|c| "xyz".find(c.to_ascii_lowercase()))
+            .collect();
+        let a = match letters[..] {
+            [Some(a), Some(b), Some(c)] if a != b && b != c && a != c => [a, b, c],
+            _ => {
+                return Err(Error::usage(format!(
+                    "--axes `{s}`: the array's index order, a permutation of xyz (zyx: a[z, y, x])"
+                )))
+            }
+        };
+        Ok(Axes(a))
+    }
+}
+
+/// The samples of a `.npy` array, as stored (any byte order).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Values {
+    /// `u1` (and `b1`, as 0 and 255).
+    U8(Vec<u8>),
+    /// `u2`.
+    U16(Vec<u16>),
+    /// `i1`, `i2`, `u4`, `i4`, `f4`, `f8` (exact for all but the widest
+    /// integers and f8, which round to f32's 24 bits).
+    F64(Vec<f64>),
+}
+
+/// Reads a 3D `.npy` array of any integer or float type (NumPy format
+/// 1.0–3.0, either byte order, C or Fortran order, through `npyz`) whose
+/// indices name the volume axes `axes`; returns `(dims [nx, ny, nz],
+/// samples x fastest)`.
+pub fn read(path: &Path, axes: Axes) -> Result<([usize; 3], Values)> {
+    let err = |m: String| Error::format(path, m);
     let bytes = crate::files::read_file(path)?;
-    if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
-        return Err(err("not a .npy file (magic)"));
+    let mut rest: &[u8] = &bytes;
+    let header = npyz::NpyHeader::from_reader(&mut rest)
+        .map_err(|e| err(format!("not a readable .npy header ({e})")))?;
+    let file = npyz::NpyFile::with_header(header, rest);
+    let shape = file.shape().to_vec();
+    if shape.len() != 3 {
+        return Err(err(format!("expected a 3D array, got shape {shape:?}")));
     }
-    let (hlen, start) = match bytes[6] {
-        1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
-        2 | 3 if bytes.len() >= 12 => (
-            u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
-            12,
-        ),
-        _ => return Err(err("unsupported .npy version")),
+    let npyz::DType::Plain(ty) = file.dtype() else {
+        return Err(err(format!(
+            "{}: not a plain numeric dtype",
+            file.dtype().descr()
+        )));
     };
-    let header = bytes
-        .get(start..start + hlen)
-        .and_then(|h| std::str::from_utf8(h).ok())
-        .ok_or_else(|| err("truncated or non-text header"))?;
-    let field = |key: &str| {
-        let at = header
-            .find(key)
-            .ok_or_else(|| err(&format!("header has no {key}")))?;
-        Ok::<&str, Error>(&header[at + key.len()..])
-    };
-    let descr = field("'descr':")?.trim_start();
-    let width = if descr.starts_with("'<f8'") {
-        8
-    } else if descr.starts_with("'<f4'") {
-        4
-    } else {
-        return Err(err(
-            "only little-endian float64 or float32 arrays are supported",
-        ));
-    };
-    let fortran = field("'fortran_order':")?.trim_start().starts_with("True");
-    let shape = field("'shape':")?;
-    let inner = shape
-        .trim_start()
-        .strip_prefix('(')
-        .and_then(|s| s.split(')').next())
-        .ok_or_else(|| err("malformed shape"))?;
-    let dims: Vec<usize> = inner
-        .split(',')
-        .filter(|s| !s.trim().is_empty())
-        .map(|s| {
-            s.trim()
-                .parse::<usize>()
-                .map_err(|_| err("malformed shape"))
-        })
-        .collect::<Result<_>>()?;
-    if dims.len() != 3 {
-        return Err(err(&format!("expected a 3D array, got shape {dims:?}")));
-    }
-    // The byte count is checked too: a shape of 2^61 floats overflows it.
-    let need = dims
-        .iter()
-        .try_fold(width, |a: usize, &d| a.checked_mul(d))
-        .ok_or_else(|| err(&format!("shape {dims:?} overflows the address space")))?;
-    let n = need / width;
-    let body = &bytes[start + hlen..];
-    if body.len() != need {
-        return Err(err(&format!(
-            "{} data bytes for shape {dims:?} (expected {need})",
-            body.len(),
+    use npyz::TypeChar as T;
+    let (kind, size) = (ty.type_char(), ty.size_field() as usize);
+    if !matches!(
+        (kind, size),
+        (T::Bool, 1) | (T::Uint | T::Int, 1 | 2 | 4) | (T::Float, 4 | 8)
+    ) {
+        return Err(err(format!(
+            "dtype {ty}: not supported (u1, i1, u2, i2, u4, i4, f4, f8, b1)"
         )));
     }
-    crate::budget::check(path.display(), crate::budget::bytes(n, 8))?;
-    let values: Vec<f64> = if width == 8 {
-        body.chunks_exact(8)
-            .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
-            .collect()
-    } else {
-        body.chunks_exact(4)
-            .map(|c| f32::from_le_bytes(c.try_into().unwrap()) as f64)
-            .collect()
-    };
-    if !fortran {
-        return Ok(([dims[2], dims[1], dims[0]], values));
+    // The byte count is checked too: a shape of 2^61 floats overflows it.
+    let need = shape
+        .iter()
+        .try_fold(size as u64, |a, &d| a.checked_mul(d))
+        .filter(|&n| n <= usize::MAX as u64)
+        .ok_or_else(|| err(format!("shape {shape:?} overflows the address space")))?;
+    if rest.len() as u64 != need {
+        return Err(err(format!(
+            "{} data bytes for shape {shape:?} of {ty} (expected {need})",
+            rest.len()
+        )));
     }
-    // Element (i0, i1, i2) of shape (nz, ny, nx) sits at i0 + nz (i1 + ny i2)
-    // in Fortran order; the volume wants i2 + nx (i1 + ny i0).
-    let (d0, d1, d2) = (dims[0], dims[1], dims[2]);
-    let mut c = vec![0.0; n];
-    for i2 in 0..d2 {
-        for i1 in 0..d1 {
-            for i0 in 0..d0 {
-                c[i2 + d2 * (i1 + d1 * i0)] = values[i0 + d0 * (i1 + d1 * i2)];
+    let n = (need as usize) / size;
+    let wide = !matches!((kind, size), (T::Bool | T::Uint, 1) | (T::Uint, 2));
+    crate::budget::check(
+        path.display(),
+        crate::budget::bytes(n, if wide { 8 } else { 2 }),
+    )?;
+    let fortran = file.order() == npyz::Order::Fortran;
+    let bad = |e: std::io::Error| err(format!("damaged data ({e})"));
+    let values = match (kind, size) {
+        // Booleans as 0 and 255: a mask renders as a solid at the default window.
+        (T::Bool, _) => Values::U8(
+            file.into_vec::<bool>()
+                .map_err(bad)?
+                .into_iter()
+                .map(|b| 255 * u8::from(b))
+                .collect(),
+        ),
+        (T::Uint, 1) => Values::U8(file.into_vec::<u8>().map_err(bad)?),
+        (T::Uint, 2) => Values::U16(file.into_vec::<u16>().map_err(bad)?),
+        (T::Int, 1) => Values::F64(widen(file.into_vec::<i8>().map_err(bad)?)),
+        (T::Int, 2) => Values::F64(widen(file.into_vec::<i16>().map_err(bad)?)),
+        (T::Uint, _) => Values::F64(widen(file.into_vec::<u32>().map_err(bad)?)),
+        (T::Int, _) => Values::F64(widen(file.into_vec::<i32>().map_err(bad)?)),
+        (_, 4) => Values::F64(widen(file.into_vec::<f32>().map_err(bad)?)),
+        _ => Values::F64(file.into_vec::<f64>().map_err(bad)?),
+    };
+    let shape = [shape[0] as usize, shape[1] as usize, shape[2] as usize];
+    let mut dims = [0usize; 3];
+    for k in 0..3 {
+        dims[axes.0[k]] = shape[k];
+    }
+    let order = Reorder {
+        shape,
+        axes,
+        fortran,
+    };
+    Ok((
+        dims,
+        match values {
+            Values::U8(v) => Values::U8(order.apply(v)),
+            Values::U16(v) => Values::U16(order.apply(v)),
+            Values::F64(v) => Values::F64(order.apply(v)),
+        },
+    ))
+}
+
+fn widen<T: Into<f64>>(v: Vec<T>) -> Vec<f64> {
+    v.into_iter().map(Into::into).collect()
+}
+
+/// From an array's storage order to the volume's (x fastest).
+struct Reorder {
+    shape: [usize; 3],
+    axes: Axes,
+    fortran: bool,
+}
+
+impl Reorder {
+    fn apply<T: Copy>(&self, v: Vec<T>) -> Vec<T> {
+        let s = self.shape;
+        // Storage stride of each array index.
+        let stride = if self.fortran {
+            [1, s[0], s[0] * s[1]]
+        } else {
+            [s[1] * s[2], s[2], 1]
+        };
+        // The array index each volume axis is.
+        let mut of = [0usize; 3];
+        for k in 0..3 {
+            of[self.axes.0[k]] = k;
+        }
+        let st = [stride[of[0]], stride[of[1]], stride[of[2]]];
+        if st == [1, s[of[0]], s[of[0]] * s[of[1]]] {
+            return v; // already x fastest
+        }
+        let (nx, ny, nz) = (s[of[0]], s[of[1]], s[of[2]]);
+        let mut out = Vec::with_capacity(v.len());
+        for z in 0..nz {
+            for y in 0..ny {
+                out.extend((0..nx).map(|x| v[x * st[0] + y * st[1] + z * st[2]]));
             }
         }
+        out
     }
-    Ok(([dims[2], dims[1], dims[0]], c))
+}
+
+/// Reads a 3D `.npy` array (see [`read`], default axes) as f64 values.
+pub fn read_f64(path: &Path) -> Result<([usize; 3], Vec<f64>)> {
+    let (dims, v) = read(path, Axes::default())?;
+    Ok((
+        dims,
+        match v {
+            Values::U8(v) => widen(v),
+            Values::U16(v) => widen(v),
+            Values::F64(v) => v,
+        },
+    ))
 }
 
 #[cfg(test)]

@@ -75,16 +75,26 @@ impl<'a> Bricks<'a> {
         check_len(Buffer::Bricks, n, out.len())?;
         let out = &mut out[..n];
         out.fill([f32::INFINITY, f32::NEG_INFINITY]);
-        // Integer samples are folded as stored (exact in f32) and divided
-        // once at the end: the densities are monotone in the stored value.
+        // Integer samples are folded as stored (exact in f32) and mapped to
+        // densities once at the end: the densities are monotone in the
+        // stored value, with or without a window.
+        let density = |top: f32| {
+            move |v: f32| {
+                if vol.windowed() {
+                    vol.window_f32(v)
+                } else {
+                    v / top
+                }
+            }
+        };
         match vol.samples() {
             Samples::U8(s) => {
                 fold_rows(dims, out, |row, b0, w| windows(s, row, b0, w, u8::MAX));
-                out.iter_mut().for_each(|r| *r = r.map(|v| v / 255.0));
+                out.iter_mut().for_each(|r| *r = r.map(density(255.0)));
             }
             Samples::U16(s) => {
                 fold_rows(dims, out, |row, b0, w| windows(s, row, b0, w, u16::MAX));
-                out.iter_mut().for_each(|r| *r = r.map(|v| v / 65535.0));
+                out.iter_mut().for_each(|r| *r = r.map(density(65535.0)));
             }
             Samples::F32(_) => fold_rows(dims, out, |(first, _), b0, w| {
                 let n = dims[0];
@@ -219,8 +229,11 @@ mod tests {
 
     /// Every brick's range is the extremes of the voxels in its widened
     /// box, zero included where the box leaves the volume.
-    fn check(dims: [usize; 3], s: &[u8], buf: &mut [[f32; 2]]) {
-        let vol = Volume::new(Samples::U8(s), dims).unwrap();
+    fn check(dims: [usize; 3], s: &[u8], buf: &mut [[f32; 2]], window: Option<(f32, f32)>) {
+        let mut vol = Volume::new(Samples::U8(s), dims).unwrap();
+        if let Some((lo, hi)) = window {
+            vol = vol.with_window(lo, hi).unwrap();
+        }
         let bricks = Bricks::build(&vol, buf).unwrap();
         let c = bricks.count();
         for bz in 0..c[2] {
@@ -259,11 +272,16 @@ mod tests {
         let mut bits = crate::testing::xorshift(0x1234_5678);
         let s: [u8; 19 * 9 * 17] = core::array::from_fn(|_| sparse(&mut bits));
         let mut buf = [[0f32; 2]; 3 * 2 * 3];
-        check([19, 9, 17], &s, &mut buf);
+        check([19, 9, 17], &s, &mut buf, None);
+        // A window clamps at both ends (and maps zero above its bottom).
+        if cfg!(feature = "integer-window") {
+            check([19, 9, 17], &s, &mut buf, Some((40.0, 90.0)));
+            check([19, 9, 17], &s, &mut buf, Some((-20.0, 90.0)));
+        }
         // Rows longer than a batch of 64 bricks (and a partial last brick).
         let s: [u8; 530 * 3 * 2] = core::array::from_fn(|_| sparse(&mut bits));
         let mut buf = [[0f32; 2]; 67];
-        check([530, 3, 2], &s, &mut buf);
+        check([530, 3, 2], &s, &mut buf, None);
     }
 
     #[test]

@@ -7,9 +7,10 @@ use crate::num::Num;
 /// The caller's samples, in memory order `x + nx*(y + ny*z)`.
 #[derive(Clone, Copy, Debug)]
 pub enum Samples<'a> {
-    /// 8-bit samples; density `v / 255`.
+    /// 8-bit samples; density `v / 255`, or the window rule once a window
+    /// is set ([`Volume::with_window`]), as for u16.
     U8(&'a [u8]),
-    /// 16-bit samples; density `v / 65535`.
+    /// 16-bit samples; density `v / 65535` or the window rule.
     U16(&'a [u16]),
     /// Float samples; density `(v - lo) / (hi - lo)` clamped to `[0, 1]`
     /// with the volume's window. NaN counts as density 0, +Inf as 1 and
@@ -45,6 +46,8 @@ pub struct Volume<'a> {
     dims: [usize; 3],
     spacing: [f64; 3],
     window: (f32, f32),
+    /// Whether integer samples follow `window` (floats always do).
+    windowed: bool,
     boundary: Boundary,
     bricks: Option<Bricks<'a>>,
 }
@@ -63,6 +66,7 @@ impl<'a> Volume<'a> {
             dims,
             spacing: [1.0; 3],
             window: (0.0, 1.0),
+            windowed: false,
             boundary: Boundary::Zero,
             bricks: None,
         })
@@ -77,13 +81,29 @@ impl<'a> Volume<'a> {
         Ok(self)
     }
 
-    /// Sets the window `(lo, hi)` mapping float samples to densities.
+    /// Sets the window `(lo, hi)` mapping samples to densities: density
+    /// `(v - lo) / (hi - lo)` clamped to `[0, 1]`, for every sample type
+    /// (`v` as stored: 0…255 for u8, 0…65535 for u16). Without a window,
+    /// floats use `(0, 1)` and integers their type's range exactly.
+    /// Without the `integer-window` feature a window on integer samples is
+    /// refused.
     pub fn with_window(mut self, lo: f32, hi: f32) -> Result<Self, Error> {
-        if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        let integer = !matches!(self.samples, Samples::F32(_));
+        if !(lo.is_finite() && hi.is_finite() && hi > lo)
+            || (integer && !cfg!(feature = "integer-window"))
+        {
             return Err(Error::OutOfRange(Parameter::Window));
         }
         self.window = (lo, hi);
+        self.windowed = true;
         Ok(self)
+    }
+
+    /// Whether integer samples follow a window ([`Volume::with_window`];
+    /// never without the `integer-window` feature).
+    #[inline(always)]
+    pub(crate) fn windowed(&self) -> bool {
+        cfg!(feature = "integer-window") && self.windowed
     }
 
     /// Attaches the volume's brick summary ([`Bricks::build`] of this
@@ -131,26 +151,34 @@ impl<'a> Volume<'a> {
     /// [`Volume::index`] gives in-range indices).
     #[inline(always)]
     pub fn density_at<N: Num>(&self, idx: usize, sat: &mut u32) -> N {
+        let win = |v: f32, sat: &mut u32| N::from_f32(self.window_f32(v), sat);
         match self.samples {
+            Samples::U8(s) if self.windowed() => {
+                s.get(idx).map_or(N::ZERO, |&v| win(v.into(), sat))
+            }
+            Samples::U16(s) if self.windowed() => {
+                s.get(idx).map_or(N::ZERO, |&v| win(v.into(), sat))
+            }
             Samples::U8(s) => s.get(idx).map_or(N::ZERO, |&v| N::from_unorm8(v)),
             Samples::U16(s) => s.get(idx).map_or(N::ZERO, |&v| N::from_unorm16(v)),
-            Samples::F32(s) => s
-                .get(idx)
-                .map_or(N::ZERO, |&v| N::from_f32(self.window_f32(v), sat)),
+            Samples::F32(s) => s.get(idx).map_or(N::ZERO, |&v| win(v, sat)),
         }
     }
 
     /// Density of the sample at memory index `idx`, in f64 (0 past the end).
     pub fn density_f64(&self, idx: usize) -> f64 {
+        let win = |v: f32| self.window_f32(v) as f64;
         match self.samples {
+            Samples::U8(s) if self.windowed() => s.get(idx).map_or(0.0, |&v| win(v.into())),
+            Samples::U16(s) if self.windowed() => s.get(idx).map_or(0.0, |&v| win(v.into())),
             Samples::U8(s) => s.get(idx).map_or(0.0, |&v| v as f64 / 255.0),
             Samples::U16(s) => s.get(idx).map_or(0.0, |&v| v as f64 / 65535.0),
-            Samples::F32(s) => s.get(idx).map_or(0.0, |&v| self.window_f32(v) as f64),
+            Samples::F32(s) => s.get(idx).map_or(0.0, |&v| win(v)),
         }
     }
 
     #[inline(always)]
-    fn window_f32(&self, v: f32) -> f32 {
+    pub(crate) fn window_f32(&self, v: f32) -> f32 {
         let (lo, hi) = self.window;
         let d = (v - lo) / (hi - lo);
         // `!(d > 0)` maps NaN to 0; +Inf clamps to 1.
@@ -207,28 +235,17 @@ impl<'a> Volume<'a> {
         acc: &mut [N],
         sat: &mut u32,
     ) {
-        let idx = |i: usize| first + i * stride;
+        let win = |v: f32, sat: &mut u32| N::from_f32(self.window_f32(v), sat);
         match self.samples {
-            Samples::U8(s) => {
-                for (i, a) in acc.iter_mut().enumerate() {
-                    let d = s.get(idx(i)).map_or(N::ZERO, |&v| N::from_unorm8(v));
-                    *a = a.mul_add(d, w, sat);
-                }
+            Samples::U8(s) if self.windowed() => {
+                line(s, first, stride, w, acc, sat, |v, sat| win(v.into(), sat))
             }
-            Samples::U16(s) => {
-                for (i, a) in acc.iter_mut().enumerate() {
-                    let d = s.get(idx(i)).map_or(N::ZERO, |&v| N::from_unorm16(v));
-                    *a = a.mul_add(d, w, sat);
-                }
+            Samples::U16(s) if self.windowed() => {
+                line(s, first, stride, w, acc, sat, |v, sat| win(v.into(), sat))
             }
-            Samples::F32(s) => {
-                for (i, a) in acc.iter_mut().enumerate() {
-                    let d = s
-                        .get(idx(i))
-                        .map_or(N::ZERO, |&v| N::from_f32(self.window_f32(v), sat));
-                    *a = a.mul_add(d, w, sat);
-                }
-            }
+            Samples::U8(s) => line(s, first, stride, w, acc, sat, |v, _| N::from_unorm8(v)),
+            Samples::U16(s) => line(s, first, stride, w, acc, sat, |v, _| N::from_unorm16(v)),
+            Samples::F32(s) => line(s, first, stride, w, acc, sat, win),
         }
     }
 
@@ -239,6 +256,25 @@ impl<'a> Volume<'a> {
             Some(i) => self.density_at(i, sat),
             None => N::ZERO,
         }
+    }
+}
+
+/// `acc[i] += w * density(s[first + i * stride])` (0 past the end).
+#[inline(always)]
+fn line<N: Num, T: Copy>(
+    s: &[T],
+    first: usize,
+    stride: usize,
+    w: N,
+    acc: &mut [N],
+    sat: &mut u32,
+    density: impl Fn(T, &mut u32) -> N,
+) {
+    for (i, a) in acc.iter_mut().enumerate() {
+        let d = s
+            .get(first + i * stride)
+            .map_or(N::ZERO, |&v| density(v, sat));
+        *a = a.mul_add(d, w, sat);
     }
 }
 
@@ -288,6 +324,31 @@ mod tests {
             .unwrap();
         let d: [f64; 8] = core::array::from_fn(|i| v.density_f64(i));
         assert_eq!(d, [0.0, 1.0, 0.0, 0.0, 0.5, 1.0, 0.0, 0.0]);
+    }
+
+    #[test]
+    #[cfg(feature = "integer-window")]
+    fn integer_samples_follow_a_window_once_set() {
+        let s: [u16; 8] = [0, 100, 200, 1020, 1021, 65535, 510, 5];
+        let v = Volume::new(Samples::U16(&s), [2, 2, 2]).unwrap();
+        assert_eq!(v.density_f64(3), 1020.0 / 65535.0);
+        let w = v.with_window(0.0, 1020.0).unwrap();
+        let d: [f64; 8] = core::array::from_fn(|i| w.density_f64(i));
+        assert_eq!(
+            d[..6],
+            [0.0, 100f32 / 1020.0, 200f32 / 1020.0, 1.0, 1.0, 1.0].map(f64::from)
+        );
+        // The fixed-point path and the line reader agree with the f64 view.
+        let mut acc = [crate::num::Q16::ZERO; 8];
+        w.add_line(0, 1, crate::num::Q16::ONE, &mut acc, &mut 0);
+        for (i, a) in acc.iter().enumerate() {
+            assert_eq!(*a, w.density_at::<crate::num::Q16>(i, &mut 0));
+            assert!((a.to_f32() as f64 - d[i]).abs() < 1e-4, "{i}");
+        }
+        let b = [7u8, 250];
+        let v = Volume::new(Samples::U8(&b), [2, 1, 1]).unwrap();
+        let w = v.with_window(10.0, 250.0).unwrap();
+        assert_eq!([w.density_f64(0), w.density_f64(1)], [0.0, 1.0]);
     }
 
     #[test]

@@ -20,8 +20,8 @@ pub(crate) struct Source {
     /// supported format, as normalised densities).
     #[arg(long)]
     pub(crate) input: Option<PathBuf>,
-    /// Density window LO,HI for float data (compress; default: the finite
-    /// data range), as for `render --window`.
+    /// Density window LO,HI in the file's units (compress; default: u8 its
+    /// type range, other types their data range), as for `render --window`.
     #[arg(long)]
     pub(crate) window: Option<String>,
 }
@@ -35,8 +35,8 @@ impl Source {
             .collect()
     }
 
-    /// Normalised densities (u8 / 255, u16 / 65535, floats through
-    /// --window or their range) of a volume file of any supported format,
+    /// Normalised densities (through --window or the file's default
+    /// window) of a volume file of any supported format,
     /// or the phantom's.
     pub(crate) fn densities(&self) -> Result<([usize; 3], Vec<f64>)> {
         match &self.input {
@@ -166,7 +166,9 @@ pub(crate) struct RenderArgs {
     /// --method wavelet also a compressed .hwv (rendered in place).
     #[arg(help_heading = "Input", long)]
     pub(crate) input: Option<PathBuf>,
-    /// Density window LO,HI for non-8/16-bit data (default: the data range).
+    /// Density window LO,HI in the file's units (after any rescale slope):
+    /// values map linearly to densities 0…1, clamped (default: u8 0,255,
+    /// every other type its data range).
     #[arg(help_heading = "Input", long, allow_hyphen_values = true)]
     pub(crate) window: Option<String>,
     /// Raw files: dimensions X,Y,Z.
@@ -182,6 +184,11 @@ pub(crate) struct RenderArgs {
     /// file's own (saying so).
     #[arg(help_heading = "Input", long)]
     pub(crate) spacing: Option<String>,
+    /// .npy files: the array's index order, a permutation of xyz (zyx:
+    /// a[z, y, x], NumPy's image convention; xyz: a[x, y, z], as nibabel's
+    /// get_fdata() returns a NIfTI volume). C and Fortran order alike.
+    #[arg(help_heading = "Input", long, default_value = "zyx")]
+    pub(crate) axes: String,
     /// Rendering method.
     #[arg(
         help_heading = "Method and quality",

@@ -75,6 +75,14 @@ impl Job {
         };
         let scene = scene_of(a)?;
         let window = parse_window(a.window.as_deref())?;
+        if let (Some(path), Some(l), None) = (&a.input, &loaded, window) {
+            if let Some((lo, hi)) = l.default_window() {
+                eprintln!(
+                    "{}: window {lo},{hi} (the data range; --window LO,HI to choose)",
+                    path.display()
+                );
+            }
+        }
         if a.threads > MAX_THREADS {
             return Err(Error::usage(format!(
                 "--threads {}: at most {MAX_THREADS}",
@@ -295,7 +303,11 @@ pub(crate) fn load_input(a: &RenderArgs) -> Result<files::Loaded> {
         (None, None) => None,
         _ => return Err(Error::usage("raw files need both --dims and --type")),
     };
-    let mut v = files::load(path, raw)?;
+    let opts = files::Options {
+        raw,
+        axes: crate::npy::Axes::parse(&a.axes)?,
+    };
+    let mut v = files::load_with(path, &opts)?;
     if let (Some(s), None) = (&a.spacing, &a.dims) {
         // --spacing overrides what the file says, and says so.
         let s = parse_list::<f64>(s, 3, "--spacing")?;

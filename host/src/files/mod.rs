@@ -2,9 +2,10 @@
 //! NRRD (`.nrrd`, `.nhdr`; raw or gzip), MetaImage (`.mhd`/`.mha`) and raw
 //! samples with explicit dimensions.
 //!
-//! u8 and u16 samples stay as they are (density `v/255`, `v/65535`); every
-//! other type becomes f32 (after NIfTI's `scl_slope`/`scl_inter`), with the
-//! density window taken from `--window` or the finite data range. NaN and
+//! u8 and u16 samples stay as they are; every other type becomes f32
+//! (after NIfTI's `scl_slope`/`scl_inter`). Densities come through the
+//! window `--window LO,HI` or [`Loaded::default_window`] (u8: the type's
+//! range, everything else: the data range). NaN and
 //! ±Inf samples are counted and reported; the core maps NaN and -Inf to
 //! density 0 and +Inf to 1. Every rejection names the file and the reason;
 //! sizes are checked before anything is allocated.
@@ -59,8 +60,25 @@ pub struct Loaded {
 }
 
 impl Loaded {
-    /// The core's view of the samples: u8 and u16 normalised by their type,
-    /// f32 by `window` (default: the data range).
+    /// The window samples are read through when no `--window` is given:
+    /// none for u8 (density `v / 255`, the type's range: 8-bit scans and
+    /// phantoms use it whole), the finite data range for every other type
+    /// (what napari and VTK show: a 12-bit scan in u16 or an int16 CT would
+    /// otherwise use a sliver of the type's range and render nearly black).
+    /// A constant volume gets `(v, v + 1)`.
+    pub fn default_window(&self) -> Option<(f32, f32)> {
+        match self.data {
+            Data::U8(_) => None,
+            _ => {
+                let (lo, hi) = self.range;
+                Some(if hi > lo { (lo, hi) } else { (lo, lo + 1.0) })
+            }
+        }
+    }
+
+    /// The core's view of the samples through `window` (`--window LO,HI`
+    /// in stored units, after any rescale slope; default:
+    /// [`Loaded::default_window`]).
     pub fn volume(&self, window: Option<(f32, f32)>) -> Res<Volume<'_>> {
         let samples = match &self.data {
             Data::U8(v) => Samples::U8(v),
@@ -68,9 +86,7 @@ impl Loaded {
             Data::F32(v) => Samples::F32(v),
         };
         let mut vol = Volume::new(samples, self.dims).and_then(|v| v.with_spacing(self.spacing))?;
-        if matches!(self.data, Data::F32(_)) {
-            let (lo, hi) = window.unwrap_or(self.range);
-            let (lo, hi) = if hi > lo { (lo, hi) } else { (lo, lo + 1.0) };
+        if let Some((lo, hi)) = window.or(self.default_window()) {
             vol = vol
                 .with_window(lo, hi)
                 .map_err(|e| Error::usage(format!("--window: {e}")))?;
@@ -172,18 +188,38 @@ fn count(path: &Path, dims: [usize; 3]) -> Res<usize> {
     }
 }
 
+/// How to read a volume file beyond what it says itself.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Options {
+    /// Headerless files: their layout.
+    pub raw: Option<RawSpec>,
+    /// `.npy`: the volume axis each array index names.
+    pub axes: npy::Axes,
+}
+
 /// Reads a volume; `raw` describes headerless files. [`Loaded::files`]
 /// names every file read, the given one first.
 pub fn load(path: &Path, raw: Option<RawSpec>) -> Res<Loaded> {
-    let mut loaded = read_any(path, raw)?;
+    load_with(
+        path,
+        &Options {
+            raw,
+            ..Options::default()
+        },
+    )
+}
+
+/// Reads a volume as [`load`] does, with every [`Options`] field.
+pub fn load_with(path: &Path, opts: &Options) -> Res<Loaded> {
+    let mut loaded = read_any(path, opts)?;
     loaded.files.retain(|p| p != path);
     loaded.files.insert(0, path.to_path_buf());
     Ok(loaded)
 }
 
-fn read_any(path: &Path, raw: Option<RawSpec>) -> Res<Loaded> {
+fn read_any(path: &Path, opts: &Options) -> Res<Loaded> {
     let name = path.to_string_lossy().to_lowercase();
-    if let Some(spec) = raw {
+    if let Some(spec) = opts.raw {
         let n = count(path, spec.dims)?;
         let bytes = read_limited(path, n * spec.kind.size())?;
         return decode(
@@ -198,13 +234,14 @@ fn read_any(path: &Path, raw: Option<RawSpec>) -> Res<Loaded> {
         );
     }
     if name.ends_with(".npy") {
-        let (dims, v) = npy::read_f64(path)?;
+        let (dims, v) = npy::read(path, opts.axes)?;
         count(path, dims)?;
-        return Ok(finish(
-            dims,
-            [1.0; 3],
-            Data::F32(v.iter().map(|&x| x as f32).collect()),
-        ));
+        let data = match v {
+            npy::Values::U8(v) => Data::U8(v),
+            npy::Values::U16(v) => Data::U16(v),
+            npy::Values::F64(v) => Data::F32(v.iter().map(|&x| x as f32).collect()),
+        };
+        return Ok(finish(dims, [1.0; 3], data));
     }
     if name.ends_with(".nii") || name.ends_with(".nii.gz") || name.ends_with(".hdr") {
         return nifti::read(path);
