@@ -40,6 +40,7 @@ fn fast_box_equals_the_exact_piecewise_constant_integral() {
             elevation: 0.0,
             zoom: diag / dims[0] as f64,
             pan: [0.0; 2],
+            roll: 0.0,
         };
         s.sheet_res = k;
         s.splat = splat;
@@ -91,6 +92,7 @@ fn preintegrated_segments_are_exact_for_linear_density_along_the_ray() {
         elevation: 0.0,
         zoom: 1.3,
         pan: [0.0; 2],
+        roll: 0.0,
     };
     s.shading = None;
     s.absorption_only = true;

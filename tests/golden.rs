@@ -89,6 +89,7 @@ fn golden_scene(method: Method, az: f64, el: f64, mode: &str) -> Scene {
         elevation: el,
         zoom: 1.3,
         pan: [0.0; 2],
+        roll: 0.0,
     };
     match mode {
         "unshaded" => s.shading = None,

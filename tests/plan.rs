@@ -297,6 +297,7 @@ fn odd_volumes_views_and_sizes_never_panic_and_stay_in_range() {
             elevation: g.pick(&angles).clamp(-90.0, 90.0),
             zoom: g.pick(&[1e-3, 0.5, 1.0, 7.0, 1e3]),
             pan: [0.0; 2],
+            roll: 0.0,
         };
         s.sheet_res = g.pick(&[0, 1, 3, 9]);
         let slices = g.pick(&[1, 3]);

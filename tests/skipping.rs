@@ -120,6 +120,7 @@ fn skipping_changes_no_bit_and_saves_work() {
             elevation: next(170) as f64 - 85.0,
             zoom: 0.8 + next(10) as f64 * 0.1,
             pan: [next(7) as f64 - 3.0, 0.0],
+            roll: 0.0,
         };
         s.classify = if next(3) == 0 {
             Classify::Sheet

@@ -89,6 +89,7 @@ fn camera() -> impl Strategy<Value = Camera> {
         elevation,
         zoom,
         pan: [0.0; 2],
+        roll: 0.0,
     })
 }
 

@@ -86,6 +86,7 @@ fn tiles_and_threads_do_not_change_a_bit() {
                 elevation: -21.0,
                 zoom: 1.4,
                 pan: [0.0; 2],
+                roll: 0.0,
             };
             match variant {
                 0 => {}

@@ -31,6 +31,8 @@ pub enum Parameter {
     Elevation,
     /// The camera's pan.
     Pan,
+    /// Camera roll.
+    Roll,
     /// Ray casting's step.
     Step,
     /// Intermediate planes per slice.
@@ -81,6 +83,7 @@ impl Parameter {
             Parameter::Azimuth => "azimuth must be finite",
             Parameter::Elevation => "elevation must be finite, within -90..=90 degrees",
             Parameter::Pan => "pan must be finite, at most 10^6 pixels",
+            Parameter::Roll => "roll must be finite, at most 10^6 degrees",
             Parameter::Step => {
                 "ray-casting step must be finite and positive, at most 2^24 samples per ray"
             }

@@ -61,6 +61,7 @@ pub fn ripples_scene() -> Scene {
         elevation: 35.0,
         zoom: 1.3,
         pan: [0.0; 2],
+        roll: 0.0,
     };
     s.shading = Some(Shading::default());
     s.lut_len = 256;

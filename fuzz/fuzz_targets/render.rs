@@ -148,6 +148,7 @@ fuzz_target!(|c: Case| {
         elevation: c.camera.1,
         zoom: c.camera.2,
         pan: [0.0; 2],
+        roll: 0.0,
     };
     s.width = c.size.0 as u32;
     s.height = c.size.1 as u32;

@@ -36,6 +36,7 @@ pub fn ripples_scene(method: Method, width: u32, height: u32) -> Scene {
         elevation: 35.0,
         zoom: 1.3,
         pan: [0.0; 2],
+        roll: 0.0,
     };
     s.shading = Some(Shading::default());
     s

@@ -51,6 +51,7 @@ pub fn smooth_scene(method: hisplat_core::Method, w: u32, h: u32, view: (f64, f6
         elevation: view.1,
         zoom: view.2,
         pan: [0.0; 2],
+        roll: 0.0,
     };
     s
 }

@@ -356,6 +356,7 @@ mod tests {
                 elevation: (case * 23 % 170) as f64 - 85.0,
                 zoom: 0.6 + (case % 7) as f64 * 0.3,
                 pan: [0.0; 2],
+                roll: 0.0,
             };
             s.sheet_res = [0, 1, 2, 3][case / 3 % 4];
             s.warp = if case % 2 == 0 {

@@ -405,6 +405,7 @@ mod tests {
                     elevation: elevation as f64,
                     zoom: 1.0 + (azimuth + 180) as f64 / 360.0,
                     pan: [0.0; 2],
+                    roll: 0.0,
                 };
                 let plan = Plan::new(&scene, [19, 23, 17], [1.0, 0.7, 1.3]).unwrap();
                 let tiles = Rect::new(0, 0, 97, 61)

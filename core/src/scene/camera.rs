@@ -15,6 +15,10 @@ pub struct Camera {
     /// Where the volume's centre appears, in pixels from the image's
     /// centre (right, down): a pan of the view.
     pub pan: [f64; 2],
+    /// Rotation of the view about the viewing direction, degrees: the
+    /// image's up turns towards its right by this angle (the picture
+    /// turns the other way).
+    pub roll: f64,
 }
 
 impl Default for Camera {
@@ -24,6 +28,7 @@ impl Default for Camera {
             elevation: 0.0,
             zoom: 1.0,
             pan: [0.0; 2],
+            roll: 0.0,
         }
     }
 }
@@ -42,7 +47,8 @@ pub struct Basis {
 impl Camera {
     /// The view basis: `e = (cos el sin az, sin el, cos el cos az)`,
     /// `r = normalize((0,1,0) × e)` (or `(1,0,0)` looking straight up or
-    /// down), `u = e × r`.
+    /// down), `u = e × r`; then, with a roll ρ, `r' = cos ρ r − sin ρ u`
+    /// and `u' = sin ρ r + cos ρ u` (a roll of 0 leaves them untouched).
     pub fn basis(&self) -> Result<Basis, Error> {
         if !self.azimuth.is_finite() {
             return Err(Error::OutOfRange(Parameter::Azimuth));
@@ -52,6 +58,9 @@ impl Camera {
         }
         if !(self.zoom.is_finite() && self.zoom > 0.0) {
             return Err(Error::OutOfRange(Parameter::Zoom));
+        }
+        if !(self.roll.is_finite() && libm::fabs(self.roll) <= 1e6) {
+            return Err(Error::OutOfRange(Parameter::Roll));
         }
         if !self
             .pan
@@ -73,7 +82,23 @@ impl Camera {
             [rx / norm, 0.0, rz / norm]
         };
         let up = cross(eye, right);
-        Ok(Basis { eye, right, up })
+        if self.roll == 0.0 {
+            return Ok(Basis { eye, right, up });
+        }
+        let r = self.roll.to_radians();
+        let (s, c) = (libm::sin(r), libm::cos(r));
+        let turn = |a: [f64; 3], b: [f64; 3], sa: f64, sb: f64| {
+            [
+                a[0] * sa + b[0] * sb,
+                a[1] * sa + b[1] * sb,
+                a[2] * sa + b[2] * sb,
+            ]
+        };
+        Ok(Basis {
+            eye,
+            right: turn(right, up, c, -s),
+            up: turn(right, up, s, c),
+        })
     }
 }
 
@@ -115,6 +140,7 @@ mod tests {
                 elevation: el,
                 zoom: 1.0,
                 pan: [0.0; 2],
+                roll: az / 7.0,
             }
             .basis()
             .unwrap();
@@ -129,6 +155,28 @@ mod tests {
     }
 
     #[test]
+    fn a_roll_turns_up_towards_right() {
+        let cam = |roll| {
+            Camera {
+                roll,
+                ..Camera::default()
+            }
+            .basis()
+            .unwrap()
+        };
+        let b = cam(90.0);
+        let near = |a: [f64; 3], e: [f64; 3]| (0..3).all(|i| (a[i] - e[i]).abs() < 1e-15);
+        assert!(near(b.up, [1.0, 0.0, 0.0]) && near(b.right, [0.0, -1.0, 0.0]));
+        assert_eq!(cam(0.0), Camera::default().basis().unwrap());
+        assert!(Camera {
+            roll: f64::NAN,
+            ..Camera::default()
+        }
+        .basis()
+        .is_err());
+    }
+
+    #[test]
     fn rejects_bad_angles() {
         let bad = |az, el, zoom| {
             Camera {
@@ -136,6 +184,7 @@ mod tests {
                 elevation: el,
                 zoom,
                 pan: [0.0; 2],
+                roll: 0.0,
             }
             .basis()
             .is_err()

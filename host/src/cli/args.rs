@@ -148,6 +148,44 @@ pub(crate) enum WarpArg {
     Once,
 }
 
+/// Where the viewer stands, in patient space (RAS: x right, y anterior,
+/// z superior): superior up for the four side views, anterior up from
+/// above and below.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum View {
+    Left,
+    Right,
+    Anterior,
+    Posterior,
+    Superior,
+    Inferior,
+}
+
+impl View {
+    /// Towards the viewer, and up.
+    fn eye_up(self) -> ([f64; 3], [f64; 3]) {
+        let s = [0.0, 0.0, 1.0];
+        let a = [0.0, 1.0, 0.0];
+        match self {
+            View::Left => ([-1.0, 0.0, 0.0], s),
+            View::Right => ([1.0, 0.0, 0.0], s),
+            View::Anterior => (a, s),
+            View::Posterior => ([0.0, -1.0, 0.0], s),
+            View::Superior => (s, a),
+            View::Inferior => ([0.0, 0.0, -1.0], a),
+        }
+    }
+}
+
+/// How to place a file's voxels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum OrientationArg {
+    /// In patient space (RAS) by the file's orientation matrix.
+    Ras,
+    /// As stored (x, y, z = the file's first, second, third axis).
+    Stored,
+}
+
 /// On or off.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub(crate) enum OnOff {
@@ -189,6 +227,13 @@ pub(crate) struct RenderArgs {
     /// get_fdata() returns a NIfTI volume). C and Fortran order alike.
     #[arg(help_heading = "Input", long, default_value = "zyx")]
     pub(crate) axes: String,
+    /// Place the voxels in patient space (ras: by the file's orientation
+    /// matrix — NIfTI sform/qform, NRRD space directions, MetaImage
+    /// TransformMatrix, DICOM — reordering any axis-aligned storage; an
+    /// oblique one is refused) or as stored. Files without a matrix are
+    /// rendered as stored and taken as RAS.
+    #[arg(help_heading = "Input", long, value_enum, default_value = "ras")]
+    pub(crate) orientation: OrientationArg,
     /// Rendering method.
     #[arg(
         help_heading = "Method and quality",
@@ -308,6 +353,24 @@ pub(crate) struct RenderArgs {
         default_value = "0,0,0"
     )]
     pub(crate) background: String,
+    /// A named view: the viewer stands on that side of the patient (RAS
+    /// world; superior up for left/right/anterior/posterior, anterior up
+    /// for superior/inferior). Instead of --azimuth and --elevation.
+    #[arg(help_heading = "View", long, value_enum, conflicts_with_all = ["azimuth", "elevation"])]
+    pub(crate) view: Option<View>,
+    /// A world direction X,Y,Z to show upwards (projected onto the image;
+    /// with --view or --azimuth/--elevation).
+    #[arg(help_heading = "View", long, allow_hyphen_values = true)]
+    pub(crate) up: Option<String>,
+    /// Turns the view about its direction, degrees (the image's up towards
+    /// its right), after --view or --up.
+    #[arg(
+        help_heading = "View",
+        long,
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    pub(crate) roll: f64,
     /// Camera azimuth in degrees (about +y).
     #[arg(
         help_heading = "View",
@@ -470,6 +533,54 @@ pub(crate) fn parse_size(s: &str) -> Result<(u32, u32)> {
     Ok((p(w)?, p(h)?))
 }
 
+/// The camera of --view or --azimuth/--elevation, --up, --roll, --zoom
+/// and --pan.
+fn camera_of(a: &RenderArgs) -> Result<Camera> {
+    let pan = parse_list::<f64>(&a.pan, 2, "--pan")?;
+    let (eye, view_up) = match a.view {
+        Some(v) => {
+            let (e, u) = v.eye_up();
+            (Some(e), Some(u))
+        }
+        None => (None, None),
+    };
+    let up = match &a.up {
+        Some(s) => {
+            let v = parse_list::<f64>(s, 3, "--up")?;
+            Some([v[0], v[1], v[2]])
+        }
+        None => view_up,
+    };
+    let (azimuth, elevation) = match eye {
+        Some(e) => (
+            e[0].atan2(e[2]).to_degrees(),
+            e[1].clamp(-1.0, 1.0).asin().to_degrees(),
+        ),
+        None => (a.azimuth, a.elevation),
+    };
+    let mut cam = Camera {
+        azimuth,
+        elevation,
+        zoom: a.zoom,
+        pan: [pan[0], pan[1]],
+        roll: 0.0,
+    };
+    if let Some(u) = up {
+        let b = cam.basis()?;
+        let dot = |p: [f64; 3], q: [f64; 3]| p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
+        let (r, v) = (dot(u, b.right), dot(u, b.up));
+        if !u.iter().all(|x| x.is_finite()) || r.hypot(v) <= 1e-9 * dot(u, u).sqrt() {
+            return Err(Error::usage(format!(
+                "--up {u:?}: needs a finite direction not along the view"
+            )));
+        }
+        // Exactly 0 when up is already up: the basis stays bit-identical.
+        cam.roll = r.atan2(v).to_degrees();
+    }
+    cam.roll += a.roll;
+    Ok(cam)
+}
+
 /// The scene the render options describe (everything but the volume).
 pub(crate) fn scene_of(a: &RenderArgs) -> Result<Scene> {
     let (width, height) = parse_size(&a.size)?;
@@ -481,13 +592,7 @@ pub(crate) fn scene_of(a: &RenderArgs) -> Result<Scene> {
     let bg = parse_list::<f32>(&a.background, 3, "--background")?;
     scene.background = [bg[0], bg[1], bg[2]];
     scene.kernel = parse_kernel(&a.kernel)?;
-    let pan = parse_list::<f64>(&a.pan, 2, "--pan")?;
-    scene.camera = Camera {
-        azimuth: a.azimuth,
-        elevation: a.elevation,
-        zoom: a.zoom,
-        pan: [pan[0], pan[1]],
-    };
+    scene.camera = camera_of(a)?;
     scene.width = width;
     scene.height = height;
     scene.sheet_res = a.sheet_res;

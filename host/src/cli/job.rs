@@ -281,6 +281,7 @@ pub(crate) fn load_input(a: &RenderArgs) -> Result<files::Loaded> {
             range: (0.0, 1.0),
             non_finite: 0,
             files: Vec::new(),
+            orientation: None,
         });
     };
     let raw = match (&a.dims, &a.sample_type) {
@@ -318,6 +319,14 @@ pub(crate) fn load_input(a: &RenderArgs) -> Result<files::Loaded> {
             s
         );
         v.spacing = [s[0], s[1], s[2]];
+    }
+    if a.orientation == super::args::OrientationArg::Ras {
+        if let Some(code) = v.to_ras()? {
+            eprintln!(
+                "{}: stored {code}, reordered to RAS (x right, y anterior, z superior)",
+                path.display()
+            );
+        }
     }
     if v.non_finite > 0 {
         eprintln!(

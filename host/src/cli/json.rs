@@ -116,12 +116,27 @@ pub fn scene_from_json(text: &str) -> Result<Scene> {
     }
 }
 
+/// Options a given one stands in for: their defaults are not written
+/// beside it (a scene file with both would be refused on replay).
+const SUPERSEDED: [(&str, &str); 3] = [
+    ("tf", "tf_points"),
+    ("view", "azimuth"),
+    ("view", "elevation"),
+];
+
 /// Every option of the `render` subcommand as `{flag: value}`.
 pub(crate) fn options_json(m: &clap::ArgMatches) -> serde_json::Value {
     let mut map = serde_json::Map::new();
+    let present = |id: &str| m.try_get_raw(id).is_ok_and(|v| v.is_some());
     for id in m.ids() {
         let key = id.as_str().replace('_', "-");
         if key == "json" || key == "write-json" {
+            continue;
+        }
+        if SUPERSEDED
+            .iter()
+            .any(|&(by, what)| what == id.as_str() && present(by))
+        {
             continue;
         }
         let Ok(Some(raw)) = m.try_get_raw(id.as_str()) else {

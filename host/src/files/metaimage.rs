@@ -3,7 +3,9 @@
 use std::path::Path;
 
 use super::header::{fields, get, numbers, three};
-use super::{count, decode, fail, read_exact_stream, read_file, read_limited, Kind, Loaded, Res};
+use super::{
+    count, decode, fail, read_exact_stream, read_file, read_limited, Kind, Loaded, Orientation, Res,
+};
 use crate::error::Error;
 
 pub(super) fn read(path: &Path) -> Res<Loaded> {
@@ -86,5 +88,32 @@ pub(super) fn read(path: &Path) -> Res<Loaded> {
     } else {
         stored
     };
-    decode(&from, dims, spacing, kind, big, &data, 1.0, 0.0)
+    let mut loaded = decode(&from, dims, spacing, kind, big, &data, 1.0, 0.0)?;
+    loaded.orientation = orientation(path, &f, spacing)?;
+    Ok(loaded)
+}
+
+/// `TransformMatrix` (each consecutive triple is one voxel axis's
+/// direction, as ITK reads it) and `Offset`, in ITK's LPS, as a
+/// voxel-to-RAS map; none without a matrix.
+fn orientation(path: &Path, f: &[(String, &str)], spacing: [f64; 3]) -> Res<Option<Orientation>> {
+    let Some(m) = get(f, "transformmatrix")
+        .or_else(|| get(f, "rotation"))
+        .or_else(|| get(f, "orientation"))
+    else {
+        return Ok(None);
+    };
+    let m = numbers::<f64>(path, "TransformMatrix", m)?;
+    if m.len() != 9 {
+        return fail(path, "`TransformMatrix` needs 9 values");
+    }
+    let origin = match get(f, "offset")
+        .or_else(|| get(f, "origin"))
+        .or_else(|| get(f, "position"))
+    {
+        Some(o) => three(path, "Offset", numbers::<f64>(path, "Offset", o)?)?,
+        None => [0.0; 3],
+    };
+    let axes = core::array::from_fn(|j| core::array::from_fn(|a| m[3 * j + a] * spacing[j]));
+    Ok(Some(Orientation::from_lps(axes, origin, "TransformMatrix")))
 }

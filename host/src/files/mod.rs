@@ -14,7 +14,10 @@ mod header;
 mod metaimage;
 mod nifti;
 mod nrrd;
+mod orientation;
 mod write;
+
+pub use orientation::{Orientation, OBLIQUE_DEGREES};
 
 pub use write::{encode, save};
 
@@ -57,6 +60,9 @@ pub struct Loaded {
     pub non_finite: usize,
     /// The files the volume was read from (a header and its data file).
     pub files: Vec<PathBuf>,
+    /// Where the voxels lie in the patient, when the file says
+    /// ([`Loaded::to_ras`] puts them in RAS order).
+    pub orientation: Option<Orientation>,
 }
 
 impl Loaded {
@@ -358,6 +364,7 @@ fn finish(dims: [usize; 3], spacing: [f64; 3], data: Data) -> Loaded {
         range,
         non_finite,
         files: Vec::new(),
+        orientation: None,
     }
 }
 

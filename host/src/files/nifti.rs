@@ -5,7 +5,9 @@ use std::path::PathBuf;
 
 use std::path::Path;
 
-use super::{count, decode, fail, read_exact_stream, read_file, read_limited, Kind, Loaded, Res};
+use super::{
+    count, decode, fail, read_exact_stream, read_file, read_limited, Kind, Loaded, Orientation, Res,
+};
 use crate::error::Error;
 
 pub(super) fn read(path: &Path) -> Res<Loaded> {
@@ -32,14 +34,89 @@ pub(super) fn read(path: &Path) -> Res<Loaded> {
     }
     let (dims, kind, big, spacing, (slope, inter), offset, single) = nifti_header(path, &bytes)?;
     let n = count(path, dims)?;
-    if single {
+    let mut loaded = if single {
         let data = bytes.get(offset..).unwrap_or(&[]);
-        decode(path, dims, spacing, kind, big, data, slope, inter)
+        decode(path, dims, spacing, kind, big, data, slope, inter)?
     } else {
         let img = PathBuf::from(path).with_extension("img");
         let data = read_limited(&img, n * kind.size())?;
-        decode(&img, dims, spacing, kind, big, &data, slope, inter)
+        decode(&img, dims, spacing, kind, big, &data, slope, inter)?
+    };
+    loaded.orientation = orientation(&bytes[..348], big);
+    Ok(loaded)
+}
+
+/// The voxel-to-RAS map: the sform when its code is set, else the qform
+/// (quaternion, offsets, pixdim and qfac), else none (method 1 of the
+/// NIfTI-1 standard: the grid as stored).
+fn orientation(h: &[u8], big: bool) -> Option<Orientation> {
+    let f = |o: usize| {
+        let b = [h[o], h[o + 1], h[o + 2], h[o + 3]];
+        (if big {
+            f32::from_be_bytes(b)
+        } else {
+            f32::from_le_bytes(b)
+        }) as f64
+    };
+    let code = |o: usize| {
+        let b = [h[o], h[o + 1]];
+        if big {
+            i16::from_be_bytes(b)
+        } else {
+            i16::from_le_bytes(b)
+        }
+    };
+    let finite = |o: Orientation| {
+        (o.axes.iter().flatten().chain(&o.origin))
+            .all(|x| x.is_finite())
+            .then_some(o)
+    };
+    if code(254) > 0 {
+        // srow_x, srow_y, srow_z: rows of the 3x4 matrix.
+        let row = |r: usize| {
+            [
+                f(280 + 16 * r),
+                f(284 + 16 * r),
+                f(288 + 16 * r),
+                f(292 + 16 * r),
+            ]
+        };
+        let m = [row(0), row(1), row(2)];
+        return finite(Orientation {
+            axes: core::array::from_fn(|j| [m[0][j], m[1][j], m[2][j]]),
+            origin: [m[0][3], m[1][3], m[2][3]],
+            from: "sform",
+        });
     }
+    if code(252) > 0 {
+        let (b, c, d) = (f(256), f(260), f(264));
+        let a = (1.0 - (b * b + c * c + d * d)).max(0.0).sqrt();
+        let r = [
+            [
+                a * a + b * b - c * c - d * d,
+                2.0 * (b * c - a * d),
+                2.0 * (b * d + a * c),
+            ],
+            [
+                2.0 * (b * c + a * d),
+                a * a + c * c - b * b - d * d,
+                2.0 * (c * d - a * b),
+            ],
+            [
+                2.0 * (b * d - a * c),
+                2.0 * (c * d + a * b),
+                a * a + d * d - c * c - b * b,
+            ],
+        ];
+        let qfac = if f(76) < 0.0 { -1.0 } else { 1.0 };
+        let pix = [f(80), f(84), f(88) * qfac];
+        return finite(Orientation {
+            axes: core::array::from_fn(|j| [r[0][j] * pix[j], r[1][j] * pix[j], r[2][j] * pix[j]]),
+            origin: [f(268), f(272), f(276)],
+            from: "qform",
+        });
+    }
+    None
 }
 
 type NiftiHeader = ([usize; 3], Kind, bool, [f64; 3], (f64, f64), usize, bool);

@@ -3,7 +3,9 @@
 use std::path::Path;
 
 use super::header::{fields, get, numbers, three};
-use super::{count, decode, fail, read_exact_stream, read_file, read_limited, Kind, Loaded, Res};
+use super::{
+    count, decode, fail, read_exact_stream, read_file, read_limited, Kind, Loaded, Orientation, Res,
+};
 
 pub(super) fn read(path: &Path) -> Res<Loaded> {
     let bytes = read_file(path)?;
@@ -127,7 +129,42 @@ pub(super) fn read(path: &Path) -> Res<Loaded> {
     };
     let mut loaded = decode(path, dims, spacing, kind, big, data, 1.0, 0.0)?;
     loaded.files.extend(data_file);
+    loaded.orientation = orientation(path, &f)?;
     Ok(loaded)
+}
+
+/// `space` and `space directions` (and `space origin`) as a voxel-to-RAS
+/// map; none without a patient space (`scanner-xyz`, `3D-right-handed`
+/// or no `space`: the grid as stored).
+fn orientation(path: &Path, f: &[(String, &str)]) -> Res<Option<Orientation>> {
+    let (Some(space), Some(dirs)) = (get(f, "space"), get(f, "space directions")) else {
+        return Ok(None);
+    };
+    // The sign that turns each of the space's axes into R, A and S.
+    let signs = match space.trim().to_ascii_lowercase().as_str() {
+        "ras" | "right-anterior-superior" => [1.0, 1.0, 1.0],
+        "las" | "left-anterior-superior" => [-1.0, 1.0, 1.0],
+        "lps" | "left-posterior-superior" => [-1.0, -1.0, 1.0],
+        _ => return Ok(None),
+    };
+    let v = numbers::<f64>(path, "space directions", dirs)?;
+    if v.len() != 9 {
+        return fail(path, "`space directions` needs three 3-vectors");
+    }
+    let origin = match get(f, "space origin") {
+        Some(o) => three(
+            path,
+            "space origin",
+            numbers::<f64>(path, "space origin", o)?,
+        )?,
+        None => [0.0; 3],
+    };
+    let ras = |p: [f64; 3]| [p[0] * signs[0], p[1] * signs[1], p[2] * signs[2]];
+    Ok(Some(Orientation {
+        axes: core::array::from_fn(|j| ras([v[3 * j], v[3 * j + 1], v[3 * j + 2]])),
+        origin: ras(origin),
+        from: "space directions",
+    }))
 }
 
 /// The length of a vector, without the overflow or underflow of squaring
