@@ -1,6 +1,7 @@
 //! Volume files: NumPy `.npy`, NIfTI-1 (`.nii`, `.nii.gz`, `.hdr`/`.img`),
-//! NRRD (`.nrrd`, `.nhdr`; raw or gzip), MetaImage (`.mhd`/`.mha`) and raw
-//! samples with explicit dimensions.
+//! NRRD (`.nrrd`, `.nhdr`; raw or gzip), MetaImage (`.mhd`/`.mha`), DICOM
+//! (a folder of one series, or a multi-frame file) and raw samples with
+//! explicit dimensions.
 //!
 //! u8 and u16 samples stay as they are; every other type becomes f32
 //! (after NIfTI's `scl_slope`/`scl_inter`). Densities come through the
@@ -10,6 +11,7 @@
 //! density 0 and +Inf to 1. Every rejection names the file and the reason;
 //! sizes are checked before anything is allocated.
 
+mod dicom;
 mod header;
 mod metaimage;
 mod nifti;
@@ -239,6 +241,9 @@ fn read_any(path: &Path, opts: &Options) -> Res<Loaded> {
             0.0,
         );
     }
+    if path.is_dir() || name.ends_with(".dcm") || dicom::is_dicom(path) {
+        return dicom::read(path);
+    }
     if name.ends_with(".npy") {
         let (dims, v) = npy::read(path, opts.axes)?;
         count(path, dims)?;
@@ -266,7 +271,7 @@ fn read_any(path: &Path, opts: &Options) -> Res<Loaded> {
     }
     fail(
         path,
-        "unknown format (known: .npy, .nii, .nii.gz, .hdr/.img, .nrrd, .nhdr, .mhd, .mha; raw files need --dims and --type)",
+        "unknown format (known: .npy, .nii, .nii.gz, .hdr/.img, .nrrd, .nhdr, .mhd, .mha, DICOM files or a folder of one DICOM series; raw files need --dims and --type)",
     )
 }
 

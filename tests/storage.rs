@@ -1,0 +1,479 @@
+//! The same volume however it is stored: DICOM series (written here with
+//! `dicom-object`, slices shuffled) read back exactly, their defects
+//! refused with what was found; and the MNI head as u8 and u16 NIfTI, u8
+//! and i16 `.npy`, a reoriented NIfTI and a shuffled DICOM series renders
+//! the same image as the u8 NIfTI, with defaults and with the equivalent
+//! `--window`.
+
+mod common;
+
+use common::{dir, hisplat, s};
+use dicom_core::{DataElement, PrimitiveValue, VR};
+use dicom_dictionary_std::{tags, uids};
+use dicom_object::{FileMetaTableBuilder, InMemDicomObject};
+use hisplat_host::files::{load, Data};
+use std::path::{Path, PathBuf};
+
+/// How a series is written.
+#[derive(Clone)]
+struct Series {
+    /// Row and column directions (LPS).
+    row: [f64; 3],
+    col: [f64; 3],
+    /// Between rows, between columns.
+    pixel: [f64; 2],
+    /// Each slice's distance along the normal from the first.
+    at: Vec<f64>,
+    slope: f64,
+    intercept: f64,
+    uid: String,
+}
+
+impl Series {
+    fn axial(n: usize, step: f64) -> Series {
+        Series {
+            row: [1.0, 0.0, 0.0],
+            col: [0.0, 1.0, 0.0],
+            pixel: [0.8, 0.6],
+            at: (0..n).map(|k| k as f64 * step).collect(),
+            slope: 2.0,
+            intercept: -1024.0,
+            uid: "1.2.826.0.1.3680043.2.1125.1".into(),
+        }
+    }
+
+    fn normal(&self) -> [f64; 3] {
+        let (r, c) = (self.row, self.col);
+        [
+            r[1] * c[2] - r[2] * c[1],
+            r[2] * c[0] - r[0] * c[2],
+            r[0] * c[1] - r[1] * c[0],
+        ]
+    }
+}
+
+fn ds(v: &[f64]) -> PrimitiveValue {
+    PrimitiveValue::Strs(v.iter().map(|x| format!("{x}")).collect())
+}
+
+/// One slice object: `stored` samples (i16, before rescale), `cols` wide.
+fn slice(
+    s: &Series,
+    rows: usize,
+    cols: usize,
+    stored: &[i16],
+    k: usize,
+    frames: usize,
+) -> InMemDicomObject {
+    let n = s.normal();
+    let pos: Vec<f64> = (0..3).map(|a| 10.0 + n[a] * s.at[k]).collect();
+    let mut o = InMemDicomObject::new_empty();
+    let mut put = |tag, vr, v| {
+        o.put(DataElement::new(tag, vr, v));
+    };
+    put(
+        tags::SOP_CLASS_UID,
+        VR::UI,
+        PrimitiveValue::from(uids::CT_IMAGE_STORAGE),
+    );
+    put(
+        tags::SOP_INSTANCE_UID,
+        VR::UI,
+        PrimitiveValue::from(format!("{}.{k}", s.uid)),
+    );
+    put(
+        tags::SERIES_INSTANCE_UID,
+        VR::UI,
+        PrimitiveValue::from(s.uid.as_str()),
+    );
+    put(tags::MODALITY, VR::CS, PrimitiveValue::from("CT"));
+    // Instance numbers that disagree with the positions on purpose.
+    put(
+        tags::INSTANCE_NUMBER,
+        VR::IS,
+        PrimitiveValue::from(format!("{}", 1000 - 7 * k)),
+    );
+    put(tags::IMAGE_POSITION_PATIENT, VR::DS, ds(&pos));
+    put(
+        tags::IMAGE_ORIENTATION_PATIENT,
+        VR::DS,
+        ds(&[s.row, s.col].concat()),
+    );
+    put(tags::PIXEL_SPACING, VR::DS, ds(&s.pixel));
+    put(tags::SAMPLES_PER_PIXEL, VR::US, PrimitiveValue::from(1u16));
+    put(
+        tags::PHOTOMETRIC_INTERPRETATION,
+        VR::CS,
+        PrimitiveValue::from("MONOCHROME2"),
+    );
+    put(tags::ROWS, VR::US, PrimitiveValue::from(rows as u16));
+    put(tags::COLUMNS, VR::US, PrimitiveValue::from(cols as u16));
+    put(tags::BITS_ALLOCATED, VR::US, PrimitiveValue::from(16u16));
+    put(tags::BITS_STORED, VR::US, PrimitiveValue::from(16u16));
+    put(tags::HIGH_BIT, VR::US, PrimitiveValue::from(15u16));
+    put(
+        tags::PIXEL_REPRESENTATION,
+        VR::US,
+        PrimitiveValue::from(1u16),
+    );
+    put(tags::RESCALE_SLOPE, VR::DS, ds(&[s.slope]));
+    put(tags::RESCALE_INTERCEPT, VR::DS, ds(&[s.intercept]));
+    if frames > 1 {
+        put(
+            tags::NUMBER_OF_FRAMES,
+            VR::IS,
+            PrimitiveValue::from(format!("{frames}")),
+        );
+        put(
+            tags::SPACING_BETWEEN_SLICES,
+            VR::DS,
+            ds(&[s.at[1] - s.at[0]]),
+        );
+    }
+    let words: Vec<u16> = stored.iter().map(|&v| v as u16).collect();
+    put(tags::PIXEL_DATA, VR::OW, PrimitiveValue::U16(words.into()));
+    o
+}
+
+fn save(o: InMemDicomObject, path: &Path, k: usize, uid: &str) {
+    let meta = FileMetaTableBuilder::new()
+        .transfer_syntax(uids::EXPLICIT_VR_LITTLE_ENDIAN)
+        .media_storage_sop_class_uid(uids::CT_IMAGE_STORAGE)
+        .media_storage_sop_instance_uid(format!("{uid}.{k}"));
+    o.with_meta(meta).unwrap().write_to_file(path).unwrap();
+}
+
+/// Writes `stored` (x fastest, `dims`) as one file per slice into `folder`,
+/// named in an order unrelated to their positions.
+fn write_series(folder: &Path, s: &Series, dims: [usize; 3], stored: &[i16]) -> Vec<PathBuf> {
+    std::fs::create_dir_all(folder).unwrap();
+    let plane = dims[0] * dims[1];
+    (0..dims[2])
+        .map(|k| {
+            let name = folder.join(format!("IM{:04}", (k * 37 + 11) % 1009));
+            let o = slice(
+                s,
+                dims[1],
+                dims[0],
+                &stored[k * plane..(k + 1) * plane],
+                k,
+                1,
+            );
+            save(o, &name, k, &s.uid);
+            name
+        })
+        .collect()
+}
+
+fn f32s(d: &Data) -> Vec<f32> {
+    match d {
+        Data::U8(v) => v.iter().map(|&x| x as f32).collect(),
+        Data::U16(v) => v.iter().map(|&x| x as f32).collect(),
+        Data::F32(v) => v.clone(),
+    }
+}
+
+#[test]
+fn dicom_series_read_back_sorted_rescaled_and_oriented() {
+    let d = dir("dicom");
+    let dims = [6usize, 5, 4];
+    let stored: Vec<i16> = (0..120).map(|i| (i * 13 % 97) as i16 - 40).collect();
+    let hu: Vec<f32> = stored.iter().map(|&v| 2.0 * v as f32 - 1024.0).collect();
+    let ser = Series::axial(4, 1.25);
+    let folder = d.join("ct");
+    write_series(&folder, &ser, dims, &stored);
+    std::fs::write(folder.join("README.txt"), "not DICOM").unwrap();
+    let l = load(&folder, None).unwrap();
+    assert_eq!(l.dims, dims);
+    assert_eq!(f32s(&l.data), hu, "slices by position, rescaled to HU");
+    assert_eq!(l.spacing, [0.6, 0.8, 1.25]);
+    // LPS storage with axial rows and columns: x runs left, y posterior.
+    let o = l.orientation.unwrap();
+    assert_eq!(o.code().as_deref(), Some("LPS"));
+    assert_eq!(o.origin, [-10.0, -10.0, 10.0]);
+    // The default window is the data range in HU, and the image renders.
+    let out = d.join("ct.png");
+    assert!(hisplat(&[
+        "render",
+        "--input",
+        s(&folder),
+        "--size",
+        "16x16",
+        "-o",
+        s(&out)
+    ]));
+    // A single multi-frame file holds the same volume.
+    let mf = d.join("multi.dcm");
+    save(
+        slice(&ser, dims[1], dims[0], &stored, 0, dims[2]),
+        &mf,
+        0,
+        &ser.uid,
+    );
+    let m = load(&mf, None).unwrap();
+    assert_eq!(
+        (m.dims, f32s(&m.data), m.spacing),
+        (dims, hu.clone(), l.spacing)
+    );
+    // The slice normal decides the order, not file names: reversed
+    // positions along a sagittal normal read back reversed.
+    let sag = Series {
+        row: [0.0, 1.0, 0.0],
+        col: [0.0, 0.0, -1.0],
+        at: vec![3.0, 2.0, 1.0, 0.0],
+        ..ser.clone()
+    };
+    let f2 = d.join("sag");
+    write_series(&f2, &sag, dims, &stored);
+    let r = load(&f2, None).unwrap();
+    let plane = dims[0] * dims[1];
+    let flipped: Vec<f32> = (0..4)
+        .rev()
+        .flat_map(|k| hu[k * plane..(k + 1) * plane].to_vec())
+        .collect();
+    assert_eq!(f32s(&r.data), flipped);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn dicom_defects_are_refused_with_what_was_found() {
+    let d = dir("dicom-bad");
+    let dims = [4usize, 3, 5];
+    let stored = vec![7i16; 60];
+    let case = |name: &str, s: &Series, tweak: &dyn Fn(&Path, &[PathBuf])| -> String {
+        let folder = d.join(name);
+        let files = write_series(&folder, s, dims, &stored);
+        tweak(&folder, &files);
+        load(&folder, None).unwrap_err().to_string()
+    };
+    let ok = Series::axial(5, 2.0);
+    let mut gap = ok.clone();
+    gap.at = vec![0.0, 2.0, 4.0, 8.0, 10.0];
+    assert!(case("gap", &gap, &|_, _| ()).contains("1 slice(s) missing"));
+    let mut uneven = ok.clone();
+    uneven.at = vec![0.0, 2.0, 4.0, 5.0, 7.0];
+    assert!(case("uneven", &uneven, &|_, _| ()).contains("unequal slice spacing"));
+    let mut dup = ok.clone();
+    dup.at = vec![0.0, 2.0, 2.0, 4.0, 6.0];
+    assert!(case("dup", &dup, &|_, _| ()).contains("two slices at one position"));
+    let other = Series {
+        uid: "1.2.3.99".into(),
+        ..ok.clone()
+    };
+    let mixed = case("mixed", &ok, &|folder, _| {
+        write_series(
+            &folder.join("..").join("mixed"),
+            &Series {
+                at: vec![20.0; 5],
+                ..other.clone()
+            },
+            [4, 3, 1],
+            &stored[..12],
+        );
+    });
+    assert!(mixed.contains("2 series mixed"), "{mixed}");
+    let empty = d.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    assert!(load(&empty, None)
+        .unwrap_err()
+        .to_string()
+        .contains("without DICOM files"));
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// The image `hisplat render ARGS` writes, as bytes of its PNG's pixels.
+fn render(args: &[&str], out: &Path) -> Vec<u8> {
+    let mut all = vec![
+        "render",
+        "--size",
+        "96x96",
+        "--tf",
+        "mri-head",
+        "--threads",
+        "1",
+    ];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["-o", s(out)]);
+    assert!(hisplat(&all), "{all:?}");
+    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(out).unwrap()));
+    let mut r = dec.read_info().unwrap();
+    let mut buf = vec![0; r.output_buffer_size().unwrap()];
+    let n = r.next_frame(&mut buf).unwrap().buffer_size();
+    buf.truncate(n);
+    buf
+}
+
+fn mean_diff(a: &[u8], b: &[u8]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(&x, &y)| (x as f64 - y as f64).abs())
+        .sum::<f64>()
+        / a.len() as f64
+}
+
+/// A single-file NIfTI-1 (`datatype`, little-endian samples) whose sform
+/// has the given columns (RAS per voxel step) and no qform.
+fn nifti(
+    dims: [usize; 3],
+    datatype: i16,
+    bitpix: i16,
+    body: &[u8],
+    cols: [[f32; 3]; 3],
+) -> Vec<u8> {
+    let mut h = vec![0u8; 352];
+    h[0..4].copy_from_slice(&348i32.to_le_bytes());
+    for (i, v) in [
+        3i16,
+        dims[0] as i16,
+        dims[1] as i16,
+        dims[2] as i16,
+        1,
+        1,
+        1,
+        1,
+    ]
+    .iter()
+    .enumerate()
+    {
+        h[40 + 2 * i..42 + 2 * i].copy_from_slice(&v.to_le_bytes());
+    }
+    h[70..72].copy_from_slice(&datatype.to_le_bytes());
+    h[72..74].copy_from_slice(&bitpix.to_le_bytes());
+    let mut put = |at: usize, v: f32| h[at..at + 4].copy_from_slice(&v.to_le_bytes());
+    for i in 0..4 {
+        put(76 + 4 * i, 1.0);
+    }
+    put(108, 352.0);
+    for (j, col) in cols.iter().enumerate() {
+        for (r, &x) in col.iter().enumerate() {
+            put(280 + 16 * r + 4 * j, x);
+        }
+    }
+    h[254..256].copy_from_slice(&2i16.to_le_bytes());
+    h[344..348].copy_from_slice(b"n+1\0");
+    h.extend_from_slice(body);
+    h
+}
+
+fn npy(descr: &str, shape: [usize; 3], body: &[u8]) -> Vec<u8> {
+    let mut h = format!(
+        "{{'descr': '{descr}', 'fortran_order': False, 'shape': ({}, {}, {}), }}",
+        shape[0], shape[1], shape[2]
+    );
+    while (10 + h.len() + 1) % 64 != 0 {
+        h.push(' ');
+    }
+    h.push('\n');
+    let mut out = b"\x93NUMPY\x01\x00".to_vec();
+    out.extend((h.len() as u16).to_le_bytes());
+    out.extend(h.as_bytes());
+    out.extend(body);
+    out
+}
+
+#[test]
+fn the_mni_head_renders_the_same_however_it_is_stored() {
+    let head = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/mni.nii.gz");
+    let l = load(&head, None).unwrap();
+    let Data::U8(v) = &l.data else {
+        panic!("the head is u8")
+    };
+    assert_eq!(
+        l.range,
+        (0.0, 255.0),
+        "u8 data using its whole range (the equivalences below rely on it)"
+    );
+    let dims = l.dims;
+    let d = dir("head");
+    let ident = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let n = v.len();
+    let mut files: Vec<(String, PathBuf, Vec<&str>)> = Vec::new();
+    // u16 NIfTI, 0…1020: the data-range window; or --window 0,1020.
+    let u16s: Vec<u8> = v
+        .iter()
+        .flat_map(|&x| (x as u16 * 4).to_le_bytes())
+        .collect();
+    let p = d.join("u16.nii");
+    std::fs::write(&p, nifti(dims, 512, 16, &u16s, ident)).unwrap();
+    files.push(("u16 NIfTI".into(), p.clone(), vec![]));
+    files.push((
+        "u16 NIfTI --window 0,1020".into(),
+        p,
+        vec!["--window", "0,1020"],
+    ));
+    // u8 and i16 .npy (a[z, y, x], the volume's memory order).
+    let shape = [dims[2], dims[1], dims[0]];
+    let p = d.join("u8.npy");
+    std::fs::write(&p, npy("|u1", shape, v)).unwrap();
+    files.push(("u8 npy".into(), p, vec![]));
+    let i16s: Vec<u8> = v
+        .iter()
+        .flat_map(|&x| (x as i16 - 300).to_le_bytes())
+        .collect();
+    let p = d.join("i16.npy");
+    std::fs::write(&p, npy("<i2", shape, &i16s)).unwrap();
+    files.push(("i16 npy".into(), p.clone(), vec![]));
+    files.push((
+        "i16 npy --window -300,-45".into(),
+        p,
+        vec!["--window", "-300,-45"],
+    ));
+    // Reoriented: stored PSL (x posterior, y superior, z left).
+    let mut psl = vec![0u8; n];
+    let (nx, ny, nz) = (dims[0], dims[1], dims[2]);
+    for x in 0..nx {
+        for y in 0..ny {
+            for z in 0..nz {
+                let (i, j, k) = (ny - 1 - y, z, nx - 1 - x);
+                psl[i + ny * (j + nz * k)] = v[x + nx * (y + ny * z)];
+            }
+        }
+    }
+    let p = d.join("psl.nii");
+    let cols = [[0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, 0.0, 0.0]];
+    std::fs::write(&p, nifti([ny, nz, nx], 2, 8, &psl, cols)).unwrap();
+    files.push(("PSL NIfTI".into(), p, vec![]));
+    // A shuffled DICOM series: axial LPS slices, CT-style rescale.
+    let mut lps = vec![0i16; n];
+    for z in 0..nz {
+        for y in 0..ny {
+            for x in 0..nx {
+                lps[(nx - 1 - x) + nx * ((ny - 1 - y) + ny * z)] =
+                    v[x + nx * (y + ny * z)] as i16 * 3 - 7;
+            }
+        }
+    }
+    let ser = Series {
+        pixel: [1.0, 1.0],
+        slope: 0.5,
+        intercept: 100.0,
+        ..Series::axial(nz, 1.0)
+    };
+    let folder = d.join("dicom");
+    write_series(&folder, &ser, dims, &lps);
+    files.push(("DICOM series".into(), folder.clone(), vec![]));
+    // Hounsfield-like units: 0.5 (3 v - 7) + 100 = 1.5 v + 96.5.
+    files.push((
+        "DICOM --window 96.5,479".into(),
+        folder,
+        vec!["--window", "96.5,479"],
+    ));
+
+    for view in [["--view", "left"], ["--view", "superior"]] {
+        let reference = render(
+            &[&["--input", s(&head)], &view[..]].concat(),
+            &d.join("ref.png"),
+        );
+        for (name, path, extra) in &files {
+            let img = render(
+                &[&["--input", s(path)], &view[..], &extra[..]].concat(),
+                &d.join("x.png"),
+            );
+            let m = mean_diff(&img, &reference);
+            eprintln!("{name} {view:?}: mean difference {m:.4} grey levels");
+            assert!(m <= 0.5, "{name} {view:?}: {m}");
+        }
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
