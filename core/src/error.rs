@@ -71,6 +71,8 @@ pub enum Parameter {
     Band,
     /// Warping once (needs the core's `warp-once` feature).
     Warp,
+    /// An intensity projection (needs the `projection` feature).
+    Mode,
 }
 
 impl Parameter {
@@ -79,6 +81,7 @@ impl Parameter {
         match self {
             Parameter::Spacing => "spacing: every component must be finite and positive",
             Parameter::Warp => "warp once needs the core built with its warp-once feature",
+            Parameter::Mode => "an intensity projection needs ray casting or a high-resolution method, one warp per plane, colour, no pre-integration, and the core's projection feature",
             Parameter::Zoom => "zoom must be finite and positive (and give a finite pixel size)",
             Parameter::Azimuth => "azimuth must be finite",
             Parameter::Elevation => "elevation must be finite, within -90..=90 degrees",

@@ -142,8 +142,12 @@ impl<'a, N: Num> Frame<'a, N> {
         };
         // Unshaded high-resolution sheets composite premultiplied colour
         // straight from the table.
-        let premultiplied =
-            plan.colour() && s.shading.is_none() && s.preintegration.is_none() && s.method.sheets();
+        // (A projection looks up plain colours at the end.)
+        let premultiplied = plan.colour()
+            && s.shading.is_none()
+            && s.preintegration.is_none()
+            && s.method.sheets()
+            && plan.projection().is_none();
         let lut = Lut::build(
             &s.transfer,
             plan.lut_rows,
@@ -173,6 +177,8 @@ impl<'a, N: Num> Frame<'a, N> {
             )
         });
         let light = match (s.shading, plan.colour()) {
+            // Projections are not lit.
+            _ if plan.projection().is_some() => None,
             (Some(sh), true) => Some(Light::new(plan, sh, &mut sat)),
             _ => None,
         };
@@ -198,6 +204,9 @@ impl<'a, N: Num> Frame<'a, N> {
             }
             _ => None,
         };
+        // A projection shows densities whatever their opacity: no brick is
+        // transparent to it.
+        let bricks = bricks.filter(|_| plan.projection().is_none());
         let occupancy = bricks.and_then(|b| match s.method {
             Method::Raycast { .. } => Occupancy::for_rays(plan, b, lut.visible()),
             m if m.sheets() && segments.is_none() => Occupancy::new(plan, b, lut.visible(), fp),

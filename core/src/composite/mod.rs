@@ -6,6 +6,7 @@
 
 pub(crate) mod walker;
 
+use crate::classify::Lut;
 use crate::num::{bilerp, Num};
 use crate::plan::{Plan, Rect, Region};
 
@@ -22,6 +23,27 @@ pub(crate) fn final_colour<N: Num>(colour: bool, acc: &[N], bg: [f32; 3]) -> [f3
         let g = 1.0 - acc[0].to_f32();
         [g, g, g, g]
     }
+}
+
+/// The projections' sentinel magnitude: a pixel whose extreme density is
+/// still at `-UNSEEN` (maximum) or `UNSEEN` (minimum) saw no sample.
+pub(crate) const UNSEEN: f64 = 256.0;
+
+/// A projected pixel's colour: the table's colour at its extreme density
+/// `d`, opaque, or the background (transparent) when no sample reached it.
+#[inline]
+pub(crate) fn projected_colour<N: Num>(
+    lut: &Lut<N>,
+    d: N,
+    bg: [f32; 3],
+    sat: &mut u32,
+) -> [f32; 4] {
+    let seen = N::from_f64(UNSEEN / 2.0, sat);
+    if d > seen || d < N::ZERO.sub(seen, sat) {
+        return [bg[0], bg[1], bg[2], 0.0];
+    }
+    let (rgb, _) = lut.colour_tau(d.clamp01(), sat);
+    [rgb[0].to_f32(), rgb[1].to_f32(), rgb[2].to_f32(), 1.0]
 }
 
 /// Composites one sample `(premultiplied rgb, alpha)` (or `[alpha]`) into

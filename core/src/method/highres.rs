@@ -12,7 +12,7 @@
 //!   shaded, and the premultiplied colours are interpolated to the pixel.
 
 use super::pixels::{
-    classify_sheet, composite_classified, composite_densities, slab_opacity, Plane,
+    classify_sheet, composite_classified, composite_densities, project, slab_opacity, Plane,
 };
 use crate::error::Error;
 use crate::frame::{Frame, Source};
@@ -225,6 +225,10 @@ pub(crate) fn render<N: Num>(
         let mask = needs.mask_of(p, cells);
         let mask = mask.as_ref();
         let cur = slots.get(p);
+        if let Some(max) = plan.projection() {
+            project(t, (z, need), &cur, max, accum);
+            continue;
+        }
         if plan.scene.classify == Classify::Pixel
             && f.segments.is_none()
             && !cur.may_show(f.classify.lut.visible(), need)

@@ -16,7 +16,7 @@ mod raycast;
 mod standard;
 
 use crate::classify::{segment::Segments, Lut};
-use crate::composite::{final_colour, resample};
+use crate::composite::{final_colour, projected_colour, resample, UNSEEN};
 use crate::error::{check_len, Buffer, Error};
 use crate::frame::Frame;
 use crate::num::Num;
@@ -155,9 +155,18 @@ impl<N: Num> Frame<'_, N> {
             tile.area()
         };
         let accum = &mut accum[..used.saturating_mul(stride).min(mem.accum)];
+        // A projection keeps its extreme density in the first value, from a
+        // sentinel no density reaches (the pixel's ray missed the volume).
+        let extreme = self.plan.projection().map(|max| {
+            let v = if max { -UNSEEN } else { UNSEEN };
+            N::from_f64(v, &mut t.sat)
+        });
         for px in accum.chunks_exact_mut(stride) {
             px.fill(N::ZERO);
             px[ch - 1] = N::ONE;
+            if let Some(v) = extreme {
+                px[0] = v;
+            }
             if px.len() > ch {
                 // No previous plane yet (plane indices start at 0).
                 px[ch + 1] = N::from_f64(-2.0, &mut t.sat);
@@ -181,12 +190,17 @@ impl<N: Num> Frame<'_, N> {
                 &mut emit,
             );
         } else {
-            self.emit_accum(tile, accum, &mut emit);
+            self.emit_accum((tile, &mut t.sat), accum, &mut emit);
         }
         Ok(t.finish())
     }
 
-    fn emit_accum(&self, tile: Rect, accum: &[N], emit: &mut impl FnMut(u32, u32, [f32; 4])) {
+    fn emit_accum(
+        &self,
+        (tile, sat): (Rect, &mut u32),
+        accum: &[N],
+        emit: &mut impl FnMut(u32, u32, [f32; 4]),
+    ) {
         let colour = self.plan.colour();
         let bg = self.plan.scene.background;
         for (i, px) in accum
@@ -195,7 +209,11 @@ impl<N: Num> Frame<'_, N> {
             .enumerate()
         {
             let (x, y) = (tile.x + (i as u32 % tile.w), tile.y + (i as u32 / tile.w));
-            emit(x, y, final_colour(colour, px, bg));
+            let c = match self.plan.projection() {
+                Some(_) => projected_colour(&self.classify.lut, px[0], bg, sat),
+                None => final_colour(colour, px, bg),
+            };
+            emit(x, y, c);
         }
     }
 }

@@ -138,7 +138,7 @@ pub(super) fn composite_densities<N: Num>(
     ) {
         let d = cur.data;
         let (lo, hi) = f.classify.lut.visible();
-        let (cr, cw) = (cur.region, cur.region.width());
+        let cr = cur.region;
         let gradient = |b: &Bilinear<N>, sat: &mut u32| {
             grad.map(|g| {
                 let gi = b.idx(&g.region);
@@ -213,12 +213,9 @@ pub(super) fn composite_densities<N: Num>(
         }
         // Bilinear values lie between the corners: when all four are on one
         // side of the visible density range the pixel sees nothing.
-        let corners = |[i, j, i1, j1]: [i64; 4]| {
-            let at = |m: i64, n: i64| {
-                d.get((m - cr.m0) as usize + (n - cr.n0) as usize * cw)
-                    .copied()
-            };
-            let c = [at(i, j)?, at(i1, j)?, at(i, j1)?, at(i1, j1)?];
+        let values = corners(cur);
+        let corners = |cell: [i64; 4]| {
+            let c = values(cell)?;
             let dmin = c[0].min(c[1]).min(c[2].min(c[3]));
             let dmax = c[0].max(c[1]).max(c[2].max(c[3]));
             (!(dmax <= lo || dmin >= hi)).then_some(c)
@@ -247,6 +244,59 @@ pub(super) fn composite_densities<N: Num>(
     } else {
         go::<N, 1>(f, t, at, cur, grad, mask, accum)
     }
+}
+
+/// The sheet's densities at a cell's corners `[i, j, i1, j1]` (none past
+/// its region).
+#[inline(always)]
+fn corners<'s, N: Num>(cur: &Sheet<'s, N>) -> impl Fn([i64; 4]) -> Option<[N; 4]> + 's {
+    let (d, cr) = (cur.data, cur.region);
+    let cw = cr.width();
+    move |[i, j, i1, j1]| {
+        let at = |m: i64, n: i64| {
+            d.get((m - cr.m0) as usize + (n - cr.n0) as usize * cw)
+                .copied()
+        };
+        Some([at(i, j)?, at(i1, j)?, at(i, j1)?, at(i1, j1)?])
+    }
+}
+
+/// A maximum (`max`) or minimum intensity projection's plane: each pixel
+/// keeps the extreme of its interpolated densities (exact in every type:
+/// tiles and threads cannot change it). Every pixel whose ray crosses the
+/// plane inside the box is visited — a projection sees densities whatever
+/// their opacity.
+pub(super) fn project<N: Num>(
+    t: &mut Tile,
+    (z, need): (f64, Region),
+    cur: &Sheet<N>,
+    max: bool,
+    accum: &mut [N],
+) {
+    let plan = t.plan;
+    let stride = plan.accum_stride();
+    // The box's cross-section in sheet coordinates: a sheet reaches a
+    // kernel's radius beyond it, where the medium has ended.
+    let size = [(plan.sheet[0] - 1) as f32, (plan.sheet[1] - 1) as f32];
+    walk(
+        t,
+        z,
+        need,
+        None,
+        (accum, stride),
+        corners(cur),
+        |acc, b, c, sat| {
+            if !(0.0..=size[0]).contains(&b.uv.0) || !(0.0..=size[1]).contains(&b.uv.1) {
+                return;
+            }
+            let dens = b.mix(c, sat);
+            acc[0] = if max {
+                acc[0].max(dens)
+            } else {
+                acc[0].min(dens)
+            };
+        },
+    );
 }
 
 /// Composites `len` world units of constant density `d` (a segment clipped

@@ -3,7 +3,7 @@
 //! composited front to back. The reference method.
 
 use crate::classify::Opacity;
-use crate::composite::{final_colour, over};
+use crate::composite::{final_colour, over, projected_colour, UNSEEN};
 use crate::frame::{Frame, Source};
 use crate::num::Num;
 use crate::plan::Tile;
@@ -24,6 +24,11 @@ pub(crate) fn render<N: Num>(
     for py in tile.y..tile.y + tile.h {
         progress(1);
         for px in tile.x..tile.x + tile.w {
+            if let Some(max) = f.plan.projection() {
+                let d = extreme(f, (px, py), step, max, stats, sat);
+                emit(px, py, projected_colour(&f.classify.lut, d, bg, sat));
+                continue;
+            }
             let mut acc = [N::ZERO, N::ZERO, N::ZERO, N::ONE];
             if colour {
                 ray::<N, 4>(f, (px, py), step, &mut acc, stats, sat);
@@ -58,6 +63,50 @@ fn clip(q: [f64; 3], e: [f64; 3], half: [f64; 3]) -> Option<(f64, f64)> {
     (s1 > s0).then_some((s0, s1))
 }
 
+/// The part of pixel `(px, py)`'s ray inside the box, as `n` samples
+/// `dt` apart from `q - s0 e`: `(q, s0, dt, n)`.
+#[inline(always)]
+fn samples(
+    plan: &crate::plan::Plan,
+    (px, py): (u32, u32),
+    step: f64,
+) -> Option<([f64; 3], f64, f64, u64)> {
+    let e = plan.basis.eye;
+    let half: [f64; 3] =
+        core::array::from_fn(|i| (plan.dims[i] - 1) as f64 * plan.spacing[i] / 2.0);
+    let q = plan.pixel_origin(px, py);
+    let (s0, s1) = clip(q, e, half)?;
+    let len = s1 - s0;
+    let n = libm::ceil(len / step).max(1.0) as u64;
+    Some((q, s0, len / n as f64, n))
+}
+
+/// The largest (`max`) or smallest density of the ray's samples (the
+/// sentinel `∓UNSEEN` when it misses the box).
+fn extreme<N: Num>(
+    f: &Frame<N>,
+    px: (u32, u32),
+    step: f64,
+    max: bool,
+    stats: &mut Stats,
+    sat: &mut u32,
+) -> N {
+    let plan = f.plan;
+    let mut best = N::from_f64(if max { -UNSEEN } else { UNSEEN }, sat);
+    let Some((q, s0, dt, n)) = samples(plan, px, step) else {
+        return best;
+    };
+    let e = plan.basis.eye;
+    stats.ray_samples += n;
+    for i in 0..n {
+        let s = s0 + (i as f64 + 0.5) * dt;
+        let p = plan.to_index([0, 1, 2].map(|a| q[a] - s * e[a]));
+        let d = density(f, p, sat);
+        best = if max { best.max(d) } else { best.min(d) };
+    }
+    best
+}
+
 fn ray<N: Num, const CH: usize>(
     f: &Frame<N>,
     (px, py): (u32, u32),
@@ -68,15 +117,9 @@ fn ray<N: Num, const CH: usize>(
 ) {
     let plan = f.plan;
     let e = plan.basis.eye;
-    let half: [f64; 3] =
-        core::array::from_fn(|i| (plan.dims[i] - 1) as f64 * plan.spacing[i] / 2.0);
-    let q = plan.pixel_origin(px, py);
-    let Some((s0, s1)) = clip(q, e, half) else {
+    let Some((q, s0, dt, n)) = samples(plan, (px, py), step) else {
         return;
     };
-    let len = s1 - s0;
-    let n = libm::ceil(len / step).max(1.0) as u64;
-    let dt = len / n as f64;
     let dt_opacity = Opacity::Length(N::from_f64(dt, sat));
     let early = plan.early::<N>(sat);
     let grad_off = plan.scene.shading.map_or(0.0, |s| s.offset as f64);

@@ -255,6 +255,19 @@ impl Plan {
         !self.scene.absorption_only
     }
 
+    /// Whether pixels show the largest (`Some(true)`) or smallest density
+    /// along their ray instead of compositing (never without the
+    /// `projection` feature).
+    #[inline(always)]
+    pub(crate) fn projection(&self) -> Option<bool> {
+        match self.scene.mode {
+            _ if !cfg!(feature = "projection") => None,
+            crate::scene::Mode::Emission => None,
+            crate::scene::Mode::Maximum => Some(true),
+            crate::scene::Mode::Minimum => Some(false),
+        }
+    }
+
     /// Values per pixel accumulator: colour and transmittance (or
     /// transmittance), plus the previous plane's density and index when
     /// segments are pre-integrated.

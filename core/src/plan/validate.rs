@@ -3,7 +3,7 @@
 
 use super::{MAX_IMAGE_SIDE, MAX_RES};
 use crate::error::{Error, Parameter};
-use crate::scene::{Classify, Method, Scene, Splat, Warp};
+use crate::scene::{Classify, Method, Mode, Scene, Splat, Warp};
 use crate::wavelet::{check_levels, Levels, Shape};
 
 /// The scene as planned: every parameter in range, and absorption-only
@@ -38,6 +38,15 @@ pub(super) fn scene(s: &Scene, dims: [usize; 3], spacing: [f64; 3]) -> Result<Sc
     }
     if s.warp == Warp::Once && !cfg!(feature = "warp-once") {
         return Err(Error::OutOfRange(Parameter::Warp));
+    }
+    if s.mode != Mode::Emission
+        && (!cfg!(feature = "projection")
+            || matches!(s.method, Method::Standard { .. })
+            || s.warp == Warp::Once
+            || s.preintegration.is_some()
+            || s.absorption_only)
+    {
+        return Err(Error::OutOfRange(Parameter::Mode));
     }
     if !(s.early_termination >= 0.0 && s.early_termination < 1.0) {
         return Err(Error::OutOfRange(Parameter::EarlyTermination));

@@ -82,26 +82,20 @@ impl Camera {
             [rx / norm, 0.0, rz / norm]
         };
         let up = cross(eye, right);
-        if self.roll == 0.0 {
-            return Ok(Basis { eye, right, up });
+        let mut b = Basis { eye, right, up };
+        if self.roll != 0.0 {
+            let r = self.roll.to_radians();
+            let (s, c) = (libm::sin(r), libm::cos(r));
+            for i in 0..3 {
+                b.right[i] = right[i] * c - up[i] * s;
+                b.up[i] = right[i] * s + up[i] * c;
+            }
         }
-        let r = self.roll.to_radians();
-        let (s, c) = (libm::sin(r), libm::cos(r));
-        let turn = |a: [f64; 3], b: [f64; 3], sa: f64, sb: f64| {
-            [
-                a[0] * sa + b[0] * sb,
-                a[1] * sa + b[1] * sb,
-                a[2] * sa + b[2] * sb,
-            ]
-        };
-        Ok(Basis {
-            eye,
-            right: turn(right, up, c, -s),
-            up: turn(right, up, s, c),
-        })
+        Ok(b)
     }
 }
 
+#[inline(always)]
 pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [
         a[1] * b[2] - a[2] * b[1],

@@ -139,6 +139,24 @@ pub enum Warp {
     Once,
 }
 
+/// What a pixel shows of the densities along its ray.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Mode {
+    /// Emission and absorption: colours and opacities composited front to
+    /// back (the thesis).
+    #[default]
+    Emission,
+    /// Maximum intensity projection: the transfer function's colour at the
+    /// largest density along the ray, opacity and shading ignored; the
+    /// background where the ray misses the volume. Ray casting takes the
+    /// largest of its samples, the high-resolution methods the largest of
+    /// the pixel's interpolated sheet densities.
+    Maximum,
+    /// Minimum intensity projection: as [`Mode::Maximum`], the smallest.
+    Minimum,
+}
+
 /// Phong-style headlight shading.
 #[derive(Clone, Copy, PartialEq, Debug)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -216,6 +234,9 @@ pub struct Scene {
     pub warp: Warp,
     /// Background colour behind the volume.
     pub background: [f32; 3],
+    /// Emission–absorption, or a maximum or minimum intensity projection
+    /// (ray casting and the high-resolution methods).
+    pub mode: Mode,
 }
 
 impl Scene {
@@ -223,7 +244,7 @@ impl Scene {
     /// 1, 256×256, automatic sheet resolution, **unshaded**, separable
     /// splatting (per-voxel for standard splatting), per-pixel
     /// classification, a 1024-row table, no early termination, every plane
-    /// warped into the image, black background. (The `hisplat` command line starts from other defaults —
+    /// warped into the image, black background, emission–absorption. (The `hisplat` command line starts from other defaults —
     /// shaded, zoom 1.3 — see its `--help`.)
     pub fn new(method: Method, transfer: TransferFunction) -> Self {
         Scene {
@@ -247,6 +268,7 @@ impl Scene {
             early_termination: 0.0,
             warp: Warp::PerPlane,
             background: [0.0; 3],
+            mode: Mode::Emission,
         }
     }
 }

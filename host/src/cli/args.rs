@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use clap::ValueEnum;
-use hisplat_core::{Camera, Classify, Levels, Method, Scene, Shading, Splat, Warp};
+use hisplat_core::{Camera, Classify, Levels, Method, Mode, Scene, Shading, Splat, Warp};
 
 use crate::error::{Error, Result};
 use crate::scene::{load_tf, parse_kernel, parse_tf, RIPPLES_TF};
@@ -138,6 +138,17 @@ pub(crate) enum ClassifyArg {
 pub(crate) enum BoundaryArg {
     Zero,
     Periodic,
+}
+
+/// What a pixel shows of its ray.
+#[derive(Clone, Copy, ValueEnum, PartialEq)]
+pub(crate) enum ModeArg {
+    /// Emission–absorption: colours and opacities composited (default).
+    Ea,
+    /// Maximum intensity projection: the colour at the largest density.
+    Mip,
+    /// Minimum intensity projection: the colour at the smallest density.
+    Minip,
 }
 
 #[derive(Clone, Copy, ValueEnum, PartialEq)]
@@ -312,6 +323,17 @@ pub(crate) struct RenderArgs {
         default_value = "per-plane"
     )]
     pub(crate) warp: WarpArg,
+    /// What a pixel shows: ea (emission–absorption), mip or minip (the
+    /// transfer function's colour at the largest or smallest density along
+    /// the ray, opacity and shading ignored, the background where the ray
+    /// misses the volume; ray casting and the high-resolution methods).
+    #[arg(
+        help_heading = "Method and quality",
+        long,
+        value_enum,
+        default_value = "ea"
+    )]
+    pub(crate) mode: ModeArg,
     /// What kernels see outside the volume.
     #[arg(
         help_heading = "Method and quality",
@@ -616,6 +638,11 @@ pub(crate) fn scene_of(a: &RenderArgs) -> Result<Scene> {
     scene.warp = match a.warp {
         WarpArg::PerPlane => Warp::PerPlane,
         WarpArg::Once => Warp::Once,
+    };
+    scene.mode = match a.mode {
+        ModeArg::Ea => Mode::Emission,
+        ModeArg::Mip => Mode::Maximum,
+        ModeArg::Minip => Mode::Minimum,
     };
     Ok(scene)
 }
