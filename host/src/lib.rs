@@ -20,6 +20,7 @@ pub mod plot;
 pub mod progress;
 pub mod scene;
 pub mod tradeoff;
+pub mod transfer;
 pub mod wavelets;
 
 pub use error::{Error, Result};

@@ -2,7 +2,7 @@
 //! and the defaults that give a good picture of the ripples phantom.
 
 use crate::error::{Error, Result};
-use hisplat_core::{Camera, ControlPoint, Kernel, Method, Scene, Shading, TransferFunction};
+use hisplat_core::{Camera, Kernel, Method, Scene, Shading, TransferFunction};
 
 /// The default transfer function for the ripples phantom: a surface-like
 /// band of opacity around the 0.5 iso-value (alpha 0.9 per unit at 0.5,
@@ -61,107 +61,13 @@ pub fn reference_of(scene: &Scene) -> Scene {
 pub const SMOOTH_SURFACE_TF: &str =
     "0,0,0,0,0;0.3,0.2,0.3,0.8,0;0.5,1,0.7,0.3,0.25;0.7,0.9,0.9,0.9,0;1,0,0,0,0";
 
-/// Parses `d,r,g,b,a;d,r,g,b,a;…`.
-pub fn parse_tf(s: &str) -> Result<TransferFunction> {
-    let mut pts = Vec::new();
-    for (i, p) in s.split(';').filter(|p| !p.trim().is_empty()).enumerate() {
-        let v: Vec<f32> = p
-            .split(',')
-            .map(|x| x.trim().parse::<f32>())
-            .collect::<std::result::Result<_, _>>()
-            .map_err(|e| Error::usage(format!("transfer-function point {}: `{p}`: {e}", i + 1)))?;
-        if v.len() != 5 {
-            return Err(Error::usage(format!(
-                "transfer-function point {} `{p}` has {} values; expected d,r,g,b,a",
-                i + 1,
-                v.len()
-            )));
-        }
-        pts.push(ControlPoint {
-            density: v[0],
-            rgb: [v[1], v[2], v[3]],
-            alpha: v[4],
-        });
-    }
-    Ok(TransferFunction::new(&pts)?)
-}
+pub use crate::transfer::{parse_tf, PRESETS};
 
-/// Named transfer functions: `(name, d,r,g,b,a;…, what it is for)`.
-/// Densities are in the normalised range; for CT in Hounsfield units use
-/// `--window -1024,3071` (then HU = -1024 + 4095 d).
-pub const PRESETS: [(&str, &str, &str); 5] = [
-    ("ripples-surface", RIPPLES_TF, "the Marschner–Lobb iso-surface band"),
-    (
-        "ct-bone",
-        "0,0,0,0,0;0.33,0,0,0,0;0.36,0.9,0.8,0.6,0.3;0.5,1,0.95,0.85,0.9;1,1,1,1,0.95",
-        "bone above ~300 HU with --window -1024,3071",
-    ),
-    (
-        "ct-skin",
-        "0,0,0,0,0;0.21,0,0,0,0;0.23,0.9,0.6,0.45,0.6;0.27,0.9,0.6,0.45,0;0.33,0,0,0,0;0.36,1,1,0.9,0.6;1,1,1,1,0.9",
-        "skin (~-100 HU) and bone with --window -1024,3071",
-    ),
-    (
-        "mri-head",
-        "0,0,0,0,0;0.12,0,0,0,0;0.2,0.8,0.55,0.45,0.15;0.45,0.95,0.85,0.75,0.4;1,1,1,1,0.6",
-        "soft tissue of a T1 head over its data range",
-    ),
-    ("xray", "0,1,1,1,0;1,1,1,1,0.3", "linear attenuation for --absorption-only"),
-];
-
-/// A transfer function from a preset name, a JSON file (an array of
-/// `{"d":…, "r":…, "g":…, "b":…, "a":…}` or of `[d, r, g, b, a]`), or the
-/// `d,r,g,b,a;…` text form.
+/// A transfer function from a preset name, a file or the `d,r,g,b,a;…`
+/// form ([`crate::transfer::Spec::parse`]), over normalised density — a
+/// preset in data units taken over the window `(0, 1)`.
 pub fn load_tf(spec: &str) -> Result<TransferFunction> {
-    if let Some((_, points, _)) = PRESETS.iter().find(|(n, _, _)| *n == spec) {
-        return parse_tf(points);
-    }
-    if spec.ends_with(".json") {
-        let path = std::path::Path::new(spec);
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let v: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| Error::format(path, e))?;
-        let arr = v
-            .as_array()
-            .ok_or_else(|| Error::format(path, "expected a JSON array of control points"))?;
-        let mut pts = Vec::new();
-        for (i, p) in arr.iter().enumerate() {
-            let num = |x: Option<&serde_json::Value>| x.and_then(|x| x.as_f64()).map(|x| x as f32);
-            let vals = match p {
-                serde_json::Value::Array(a) if a.len() == 5 => {
-                    a.iter().map(|x| num(Some(x))).collect::<Option<Vec<_>>>()
-                }
-                serde_json::Value::Object(_) => ["d", "r", "g", "b", "a"]
-                    .iter()
-                    .map(|k| num(p.get(*k)))
-                    .collect(),
-                _ => None,
-            }
-            .ok_or_else(|| {
-                Error::format(
-                    path,
-                    format!(
-                        "point {} is not [d, r, g, b, a] or {{d, r, g, b, a}}",
-                        i + 1
-                    ),
-                )
-            })?;
-            pts.push(ControlPoint {
-                density: vals[0],
-                rgb: [vals[1], vals[2], vals[3]],
-                alpha: vals[4],
-            });
-        }
-        return TransferFunction::new(&pts).map_err(|e| Error::format(path, e));
-    }
-    if spec.contains(',') {
-        return parse_tf(spec);
-    }
-    let names: Vec<&str> = PRESETS.iter().map(|p| p.0).collect();
-    Err(Error::usage(format!(
-        "unknown transfer function `{spec}` (presets: {}; or a .json file, or d,r,g,b,a;…)",
-        names.join(", ")
-    )))
+    crate::transfer::Spec::parse(spec)?.resolve((0.0, 1.0), None)
 }
 
 /// Parses a kernel name: `box|tent|quadratic|cubic|catmull-rom|gaussian`
@@ -215,7 +121,7 @@ mod tests {
 
     #[test]
     fn presets_and_json_files_load() {
-        for (name, _, _) in PRESETS {
+        for (name, _, _, _) in PRESETS {
             assert!(load_tf(name).is_ok(), "{name}");
         }
         let dir = std::env::temp_dir().join(format!("hisplat-tf-{}", std::process::id()));

@@ -4,10 +4,13 @@
 use std::path::PathBuf;
 
 use clap::ValueEnum;
-use hisplat_core::{Camera, Classify, Levels, Method, Mode, Scene, Shading, Splat, Warp};
+use hisplat_core::{
+    Camera, Classify, Levels, Method, Mode, Scene, Shading, Splat, TransferFunction, Volume, Warp,
+};
 
 use crate::error::{Error, Result};
-use crate::scene::{load_tf, parse_kernel, parse_tf, RIPPLES_TF};
+use crate::scene::{parse_kernel, parse_tf, RIPPLES_TF};
+use crate::transfer::{colour_map, Spec, Units};
 use crate::{files, npy, phantom, wavelets, Numeric};
 
 /// Where a volume comes from.
@@ -342,11 +345,18 @@ pub(crate) struct RenderArgs {
         default_value = "zero"
     )]
     pub(crate) boundary: BoundaryArg,
-    /// Transfer function: a preset (ripples-surface, ct-bone, ct-skin,
-    /// mri-head, xray), a JSON file of [d, r, g, b, a] points, or the inline
-    /// form "d,r,g,b,a;d,r,g,b,a;…" (alpha per world unit).
+    /// Transfer function: a preset (ripples-surface, mri-head, xray over
+    /// the window; ct-bone, ct-skin in Hounsfield units), auto (fitted to
+    /// the volume's histogram), a JSON file of [d, r, g, b, a] points or a
+    /// ParaView colour map (RGBPoints, spanning the window), a 3D Slicer
+    /// volume property (.vp, data units), or the inline form
+    /// "d,r,g,b,a;d,r,g,b,a;…" over density (alpha per world unit).
     #[arg(help_heading = "Transfer function and shading", long)]
     pub(crate) tf: Option<String>,
+    /// Colour the transfer function with a colour map over the window
+    /// (grey, viridis, magma, inferno, hot, coolwarm), its opacities kept.
+    #[arg(help_heading = "Transfer function and shading", long)]
+    pub(crate) colormap: Option<String>,
     /// Transfer function: "d,r,g,b,a;…" with alpha per unit length.
     #[arg(help_heading = "Transfer function and shading", long, default_value = RIPPLES_TF, conflicts_with = "tf")]
     pub(crate) tf_points: String,
@@ -605,11 +615,60 @@ fn camera_of(a: &RenderArgs) -> Result<Camera> {
 
 /// The scene the render options describe (everything but the volume).
 pub(crate) fn scene_of(a: &RenderArgs) -> Result<Scene> {
-    let (width, height) = parse_size(&a.size)?;
-    let tf = match &a.tf {
-        Some(spec) => load_tf(spec)?,
-        None => parse_tf(&a.tf_points)?,
+    scene_with(a, tf_of(a, None)?)
+}
+
+/// The transfer function of --tf (or --tf-points) and --colormap, over the
+/// window `data.1` (data units) of volume `data.0`; without a volume the
+/// data are taken as densities (the phantom's), and `--tf auto` is refused.
+pub(crate) fn tf_of(
+    a: &RenderArgs,
+    data: Option<(&Volume, (f64, f64))>,
+) -> Result<TransferFunction> {
+    let spec = match (a.tf.as_deref(), data) {
+        (Some("auto"), Some((vol, _))) => Spec::auto(vol),
+        (Some("auto"), None) => {
+            return Err(Error::usage(
+                "--tf auto fits the volume's histogram: it needs a volume",
+            ))
+        }
+        (Some(spec), _) => Spec::parse(spec)?,
+        (None, _) => Spec {
+            points: Vec::new(),
+            units: Units::Density,
+        },
     };
+    let map = a.colormap.as_deref().map(colour_map).transpose()?;
+    if a.tf.is_none() {
+        let tf = parse_tf(&a.tf_points)?;
+        if map.is_none() {
+            return Ok(tf);
+        }
+        let points = tf
+            .points()
+            .iter()
+            .map(|p| {
+                [
+                    p.density as f64,
+                    p.rgb[0] as f64,
+                    p.rgb[1] as f64,
+                    p.rgb[2] as f64,
+                    p.alpha as f64,
+                ]
+            })
+            .collect();
+        return Spec {
+            points,
+            units: Units::Density,
+        }
+        .resolve((0.0, 1.0), map);
+    }
+    spec.resolve(data.map_or((0.0, 1.0), |d| d.1), map)
+}
+
+/// The scene the render options describe with transfer function `tf`.
+pub(crate) fn scene_with(a: &RenderArgs, tf: TransferFunction) -> Result<Scene> {
+    let (width, height) = parse_size(&a.size)?;
     let mut scene = Scene::new(method_of(a)?, tf);
     let bg = parse_list::<f32>(&a.background, 3, "--background")?;
     scene.background = [bg[0], bg[1], bg[2]];

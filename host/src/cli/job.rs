@@ -5,7 +5,10 @@ use hisplat_core::sparse::Sparse;
 use hisplat_core::wavelet::Wavelet;
 use hisplat_core::{Boundary, Bricks, Input, Levels, Method, Plan, Scene, Volume};
 
-use super::args::{parse_list, parse_window, scene_of, BoundaryArg, MethodArg, OnOff, RenderArgs};
+use super::args::{
+    parse_list, parse_window, scene_of, scene_with, tf_of, BoundaryArg, MethodArg, OnOff,
+    RenderArgs,
+};
 use crate::error::{Error, Result};
 use crate::frame::render_as_with;
 use crate::progress::Progress;
@@ -73,8 +76,17 @@ impl Job {
             Some(_) => None,
             None => Some(load_input(a)?),
         };
-        let scene = scene_of(a)?;
         let window = parse_window(a.window.as_deref())?;
+        // The transfer function sees the volume: its window (for one in data
+        // units) and its histogram (for `--tf auto`).
+        let scene = match &loaded {
+            Some(l) => {
+                let units = window.or(l.default_window()).unwrap_or((0.0, 255.0));
+                let vol = l.volume(window)?;
+                scene_with(a, tf_of(a, Some((&vol, (units.0 as f64, units.1 as f64))))?)?
+            }
+            None => scene_of(a)?,
+        };
         if let (Some(path), Some(l), None) = (&a.input, &loaded, window) {
             if let Some((lo, hi)) = l.default_window() {
                 eprintln!(

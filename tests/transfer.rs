@@ -1,0 +1,204 @@
+//! Transfer functions for real data: presets in Hounsfield units work on
+//! an int16 CT whatever its window, ParaView colour maps and 3D Slicer
+//! volume properties read as their authors wrote them, `--tf auto` finds
+//! the object above the background, and colour maps colour it.
+
+mod common;
+
+use common::{dir, hisplat, s};
+use hisplat_host::transfer::{Spec, Units};
+use std::path::Path;
+
+/// The pixels of a PNG.
+fn pixels(p: &Path) -> Vec<u8> {
+    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(p).unwrap()));
+    let mut r = dec.read_info().unwrap();
+    let mut buf = vec![0; r.output_buffer_size().unwrap()];
+    let n = r.next_frame(&mut buf).unwrap().buffer_size();
+    buf.truncate(n);
+    buf
+}
+
+fn mean_diff(a: &[u8], b: &[u8]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(&x, &y)| (x as f64 - y as f64).abs())
+        .sum::<f64>()
+        / a.len() as f64
+}
+
+/// A 32³ int16 "CT" in HU as `.npy`: air (-1000), a soft-tissue ball
+/// (40 HU) and a bone shell inside it (1200 HU).
+fn ct(path: &Path) {
+    let n = 32usize;
+    let mut v = Vec::with_capacity(n * n * n);
+    for z in 0..n {
+        for y in 0..n {
+            for x in 0..n {
+                let r = [x, y, z].map(|c| c as f64 - 15.5);
+                let r = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+                v.push(if r < 6.0 {
+                    1200i16
+                } else if r < 13.0 {
+                    40
+                } else {
+                    -1000
+                });
+            }
+        }
+    }
+    let mut h = format!("{{'descr': '<i2', 'fortran_order': False, 'shape': ({n}, {n}, {n}), }}");
+    while (10 + h.len() + 1) % 64 != 0 {
+        h.push(' ');
+    }
+    h.push('\n');
+    let mut out = b"\x93NUMPY\x01\x00".to_vec();
+    out.extend((h.len() as u16).to_le_bytes());
+    out.extend(h.as_bytes());
+    out.extend(v.iter().flat_map(|x| x.to_le_bytes()));
+    std::fs::write(path, out).unwrap();
+}
+
+#[test]
+fn hounsfield_presets_work_on_a_ct_whatever_its_window() {
+    let d = dir("tf-ct");
+    let vol = d.join("ct.npy");
+    ct(&vol);
+    let render = |name: &str, extra: &[&str]| {
+        let out = d.join(name);
+        let mut args = vec![
+            "render",
+            "--input",
+            s(&vol),
+            "--tf",
+            "ct-bone",
+            "--size",
+            "48x48",
+            "--shading",
+            "off",
+        ];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["-o", s(&out)]);
+        assert!(hisplat(&args));
+        pixels(&out)
+    };
+    // The default window is the data range (-1000…1200); the preset is in
+    // HU, so another window that holds the data draws the same bone.
+    let default = render("a.png", &[]);
+    let wide = render("b.png", &["--window", "-1024,3071"]);
+    let m = mean_diff(&default, &wide);
+    assert!(m < 0.5, "{m}");
+    // The bone shows; soft tissue (40 HU, below the preset's 327) does not:
+    // the bone ball is 12 voxels across, the tissue ball 26.
+    let lit = |img: &[u8]| {
+        img.chunks_exact(3)
+            .filter(|p| p.iter().any(|&c| c > 20))
+            .count()
+    };
+    let n = lit(&default);
+    assert!(n > 30 && n < 48 * 48 / 4, "{n} lit pixels");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn paraview_and_slicer_files_read_as_written() {
+    let d = dir("tf-files");
+    // A ParaView colour map (with opacity points), rescaled to the window.
+    let pv = d.join("map.json");
+    std::fs::write(
+        &pv,
+        r#"[{"Name": "test", "ColorSpace": "RGB",
+             "RGBPoints": [-1, 0, 0, 1, 0, 1, 1, 1, 1, 1, 0, 0],
+             "Points": [-1, 0, 0.5, 0, 1, 0.8, 0.5, 0]}]"#,
+    )
+    .unwrap();
+    let spec = Spec::parse(s(&pv)).unwrap();
+    assert_eq!(spec.units, Units::Relative);
+    let p = spec.density_points((123.0, 456.0));
+    assert_eq!(p.iter().map(|q| q[0]).collect::<Vec<_>>(), [0.0, 0.5, 1.0]);
+    assert_eq!(p[1][1..], [1.0, 1.0, 1.0, 0.4]);
+    assert_eq!(p[2][1..], [1.0, 0.0, 0.0, 0.8]);
+    // A 3D Slicer volume property: opacity and colour in HU.
+    let vp = d.join("bone.vp");
+    std::fs::write(
+        &vp,
+        "1\n1\n0.1\n0.9\n0.2\n10\n6 -1000 0 200 0 1000 0.9\n4 0 1 255 1\n12 -1000 0 0 0 200 1 0.5 0.3 1000 1 1 1\n",
+    )
+    .unwrap();
+    let spec = Spec::parse(s(&vp)).unwrap();
+    assert_eq!(spec.units, Units::Data);
+    assert_eq!(
+        spec.points,
+        vec![
+            [-1000.0, 0.0, 0.0, 0.0, 0.0],
+            [200.0, 1.0, 0.5, 0.3, 0.0],
+            [1000.0, 1.0, 1.0, 1.0, 0.9]
+        ]
+    );
+    // Through the window -1000…1000: 200 HU at density 0.6.
+    let p = spec.density_points((-1000.0, 1000.0));
+    assert!((p[1][0] - 0.6).abs() < 1e-12);
+    // Both render.
+    let out = d.join("x.png");
+    for f in [&pv, &vp] {
+        assert!(hisplat(&[
+            "render",
+            "--tf",
+            s(f),
+            "--size",
+            "16x16",
+            "-o",
+            s(&out)
+        ]));
+    }
+    // Damaged files say what is wrong.
+    std::fs::write(
+        &vp,
+        "1\n1\n0.1\n0.9\n0.2\n10\n5 -1000 0 200 0 1000\n4 0 1 255 1\n4 0 0 0 0\n",
+    )
+    .unwrap();
+    assert!(Spec::parse(s(&vp))
+        .unwrap_err()
+        .to_string()
+        .contains("scalar opacity"));
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn auto_finds_the_object_above_the_background_and_colour_maps_colour_it() {
+    let d = dir("tf-auto");
+    let vol = d.join("ct.npy");
+    ct(&vol);
+    let out = d.join("auto.png");
+    let args = [
+        "render",
+        "--input",
+        s(&vol),
+        "--tf",
+        "auto",
+        "--size",
+        "48x48",
+        "--shading",
+        "off",
+        "--alpha",
+    ];
+    assert!(hisplat(&[&args[..], &["-o", s(&out)]].concat()));
+    let grey = pixels(&out);
+    // The air is transparent: the corners show nothing.
+    assert_eq!(&grey[..4], &[0, 0, 0, 0]);
+    let centre = (24 * 48 + 24) * 4;
+    assert!(
+        grey[centre] > 40 && grey[centre + 3] > 40,
+        "the ball shows: {:?}",
+        &grey[centre..centre + 4]
+    );
+    // A colour map changes the colours, not the opacities.
+    assert!(hisplat(
+        &[&args[..], &["--colormap", "hot", "-o", s(&out)]].concat()
+    ));
+    let hot = pixels(&out);
+    let alpha = |img: &[u8]| img.chunks_exact(4).map(|p| p[3]).collect::<Vec<_>>();
+    assert!(alpha(&grey) == alpha(&hot), "the opacities changed");
+    assert!(hot[centre] > hot[centre + 2], "hot is red before blue");
+    std::fs::remove_dir_all(&d).ok();
+}
