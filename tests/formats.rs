@@ -1,7 +1,8 @@
 //! Format holes closed, each on a fixture the test writes itself: NRRD
 //! type spellings and `byte skip`, compressed MetaImage, an Analyze/NIfTI
-//! pair named by its `.img`, and NIfTI written gzip-compressed with its
-//! orientation and units set.
+//! pair named by its `.img`, NIfTI written gzip-compressed with its
+//! orientation and units set, `.npy` of every type, byte order and axis
+//! order, NIfTI-2, and the frames of 4D files.
 
 mod common;
 
@@ -340,5 +341,134 @@ fn npy_every_type_byte_order_and_axis_order() {
         .to_string()
         .contains("data bytes"));
     assert!(Axes::parse("xxz").is_err() && Axes::parse("xy").is_err());
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// A single-file NIfTI-2 header (540 bytes + 4) for i16 samples of `dims`
+/// and `frames` time points, with an sform.
+fn nifti2(dims: [i64; 3], frames: i64) -> Vec<u8> {
+    let mut h = vec![0u8; 544];
+    h[0..4].copy_from_slice(&540i32.to_le_bytes());
+    h[4..12].copy_from_slice(b"n+2\0\r\n\x1a\n");
+    h[12..14].copy_from_slice(&4i16.to_le_bytes());
+    h[14..16].copy_from_slice(&16i16.to_le_bytes());
+    let ndim = if frames > 1 { 4 } else { 3 };
+    for (i, v) in [ndim, dims[0], dims[1], dims[2], frames, 1, 1, 1]
+        .iter()
+        .enumerate()
+    {
+        h[16 + 8 * i..24 + 8 * i].copy_from_slice(&v.to_le_bytes());
+    }
+    for (i, v) in [1.0f64, 0.5, 0.75, 2.0].iter().enumerate() {
+        h[104 + 8 * i..112 + 8 * i].copy_from_slice(&v.to_le_bytes());
+    }
+    h[168..176].copy_from_slice(&544i64.to_le_bytes());
+    h[176..184].copy_from_slice(&1.0f64.to_le_bytes());
+    h[348..352].copy_from_slice(&1i32.to_le_bytes());
+    // srow: x runs left (a flipped axis), y and z as stored.
+    for (r, row) in [
+        [-0.5, 0.0, 0.0, 0.0],
+        [0.0, 0.75, 0.0, 0.0],
+        [0.0, 0.0, 2.0, 0.0],
+    ]
+    .iter()
+    .enumerate()
+    {
+        for (c, v) in row.iter().enumerate() {
+            h[400 + 32 * r + 8 * c..408 + 32 * r + 8 * c]
+                .copy_from_slice(&(*v as f64).to_le_bytes());
+        }
+    }
+    h
+}
+
+#[test]
+fn nifti2_and_the_frames_of_4d_files() {
+    use hisplat_host::files::{load_with, Options};
+    let d = dir("nifti2");
+    let (v, b) = samples();
+    let p = d.join("v2.nii");
+    let mut f = nifti2([2, 2, 2], 1);
+    f.extend(&b);
+    std::fs::write(&p, &f).unwrap();
+    let mut l = load(&p, None).unwrap();
+    assert_eq!(
+        (l.dims, l.spacing, l.data.clone()),
+        ([2, 2, 2], [0.5, 0.75, 2.0], as_f32(&v))
+    );
+    let o = l.orientation.unwrap();
+    assert_eq!((o.from, o.code().as_deref()), ("sform", Some("LAS")));
+    assert!(l.to_ras().unwrap().is_some(), "reordered to RAS");
+    // Three frames: each reads its own samples; a frame past the end is refused.
+    let frames: Vec<Vec<i16>> = (0..3)
+        .map(|k| v.iter().map(|x| x.wrapping_add(k * 100)).collect())
+        .collect();
+    let mut f = nifti2([2, 2, 2], 3);
+    for fr in &frames {
+        f.extend(fr.iter().flat_map(|x| x.to_le_bytes()));
+    }
+    let p4 = d.join("v4.nii");
+    std::fs::write(&p4, &f).unwrap();
+    for (k, fr) in frames.iter().enumerate() {
+        let opts = Options {
+            frame: k,
+            ..Options::default()
+        };
+        assert_eq!(load_with(&p4, &opts).unwrap().data, as_f32(fr), "frame {k}");
+    }
+    let e = load_with(
+        &p4,
+        &Options {
+            frame: 3,
+            ..Options::default()
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("3 frame(s)"), "{e}");
+    // A 4D NIfTI-1, gzipped: frame 2 through the CLI.
+    let mut h1 = vec![0u8; 352];
+    h1[0..4].copy_from_slice(&348i32.to_le_bytes());
+    for (i, x) in [4i16, 2, 2, 2, 3, 1, 1, 1].iter().enumerate() {
+        h1[40 + 2 * i..42 + 2 * i].copy_from_slice(&x.to_le_bytes());
+    }
+    h1[70..72].copy_from_slice(&4i16.to_le_bytes());
+    h1[108..112].copy_from_slice(&352f32.to_le_bytes());
+    h1[344..348].copy_from_slice(b"n+1\0");
+    for fr in &frames {
+        h1.extend(fr.iter().flat_map(|x| x.to_le_bytes()));
+    }
+    let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    gz.write_all(&h1).unwrap();
+    let pg = d.join("v4.nii.gz");
+    std::fs::write(&pg, gz.finish().unwrap()).unwrap();
+    let opts = Options {
+        frame: 2,
+        ..Options::default()
+    };
+    assert_eq!(load_with(&pg, &opts).unwrap().data, as_f32(&frames[2]));
+    let out = d.join("f.png");
+    assert!(hisplat(&[
+        "render",
+        "--input",
+        s(&pg),
+        "--frame",
+        "1",
+        "--size",
+        "8x8",
+        "-o",
+        s(&out)
+    ]));
+    assert!(!hisplat(&[
+        "render",
+        "--input",
+        s(&pg),
+        "--frame",
+        "5",
+        "--size",
+        "8x8",
+        "-o",
+        s(&out)
+    ]));
     std::fs::remove_dir_all(&d).ok();
 }

@@ -241,6 +241,9 @@ pub(crate) struct RenderArgs {
     /// get_fdata() returns a NIfTI volume). C and Fortran order alike.
     #[arg(help_heading = "Input", long, default_value = "zyx")]
     pub(crate) axes: String,
+    /// 4D NIfTI files: the frame (time point or component) to render.
+    #[arg(help_heading = "Input", long, default_value_t = 0)]
+    pub(crate) frame: usize,
     /// Place the voxels in patient space (ras: by the file's orientation
     /// matrix — NIfTI sform/qform, NRRD space directions, MetaImage
     /// TransformMatrix, DICOM — reordering any axis-aligned storage; an

@@ -319,6 +319,7 @@ pub(crate) fn load_input(a: &RenderArgs) -> Result<files::Loaded> {
     let opts = files::Options {
         raw,
         axes: crate::npy::Axes::parse(&a.axes)?,
+        frame: a.frame,
     };
     let mut v = files::load_with(path, &opts)?;
     if let (Some(s), None) = (&a.spacing, &a.dims) {

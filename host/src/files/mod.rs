@@ -203,6 +203,8 @@ pub struct Options {
     pub raw: Option<RawSpec>,
     /// `.npy`: the volume axis each array index names.
     pub axes: npy::Axes,
+    /// 4D NIfTI: the frame (time point, component) to read.
+    pub frame: usize,
 }
 
 /// Reads a volume; `raw` describes headerless files. [`Loaded::files`]
@@ -255,11 +257,11 @@ fn read_any(path: &Path, opts: &Options) -> Res<Loaded> {
         return Ok(finish(dims, [1.0; 3], data));
     }
     if name.ends_with(".nii") || name.ends_with(".nii.gz") || name.ends_with(".hdr") {
-        return nifti::read(path);
+        return nifti::read(path, opts.frame);
     }
     if name.ends_with(".img") {
         // An Analyze/NIfTI pair named by its data file: read the header.
-        let mut loaded = nifti::read(&path.with_extension("hdr"))?;
+        let mut loaded = nifti::read(&path.with_extension("hdr"), opts.frame)?;
         loaded.files.push(path.with_extension("hdr"));
         return Ok(loaded);
     }

@@ -1,95 +1,292 @@
-//! NIfTI-1: `.nii`, `.nii.gz`, `.hdr` + `.img`.
+//! NIfTI-1 and NIfTI-2: `.nii`, `.nii.gz`, `.hdr` + `.img`; of a 4D file
+//! one frame (a time point, a component) is read.
 
 use std::io::Read;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use std::path::Path;
-
-use super::{
-    count, decode, fail, read_exact_stream, read_file, read_limited, Kind, Loaded, Orientation, Res,
-};
+use super::{count, decode, fail, read_file, read_limited, Kind, Loaded, Orientation, Res};
+use crate::budget;
 use crate::error::Error;
 
-pub(super) fn read(path: &Path) -> Res<Loaded> {
+/// What a header says.
+struct Header {
+    dims: [usize; 3],
+    /// Volumes in the file (the product of dim[4..]).
+    frames: usize,
+    kind: Kind,
+    big: bool,
+    spacing: [f64; 3],
+    scale: (f64, f64),
+    offset: usize,
+    single: bool,
+    orientation: Option<Orientation>,
+}
+
+/// The header's fields, read at one version's offsets.
+struct Fields<'a> {
+    h: &'a [u8],
+    big: bool,
+    two: bool,
+}
+
+impl Fields<'_> {
+    fn bytes<const N: usize>(&self, o: usize) -> [u8; N] {
+        let mut b: [u8; N] = self.h[o..o + N].try_into().unwrap_or([0; N]);
+        if !self.big {
+            b.reverse();
+        }
+        b
+    }
+    fn i16(&self, o: usize) -> i64 {
+        i16::from_be_bytes(self.bytes(o)) as i64
+    }
+    fn i32(&self, o: usize) -> i64 {
+        i32::from_be_bytes(self.bytes(o)) as i64
+    }
+    fn i64(&self, o: usize) -> i64 {
+        i64::from_be_bytes(self.bytes(o))
+    }
+    fn f32(&self, o: usize) -> f64 {
+        f32::from_be_bytes(self.bytes(o)) as f64
+    }
+    fn f64(&self, o: usize) -> f64 {
+        f64::from_be_bytes(self.bytes(o))
+    }
+    /// A float field: f32 in NIfTI-1 at `o1`, f64 in NIfTI-2 at `o2`.
+    fn float(&self, o1: usize, o2: usize) -> f64 {
+        if self.two {
+            self.f64(o2)
+        } else {
+            self.f32(o1)
+        }
+    }
+    /// An integer field: i16 (NIfTI-1 at `o1`) or i32 (NIfTI-2 at `o2`).
+    fn code(&self, o1: usize, o2: usize) -> i64 {
+        if self.two {
+            self.i32(o2)
+        } else {
+            self.i16(o1)
+        }
+    }
+    /// dim[i]: i16 in NIfTI-1 (offset 40), i64 in NIfTI-2 (16).
+    fn dim(&self, i: usize) -> i64 {
+        if self.two {
+            self.i64(16 + 8 * i)
+        } else {
+            self.i16(40 + 2 * i)
+        }
+    }
+    /// pixdim[i]: f32 at 76 or f64 at 104.
+    fn pixdim(&self, i: usize) -> f64 {
+        self.float(76 + 4 * i, 104 + 8 * i)
+    }
+}
+
+/// The header's length: 348 (NIfTI-1) or 540 (NIfTI-2), by `sizeof_hdr`.
+fn version(path: &Path, h: &[u8]) -> Res<(usize, bool)> {
+    let word = h.get(..4).and_then(|b| <[u8; 4]>::try_from(b).ok());
+    let Some(w) = word else {
+        return fail(path, "shorter than a NIfTI header");
+    };
+    for (len, big) in [(348, false), (348, true), (540, false), (540, true)] {
+        let v = if big {
+            i32::from_be_bytes(w)
+        } else {
+            i32::from_le_bytes(w)
+        };
+        if v == len {
+            return Ok((len as usize, big));
+        }
+    }
+    fail(path, "not a NIfTI file (sizeof_hdr is neither 348 nor 540)")
+}
+
+pub(super) fn read(path: &Path, frame: usize) -> Res<Loaded> {
     let name = path.to_string_lossy().to_lowercase();
     let file = read_file(path)?;
     let bytes = if name.ends_with(".gz") {
         // The header says how much to expect; read it first.
         let mut d = flate2::read::GzDecoder::new(&file[..]);
-        let mut head = vec![0u8; 352];
+        let mut head = vec![0u8; 540];
         d.read_exact(&mut head[..348])
-            .or_else(|_| fail(path, "gzip stream shorter than a NIfTI-1 header"))?;
-        let (dims, kind, _, _, _, offset, _) = nifti_header(path, &head)?;
-        let need = (offset.max(348)).checked_add(count(path, dims)? * kind.size());
+            .or_else(|_| fail(path, "gzip stream shorter than a NIfTI header"))?;
+        let (len, _) = version(path, &head)?;
+        if len == 540 {
+            d.read_exact(&mut head[348..])
+                .or_else(|_| fail(path, "gzip stream shorter than a NIfTI-2 header"))?;
+        }
+        head.truncate(len);
+        let h = header(path, &head)?;
+        let data = h.frames.checked_mul(count(path, h.dims)? * h.kind.size());
+        let need = data.and_then(|n| n.checked_add(h.offset.max(len)));
         let need = need.ok_or_else(|| Error::format(path, "size overflows"))?;
-        let rest = read_exact_stream(path, d, need - 348)?;
-        head.truncate(348);
+        let rest = super::read_exact_stream(path, d, need - len)?;
         head.extend_from_slice(&rest);
         head
     } else {
         file
     };
-    if bytes.len() < 348 {
-        return fail(path, "shorter than a NIfTI-1 header (348 bytes)");
+    let (len, _) = version(path, &bytes)?;
+    if bytes.len() < len {
+        return fail(path, format!("shorter than its header ({len} bytes)"));
     }
-    let (dims, kind, big, spacing, (slope, inter), offset, single) = nifti_header(path, &bytes)?;
-    let n = count(path, dims)?;
-    let mut loaded = if single {
-        let data = bytes.get(offset..).unwrap_or(&[]);
-        decode(path, dims, spacing, kind, big, data, slope, inter)?
+    let h = header(path, &bytes[..len])?;
+    if frame >= h.frames {
+        return fail(
+            path,
+            format!(
+                "--frame {frame}: the file holds {} frame(s) (0…{})",
+                h.frames,
+                h.frames - 1
+            ),
+        );
+    }
+    let n = count(path, h.dims)?;
+    let size = n * h.kind.size();
+    let (slope, inter) = h.scale;
+    let mut loaded = if h.single {
+        // Exactly the frames the header describes.
+        let all = bytes.get(h.offset..).unwrap_or(&[]);
+        if all.len() != size * h.frames {
+            return fail(
+                path,
+                format!(
+                    "{} data bytes, but {} frame(s) of {size} are needed",
+                    all.len(),
+                    h.frames
+                ),
+            );
+        }
+        let data = &all[frame * size..][..size];
+        decode(path, h.dims, h.spacing, h.kind, h.big, data, slope, inter)?
     } else {
         let img = PathBuf::from(path).with_extension("img");
-        let data = read_limited(&img, n * kind.size())?;
-        decode(&img, dims, spacing, kind, big, &data, slope, inter)?
+        let all = read_limited(&img, size * h.frames)?;
+        let data = &all[frame * size..][..size];
+        decode(&img, h.dims, h.spacing, h.kind, h.big, data, slope, inter)?
     };
-    loaded.orientation = orientation(&bytes[..348], big);
+    loaded.orientation = h.orientation;
+    if h.frames > 1 {
+        eprintln!(
+            "{}: frame {frame} of {} (--frame K)",
+            path.display(),
+            h.frames
+        );
+    }
     Ok(loaded)
+}
+
+fn header(path: &Path, h: &[u8]) -> Res<Header> {
+    let (len, big) = version(path, h)?;
+    let f = Fields {
+        h,
+        big,
+        two: len == 540,
+    };
+    // One file (`n+…`) or a header beside its `.img` (`ni…`).
+    let single = if f.two {
+        match &h[4..12] {
+            b"n+2\0\r\n\x1a\n" => true,
+            b"ni2\0\r\n\x1a\n" => false,
+            _ => return fail(path, "NIfTI-2 magic is neither n+2 nor ni2"),
+        }
+    } else {
+        match &h[344..348] {
+            b"n+1\0" => true,
+            b"ni1\0" => false,
+            _ => return fail(path, "NIfTI-1 magic is neither n+1 nor ni1"),
+        }
+    };
+    let ndim = f.dim(0);
+    if !(1..=7).contains(&ndim) {
+        return fail(path, format!("dim[0] = {ndim} is not 1..7"));
+    }
+    let mut dims = [1usize; 3];
+    for (a, d) in dims.iter_mut().enumerate().take((ndim as usize).min(3)) {
+        let v = f.dim(a + 1);
+        if v < 1 || v > 1 << 24 {
+            return fail(path, format!("dim[{}] = {v}", a + 1));
+        }
+        *d = v as usize;
+    }
+    let mut frames = 1usize;
+    for a in 3..ndim as usize {
+        let v = f.dim(a + 1).max(1);
+        frames = usize::try_from(v)
+            .ok()
+            .and_then(|v| frames.checked_mul(v))
+            .ok_or_else(|| Error::format(path, "the frame count overflows"))?;
+    }
+    let kind = match f.i16(if f.two { 12 } else { 70 }) {
+        2 => Kind::U8,
+        4 => Kind::I16,
+        8 => Kind::I32,
+        16 => Kind::F32,
+        64 => Kind::F64,
+        256 => Kind::I8,
+        512 => Kind::U16,
+        768 => Kind::U32,
+        t => return fail(path, format!("NIfTI datatype {t} is not supported")),
+    };
+    let spacing: [f64; 3] = core::array::from_fn(|a| {
+        let v = f.pixdim(a + 1).abs();
+        if v > 0.0 && v.is_finite() {
+            v
+        } else {
+            1.0
+        }
+    });
+    let offset = if f.two { f.i64(168) as f64 } else { f.f32(108) };
+    if !(offset >= 0.0 && offset.is_finite()) {
+        return fail(path, format!("vox_offset {offset} is invalid"));
+    }
+    let (slope, inter) = (f.float(112, 176), f.float(116, 184));
+    let scale = if slope == 0.0 || !slope.is_finite() || !inter.is_finite() {
+        (1.0, 0.0)
+    } else {
+        (slope, inter)
+    };
+    // Every frame within the budget before anything is read.
+    let total = frames
+        .checked_mul(count(path, dims)?)
+        .ok_or_else(|| Error::format(path, "size overflows"))?;
+    budget::check(path.display(), budget::bytes(total, kind.size()))?;
+    Ok(Header {
+        dims,
+        frames,
+        kind,
+        big,
+        spacing,
+        scale,
+        offset: offset as usize,
+        single,
+        orientation: orientation(&f),
+    })
 }
 
 /// The voxel-to-RAS map: the sform when its code is set, else the qform
 /// (quaternion, offsets, pixdim and qfac), else none (method 1 of the
-/// NIfTI-1 standard: the grid as stored).
-fn orientation(h: &[u8], big: bool) -> Option<Orientation> {
-    let f = |o: usize| {
-        let b = [h[o], h[o + 1], h[o + 2], h[o + 3]];
-        (if big {
-            f32::from_be_bytes(b)
-        } else {
-            f32::from_le_bytes(b)
-        }) as f64
-    };
-    let code = |o: usize| {
-        let b = [h[o], h[o + 1]];
-        if big {
-            i16::from_be_bytes(b)
-        } else {
-            i16::from_le_bytes(b)
-        }
-    };
+/// NIfTI standard: the grid as stored).
+fn orientation(f: &Fields) -> Option<Orientation> {
+    let g = |o1: usize, o2: usize| f.float(o1, o2);
     let finite = |o: Orientation| {
         (o.axes.iter().flatten().chain(&o.origin))
             .all(|x| x.is_finite())
             .then_some(o)
     };
-    if code(254) > 0 {
+    if f.code(254, 348) > 0 {
         // srow_x, srow_y, srow_z: rows of the 3x4 matrix.
-        let row = |r: usize| {
-            [
-                f(280 + 16 * r),
-                f(284 + 16 * r),
-                f(288 + 16 * r),
-                f(292 + 16 * r),
-            ]
-        };
-        let m = [row(0), row(1), row(2)];
+        let m: [[f64; 4]; 3] = core::array::from_fn(|r| {
+            core::array::from_fn(|c| g(280 + 16 * r + 4 * c, 400 + 32 * r + 8 * c))
+        });
         return finite(Orientation {
             axes: core::array::from_fn(|j| [m[0][j], m[1][j], m[2][j]]),
             origin: [m[0][3], m[1][3], m[2][3]],
             from: "sform",
         });
     }
-    if code(252) > 0 {
-        let (b, c, d) = (f(256), f(260), f(264));
+    if f.code(252, 344) > 0 {
+        let (b, c, d) = (g(256, 352), g(260, 360), g(264, 368));
         let a = (1.0 - (b * b + c * c + d * d)).max(0.0).sqrt();
         let r = [
             [
@@ -108,104 +305,13 @@ fn orientation(h: &[u8], big: bool) -> Option<Orientation> {
                 a * a + d * d - c * c - b * b,
             ],
         ];
-        let qfac = if f(76) < 0.0 { -1.0 } else { 1.0 };
-        let pix = [f(80), f(84), f(88) * qfac];
+        let qfac = if f.pixdim(0) < 0.0 { -1.0 } else { 1.0 };
+        let pix = [f.pixdim(1), f.pixdim(2), f.pixdim(3) * qfac];
         return finite(Orientation {
             axes: core::array::from_fn(|j| [r[0][j] * pix[j], r[1][j] * pix[j], r[2][j] * pix[j]]),
-            origin: [f(268), f(272), f(276)],
+            origin: [g(268, 376), g(272, 384), g(276, 392)],
             from: "qform",
         });
     }
     None
-}
-
-type NiftiHeader = ([usize; 3], Kind, bool, [f64; 3], (f64, f64), usize, bool);
-
-fn nifti_header(path: &Path, h: &[u8]) -> Res<NiftiHeader> {
-    let le = i32::from_le_bytes(h[0..4].try_into().unwrap()) == 348;
-    let be = i32::from_be_bytes(h[0..4].try_into().unwrap()) == 348;
-    if !le && !be {
-        return fail(path, "not a NIfTI-1 file (sizeof_hdr is not 348)");
-    }
-    let i16_at = |o: usize| {
-        let b = [h[o], h[o + 1]];
-        if le {
-            i16::from_le_bytes(b)
-        } else {
-            i16::from_be_bytes(b)
-        }
-    };
-    let f32_at = |o: usize| {
-        let b = [h[o], h[o + 1], h[o + 2], h[o + 3]];
-        if le {
-            f32::from_le_bytes(b)
-        } else {
-            f32::from_be_bytes(b)
-        }
-    };
-    let magic = &h[344..348];
-    let single = match magic {
-        b"n+1\0" => true,
-        b"ni1\0" => false,
-        _ => return fail(path, "NIfTI-1 magic is neither n+1 nor ni1"),
-    };
-    let ndim = i16_at(40);
-    if !(1..=7).contains(&ndim) {
-        return fail(path, format!("dim[0] = {ndim} is not 1..7"));
-    }
-    let mut dims = [1usize; 3];
-    for (a, d) in dims.iter_mut().enumerate().take((ndim as usize).min(3)) {
-        let v = i16_at(42 + 2 * a);
-        if v < 1 {
-            return fail(path, format!("dim[{}] = {v}", a + 1));
-        }
-        *d = v as usize;
-    }
-    for a in 3..ndim as usize {
-        if i16_at(42 + 2 * a) > 1 {
-            return fail(
-                path,
-                "4D and higher NIfTI volumes are not supported (only 3D)",
-            );
-        }
-    }
-    let kind = match i16_at(70) {
-        2 => Kind::U8,
-        4 => Kind::I16,
-        8 => Kind::I32,
-        16 => Kind::F32,
-        64 => Kind::F64,
-        256 => Kind::I8,
-        512 => Kind::U16,
-        768 => Kind::U32,
-        t => return fail(path, format!("NIfTI datatype {t} is not supported")),
-    };
-    let spacing: [f64; 3] = core::array::from_fn(|a| {
-        let v = f32_at(80 + 4 * a).abs() as f64;
-        if v > 0.0 && v.is_finite() {
-            v
-        } else {
-            1.0
-        }
-    });
-    let offset = f32_at(108);
-    if !(offset >= 0.0 && offset.is_finite()) {
-        return fail(path, format!("vox_offset {offset} is invalid"));
-    }
-    let slope = f32_at(112) as f64;
-    let inter = f32_at(116) as f64;
-    let scale = if slope == 0.0 || !slope.is_finite() || !inter.is_finite() {
-        (1.0, 0.0)
-    } else {
-        (slope, inter)
-    };
-    Ok((
-        dims,
-        kind,
-        be && !le,
-        spacing,
-        scale,
-        offset as usize,
-        single,
-    ))
 }
