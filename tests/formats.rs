@@ -367,7 +367,7 @@ fn nifti2(dims: [i64; 3], frames: i64) -> Vec<u8> {
     h[348..352].copy_from_slice(&1i32.to_le_bytes());
     // srow: x runs left (a flipped axis), y and z as stored.
     for (r, row) in [
-        [-0.5, 0.0, 0.0, 0.0],
+        [-0.5f64, 0.0, 0.0, 0.0],
         [0.0, 0.75, 0.0, 0.0],
         [0.0, 0.0, 2.0, 0.0],
     ]
@@ -375,8 +375,7 @@ fn nifti2(dims: [i64; 3], frames: i64) -> Vec<u8> {
     .enumerate()
     {
         for (c, v) in row.iter().enumerate() {
-            h[400 + 32 * r + 8 * c..408 + 32 * r + 8 * c]
-                .copy_from_slice(&(*v as f64).to_le_bytes());
+            h[400 + 32 * r + 8 * c..408 + 32 * r + 8 * c].copy_from_slice(&v.to_le_bytes());
         }
     }
     h

@@ -204,7 +204,7 @@ fn header(path: &Path, h: &[u8]) -> Res<Header> {
     let mut dims = [1usize; 3];
     for (a, d) in dims.iter_mut().enumerate().take((ndim as usize).min(3)) {
         let v = f.dim(a + 1);
-        if v < 1 || v > 1 << 24 {
+        if !(1..=1 << 24).contains(&v) {
             return fail(path, format!("dim[{}] = {v}", a + 1));
         }
         *d = v as usize;
