@@ -44,7 +44,8 @@ impl Source {
     pub(crate) fn densities(&self) -> Result<([usize; 3], Vec<f64>)> {
         match &self.input {
             Some(p) => {
-                let l = files::load(p, None)?;
+                let mut l = files::load(p, None)?;
+                l.to_ras()?;
                 Ok((l.dims, l.densities(parse_window(self.window.as_deref())?)?))
             }
             None => self.load(),

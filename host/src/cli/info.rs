@@ -32,6 +32,26 @@ pub(crate) fn run_info(file: &std::path::Path, size: &str) -> Result<()> {
         v.range.1,
         v.non_finite
     );
+    let window = v
+        .default_window()
+        .map_or("0,255 (the type's range)".to_string(), |(lo, hi)| {
+            format!("{lo},{hi} (the data range)")
+        });
+    let orient = match &v.orientation {
+        Some(o) => match o.aligned() {
+            Ok(_) => format!(
+                "{} (from its {}; rendered in RAS)",
+                o.code().unwrap_or_default(),
+                o.from
+            ),
+            Err(why) => format!(
+                "{why} (from its {}; --orientation stored to render)",
+                o.from
+            ),
+        },
+        None => "none stated (rendered as stored, taken as RAS)".to_string(),
+    };
+    say!("  default window {window}   orientation {orient}");
     let values: Vec<f32> = match &v.data {
         files::Data::U8(d) => d.iter().map(|&x| x as f32).collect(),
         files::Data::U16(d) => d.iter().map(|&x| x as f32).collect(),
