@@ -271,7 +271,17 @@ fn dicom_defects_are_refused_with_what_was_found() {
             &stored[..12],
         );
     });
-    assert!(mixed.contains("2 series mixed"), "{mixed}");
+    assert!(
+        mixed.contains("2 series mixed") && mixed.contains("--series"),
+        "{mixed}"
+    );
+    // --series picks one (the other series took one of its file names).
+    let opts = hisplat_host::files::Options {
+        series: Some(ok.uid.clone()),
+        ..Default::default()
+    };
+    let one = hisplat_host::files::load_with(&d.join("mixed"), &opts).unwrap();
+    assert_eq!(one.dims, [4, 3, 4]);
     let empty = d.join("empty");
     std::fs::create_dir_all(&empty).unwrap();
     assert!(load(&empty, None)

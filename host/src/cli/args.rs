@@ -245,6 +245,10 @@ pub(crate) struct RenderArgs {
     /// 4D NIfTI files: the frame (time point or component) to render.
     #[arg(help_heading = "Input", long, default_value_t = 0)]
     pub(crate) frame: usize,
+    /// A DICOM folder with several series: the SeriesInstanceUID to render
+    /// (the error for a mixed folder lists them).
+    #[arg(help_heading = "Input", long)]
+    pub(crate) series: Option<String>,
     /// Place the voxels in patient space (ras: by the file's orientation
     /// matrix — NIfTI sform/qform, NRRD space directions, MetaImage
     /// TransformMatrix, DICOM — reordering any axis-aligned storage; an

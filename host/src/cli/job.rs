@@ -320,6 +320,7 @@ pub(crate) fn load_input(a: &RenderArgs) -> Result<files::Loaded> {
         raw,
         axes: crate::npy::Axes::parse(&a.axes)?,
         frame: a.frame,
+        series: a.series.clone(),
     };
     let mut v = files::load_with(path, &opts)?;
     if let (Some(s), None) = (&a.spacing, &a.dims) {

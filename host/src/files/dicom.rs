@@ -50,8 +50,9 @@ pub(super) fn is_dicom(path: &Path) -> bool {
         && &head[128..] == b"DICM"
 }
 
-/// Reads a folder of one series, or one (multi-frame) file.
-pub(super) fn read(path: &Path) -> Res<Loaded> {
+/// Reads a folder of one series (or of the series `series` names), or one
+/// (multi-frame) file.
+pub(super) fn read(path: &Path, series: Option<&str>) -> Res<Loaded> {
     let files: Vec<PathBuf> = if path.is_dir() {
         let mut v: Vec<PathBuf> = std::fs::read_dir(path)
             .map_err(|e| Error::io(path, e))?
@@ -83,6 +84,16 @@ pub(super) fn read(path: &Path) -> Res<Loaded> {
     if slices.is_empty() {
         return fail(path, "no image slices (files without pixel data only)");
     }
+    if let Some(uid) = series {
+        slices.retain(|s| s.series == uid);
+        if slices.is_empty() {
+            return fail(path, format!("no slice of series {uid}"));
+        }
+    }
+    let files = files
+        .into_iter()
+        .filter(|f| slices.iter().any(|s| &s.file == f))
+        .collect();
     assemble(path, slices, files)
 }
 
@@ -115,9 +126,17 @@ fn slices_of(file: &Path) -> Res<Vec<Slice>> {
                 .map(|s| s.trim_end_matches('\0').trim().to_string())
         })
         .unwrap_or_default();
-    let pixels = obj
-        .decode_pixel_data()
-        .map_err(|e| Error::format(file, format!("pixel data not decodable ({e})")))?;
+    let syntax = obj
+        .meta()
+        .transfer_syntax()
+        .trim_end_matches('\0')
+        .to_string();
+    let pixels = obj.decode_pixel_data().map_err(|e| {
+        Error::format(
+            file,
+            format!("pixel data not decodable in transfer syntax {syntax} ({e})"),
+        )
+    })?;
     if pixels.samples_per_pixel() != 1 {
         return fail(
             file,
@@ -126,10 +145,46 @@ fn slices_of(file: &Path) -> Res<Vec<Slice>> {
     }
     let size = [pixels.columns() as usize, pixels.rows() as usize];
     let frames = pixels.number_of_frames() as usize;
-    // Modality LUT (rescale slope and intercept, per frame) applied.
-    let values: Vec<f32> = pixels
-        .to_vec()
-        .map_err(|e| Error::format(file, format!("pixel data not convertible ({e})")))?;
+    // Modality LUT (rescale slope and intercept, per frame) applied; 32-bit
+    // samples (an RT dose grid) as stored, times their scaling.
+    let values: Vec<f32> = match pixels.bits_allocated() {
+        32 => {
+            let signed = obj
+                .element_opt(tags::PIXEL_REPRESENTATION)
+                .ok()
+                .flatten()
+                .and_then(|e| e.to_int::<u16>().ok())
+                == Some(1);
+            let slope = floats(&obj, tags::RESCALE_SLOPE, 1)
+                .or_else(|| floats(&obj, tags::DOSE_GRID_SCALING, 1))
+                .map_or(1.0, |v| v[0]);
+            let inter = floats(&obj, tags::RESCALE_INTERCEPT, 1).map_or(0.0, |v| v[0]);
+            // Explicit VR big endian keeps the stored byte order.
+            let big = syntax == "1.2.840.10008.1.2.2";
+            pixels
+                .data()
+                .chunks_exact(4)
+                .map(|c| {
+                    // (Read as 16-bit words in native order: a big-endian
+                    // file's high word comes first.)
+                    let w = if big {
+                        [c[2], c[3], c[0], c[1]]
+                    } else {
+                        [c[0], c[1], c[2], c[3]]
+                    };
+                    let v = if signed {
+                        i32::from_le_bytes(w) as f64
+                    } else {
+                        u32::from_le_bytes(w) as f64
+                    };
+                    (v * slope + inter) as f32
+                })
+                .collect()
+        }
+        _ => pixels
+            .to_vec()
+            .map_err(|e| Error::format(file, format!("pixel data not convertible ({e})")))?,
+    };
     if size[0] * size[1] * frames != values.len() || values.is_empty() {
         return fail(
             file,
@@ -137,6 +192,10 @@ fn slices_of(file: &Path) -> Res<Vec<Slice>> {
         );
     }
     let between = floats(&obj, tags::SPACING_BETWEEN_SLICES, 1).map(|v| v[0]);
+    // An RT dose grid: each frame's offset along the normal from the first.
+    let offsets = get(&obj, tags::GRID_FRAME_OFFSET_VECTOR)
+        .and_then(|e| e.to_multi_float64().ok())
+        .filter(|v| v.len() == frames && v.iter().all(|x| x.is_finite()));
     let mut out = Vec::with_capacity(frames);
     for (f, plane) in values.chunks_exact(size[0] * size[1]).enumerate() {
         let Some(o) = in_groups(
@@ -161,6 +220,10 @@ fn slices_of(file: &Path) -> Res<Vec<Slice>> {
         let position = match (first, per_frame.is_empty(), frames, between) {
             // One position per frame (or per file).
             (Some(p), false, _, _) | (Some(p), true, 1, _) => p,
+            (Some(p), true, _, _) if offsets.is_some() => {
+                let (n, d) = (normal(&o), offsets.as_ref().map_or(0.0, |v| v[f]));
+                (0..3).map(|a| p[a] + n[a] * d).collect()
+            }
             // A legacy multi-frame file: frames `between` apart along the normal.
             (Some(p), true, _, Some(d)) => {
                 let n = normal(&o);
@@ -225,7 +288,7 @@ fn assemble(path: &Path, mut slices: Vec<Slice>, files: Vec<PathBuf>) -> Res<Loa
         return fail(
             path,
             format!(
-                "{} series mixed in one folder: {}; give each series its own folder",
+                "{} series mixed in one folder: {}; choose one with --series UID",
                 series.len(),
                 list.join(", ")
             ),

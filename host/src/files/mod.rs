@@ -197,7 +197,7 @@ fn count(path: &Path, dims: [usize; 3]) -> Res<usize> {
 }
 
 /// How to read a volume file beyond what it says itself.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct Options {
     /// Headerless files: their layout.
     pub raw: Option<RawSpec>,
@@ -205,6 +205,8 @@ pub struct Options {
     pub axes: npy::Axes,
     /// 4D NIfTI: the frame (time point, component) to read.
     pub frame: usize,
+    /// A DICOM folder: the series (`SeriesInstanceUID`) to read.
+    pub series: Option<String>,
 }
 
 /// Reads a volume; `raw` describes headerless files. [`Loaded::files`]
@@ -244,7 +246,7 @@ fn read_any(path: &Path, opts: &Options) -> Res<Loaded> {
         );
     }
     if path.is_dir() || name.ends_with(".dcm") || dicom::is_dicom(path) {
-        return dicom::read(path);
+        return dicom::read(path, opts.series.as_deref());
     }
     if name.ends_with(".npy") {
         let (dims, v) = npy::read(path, opts.axes)?;
