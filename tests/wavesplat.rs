@@ -308,3 +308,90 @@ fn one_level_most_levels_and_a_threshold_above_every_detail() {
     let e = error(&only_approx, &coarse);
     assert!(e.mean_abs <= 0.1, "{e:?}");
 }
+
+/// The command line's wavelet splatting uses each family's own scaling
+/// function when no kernel is given, and its uncompressed image is then
+/// `complete` with that kernel over the periodic volume (24³: divisible by
+/// 2^3, not a power of two).
+#[test]
+fn the_command_line_splats_with_each_familys_own_kernel() {
+    let d = dir("matched");
+    let png = |name: &str, args: &[&str]| {
+        let out = d.join(name);
+        let mut all = vec![
+            "render",
+            "--phantom",
+            "ripples:24",
+            "--size",
+            "64x64",
+            "--threads",
+            "1",
+        ];
+        all.extend_from_slice(args);
+        all.extend_from_slice(&["-o", s(&out)]);
+        assert!(hisplat(&all), "{all:?}");
+        let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&out).unwrap()));
+        let mut r = dec.read_info().unwrap();
+        let mut buf = vec![0; r.output_buffer_size().unwrap()];
+        let n = r.next_frame(&mut buf).unwrap().buffer_size();
+        buf.truncate(n);
+        buf
+    };
+    for (w, kernel) in [
+        ("haar", "box"),
+        ("bspline2", "tent"),
+        ("bspline3", "quadratic"),
+        ("bspline4", "cubic"),
+    ] {
+        let wave = png(
+            &format!("{w}.png"),
+            &["--method", "wavelet", "--wavelet", w, "--levels", "3"],
+        );
+        let comp = png(
+            &format!("{w}-c.png"),
+            &[
+                "--method",
+                "complete",
+                "--kernel",
+                kernel,
+                "--boundary",
+                "periodic",
+            ],
+        );
+        let mean = wave
+            .iter()
+            .zip(&comp)
+            .map(|(&a, &b)| (a as f64 - b as f64).abs())
+            .sum::<f64>()
+            / wave.len() as f64;
+        eprintln!("{w}: {mean:.4} grey levels from complete with {kernel}");
+        assert!(mean <= 0.1, "{w}: {mean}");
+    }
+    // A kernel given is used (and differs).
+    let tent = png(
+        "t.png",
+        &[
+            "--method",
+            "wavelet",
+            "--wavelet",
+            "bspline3",
+            "--levels",
+            "3",
+            "--kernel",
+            "tent",
+        ],
+    );
+    let own = png(
+        "o.png",
+        &[
+            "--method",
+            "wavelet",
+            "--wavelet",
+            "bspline3",
+            "--levels",
+            "3",
+        ],
+    );
+    assert_ne!(tent, own);
+    std::fs::remove_dir_all(&d).ok();
+}

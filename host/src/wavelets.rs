@@ -24,6 +24,33 @@ pub fn parse_wavelet(s: &str) -> Result<Wavelet> {
     })
 }
 
+/// The name [`parse_wavelet`] reads.
+pub fn wavelet_name(w: Wavelet) -> &'static str {
+    match w {
+        Wavelet::Haar => "haar",
+        Wavelet::Daub4 => "daub4",
+        Wavelet::BSpline2 => "bspline2",
+        Wavelet::BSpline3 => "bspline3",
+        Wavelet::BSpline4 => "bspline4",
+    }
+}
+
+/// The kernel whose splats reconstruct what a family's scaling
+/// coefficients describe: its scaling function — the box for Haar, the
+/// centred B-spline of order m for the B-spline wavelets (tent, quadratic,
+/// cubic). Daubechies' D4 scaling function has no closed form and is not
+/// symmetric; the tent (the same support width, 2 samples, centred) stands
+/// in for it.
+pub fn matched_kernel(w: Wavelet) -> hisplat_core::Kernel {
+    use hisplat_core::Kernel;
+    match w {
+        Wavelet::Haar => Kernel::Box,
+        Wavelet::Daub4 | Wavelet::BSpline2 => Kernel::Tent,
+        Wavelet::BSpline3 => Kernel::Quadratic,
+        Wavelet::BSpline4 => Kernel::Cubic,
+    }
+}
+
 /// Forward (`inverse = false`) or inverse transform of a whole volume.
 pub fn transform(
     dims: [usize; 3],

@@ -19,8 +19,9 @@ pub(crate) struct Source {
     /// Built-in phantom (its side must be divisible by 2^levels).
     #[arg(long, default_value = "ripples:32")]
     pub(crate) phantom: String,
-    /// A volume file instead of the phantom (wavelet: a .npy; compress: any
-    /// supported format, as normalised densities).
+    /// A volume file instead of the phantom, any supported format (wavelet:
+    /// its values as stored; compress: normalised densities through
+    /// --window).
     #[arg(long)]
     pub(crate) input: Option<PathBuf>,
     /// Density window LO,HI in the file's units (compress; default: u8 its
@@ -52,10 +53,23 @@ impl Source {
         }
     }
 
-    /// The values as stored (for transforms to compare with pywt).
+    /// The values as stored (for transforms to compare with pywt): a
+    /// `.npy` array as it is, any other volume file in RAS order.
     pub(crate) fn load(&self) -> Result<([usize; 3], Vec<f64>)> {
         match &self.input {
-            Some(p) => npy::read_f64(p),
+            Some(p) if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("npy")) => {
+                npy::read_f64(p)
+            }
+            Some(p) => {
+                let mut l = files::load(p, None)?;
+                l.to_ras()?;
+                let v = match &l.data {
+                    files::Data::U8(v) => v.iter().map(|&x| x as f64).collect(),
+                    files::Data::U16(v) => v.iter().map(|&x| x as f64).collect(),
+                    files::Data::F32(v) => v.iter().map(|&x| x as f64).collect(),
+                };
+                Ok((l.dims, v))
+            }
             None => {
                 let ph = phantom::by_name(&self.phantom)?;
                 Ok((ph.dims, ph.data.iter().map(|&v| v as f64).collect()))
@@ -95,7 +109,8 @@ pub(crate) struct CompressArgs {
     pub(crate) source: Source,
     #[command(flatten)]
     pub(crate) transform: Transform,
-    /// Drop detail coefficients below this magnitude.
+    /// Drop detail coefficients below this magnitude (default 0: keep
+    /// every one).
     #[arg(long, conflicts_with = "keep")]
     pub(crate) threshold: Option<f64>,
     /// Keep at most this fraction of the coefficients (greedy by magnitude).
@@ -264,9 +279,12 @@ pub(crate) struct RenderArgs {
         default_value = "complete"
     )]
     pub(crate) method: MethodArg,
-    /// Reconstruction kernel: box, tent, quadratic, cubic, gaussian[:R:SIGMA], catmull-rom.
-    #[arg(help_heading = "Method and quality", long, default_value = "tent")]
-    pub(crate) kernel: String,
+    /// Reconstruction kernel: box, tent, quadratic, cubic, gaussian[:R:SIGMA],
+    /// catmull-rom (default: tent; for wavelet splatting the family's own
+    /// scaling function — haar: box, bspline2/3/4: the B-spline of that
+    /// order, daub4: tent).
+    #[arg(help_heading = "Method and quality", long)]
+    pub(crate) kernel: Option<String>,
     /// Numeric type of the pipeline (f64 is a host-only reference).
     #[arg(
         help_heading = "Method and quality",
@@ -680,7 +698,7 @@ pub(crate) fn scene_with(a: &RenderArgs, tf: TransferFunction) -> Result<Scene> 
     let mut scene = Scene::new(method_of(a)?, tf);
     let bg = parse_list::<f32>(&a.background, 3, "--background")?;
     scene.background = [bg[0], bg[1], bg[2]];
-    scene.kernel = parse_kernel(&a.kernel)?;
+    scene.kernel = parse_kernel(a.kernel.as_deref().unwrap_or("tent"))?;
     scene.camera = camera_of(a)?;
     scene.width = width;
     scene.height = height;

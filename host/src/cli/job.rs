@@ -12,7 +12,7 @@ use super::args::{
 use crate::error::{Error, Result};
 use crate::frame::render_as_with;
 use crate::progress::Progress;
-use crate::scene::reference_of;
+use crate::scene::{kernel_name, reference_of};
 use crate::{bands, files, phantom, wavelets, Numeric, Rendered};
 
 /// Most render threads (each holds a tile's work buffer).
@@ -145,6 +145,28 @@ impl Job {
                 lod_drop: a.lod_drop,
                 band: a.band,
             });
+            if let Some(b) = a.band {
+                let kept = c.levels().saturating_sub(a.lod_drop);
+                if b >= kept {
+                    return Err(Error::usage(format!(
+                        "--band {b}: {} levels with --lod-drop {} keep detail bands 0 (coarsest) … {}",
+                        c.levels(),
+                        a.lod_drop,
+                        kept as i64 - 1
+                    )));
+                }
+            }
+            let own = wavelets::matched_kernel(c.wavelet());
+            match &a.kernel {
+                None => job.scene.kernel = own,
+                Some(_) if job.scene.kernel != own => eprintln!(
+                    "--kernel {}: not the {} family's scaling function ({}), so the splats are not its reconstruction",
+                    kernel_name(job.scene.kernel),
+                    wavelets::wavelet_name(c.wavelet()),
+                    kernel_name(own)
+                ),
+                Some(_) => {}
+            }
         }
         Ok(job)
     }

@@ -29,10 +29,17 @@ pub(crate) fn run_compress(a: &CompressArgs) -> Result<()> {
     distinct(&a.source.inputs(), &outputs)?;
     let (dims, data) = a.source.densities()?;
     let w = wavelets::parse_wavelet(&a.transform.wavelet)?;
+    // Without either, every coefficient is kept (threshold 0), as render's
+    // on-the-fly compression does.
     let how = match (a.threshold, a.keep) {
         (Some(t), None) => wavelets::Drop::Threshold(t),
         (None, Some(f)) => wavelets::Drop::Keep(f),
-        _ => return Err(Error::usage("give --threshold T or --keep FRACTION")),
+        (None, None) => wavelets::Drop::Threshold(0.0),
+        _ => {
+            return Err(Error::usage(
+                "give --threshold T or --keep FRACTION, not both",
+            ))
+        }
     };
     let progress = Progress::new(wavelets::STAGES.len() as u64, "compress");
     let (bytes, r) =
