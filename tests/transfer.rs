@@ -202,3 +202,68 @@ fn auto_finds_the_object_above_the_background_and_colour_maps_colour_it() {
     assert!(hot[centre] > hot[centre + 2], "hot is red before blue");
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// A file without --tf gets the fitted function: a signed statistic map
+/// (mostly zero, −7.9…7.9) shows its positive blob, not a solid cube.
+#[test]
+fn a_file_without_a_transfer_function_gets_the_fitted_one() {
+    let d = dir("tf-default");
+    let n = 32usize;
+    let mut v = Vec::with_capacity(n * n * n);
+    for z in 0..n {
+        for y in 0..n {
+            for x in 0..n {
+                let g = |cx: f64| {
+                    let r2 = (x as f64 - cx).powi(2)
+                        + (y as f64 - 16.0).powi(2)
+                        + (z as f64 - 16.0).powi(2);
+                    7.9 * (-r2 / 20.0).exp()
+                };
+                v.push((g(22.0) - g(10.0)) as f32);
+            }
+        }
+    }
+    let mut h = format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({n}, {n}, {n}), }}");
+    while (10 + h.len() + 1) % 64 != 0 {
+        h.push(' ');
+    }
+    h.push('\n');
+    let mut f = b"\x93NUMPY\x01\x00".to_vec();
+    f.extend((h.len() as u16).to_le_bytes());
+    f.extend(h.as_bytes());
+    f.extend(v.iter().flat_map(|x| x.to_le_bytes()));
+    let p = d.join("stat.npy");
+    std::fs::write(&p, f).unwrap();
+    let out = d.join("s.png");
+    assert!(hisplat(&[
+        "render",
+        "--input",
+        s(&p),
+        "--size",
+        "48x48",
+        "--azimuth",
+        "0",
+        "--elevation",
+        "0",
+        "--zoom",
+        "1",
+        "--alpha",
+        "-o",
+        s(&out)
+    ]));
+    let img = pixels(&out);
+    let alpha = |x: usize, y: usize| img[(y * 48 + x) * 4 + 3];
+    assert_eq!(alpha(0, 0), 0, "the zero background is transparent");
+    // x = 22 of 31 lies right of the centre, x = 10 left.
+    assert!(
+        alpha(32, 24) > 100,
+        "the positive blob shows: {}",
+        alpha(32, 24)
+    );
+    assert!(
+        alpha(15, 24) < 10,
+        "the negative side stays transparent: {}",
+        alpha(15, 24)
+    );
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -269,10 +269,11 @@ impl Spec {
 
     /// Fitted to the histogram of the volume's densities (through its
     /// window): transparent up to the end of the background's peak (the
-    /// most common density in the lower half, where a scan's air or a
-    /// map's zero lies, and as far as the histogram stays above a twentieth
-    /// of that peak), then an opacity ramp to 0.3 per unit at the 99th
-    /// percentile of what lies above; grey, brighter with density.
+    /// most common density — a scan's air, a map's zero — and as far above
+    /// it as the histogram stays over a twentieth of that peak), then an
+    /// opacity ramp to 0.3 per unit at the 99th percentile of what lies
+    /// above; grey, brighter with density. (Below the background stays
+    /// transparent: a signed map shows its positive side.)
     pub fn auto(vol: &Volume) -> Spec {
         const BINS: usize = 256;
         let mut h = [0u64; BINS];
@@ -282,7 +283,7 @@ impl Spec {
             h[((d * (BINS - 1) as f64).round() as usize).min(BINS - 1)] += 1;
         }
         let bin = |k: usize| k as f64 / (BINS - 1) as f64;
-        let mode = (0..BINS / 2)
+        let mode = (0..BINS)
             .max_by_key(|&k| (h[k], std::cmp::Reverse(k)))
             .unwrap_or(0);
         let end = (mode..BINS).find(|&k| h[k] * 20 < h[mode]).unwrap_or(mode);

@@ -9,8 +9,8 @@ use hisplat_core::{
 };
 
 use crate::error::{Error, Result};
-use crate::scene::{parse_kernel, parse_tf, RIPPLES_TF};
-use crate::transfer::{colour_map, Spec, Units};
+use crate::scene::{parse_kernel, RIPPLES_TF};
+use crate::transfer::{colour_map, Spec};
 use crate::{files, npy, phantom, wavelets, Numeric};
 
 /// Where a volume comes from.
@@ -383,9 +383,15 @@ pub(crate) struct RenderArgs {
     /// (grey, viridis, magma, inferno, hot, coolwarm), its opacities kept.
     #[arg(help_heading = "Transfer function and shading", long)]
     pub(crate) colormap: Option<String>,
-    /// Transfer function: "d,r,g,b,a;…" with alpha per unit length.
-    #[arg(help_heading = "Transfer function and shading", long, default_value = RIPPLES_TF, conflicts_with = "tf")]
-    pub(crate) tf_points: String,
+    /// Transfer function: "d,r,g,b,a;…" over density, alpha per unit
+    /// length (default: for a file --tf auto, for the phantom its
+    /// iso-surface band).
+    #[arg(
+        help_heading = "Transfer function and shading",
+        long,
+        conflicts_with = "tf"
+    )]
+    pub(crate) tf_points: Option<String>,
     /// Headlight shading.
     #[arg(
         help_heading = "Transfer function and shading",
@@ -651,7 +657,14 @@ pub(crate) fn tf_of(
     a: &RenderArgs,
     data: Option<(&Volume, (f64, f64))>,
 ) -> Result<TransferFunction> {
-    let spec = match (a.tf.as_deref(), data) {
+    // What was asked for; without --tf or --tf-points a file gets the
+    // function fitted to its histogram, the phantom its iso-surface band.
+    let named = match (&a.tf, &a.tf_points) {
+        (Some(t), _) => Some(t.as_str()),
+        (None, None) if a.input.is_some() && data.is_some() => Some("auto"),
+        _ => None,
+    };
+    let spec = match (named, data) {
         (Some("auto"), Some((vol, _))) => Spec::auto(vol),
         (Some("auto"), None) => {
             return Err(Error::usage(
@@ -659,36 +672,9 @@ pub(crate) fn tf_of(
             ))
         }
         (Some(spec), _) => Spec::parse(spec)?,
-        (None, _) => Spec {
-            points: Vec::new(),
-            units: Units::Density,
-        },
+        (None, _) => Spec::parse(a.tf_points.as_deref().unwrap_or(RIPPLES_TF))?,
     };
     let map = a.colormap.as_deref().map(colour_map).transpose()?;
-    if a.tf.is_none() {
-        let tf = parse_tf(&a.tf_points)?;
-        if map.is_none() {
-            return Ok(tf);
-        }
-        let points = tf
-            .points()
-            .iter()
-            .map(|p| {
-                [
-                    p.density as f64,
-                    p.rgb[0] as f64,
-                    p.rgb[1] as f64,
-                    p.rgb[2] as f64,
-                    p.alpha as f64,
-                ]
-            })
-            .collect();
-        return Spec {
-            points,
-            units: Units::Density,
-        }
-        .resolve((0.0, 1.0), map);
-    }
     spec.resolve(data.map_or((0.0, 1.0), |d| d.1), map)
 }
 
