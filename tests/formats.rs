@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{dir, hisplat, s};
+use common::{dir, hisplat, npy_file, s};
 use hisplat_host::files::{load, Data};
 use std::io::Write as _;
 
@@ -182,27 +182,6 @@ fn spacing_overrides_the_files() {
     std::fs::remove_dir_all(&d).ok();
 }
 
-/// A `.npy` file written by hand (format 1.0): `descr`, order, shape and
-/// the stored bytes.
-fn npy(descr: &str, fortran: bool, shape: [usize; 3], body: &[u8]) -> Vec<u8> {
-    let mut h = format!(
-        "{{'descr': '{descr}', 'fortran_order': {}, 'shape': ({}, {}, {}), }}",
-        if fortran { "True" } else { "False" },
-        shape[0],
-        shape[1],
-        shape[2]
-    );
-    while (10 + h.len() + 1) % 64 != 0 {
-        h.push(' ');
-    }
-    h.push('\n');
-    let mut out = b"\x93NUMPY\x01\x00".to_vec();
-    out.extend((h.len() as u16).to_le_bytes());
-    out.extend(h.as_bytes());
-    out.extend(body);
-    out
-}
-
 #[test]
 fn npy_every_type_byte_order_and_axis_order() {
     use hisplat_host::files::{load_with, Options};
@@ -306,7 +285,8 @@ fn npy_every_type_byte_order_and_axis_order() {
                             '<'
                         }
                     );
-                    std::fs::write(&p, npy(&descr, fortran, axes.map(|a| dims[a]), &body)).unwrap();
+                    std::fs::write(&p, npy_file(&descr, fortran, axes.map(|a| dims[a]), &body))
+                        .unwrap();
                     let opts = Options {
                         axes: Axes::parse(name).unwrap(),
                         ..Options::default()
@@ -330,12 +310,12 @@ fn npy_every_type_byte_order_and_axis_order() {
         }
     }
     // What is refused says why.
-    std::fs::write(&p, npy("<c8", false, [1, 1, 1], &[0; 8])).unwrap();
+    std::fs::write(&p, npy_file("<c8", false, [1, 1, 1], &[0; 8])).unwrap();
     assert!(load(&p, None)
         .unwrap_err()
         .to_string()
         .contains("not supported"));
-    std::fs::write(&p, npy("<i2", false, [2, 2, 2], &[0; 15])).unwrap();
+    std::fs::write(&p, npy_file("<i2", false, [2, 2, 2], &[0; 15])).unwrap();
     assert!(load(&p, None)
         .unwrap_err()
         .to_string()

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{dir, hisplat, s};
+use common::{dir, hisplat, nifti1_header, put_f32, s, set_sform};
 use hisplat_host::files::{load, Data};
 
 /// A stored layout: stored axis `j` runs along patient axis `perm[j]`
@@ -51,48 +51,20 @@ impl Layout {
 
 /// A single-file NIfTI-1 of u8 samples with an sform or a qform.
 fn nifti(dims: [usize; 3], data: &[u8], form: Form) -> Vec<u8> {
-    let mut h = vec![0u8; 352];
-    h[0..4].copy_from_slice(&348i32.to_le_bytes());
-    let dim = [
-        3i16,
-        dims[0] as i16,
-        dims[1] as i16,
-        dims[2] as i16,
-        1,
-        1,
-        1,
-        1,
-    ];
-    for (i, d) in dim.iter().enumerate() {
-        h[40 + 2 * i..42 + 2 * i].copy_from_slice(&d.to_le_bytes());
-    }
-    h[70..72].copy_from_slice(&2i16.to_le_bytes());
-    h[72..74].copy_from_slice(&8i16.to_le_bytes());
-    let put = |h: &mut Vec<u8>, at: usize, v: f32| h[at..at + 4].copy_from_slice(&v.to_le_bytes());
-    for i in 0..4 {
-        put(&mut h, 76 + 4 * i, 1.0);
-    }
-    put(&mut h, 108, 352.0);
-    put(&mut h, 112, 1.0);
+    let mut h = nifti1_header(dims, 2, 8);
     match form {
         Form::S(l) => {
-            h[254..256].copy_from_slice(&2i16.to_le_bytes());
-            for r in 0..3 {
-                for j in 0..3 {
-                    put(&mut h, 280 + 16 * r + 4 * j, l.axis(j)[r] as f32);
-                }
-                put(&mut h, 292 + 16 * r, -50.0);
-            }
+            let cols = [0, 1, 2].map(|j| l.axis(j).map(|x| x as f32));
+            set_sform(&mut h, cols, [-50.0; 3]);
         }
         Form::Q { bcd, qfac } => {
             h[252..254].copy_from_slice(&1i16.to_le_bytes());
-            put(&mut h, 76, qfac);
+            put_f32(&mut h, 76, qfac);
             for (i, v) in bcd.iter().enumerate() {
-                put(&mut h, 256 + 4 * i, *v);
+                put_f32(&mut h, 256 + 4 * i, *v);
             }
         }
     }
-    h[344..348].copy_from_slice(b"n+1\0");
     h.extend_from_slice(data);
     h
 }

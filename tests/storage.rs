@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::{dir, hisplat, s};
+use common::{dir, hisplat, nifti1_header, npy_file, png_pixels, s, set_sform};
 use dicom_core::{DataElement, PrimitiveValue, VR};
 use dicom_dictionary_std::{tags, uids};
 use dicom_object::{FileMetaTableBuilder, InMemDicomObject};
@@ -305,12 +305,7 @@ fn render(args: &[&str], out: &Path) -> Vec<u8> {
     all.extend_from_slice(args);
     all.extend_from_slice(&["-o", s(out)]);
     assert!(hisplat(&all), "{all:?}");
-    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(out).unwrap()));
-    let mut r = dec.read_info().unwrap();
-    let mut buf = vec![0; r.output_buffer_size().unwrap()];
-    let n = r.next_frame(&mut buf).unwrap().buffer_size();
-    buf.truncate(n);
-    buf
+    png_pixels(out)
 }
 
 fn mean_diff(a: &[u8], b: &[u8]) -> f64 {
@@ -331,55 +326,10 @@ fn nifti(
     body: &[u8],
     cols: [[f32; 3]; 3],
 ) -> Vec<u8> {
-    let mut h = vec![0u8; 352];
-    h[0..4].copy_from_slice(&348i32.to_le_bytes());
-    for (i, v) in [
-        3i16,
-        dims[0] as i16,
-        dims[1] as i16,
-        dims[2] as i16,
-        1,
-        1,
-        1,
-        1,
-    ]
-    .iter()
-    .enumerate()
-    {
-        h[40 + 2 * i..42 + 2 * i].copy_from_slice(&v.to_le_bytes());
-    }
-    h[70..72].copy_from_slice(&datatype.to_le_bytes());
-    h[72..74].copy_from_slice(&bitpix.to_le_bytes());
-    let mut put = |at: usize, v: f32| h[at..at + 4].copy_from_slice(&v.to_le_bytes());
-    for i in 0..4 {
-        put(76 + 4 * i, 1.0);
-    }
-    put(108, 352.0);
-    for (j, col) in cols.iter().enumerate() {
-        for (r, &x) in col.iter().enumerate() {
-            put(280 + 16 * r + 4 * j, x);
-        }
-    }
-    h[254..256].copy_from_slice(&2i16.to_le_bytes());
-    h[344..348].copy_from_slice(b"n+1\0");
+    let mut h = nifti1_header(dims, datatype, bitpix);
+    set_sform(&mut h, cols, [0.0; 3]);
     h.extend_from_slice(body);
     h
-}
-
-fn npy(descr: &str, shape: [usize; 3], body: &[u8]) -> Vec<u8> {
-    let mut h = format!(
-        "{{'descr': '{descr}', 'fortran_order': False, 'shape': ({}, {}, {}), }}",
-        shape[0], shape[1], shape[2]
-    );
-    while (10 + h.len() + 1) % 64 != 0 {
-        h.push(' ');
-    }
-    h.push('\n');
-    let mut out = b"\x93NUMPY\x01\x00".to_vec();
-    out.extend((h.len() as u16).to_le_bytes());
-    out.extend(h.as_bytes());
-    out.extend(body);
-    out
 }
 
 #[test]
@@ -415,14 +365,14 @@ fn the_mni_head_renders_the_same_however_it_is_stored() {
     // u8 and i16 .npy (a[z, y, x], the volume's memory order).
     let shape = [dims[2], dims[1], dims[0]];
     let p = d.join("u8.npy");
-    std::fs::write(&p, npy("|u1", shape, v)).unwrap();
+    std::fs::write(&p, npy_file("|u1", false, shape, v)).unwrap();
     files.push(("u8 npy".into(), p, vec![]));
     let i16s: Vec<u8> = v
         .iter()
         .flat_map(|&x| (x as i16 - 300).to_le_bytes())
         .collect();
     let p = d.join("i16.npy");
-    std::fs::write(&p, npy("<i2", shape, &i16s)).unwrap();
+    std::fs::write(&p, npy_file("<i2", false, shape, &i16s)).unwrap();
     files.push(("i16 npy".into(), p.clone(), vec![]));
     files.push((
         "i16 npy --window -300,-45".into(),

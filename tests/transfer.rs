@@ -5,19 +5,9 @@
 
 mod common;
 
-use common::{dir, hisplat, s};
+use common::{dir, hisplat, npy_file, png_pixels as pixels, s};
 use hisplat_host::transfer::{Spec, Units};
 use std::path::Path;
-
-/// The pixels of a PNG.
-fn pixels(p: &Path) -> Vec<u8> {
-    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(p).unwrap()));
-    let mut r = dec.read_info().unwrap();
-    let mut buf = vec![0; r.output_buffer_size().unwrap()];
-    let n = r.next_frame(&mut buf).unwrap().buffer_size();
-    buf.truncate(n);
-    buf
-}
 
 fn mean_diff(a: &[u8], b: &[u8]) -> f64 {
     a.iter()
@@ -47,16 +37,8 @@ fn ct(path: &Path) {
             }
         }
     }
-    let mut h = format!("{{'descr': '<i2', 'fortran_order': False, 'shape': ({n}, {n}, {n}), }}");
-    while (10 + h.len() + 1) % 64 != 0 {
-        h.push(' ');
-    }
-    h.push('\n');
-    let mut out = b"\x93NUMPY\x01\x00".to_vec();
-    out.extend((h.len() as u16).to_le_bytes());
-    out.extend(h.as_bytes());
-    out.extend(v.iter().flat_map(|x| x.to_le_bytes()));
-    std::fs::write(path, out).unwrap();
+    let body: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
+    std::fs::write(path, npy_file("<i2", false, [n; 3], &body)).unwrap();
 }
 
 #[test]
@@ -223,17 +205,9 @@ fn a_file_without_a_transfer_function_gets_the_fitted_one() {
             }
         }
     }
-    let mut h = format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({n}, {n}, {n}), }}");
-    while (10 + h.len() + 1) % 64 != 0 {
-        h.push(' ');
-    }
-    h.push('\n');
-    let mut f = b"\x93NUMPY\x01\x00".to_vec();
-    f.extend((h.len() as u16).to_le_bytes());
-    f.extend(h.as_bytes());
-    f.extend(v.iter().flat_map(|x| x.to_le_bytes()));
+    let body: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
     let p = d.join("stat.npy");
-    std::fs::write(&p, f).unwrap();
+    std::fs::write(&p, npy_file("<f4", false, [n; 3], &body)).unwrap();
     let out = d.join("s.png");
     assert!(hisplat(&[
         "render",

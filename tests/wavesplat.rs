@@ -330,12 +330,7 @@ fn the_command_line_splats_with_each_familys_own_kernel() {
         all.extend_from_slice(args);
         all.extend_from_slice(&["-o", s(&out)]);
         assert!(hisplat(&all), "{all:?}");
-        let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&out).unwrap()));
-        let mut r = dec.read_info().unwrap();
-        let mut buf = vec![0; r.output_buffer_size().unwrap()];
-        let n = r.next_frame(&mut buf).unwrap().buffer_size();
-        buf.truncate(n);
-        buf
+        png_pixels(&out)
     };
     for (w, kernel) in [
         ("haar", "box"),

@@ -99,3 +99,80 @@ pub fn hisplat(args: &[&str]) -> bool {
 pub fn s(p: &std::path::Path) -> &str {
     p.to_str().unwrap()
 }
+
+/// A `.npy` file written by hand (format 1.0, independent of the reader):
+/// `descr` (`<i2`, `|u1`, …), C or Fortran order, `shape`, the stored bytes.
+pub fn npy_file(descr: &str, fortran: bool, shape: [usize; 3], body: &[u8]) -> Vec<u8> {
+    let mut h = format!(
+        "{{'descr': '{descr}', 'fortran_order': {}, 'shape': ({}, {}, {}), }}",
+        if fortran { "True" } else { "False" },
+        shape[0],
+        shape[1],
+        shape[2]
+    );
+    while (10 + h.len() + 1) % 64 != 0 {
+        h.push(' ');
+    }
+    h.push('\n');
+    let mut out = b"\x93NUMPY\x01\x00".to_vec();
+    out.extend((h.len() as u16).to_le_bytes());
+    out.extend(h.as_bytes());
+    out.extend(body);
+    out
+}
+
+/// The pixel bytes of a PNG (RGB or RGBA, 8 bits).
+pub fn png_pixels(path: &std::path::Path) -> Vec<u8> {
+    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut r = dec.read_info().unwrap();
+    let mut buf = vec![0; r.output_buffer_size().unwrap()];
+    let n = r.next_frame(&mut buf).unwrap().buffer_size();
+    buf.truncate(n);
+    buf
+}
+
+/// A single-file NIfTI-1 header (352 bytes: unit pixdim, data at 352,
+/// slope 1, no qform or sform) for `dims` of NIfTI `datatype`.
+pub fn nifti1_header(dims: [usize; 3], datatype: i16, bitpix: i16) -> Vec<u8> {
+    let mut h = vec![0u8; 352];
+    h[0..4].copy_from_slice(&348i32.to_le_bytes());
+    let dim = [
+        3i16,
+        dims[0] as i16,
+        dims[1] as i16,
+        dims[2] as i16,
+        1,
+        1,
+        1,
+        1,
+    ];
+    for (i, d) in dim.iter().enumerate() {
+        h[40 + 2 * i..42 + 2 * i].copy_from_slice(&d.to_le_bytes());
+    }
+    h[70..72].copy_from_slice(&datatype.to_le_bytes());
+    h[72..74].copy_from_slice(&bitpix.to_le_bytes());
+    for i in 0..4 {
+        put_f32(&mut h, 76 + 4 * i, 1.0);
+    }
+    put_f32(&mut h, 108, 352.0);
+    put_f32(&mut h, 112, 1.0);
+    h[344..348].copy_from_slice(b"n+1\0");
+    h
+}
+
+/// Writes `v` little-endian at byte `at`.
+pub fn put_f32(h: &mut [u8], at: usize, v: f32) {
+    h[at..at + 4].copy_from_slice(&v.to_le_bytes());
+}
+
+/// Sets a NIfTI-1 header's sform (code 2): voxel axis `j` steps `cols[j]`
+/// in RAS, the first voxel at `origin`.
+pub fn set_sform(h: &mut [u8], cols: [[f32; 3]; 3], origin: [f32; 3]) {
+    h[254..256].copy_from_slice(&2i16.to_le_bytes());
+    for r in 0..3 {
+        for (j, col) in cols.iter().enumerate() {
+            put_f32(h, 280 + 16 * r + 4 * j, col[r]);
+        }
+        put_f32(h, 292 + 16 * r, origin[r]);
+    }
+}
