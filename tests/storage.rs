@@ -91,7 +91,7 @@ fn slice(
     put(
         tags::INSTANCE_NUMBER,
         VR::IS,
-        PrimitiveValue::from(format!("{}", 1000 - 7 * k)),
+        PrimitiveValue::from(format!("{}", 1000 - 7 * k as i64)),
     );
     put(tags::IMAGE_POSITION_PATIENT, VR::DS, ds(&pos));
     put(
