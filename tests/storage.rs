@@ -2,8 +2,8 @@
 //! `dicom-object`, slices shuffled) read back exactly, their defects
 //! refused with what was found; and the MNI head as u8 and u16 NIfTI, u8
 //! and i16 `.npy`, a reoriented NIfTI and a shuffled DICOM series renders
-//! the same image as the u8 NIfTI, with defaults and with the equivalent
-//! `--window`.
+//! the same image as the u8 NIfTI, with defaults (the transfer function
+//! fitted to each file too) and with the equivalent `--window`.
 
 mod common;
 
@@ -293,15 +293,7 @@ fn dicom_defects_are_refused_with_what_was_found() {
 
 /// The image `hisplat render ARGS` writes, as bytes of its PNG's pixels.
 fn render(args: &[&str], out: &Path) -> Vec<u8> {
-    let mut all = vec![
-        "render",
-        "--size",
-        "96x96",
-        "--tf",
-        "mri-head",
-        "--threads",
-        "1",
-    ];
+    let mut all = vec!["render", "--size", "96x96", "--threads", "1"];
     all.extend_from_slice(args);
     all.extend_from_slice(&["-o", s(out)]);
     assert!(hisplat(&all), "{all:?}");
@@ -420,14 +412,20 @@ fn the_mni_head_renders_the_same_however_it_is_stored() {
         vec!["--window", "96.5,479"],
     ));
 
-    for view in [["--view", "left"], ["--view", "superior"]] {
+    // A preset from the left; from above the default, fitted to each file's
+    // histogram (the same densities: the same function).
+    let tf_preset = ["--tf", "mri-head"];
+    for (view, tf) in [
+        (["--view", "left"], &tf_preset[..]),
+        (["--view", "superior"], &[][..]),
+    ] {
         let reference = render(
-            &[&["--input", s(&head)], &view[..]].concat(),
+            &[&["--input", s(&head)], &view[..], tf].concat(),
             &d.join("ref.png"),
         );
         for (name, path, extra) in &files {
             let img = render(
-                &[&["--input", s(path)], &view[..], &extra[..]].concat(),
+                &[&["--input", s(path)], &view[..], tf, &extra[..]].concat(),
                 &d.join("x.png"),
             );
             let m = mean_diff(&img, &reference);
