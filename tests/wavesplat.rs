@@ -259,7 +259,10 @@ fn levels_of_detail_and_bands_equal_renders_of_the_kept_coefficients() {
             lod_drop: 1,
             ..Levels::all(w, 3)
         },
-        Levels::all(w, 6),
+        // (Six levels of a 32³ box are a plan over 64³ coefficients now:
+        // any size is padded; no levels, or more than the format holds, are not.)
+        Levels::all(w, 0),
+        Levels::all(w, 17),
     ] {
         s.method = Method::Wavelet(lv);
         assert!(Plan::new(&s, dims, [1.0; 3]).is_err(), "{lv:?}");
@@ -388,5 +391,79 @@ fn the_command_line_splats_with_each_familys_own_kernel() {
         ],
     );
     assert_ne!(tent, own);
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// Any size: a volume whose sides are not multiples of 2^levels (the
+/// default 41³ phantom, a 13×9×11 box) is transformed padded with zeros,
+/// its box recorded in the `.hwv`; wavelet splatting renders exactly that
+/// box — uncompressed it is `complete` with the zero boundary (the pad is
+/// wider than the kernels' reach, so the periodic wrap brings only zeros).
+#[test]
+fn volumes_of_any_size_compress_and_render_their_own_box() {
+    use hisplat_host::wavelets::volume_box;
+    let d = dir("anysize");
+    let png = |name: &str, args: &[&str]| {
+        let out = d.join(name);
+        let mut all = vec!["render", "--size", "64x64", "--threads", "1"];
+        all.extend_from_slice(args);
+        all.extend_from_slice(&["-o", s(&out)]);
+        assert!(hisplat(&all), "{all:?}");
+        png_pixels(&out)
+    };
+    for (w, kernel) in [("bspline2", "tent"), ("bspline3", "quadratic")] {
+        let wave = png(
+            "w.png",
+            &["--method", "wavelet", "--wavelet", w, "--levels", "3"],
+        );
+        let comp = png(
+            "c.png",
+            &[
+                "--method",
+                "complete",
+                "--kernel",
+                kernel,
+                "--boundary",
+                "zero",
+            ],
+        );
+        let mean = wave
+            .iter()
+            .zip(&comp)
+            .map(|(&a, &b)| (a as f64 - b as f64).abs())
+            .sum::<f64>()
+            / wave.len() as f64;
+        eprintln!("41³ {w}: {mean:.4} grey levels from complete with {kernel}, zero boundary");
+        assert!(mean <= 0.1, "{w}: {mean}");
+    }
+    // The box travels in the file; decoding gives the volume back.
+    let dims = [13usize, 9, 11];
+    let data: Vec<f64> = (0..13 * 9 * 11)
+        .map(|i| ((i * 37) % 101) as f64 / 100.0)
+        .collect();
+    let (bytes, r) = compress(dims, &data, Wavelet::BSpline2, 3, Drop::Threshold(0.0)).unwrap();
+    assert_eq!(volume_box(&bytes).unwrap(), dims);
+    assert_eq!(
+        Sparse::parse(&bytes).unwrap().dims(),
+        [16, 16, 16],
+        "readers without the box see the padded volume"
+    );
+    let (back_dims, back) = decode(&bytes).unwrap();
+    assert_eq!(back_dims, dims);
+    let worst = back
+        .iter()
+        .zip(&data)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-5 && r.max_abs_error < 1e-5, "{worst} {r:?}");
+    // A file of divisible dimensions has no box trailer and reads as before.
+    let p = ripples(16);
+    let flat: Vec<f64> = p.data.iter().map(|&v| v as f64).collect();
+    let (b16, _) = compress(p.dims, &flat, Wavelet::Haar, 2, Drop::Threshold(0.0)).unwrap();
+    assert_eq!(
+        b16.len(),
+        hisplat_core::sparse::encoded_len(&[1.0f32; 0]) + 8 * Sparse::parse(&b16).unwrap().len()
+    );
+    assert_eq!(volume_box(&b16).unwrap(), [16, 16, 16]);
     std::fs::remove_dir_all(&d).ok();
 }

@@ -119,7 +119,9 @@ impl<'a, N: Num> Frame<'a, N> {
                     }
                     _ => false,
                 };
-                if !same_levels || coeffs.dims() != plan.dims {
+                // The coefficients cover the plan's box, padded.
+                let padded = plan.pyramid.as_ref().map(|p| p.dims());
+                if !same_levels || Some(coeffs.dims()) != padded {
                     return Err(Error::Mismatch(Mismatch::CoefficientsAndPlan));
                 }
             }

@@ -133,7 +133,19 @@ pub fn compress_with(
     how: Drop,
     done: &dyn Fn(&str),
 ) -> Result<(Vec<u8>, Report)> {
-    let mut c = transform(dims, data, w, levels, false)?;
+    // Any size: transformed at the dimensions padded to multiples of
+    // 2^levels, the samples beyond the volume zero (its box is recorded).
+    let volume = dims;
+    let dims = hisplat_core::wavelet::padded(volume, levels)
+        .ok_or_else(|| Error::usage("the padded wavelet volume overflows"))?;
+    let padded_data;
+    let data_p: &[f64] = if dims == volume {
+        data
+    } else {
+        padded_data = pad(volume, data, dims)?;
+        &padded_data
+    };
+    let mut c = transform(dims, data_p, w, levels, false)?;
     done(STAGES[0]);
     let mut scratch = vec![0.0; 2 * dims.iter().copied().max().unwrap_or(0)];
     let basis = BasisMax::new(w, dims, levels, &mut scratch)?;
@@ -147,6 +159,13 @@ pub fn compress_with(
     let mut bytes = vec![0u8; encoded_len(&stored)];
     let n = encode(&stored, dims, w, levels, &mut bytes)?;
     bytes.truncate(n);
+    if dims != volume {
+        bytes.extend_from_slice(BOX_MARK);
+        for d in volume {
+            bytes.extend_from_slice(&(d as u32).to_le_bytes());
+        }
+    }
+    let n = bytes.len();
     done(STAGES[2]);
     let back = decode(&bytes)?.1;
     let (mut sum, mut max) = (0.0, 0.0f64);
@@ -168,10 +187,56 @@ pub fn compress_with(
     Ok((bytes, report))
 }
 
-/// Reconstructs the volume a `.hwv` byte image holds.
+/// Marks the trailer after a `.hwv`'s entries that records the volume's
+/// own box when its coefficients cover it padded: `HWVB` and three u32
+/// (little-endian). Readers that do not know it (older builds, the
+/// firmware) see the padded volume; the entries are unchanged.
+const BOX_MARK: &[u8; 4] = b"HWVB";
+
+/// The box of the volume a `.hwv` holds: the recorded one, else the
+/// coefficients' dimensions.
+pub fn volume_box(bytes: &[u8]) -> Result<[usize; 3]> {
+    let s = Sparse::parse(bytes)?;
+    // Entries of 8 bytes follow the 24-byte header; their count is at 20.
+    let count = u32::from_le_bytes([bytes[20], bytes[21], bytes[22], bytes[23]]) as usize;
+    let at = 24 + 8 * count;
+    let Some(t) = bytes.get(at..at + 16).filter(|t| &t[..4] == BOX_MARK) else {
+        return Ok(s.dims());
+    };
+    let d = |k: usize| u32::from_le_bytes([t[k], t[k + 1], t[k + 2], t[k + 3]]) as usize;
+    let b = [d(4), d(8), d(12)];
+    if hisplat_core::wavelet::padded(b, s.levels()) != Some(s.dims()) {
+        return Err(Error::usage(format!(
+            "a .hwv box {b:?} that its {:?} coefficients do not pad",
+            s.dims()
+        )));
+    }
+    Ok(b)
+}
+
+/// `data` (x fastest, `dims`) inside a zero volume of `to`.
+fn pad(dims: [usize; 3], data: &[f64], to: [usize; 3]) -> Result<Vec<f64>> {
+    let n = to.iter().try_fold(1usize, |a, &d| a.checked_mul(d));
+    budget::check(
+        format!("a {}x{}x{} padded volume", to[0], to[1], to[2]),
+        n.and_then(|n| budget::bytes(n, 8)),
+    )?;
+    let mut out = vec![0.0; n.unwrap_or(0)];
+    for z in 0..dims[2] {
+        for y in 0..dims[1] {
+            let src = dims[0] * (y + dims[1] * z);
+            let dst = to[0] * (y + to[1] * z);
+            out[dst..dst + dims[0]].copy_from_slice(&data[src..src + dims[0]]);
+        }
+    }
+    Ok(out)
+}
+
+/// Reconstructs the volume a `.hwv` byte image holds (its own box).
 pub fn decode(bytes: &[u8]) -> Result<([usize; 3], Vec<f64>)> {
     let s = Sparse::parse(bytes)?;
     let dims = s.dims();
+    let inner = volume_box(bytes)?;
     let n = dims.iter().try_fold(1usize, |a, &d| a.checked_mul(d));
     // The coefficients, their synthesis and its scratch.
     let need = n.and_then(|n| budget::bytes(n, 16));
@@ -181,7 +246,18 @@ pub fn decode(bytes: &[u8]) -> Result<([usize; 3], Vec<f64>)> {
     )?;
     let mut c = vec![0.0f64; n.unwrap_or(0)];
     s.decode_into(&mut c, &mut 0)?;
-    Ok((dims, transform(dims, &c, s.wavelet(), s.levels(), true)?))
+    let full = transform(dims, &c, s.wavelet(), s.levels(), true)?;
+    if inner == dims {
+        return Ok((dims, full));
+    }
+    let mut out = Vec::with_capacity(inner.iter().product());
+    for z in 0..inner[2] {
+        for y in 0..inner[1] {
+            let at = dims[0] * (y + dims[1] * z);
+            out.extend_from_slice(&full[at..at + inner[0]]);
+        }
+    }
+    Ok((inner, out))
 }
 
 #[cfg(test)]

@@ -94,6 +94,11 @@ pub(super) fn levels(
     k: u32,
     half_width: usize,
 ) -> Result<Shape, Error> {
+    // The box is `dims`; the coefficients cover it padded.
+    let dims = match crate::wavelet::padded(dims, lv.levels) {
+        Some(p) if lv.levels >= 1 && (lv.levels as usize) <= crate::wavelet::MAX_LEVELS => p,
+        _ => return Err(Error::OutOfRange(Parameter::WaveletLevels)),
+    };
     check_levels(dims, lv.levels)?;
     let kept = lv.levels.saturating_sub(lv.lod_drop);
     if lv.lod_drop > lv.levels {

@@ -139,7 +139,7 @@ impl<N: Num> Ctx<'_, N> {
 
     /// Splats the type-`p` coefficient of `band` at node `(g, pos)`.
     fn splat(&self, band: usize, g: usize, p: usize, pos: [i64; 3], out: &mut [N], t: &mut Tile) {
-        let (sh, ax, dims) = (self.sh, t.plan.axes, t.plan.dims);
+        let (sh, ax, dims) = (self.sh, t.plan.axes, self.sh.dims());
         let bit = |a: usize| (p >> a) & 1;
         let mallat: [usize; 3] = core::array::from_fn(|a| {
             let s = sh.side(g, a);

@@ -6,6 +6,20 @@
 use crate::wavelet::compress::MAX_LEVELS;
 use crate::wavelet::Wavelet;
 
+/// The dimensions a volume of `dims` is transformed at with `levels`
+/// levels: each rounded up to a multiple of `2^levels` (the samples
+/// beyond the volume zero). A wavelet plan of `dims` renders the box of
+/// `dims` from coefficients of these dimensions; `None` when they
+/// overflow.
+pub fn padded(dims: [usize; 3], levels: u32) -> Option<[usize; 3]> {
+    let step = 1usize.checked_shl(levels)?;
+    let mut out = [0usize; 3];
+    for (o, &d) in out.iter_mut().zip(&dims) {
+        *o = d.checked_next_multiple_of(step)?;
+    }
+    Some(out)
+}
+
 /// Which levels of a wavelet volume a [`crate::Method::Wavelet`] scene renders.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -171,6 +185,12 @@ impl Shape {
     #[inline(always)]
     pub fn side(&self, g: usize, a: usize) -> usize {
         self.s0[a] << g
+    }
+
+    /// The coefficients' dimensions (the volume's, padded: [`padded`]).
+    #[inline(always)]
+    pub fn dims(&self) -> [usize; 3] {
+        self.s0.map(|s| s << self.levels)
     }
 
     /// First sheet offset of the footprint table of `(g, kind)`, relative

@@ -13,7 +13,7 @@ mod levels;
 pub mod sparse;
 mod transform;
 
-pub use levels::Levels;
+pub use levels::{padded, Levels};
 pub(crate) use levels::{Shape, MAX_FILTER, PHI, PSI};
 pub use transform::*;
 

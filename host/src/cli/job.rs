@@ -267,7 +267,14 @@ impl Job {
         let sampled = self.loaded.as_ref().map(|l| (l.dims, l.spacing));
         let (dims, spacing) = match input {
             Input::Samples(v) => (v.dims(), v.spacing()),
-            Input::Coeffs(c) => (c.dims(), sampled.map_or([1.0; 3], |s| s.1)),
+            // The box the coefficients cover (padded) is the volume's own.
+            Input::Coeffs(c) => (
+                match &self.coded {
+                    Some(bytes) => wavelets::volume_box(bytes)?,
+                    None => c.dims(),
+                },
+                sampled.map_or([1.0; 3], |s| s.1),
+            ),
             Input::Field(_) => {
                 sampled.ok_or_else(|| Error::usage("a field needs the box of a volume"))?
             }
