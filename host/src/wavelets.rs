@@ -136,6 +136,15 @@ pub fn compress_with(
     // Any size: transformed at the dimensions padded to multiples of
     // 2^levels, the samples beyond the volume zero (its box is recorded).
     let volume = dims;
+    if dims.iter().try_fold(1usize, |a, &d| a.checked_mul(d)) != Some(data.len()) {
+        return Err(Error::usage(format!(
+            "{} values for a {}x{}x{} volume",
+            data.len(),
+            dims[0],
+            dims[1],
+            dims[2]
+        )));
+    }
     let dims = hisplat_core::wavelet::padded(volume, levels)
         .ok_or_else(|| Error::usage("the padded wavelet volume overflows"))?;
     let padded_data;
@@ -295,13 +304,17 @@ mod tests {
                 }
             }
         }
-        assert!(compress(
+        // Any size compresses (padded) and decodes to its own box; data of
+        // the wrong length are refused.
+        let (bytes, _) = compress(
             [41; 3],
-            &vec![0.0; 41 * 41 * 41],
+            &vec![0.5; 41 * 41 * 41],
             Wavelet::Haar,
             2,
-            Drop::Keep(0.1)
+            Drop::Keep(0.1),
         )
-        .is_err());
+        .unwrap();
+        assert_eq!(decode(&bytes).unwrap().0, [41; 3]);
+        assert!(compress([41; 3], &[0.0; 10], Wavelet::Haar, 2, Drop::Keep(0.1)).is_err());
     }
 }
