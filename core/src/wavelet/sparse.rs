@@ -356,9 +356,10 @@ impl<'a> Sparse<'a> {
 
     /// Calls `f(coords, value)` for every stored coefficient of `band`
     /// whose Mallat coordinates lie in `spans` (per axis, each within the
-    /// band's extent), in ascending index order: binary searches for runs
-    /// of whole rows where the spans allow, a filtered scan of the band
-    /// where that is cheaper.
+    /// band's extent), in ascending index order: per z span the band's
+    /// stretch of entries in those rows (two binary searches), scanned and
+    /// filtered, or searched row by row where the x and y spans leave few
+    /// rows.
     pub(crate) fn for_each_in(
         &self,
         band: usize,
@@ -379,23 +380,11 @@ impl<'a> Sparse<'a> {
             }
         });
         let full = [0, 1].map(|a| spans[a].covers(extent[a]));
-        // Runs: one per z span, per (z, y span) or per (z, y, x span).
-        let runs = match full {
-            [true, true] => spans[2].n,
-            [true, false] => spans[2].count() * spans[1].n,
-            _ => spans[2].count() * spans[1].count() * spans[0].n,
-        };
         let log = (usize::BITS - range.len().leading_zeros()) as usize;
-        if runs.saturating_mul(log + 2) > range.len() {
-            for k in range {
-                let c = coords(self.index(k), self.dims);
-                if (0..3).all(|a| spans[a].contains(c[a])) {
-                    f(c, self.value(k));
-                }
-            }
-            return;
-        }
         let end = range.end;
+        let at = |x: usize, y: usize, z: usize| x + nx * (y + ny * z);
+        // Every entry with an index in `lo..=hi`, filtered by the x and y
+        // spans, in ascending order.
         let mut run = |lo: usize, hi: usize| {
             let mut k = self.seek(band, lo);
             while k < end {
@@ -410,10 +399,19 @@ impl<'a> Sparse<'a> {
                 k += 1;
             }
         };
-        let at = |x: usize, y: usize, z: usize| x + nx * (y + ny * z);
         for &(z0, z1) in &spans[2].r[..spans[2].n] {
-            if full == [true, true] {
-                run(at(0, 0, z0), at(nx - 1, ny - 1, z1));
+            // The band's entries in these z rows are one stretch of the
+            // file: scan it, unless the x and y spans leave so few rows
+            // that searching each is cheaper.
+            let (lo, hi) = (at(0, 0, z0), at(nx - 1, ny - 1, z1));
+            let stretch = self.seek(band, hi + 1) - self.seek(band, lo);
+            let rows = (z1 - z0 + 1).saturating_mul(match full {
+                [true, true] => 0,
+                [true, false] => spans[1].n,
+                _ => spans[1].count().saturating_mul(spans[0].n),
+            });
+            if full == [true, true] || rows.saturating_mul(log + 2) >= stretch {
+                run(lo, hi);
                 continue;
             }
             for z in z0..=z1 {
