@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::{dir, hisplat, nifti1_header, npy_file, png_pixels, s, set_sform};
+use common::{dir, hisplat, mean_abs_u8, nifti1_header, npy_file, png_pixels, s, set_sform};
 use dicom_core::{DataElement, PrimitiveValue, VR};
 use dicom_dictionary_std::{tags, uids};
 use dicom_object::{FileMetaTableBuilder, InMemDicomObject};
@@ -300,15 +300,6 @@ fn render(args: &[&str], out: &Path) -> Vec<u8> {
     png_pixels(out)
 }
 
-fn mean_diff(a: &[u8], b: &[u8]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    a.iter()
-        .zip(b)
-        .map(|(&x, &y)| (x as f64 - y as f64).abs())
-        .sum::<f64>()
-        / a.len() as f64
-}
-
 /// A single-file NIfTI-1 (`datatype`, little-endian samples) whose sform
 /// has the given columns (RAS per voxel step) and no qform.
 fn nifti(
@@ -428,7 +419,7 @@ fn the_mni_head_renders_the_same_however_it_is_stored() {
                 &[&["--input", s(path)], &view[..], tf, &extra[..]].concat(),
                 &d.join("x.png"),
             );
-            let m = mean_diff(&img, &reference);
+            let m = mean_abs_u8(&img, &reference);
             eprintln!("{name} {view:?}: mean difference {m:.4} grey levels");
             assert!(m <= 0.5, "{name} {view:?}: {m}");
         }

@@ -5,17 +5,9 @@
 
 mod common;
 
-use common::{dir, hisplat, npy_file, png_pixels as pixels, s};
+use common::{dir, hisplat, mean_abs_u8, npy_file, png_pixels as pixels, s};
 use hisplat_host::transfer::{Spec, Units};
 use std::path::Path;
-
-fn mean_diff(a: &[u8], b: &[u8]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(&x, &y)| (x as f64 - y as f64).abs())
-        .sum::<f64>()
-        / a.len() as f64
-}
 
 /// A 32³ int16 "CT" in HU as `.npy`: air (-1000), a soft-tissue ball
 /// (40 HU) and a bone shell inside it (1200 HU).
@@ -68,7 +60,7 @@ fn hounsfield_presets_work_on_a_ct_whatever_its_window() {
     // HU, so another window that holds the data draws the same bone.
     let default = render("a.png", &[]);
     let wide = render("b.png", &["--window", "-1024,3071"]);
-    let m = mean_diff(&default, &wide);
+    let m = mean_abs_u8(&default, &wide);
     assert!(m < 0.5, "{m}");
     // The bone shows; soft tissue (40 HU, below the preset's 327) does not:
     // the bone ball is 12 voxels across, the tissue ball 26.

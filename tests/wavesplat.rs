@@ -356,12 +356,7 @@ fn the_command_line_splats_with_each_familys_own_kernel() {
                 "periodic",
             ],
         );
-        let mean = wave
-            .iter()
-            .zip(&comp)
-            .map(|(&a, &b)| (a as f64 - b as f64).abs())
-            .sum::<f64>()
-            / wave.len() as f64;
+        let mean = mean_abs_u8(&wave, &comp);
         eprintln!("{w}: {mean:.4} grey levels from complete with {kernel}");
         assert!(mean <= 0.1, "{w}: {mean}");
     }
@@ -427,12 +422,7 @@ fn volumes_of_any_size_compress_and_render_their_own_box() {
                 "zero",
             ],
         );
-        let mean = wave
-            .iter()
-            .zip(&comp)
-            .map(|(&a, &b)| (a as f64 - b as f64).abs())
-            .sum::<f64>()
-            / wave.len() as f64;
+        let mean = mean_abs_u8(&wave, &comp);
         eprintln!("41³ {w}: {mean:.4} grey levels from complete with {kernel}, zero boundary");
         assert!(mean <= 0.1, "{w}: {mean}");
     }

@@ -176,3 +176,13 @@ pub fn set_sform(h: &mut [u8], cols: [[f32; 3]; 3], origin: [f32; 3]) {
         put_f32(h, 292 + 16 * r, origin[r]);
     }
 }
+
+/// The mean absolute difference of two equally long byte images.
+pub fn mean_abs_u8(a: &[u8], b: &[u8]) -> f64 {
+    assert_eq!(a.len(), b.len(), "images of different sizes");
+    a.iter()
+        .zip(b)
+        .map(|(&x, &y)| (x as f64 - y as f64).abs())
+        .sum::<f64>()
+        / a.len().max(1) as f64
+}
