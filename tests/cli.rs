@@ -187,3 +187,33 @@ fn pan_shifts_the_picture() {
     ]));
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// A scene file written with flags that stand in for others (`--tf` for
+/// `--tf-points`, `--view` for `--azimuth`/`--elevation`) replays to the
+/// same image: their defaults are not written beside them.
+#[test]
+fn scene_files_with_superseding_flags_replay() {
+    let d = dir("replay");
+    let (a, b, json) = (d.join("a.png"), d.join("b.png"), d.join("s.json"));
+    assert!(hisplat(&[
+        "render",
+        "--view",
+        "left",
+        "--tf",
+        "mri-head",
+        "--size",
+        "24x24",
+        "-o",
+        s(&a),
+        "--write-json",
+        s(&json),
+    ]));
+    let text = std::fs::read_to_string(&json).unwrap();
+    assert!(
+        !text.contains("tf-points") && !text.contains("azimuth"),
+        "{text}"
+    );
+    assert!(hisplat(&["render", "--json", s(&json), "-o", s(&b)]));
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    std::fs::remove_dir_all(&d).ok();
+}
