@@ -188,9 +188,9 @@ fn pan_shifts_the_picture() {
     std::fs::remove_dir_all(&d).ok();
 }
 
-/// A scene file written with flags that stand in for others (`--tf` for
-/// `--tf-points`, `--view` for `--azimuth`/`--elevation`) replays to the
-/// same image: their defaults are not written beside them.
+/// A scene file written with flags that stand in for others (`--view`
+/// for `--azimuth`/`--elevation`; `--tf`, whose rival `--tf-points` has no
+/// default) replays to the same image: no default is written beside them.
 #[test]
 fn scene_files_with_superseding_flags_replay() {
     let d = dir("replay");

@@ -118,11 +118,8 @@ pub fn scene_from_json(text: &str) -> Result<Scene> {
 
 /// Options a given one stands in for: their defaults are not written
 /// beside it (a scene file with both would be refused on replay).
-const SUPERSEDED: [(&str, &str); 3] = [
-    ("tf", "tf_points"),
-    ("view", "azimuth"),
-    ("view", "elevation"),
-];
+/// (`--tf-points` has no default: a file without it gets `--tf auto`.)
+const SUPERSEDED: [(&str, &str); 2] = [("view", "azimuth"), ("view", "elevation")];
 
 /// Every option of the `render` subcommand as `{flag: value}`.
 pub(crate) fn options_json(m: &clap::ArgMatches) -> serde_json::Value {
