@@ -298,6 +298,16 @@ fn overflowing_sizes_and_parameters_are_errors_not_panics() {
     std::fs::write(&p, &npy).unwrap();
     refused_quickly(&["render", "--input", s(&p), "-o", s(&d.join("x.png"))]);
     refused_quickly(&["wavelet", "--input", s(&p), "-o", s(&d.join("w.npy"))]);
+    // A shape whose element count itself overflows u64 (the npyz reader
+    // multiplies it out unchecked: a panic under overflow checks, found by
+    // the budget fuzzer; the seed is fuzz/seeds/budget/repro-npy-shape).
+    let header = "{'descr': '<f8', 'fortran_order': False, 'shape': (23058430019236935 ,912, 1), }";
+    let mut npy = b"\x93NUMPY\x01\x00".to_vec();
+    npy.extend((header.len() as u16).to_le_bytes());
+    npy.extend(header.as_bytes());
+    npy.extend([0u8; 8]);
+    std::fs::write(&p, &npy).unwrap();
+    refused_quickly(&["render", "--input", s(&p), "-o", s(&d.join("x.png"))]);
     // --threads beyond u32 was 0 after a cast, then a division by zero.
     refused_quickly(&[
         "render",

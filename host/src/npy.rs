@@ -90,6 +90,7 @@ pub enum Values {
 pub fn read(path: &Path, axes: Axes) -> Result<([usize; 3], Values)> {
     let err = |m: String| Error::format(path, m);
     let bytes = crate::files::read_file(path)?;
+    shape_fits(&bytes).map_err(err)?;
     let mut rest: &[u8] = &bytes;
     let header = npyz::NpyHeader::from_reader(&mut rest)
         .map_err(|e| err(format!("not a readable .npy header ({e})")))?;
@@ -170,6 +171,33 @@ pub fn read(path: &Path, axes: Axes) -> Result<([usize; 3], Values)> {
             Values::F64(v) => Values::F64(order.apply(v)),
         },
     ))
+}
+
+/// Checks, before `npyz` multiplies it out (unchecked), that the header's
+/// shape has a byte count that fits 64 bits.
+fn shape_fits(bytes: &[u8]) -> std::result::Result<(), String> {
+    let (len, start) = match bytes.get(6) {
+        Some(1) if bytes.len() >= 10 => {
+            (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10usize)
+        }
+        Some(2 | 3) if bytes.len() >= 12 => (
+            u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
+            12,
+        ),
+        _ => return Ok(()), // npyz says what is wrong with it
+    };
+    let text = bytes.get(start..start.saturating_add(len)).unwrap_or(&[]);
+    let text = String::from_utf8_lossy(text);
+    let Some(at) = text.find("'shape'") else {
+        return Ok(());
+    };
+    let inner = text[at..].split(['(', ')']).nth(1).unwrap_or("");
+    let mut total = 8u64; // the widest item
+    for d in inner.split(',').map(str::trim).filter(|d| !d.is_empty()) {
+        let fits = d.parse::<u64>().ok().and_then(|d| total.checked_mul(d));
+        total = fits.ok_or_else(|| format!("shape ({inner}) overflows the address space"))?;
+    }
+    Ok(())
 }
 
 fn widen<T: Into<f64>>(v: Vec<T>) -> Vec<f64> {
