@@ -26,6 +26,7 @@ mod job;
 mod json;
 mod render;
 mod tradeoff;
+mod view;
 mod wavelet;
 
 pub use json::scene_from_json;
