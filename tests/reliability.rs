@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::{dir, hisplat, s, serial};
+use common::{dir, hisplat, npy_file, s, serial};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -290,22 +290,14 @@ fn overflowing_sizes_and_parameters_are_errors_not_panics() {
     let d = dir("overflow");
     // A .npy whose shape (2^61 floats) wraps the byte count.
     let p = d.join("wrap.npy");
-    let header = "{'descr': '<f8', 'fortran_order': False, 'shape': (2305843009213693952, 1, 1), }";
-    let mut npy = b"\x93NUMPY\x01\x00".to_vec();
-    npy.extend((header.len() as u16).to_le_bytes());
-    npy.extend(header.as_bytes());
-    npy.extend([0u8; 8]);
+    let npy = npy_file("<f8", false, [2305843009213693952, 1, 1], &[0u8; 8]);
     std::fs::write(&p, &npy).unwrap();
     refused_quickly(&["render", "--input", s(&p), "-o", s(&d.join("x.png"))]);
     refused_quickly(&["wavelet", "--input", s(&p), "-o", s(&d.join("w.npy"))]);
     // A shape whose element count itself overflows u64 (the npyz reader
     // multiplies it out unchecked: a panic under overflow checks, found by
     // the budget fuzzer; the seed is fuzz/seeds/budget/repro-npy-shape).
-    let header = "{'descr': '<f8', 'fortran_order': False, 'shape': (23058430019236935 ,912, 1), }";
-    let mut npy = b"\x93NUMPY\x01\x00".to_vec();
-    npy.extend((header.len() as u16).to_le_bytes());
-    npy.extend(header.as_bytes());
-    npy.extend([0u8; 8]);
+    let npy = npy_file("<f8", false, [23058430019236935, 912, 1], &[0u8; 8]);
     std::fs::write(&p, &npy).unwrap();
     refused_quickly(&["render", "--input", s(&p), "-o", s(&d.join("x.png"))]);
     // --threads beyond u32 was 0 after a cast, then a division by zero.

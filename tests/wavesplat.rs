@@ -320,20 +320,10 @@ fn one_level_most_levels_and_a_threshold_above_every_detail() {
 fn the_command_line_splats_with_each_familys_own_kernel() {
     let d = dir("matched");
     let png = |name: &str, args: &[&str]| {
-        let out = d.join(name);
-        let mut all = vec![
-            "render",
-            "--phantom",
-            "ripples:24",
-            "--size",
-            "64x64",
-            "--threads",
-            "1",
-        ];
-        all.extend_from_slice(args);
-        all.extend_from_slice(&["-o", s(&out)]);
-        assert!(hisplat(&all), "{all:?}");
-        png_pixels(&out)
+        render_png(
+            &d.join(name),
+            &[&["--phantom", "ripples:24"], args].concat(),
+        )
     };
     for (w, kernel) in [
         ("haar", "box"),
@@ -398,14 +388,7 @@ fn the_command_line_splats_with_each_familys_own_kernel() {
 fn volumes_of_any_size_compress_and_render_their_own_box() {
     use hisplat_host::wavelets::volume_box;
     let d = dir("anysize");
-    let png = |name: &str, args: &[&str]| {
-        let out = d.join(name);
-        let mut all = vec!["render", "--size", "64x64", "--threads", "1"];
-        all.extend_from_slice(args);
-        all.extend_from_slice(&["-o", s(&out)]);
-        assert!(hisplat(&all), "{all:?}");
-        png_pixels(&out)
-    };
+    let png = |name: &str, args: &[&str]| render_png(&d.join(name), args);
     for (w, kernel) in [("bspline2", "tent"), ("bspline3", "quadratic")] {
         let wave = png(
             "w.png",
@@ -456,4 +439,13 @@ fn volumes_of_any_size_compress_and_render_their_own_box() {
     );
     assert_eq!(volume_box(&b16).unwrap(), [16, 16, 16]);
     std::fs::remove_dir_all(&d).ok();
+}
+
+/// `hisplat render ARGS` at 64², one thread, into `out`; its pixels.
+fn render_png(out: &std::path::Path, args: &[&str]) -> Vec<u8> {
+    let mut all = vec!["render", "--size", "64x64", "--threads", "1"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["-o", s(out)]);
+    assert!(hisplat(&all), "{all:?}");
+    png_pixels(out)
 }
