@@ -64,20 +64,23 @@ impl Orientation {
     /// The three-letter code of the storage order: the patient direction
     /// each voxel axis increases towards (`RAS`, `LPS`, `LPI`, …).
     pub fn code(&self) -> Option<String> {
-        let a = self.aligned().ok()?;
-        Some(
-            a.iter()
-                .map(|&(axis, sign)| {
-                    let [pos, neg] = [['R', 'L'], ['A', 'P'], ['S', 'I']][axis];
-                    if sign > 0.0 {
-                        pos
-                    } else {
-                        neg
-                    }
-                })
-                .collect(),
-        )
+        self.aligned().ok().map(|a| code_of(&a))
     }
+}
+
+/// The three letters of axes `aligned` ([`Orientation::aligned`]).
+fn code_of(aligned: &[(usize, f64); 3]) -> String {
+    aligned
+        .iter()
+        .map(|&(axis, sign)| {
+            let [pos, neg] = [['R', 'L'], ['A', 'P'], ['S', 'I']][axis];
+            if sign > 0.0 {
+                pos
+            } else {
+                neg
+            }
+        })
+        .collect()
 }
 
 impl Loaded {
@@ -102,7 +105,7 @@ impl Loaded {
                 ),
             )
         })?;
-        let code = o.code().unwrap_or_default();
+        let code = code_of(&aligned);
         if aligned
             .iter()
             .enumerate()
