@@ -433,9 +433,10 @@ fn volumes_of_any_size_compress_and_render_their_own_box() {
     let p = ripples(16);
     let flat: Vec<f64> = p.data.iter().map(|&v| v as f64).collect();
     let (b16, _) = compress(p.dims, &flat, Wavelet::Haar, 2, Drop::Threshold(0.0)).unwrap();
-    assert_eq!(
-        b16.len(),
-        hisplat_core::sparse::encoded_len(&[1.0f32; 0]) + 8 * Sparse::parse(&b16).unwrap().len()
+    assert_eq!(b16.len(), Sparse::parse(&b16).unwrap().entries_end());
+    assert!(
+        bytes.len() > Sparse::parse(&bytes).unwrap().entries_end(),
+        "the padded one has its trailer"
     );
     assert_eq!(volume_box(&b16).unwrap(), [16, 16, 16]);
     std::fs::remove_dir_all(&d).ok();

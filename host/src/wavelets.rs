@@ -206,9 +206,7 @@ const BOX_MARK: &[u8; 4] = b"HWVB";
 /// coefficients' dimensions.
 pub fn volume_box(bytes: &[u8]) -> Result<[usize; 3]> {
     let s = Sparse::parse(bytes)?;
-    // Entries of 8 bytes follow the 24-byte header; their count is at 20.
-    let count = u32::from_le_bytes([bytes[20], bytes[21], bytes[22], bytes[23]]) as usize;
-    let at = 24 + 8 * count;
+    let at = s.entries_end();
     let Some(t) = bytes.get(at..at + 16).filter(|t| &t[..4] == BOX_MARK) else {
         return Ok(s.dims());
     };

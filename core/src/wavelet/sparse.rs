@@ -292,6 +292,10 @@ impl<'a> Sparse<'a> {
     pub fn len(&self) -> usize {
         self.count
     }
+    /// Where the entries end in the bytes (what follows is not read).
+    pub fn entries_end(&self) -> usize {
+        HEADER + ENTRY * self.count
+    }
     /// Whether nothing is stored.
     pub fn is_empty(&self) -> bool {
         self.count == 0
