@@ -15,6 +15,8 @@ pub enum Buffer {
     Work,
     /// A volume's brick summary ([`crate::Bricks`]).
     Bricks,
+    /// A volume's density table ([`crate::Volume::with_densities`]).
+    Densities,
 }
 
 /// A parameter that has a range (see [`Error::OutOfRange`]).
@@ -162,6 +164,8 @@ pub enum Mismatch {
     CoefficientsAndPlan,
     /// The brick summary was built for a volume of other dimensions.
     BricksAndVolume,
+    /// The density table is not the volume's (another window or type).
+    DensitiesAndVolume,
 }
 
 impl Mismatch {
@@ -170,6 +174,7 @@ impl Mismatch {
         match self {
             Mismatch::VolumeAndPlan => "the volume's dimensions or spacing are not the plan's",
             Mismatch::BricksAndVolume => "the brick summary was built for another volume",
+            Mismatch::DensitiesAndVolume => "the density table was filled for another volume",
             Mismatch::WaveletNeedsCoefficients => {
                 "a wavelet plan renders coefficients (Frame::wavelet), not samples"
             }

@@ -50,6 +50,8 @@ pub struct Volume<'a> {
     windowed: bool,
     boundary: Boundary,
     bricks: Option<Bricks<'a>>,
+    /// Every stored integer value's density ([`Volume::with_densities`]).
+    table: Option<&'a [f32]>,
 }
 
 impl<'a> Volume<'a> {
@@ -69,6 +71,7 @@ impl<'a> Volume<'a> {
             windowed: false,
             boundary: Boundary::Zero,
             bricks: None,
+            table: None,
         })
     }
 
@@ -96,7 +99,72 @@ impl<'a> Volume<'a> {
         }
         self.window = (lo, hi);
         self.windowed = true;
+        // A table holds the densities of the window it was filled for.
+        self.table = None;
         Ok(self)
+    }
+
+    /// Entries of the volume's density table: one per value an integer
+    /// sample can hold (256 for u8, 65 536 for u16), none for floats.
+    pub fn densities_len(&self) -> usize {
+        match self.samples {
+            Samples::U8(_) => 1 << 8,
+            Samples::U16(_) => 1 << 16,
+            Samples::F32(_) => 0,
+        }
+    }
+
+    /// Fills `out` with the density of every value an integer sample can
+    /// hold, through the volume's window ([`Volume::densities_len`]
+    /// entries): the table [`Volume::with_densities`] reads through.
+    pub fn fill_densities(&self, out: &mut [f32]) -> Result<(), Error> {
+        let n = self.densities_len();
+        check_len(Buffer::Densities, n, out.len())?;
+        for (v, d) in out[..n].iter_mut().enumerate() {
+            *d = self.table_entry(v, n);
+        }
+        Ok(())
+    }
+
+    /// Value `v`'s density in a table of `n` entries: the expressions of
+    /// `density_at`'s readers.
+    fn table_entry(&self, v: usize, n: usize) -> f32 {
+        if self.windowed() {
+            self.window_f32(v as f32)
+        } else {
+            v as f32 / (n - 1) as f32
+        }
+    }
+
+    /// Reads integer samples through `table` ([`Volume::fill_densities`]
+    /// of this volume, after its window is set): a load instead of a
+    /// division per sample, the same densities exactly. A table that is
+    /// not this volume's, entry for entry, is refused (it is checked: a
+    /// few microseconds); [`Volume::with_window`] drops it. With a window
+    /// every numeric type reads through it; without one the types whose
+    /// `v / 255` is the f32 quotient (f32). Float samples need none and
+    /// ignore it, and so does a core without the `density-table` feature.
+    pub fn with_densities(mut self, table: &'a [f32]) -> Result<Self, Error> {
+        let n = self.densities_len();
+        if n == 0 {
+            return Ok(self);
+        }
+        check_len(Buffer::Densities, n, table.len())?;
+        let table = &table[..n];
+        let exact = (table.iter().enumerate())
+            .all(|(v, d)| d.to_bits() == self.table_entry(v, n).to_bits());
+        if !exact {
+            return Err(Error::Mismatch(Mismatch::DensitiesAndVolume));
+        }
+        self.table = Some(table);
+        Ok(self)
+    }
+
+    /// The density table, where it gives `N` the readers' exact values.
+    #[inline(always)]
+    fn table<N: Num>(&self) -> Option<&'a [f32]> {
+        self.table
+            .filter(|_| cfg!(feature = "density-table") && (self.windowed() || N::UNORM_IS_F32))
     }
 
     /// Whether integer samples follow a window ([`Volume::with_window`];
@@ -151,6 +219,16 @@ impl<'a> Volume<'a> {
     /// [`Volume::index`] gives in-range indices).
     #[inline(always)]
     pub fn density_at<N: Num>(&self, idx: usize, sat: &mut u32) -> N {
+        if let Some(t) = self.table::<N>() {
+            let v = match self.samples {
+                Samples::U8(s) => s.get(idx).map(|&v| v as usize),
+                Samples::U16(s) => s.get(idx).map(|&v| v as usize),
+                Samples::F32(_) => None,
+            };
+            return v
+                .and_then(|v| t.get(v))
+                .map_or(N::ZERO, |&d| N::from_f32(d, sat));
+        }
         let win = |v: f32, sat: &mut u32| N::from_f32(self.window_f32(v), sat);
         match self.samples {
             Samples::U8(s) if self.windowed() => {
@@ -235,6 +313,20 @@ impl<'a> Volume<'a> {
         acc: &mut [N],
         sat: &mut u32,
     ) {
+        // Contiguous lines divide in vector lanes, faster than the table's
+        // scalar loads; strided ones wait on memory and the division.
+        if let Some(t) = self.table::<N>().filter(|_| stride != 1) {
+            let d = |v: usize, sat: &mut u32| t.get(v).map_or(N::ZERO, |&d| N::from_f32(d, sat));
+            match self.samples {
+                Samples::U8(s) => {
+                    return line(s, first, stride, w, acc, sat, |v, sat| d(v.into(), sat))
+                }
+                Samples::U16(s) => {
+                    return line(s, first, stride, w, acc, sat, |v, sat| d(v.into(), sat))
+                }
+                Samples::F32(_) => {}
+            }
+        }
         let win = |v: f32, sat: &mut u32| N::from_f32(self.window_f32(v), sat);
         match self.samples {
             Samples::U8(s) if self.windowed() => {
@@ -349,6 +441,87 @@ mod tests {
         let v = Volume::new(Samples::U8(&b), [2, 1, 1]).unwrap();
         let w = v.with_window(10.0, 250.0).unwrap();
         assert_eq!([w.density_f64(0), w.density_f64(1)], [0.0, 1.0]);
+    }
+
+    /// Reading through the density table gives every reader's values bit
+    /// for bit, for every numeric type, with and without a window (fails
+    /// when an entry is off by one unit: checked).
+    #[test]
+    fn density_tables_read_the_same_values() {
+        use crate::num::{Fast32, Q16};
+        fn same<N: Num>(plain: Volume, table: &[f32]) {
+            let fast = plain.with_densities(table).unwrap();
+            let w = N::from_f32(0.75, &mut 0);
+            for first in (0..plain.dims()[0]).step_by(256) {
+                let (mut a, mut b) = ([N::ZERO; 256], [N::ZERO; 256]);
+                // Strided lines read through the table, contiguous ones not.
+                plain.add_line(first, 1, w, &mut a[..128], &mut 0);
+                fast.add_line(first, 1, w, &mut b[..128], &mut 0);
+                plain.add_line(first + 128, 3, w, &mut a[128..], &mut 0);
+                fast.add_line(first + 128, 3, w, &mut b[128..], &mut 0);
+                for (i, (a, b)) in a.iter().zip(&b).enumerate() {
+                    let (x, y) = (
+                        plain.density_at::<N>(first + i, &mut 0),
+                        fast.density_at(first + i, &mut 0),
+                    );
+                    assert!(x == y && a == b, "{} sample {}", N::NAME, first + i);
+                }
+            }
+        }
+        fn all(plain: Volume) {
+            let mut table = [0f32; 1 << 16];
+            let table = &mut table[..plain.densities_len()];
+            plain.fill_densities(table).unwrap();
+            same::<f32>(plain, table);
+            same::<f64>(plain, table);
+            same::<Q16>(plain, table);
+            same::<Fast32>(plain, table);
+        }
+        static WORDS: [u16; 1 << 16] = {
+            let mut a = [0; 1 << 16];
+            let mut i = 0;
+            while i < a.len() {
+                a[i] = i as u16;
+                i += 1;
+            }
+            a
+        };
+        let bytes: [u8; 256] = core::array::from_fn(|i| i as u8);
+        let v8 = Volume::new(Samples::U8(&bytes), [256, 1, 1]).unwrap();
+        let v16 = Volume::new(Samples::U16(&WORDS), [1 << 16, 1, 1]).unwrap();
+        all(v8);
+        all(v16);
+        #[cfg(feature = "integer-window")]
+        {
+            all(v8.with_window(17.0, 203.5).unwrap());
+            all(v16.with_window(-3.0, 1021.0).unwrap());
+        }
+        // A table of another window, a short one, and a window set after
+        // the table.
+        let mut table = [0f32; 256];
+        v8.fill_densities(&mut table).unwrap();
+        table[77] = f32::from_bits(table[77].to_bits() + 1);
+        assert_eq!(
+            v8.with_densities(&table).unwrap_err(),
+            Error::Mismatch(Mismatch::DensitiesAndVolume)
+        );
+        assert!(matches!(
+            v8.with_densities(&table[..255]).unwrap_err(),
+            Error::BufferTooSmall {
+                needed: 256,
+                got: 255,
+                ..
+            }
+        ));
+        v8.fill_densities(&mut table).unwrap();
+        #[cfg(feature = "integer-window")]
+        assert!(v8
+            .with_densities(&table)
+            .unwrap()
+            .with_window(0.0, 100.0)
+            .unwrap()
+            .table
+            .is_none());
     }
 
     #[test]

@@ -32,6 +32,11 @@ pub trait Num: Copy + PartialOrd + Default + Debug + Send + Sync + 'static {
     const ONE: Self;
     /// Name used in statistics and file names (`f32`, `f64`, `fixed`).
     const NAME: &'static str;
+    /// Whether [`Num::from_unorm8`] and [`Num::from_unorm16`] are
+    /// [`Num::from_f32`] of the f32 quotient `v as f32 / 255.0` (f32 and
+    /// its variants): a volume's f32 density table then also serves
+    /// samples read without a window.
+    const UNORM_IS_F32: bool = false;
 
     /// Converts with rounding to nearest; out-of-range values saturate (and
     /// are counted), NaN becomes zero (and is counted).
@@ -118,11 +123,12 @@ pub(crate) fn bilerp<N: Num>(c: [N; 4], fx: N, fy: N, sat: &mut u32) -> N {
 }
 
 macro_rules! float_num {
-    ($t:ty, $name:literal, $exp:path, $sqrt:path) => {
+    ($t:ty, $name:literal, $unorm_is_f32:literal, $exp:path, $sqrt:path) => {
         impl Num for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
             const NAME: &'static str = $name;
+            const UNORM_IS_F32: bool = $unorm_is_f32;
 
             #[inline(always)]
             fn from_f64(x: f64, sat: &mut u32) -> Self {
@@ -215,5 +221,5 @@ macro_rules! float_num {
     };
 }
 
-float_num!(f32, "f32", libm::expf, libm::sqrtf);
-float_num!(f64, "f64", libm::exp, libm::sqrt);
+float_num!(f32, "f32", true, libm::expf, libm::sqrtf);
+float_num!(f64, "f64", false, libm::exp, libm::sqrt);

@@ -64,6 +64,10 @@ pub(crate) struct Job {
     /// (`None` inside when it could not be: no skipping, never a summary
     /// that was not built).
     pub(crate) bricks: Option<std::sync::OnceLock<Option<Vec<[f32; 2]>>>>,
+    /// The density of every integer sample value through the window (a
+    /// load per sample instead of a division), filled on first use; empty
+    /// for float samples.
+    pub(crate) densities: std::sync::OnceLock<Vec<f32>>,
 }
 
 impl Job {
@@ -118,6 +122,7 @@ impl Job {
             threads,
             tile_rows: a.tile_rows,
             bricks: (a.skip_empty == OnOff::On).then(Default::default),
+            densities: Default::default(),
             analytic: a
                 .input
                 .is_none()
@@ -210,6 +215,14 @@ impl Job {
             Error::usage("a compressed .hwv volume renders only with --method wavelet")
         })?;
         let vol = l.volume(self.window)?.with_boundary(self.boundary);
+        let table = self.densities.get_or_init(|| {
+            let mut t = vec![0f32; vol.densities_len()];
+            vol.fill_densities(&mut t).map_or(Vec::new(), |()| t)
+        });
+        let vol = match table.is_empty() {
+            true => vol,
+            false => vol.with_densities(table)?,
+        };
         let built = self.bricks.as_ref().and_then(|cache| {
             cache
                 .get_or_init(|| {
