@@ -190,7 +190,7 @@ fn every_writer_round_trips_through_its_reader() {
         if ext != "npy" {
             assert_eq!(v.spacing, spacing, "{ext}");
         }
-        assert_eq!(v.data, Data::F32(p.data.clone()), "{ext}");
+        assert_eq!(v.data, Data::F32(p.data.clone().into()), "{ext}");
     }
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -132,7 +132,7 @@ fn nifti_written_gzipped_with_orientation_and_units() {
     let l = load(&p, None).unwrap();
     assert_eq!(
         (l.dims, l.data.clone()),
-        (ph.dims, Data::F32(ph.data.clone()))
+        (ph.dims, Data::F32(ph.data.clone().into()))
     );
     // The header: millimetres, qform and sform code 1, the volume centred.
     let mut raw = Vec::new();

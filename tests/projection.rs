@@ -22,7 +22,7 @@ fn head() -> (Vec<u8>, [usize; 3]) {
     let files::Data::U8(v) = l.data else {
         panic!("u8 head")
     };
-    (v, l.dims)
+    (v.to_vec(), l.dims)
 }
 
 fn scene(method: Method, mode: Mode, w: u32) -> Scene {

@@ -368,11 +368,15 @@ fn byte_orders_and_spacings_decode_as_their_headers_say() {
     };
     for endian in ["big", "BIG", "Big"] {
         let l = read("be.nrrd", &nrrd(endian), &be).unwrap();
-        assert_eq!(l.data, Data::U16(values.to_vec()), "endian: {endian}");
+        assert_eq!(
+            l.data,
+            Data::U16(values.to_vec().into()),
+            "endian: {endian}"
+        );
     }
     assert_eq!(
         read("le.nrrd", &nrrd("little"), &le).unwrap().data,
-        Data::U16(values.to_vec())
+        Data::U16(values.to_vec().into())
     );
     assert!(read("odd.nrrd", &nrrd("middle"), &le).is_err());
     let mhd = |msb: &str| {
@@ -380,11 +384,11 @@ fn byte_orders_and_spacings_decode_as_their_headers_say() {
     };
     for msb in ["True", "true", "1"] {
         let l = read("be.mha", &mhd(msb), &be).unwrap();
-        assert_eq!(l.data, Data::U16(values.to_vec()), "MSB = {msb}");
+        assert_eq!(l.data, Data::U16(values.to_vec().into()), "MSB = {msb}");
     }
     for msb in ["False", "false", "0"] {
         let l = read("le.mha", &mhd(msb), &le).unwrap();
-        assert_eq!(l.data, Data::U16(values.to_vec()), "MSB = {msb}");
+        assert_eq!(l.data, Data::U16(values.to_vec().into()), "MSB = {msb}");
     }
     assert!(read("odd.mha", &mhd("maybe"), &le).is_err());
     // Space directions of 1e-200 are a spacing of 1e-200, not 0.

@@ -169,7 +169,7 @@ fn f32s(d: &Data) -> Vec<f32> {
     match d {
         Data::U8(v) => v.iter().map(|&x| x as f32).collect(),
         Data::U16(v) => v.iter().map(|&x| x as f32).collect(),
-        Data::F32(v) => v.clone(),
+        Data::F32(v) => v.to_vec(),
     }
 }
 

@@ -52,18 +52,32 @@ pub(crate) fn run_info(file: &std::path::Path, size: &str) -> Result<()> {
         None => "none stated (rendered as stored, taken as RAS)".to_string(),
     };
     say!("  default window {window}   orientation {orient}");
-    let values: Vec<f32> = match &v.data {
-        files::Data::U8(d) => d.iter().map(|&x| x as f32).collect(),
-        files::Data::U16(d) => d.iter().map(|&x| x as f32).collect(),
-        files::Data::F32(d) => d.iter().copied().filter(|x| x.is_finite()).collect(),
+    // The sorted values as (value, count) runs: a histogram for integer
+    // samples (a mapped volume larger than memory is counted, not copied),
+    // a sorted copy of the finite floats.
+    let runs: Vec<(f32, usize)> = match &v.data {
+        files::Data::U8(d) => histogram(d.iter().map(|&x| x as usize), 1 << 8),
+        files::Data::U16(d) => histogram(d.iter().map(|&x| x as usize), 1 << 16),
+        files::Data::F32(d) => {
+            let mut sorted: Vec<f32> = d.iter().copied().filter(|x| x.is_finite()).collect();
+            sorted.sort_by(f32::total_cmp);
+            sorted
+                .chunk_by(|a, b| a == b)
+                .map(|r| (r[0], r.len()))
+                .collect()
+        }
     };
-    let mut sorted = values.clone();
-    sorted.sort_by(f32::total_cmp);
+    let total: usize = runs.iter().map(|r| r.1).sum();
     let pct = |p: f64| {
-        sorted
-            .get(((sorted.len().max(1) - 1) as f64 * p) as usize)
-            .copied()
-            .unwrap_or(0.0)
+        let k = ((total.max(1) - 1) as f64 * p) as usize;
+        let mut seen = 0;
+        for &(x, c) in &runs {
+            seen += c;
+            if seen > k {
+                return x;
+            }
+        }
+        0.0
     };
     say!(
         "  percentiles 1% {}  50% {}  99% {}",
@@ -73,9 +87,9 @@ pub(crate) fn run_info(file: &std::path::Path, size: &str) -> Result<()> {
     );
     let (lo, hi) = v.range;
     let mut bins = [0usize; 10];
-    for x in &values {
+    for &(x, c) in &runs {
         let t = if hi > lo { (x - lo) / (hi - lo) } else { 0.0 };
-        bins[((t * 10.0) as usize).min(9)] += 1;
+        bins[((t * 10.0) as usize).min(9)] += c;
     }
     let top = bins.iter().copied().max().unwrap_or(1).max(1);
     for (i, b) in bins.iter().enumerate() {
@@ -99,4 +113,17 @@ pub(crate) fn run_info(file: &std::path::Path, size: &str) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The values that occur among `values` (each below `n`), ascending, with
+/// their counts.
+fn histogram(values: impl Iterator<Item = usize>, n: usize) -> Vec<(f32, usize)> {
+    let mut counts = vec![0usize; n];
+    for v in values {
+        counts[v] += 1;
+    }
+    (counts.iter().enumerate())
+        .filter(|(_, &c)| c > 0)
+        .map(|(v, &c)| (v as f32, c))
+        .collect()
 }

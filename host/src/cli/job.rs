@@ -331,7 +331,7 @@ pub(crate) fn load_input(a: &RenderArgs) -> Result<files::Loaded> {
         return Ok(files::Loaded {
             dims: ph.dims,
             spacing: [1.0; 3],
-            data: files::Data::F32(ph.data),
+            data: files::Data::F32(ph.data.into()),
             range: (0.0, 1.0),
             non_finite: 0,
             files: Vec::new(),

@@ -367,7 +367,7 @@ fn assemble(path: &Path, mut slices: Vec<Slice>, files: Vec<PathBuf>) -> Res<Loa
     for s in &slices {
         values.extend_from_slice(&s.values);
     }
-    let mut loaded = finish(dims, spacing, Data::F32(values));
+    let mut loaded = finish(dims, spacing, Data::F32(values.into()));
     let scale = |v: [f64; 3], k: f64| v.map(|x| x * k);
     loaded.orientation = Some(Orientation::from_lps(
         [scale(row, pixel[1]), scale(col, pixel[0]), scale(n, step)],

@@ -68,9 +68,17 @@ pub(super) fn read(path: &Path) -> Res<Loaded> {
             )
         }
     };
+    let file = get(&f, "elementdatafile").unwrap_or("");
+    // A raw data file may be mapped (and larger than memory).
+    if !compressed && !file.eq_ignore_ascii_case("LOCAL") {
+        let p = path.parent().unwrap_or(Path::new(".")).join(file);
+        if let Some(mut loaded) = super::map_exact(&p, 0, dims, spacing, kind, big)? {
+            loaded.orientation = orientation(path, &f, spacing)?;
+            return Ok(loaded);
+        }
+    }
     let n = count(path, dims)?;
     let need = n * kind.size();
-    let file = get(&f, "elementdatafile").unwrap_or("");
     let (from, stored) = if file.eq_ignore_ascii_case("LOCAL") {
         (path.to_path_buf(), bytes[text_end..].to_vec())
     } else {

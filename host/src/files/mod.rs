@@ -17,6 +17,7 @@ mod metaimage;
 mod nifti;
 mod nrrd;
 mod orientation;
+mod store;
 mod write;
 
 pub use orientation::{Orientation, OBLIQUE_DEGREES};
@@ -33,18 +34,35 @@ use crate::budget;
 use crate::error::Error;
 use crate::npy;
 
-/// Most samples a volume may have (4 GiB of f32).
+pub use store::Store;
+
+/// Most samples a volume read into memory may have (4 GiB of f32).
 pub const MAX_SAMPLES: usize = 1 << 30;
+
+/// Most samples a volume mapped from its file may have (64 GiB of u8;
+/// the core's own limit is far above).
+pub const MAX_MAPPED_SAMPLES: usize = 1 << 36;
 
 /// Loaded samples.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Data {
     /// 8-bit unsigned.
-    U8(Vec<u8>),
+    U8(Store<u8>),
     /// 16-bit unsigned.
-    U16(Vec<u16>),
+    U16(Store<u16>),
     /// Everything else, converted.
-    F32(Vec<f32>),
+    F32(Store<f32>),
+}
+
+impl Data {
+    /// Whether the samples are mapped from their file (not read).
+    pub fn is_mapped(&self) -> bool {
+        match self {
+            Data::U8(s) => s.is_mapped(),
+            Data::U16(s) => s.is_mapped(),
+            Data::F32(s) => s.is_mapped(),
+        }
+    }
 }
 
 /// A volume read from a file.
@@ -184,14 +202,19 @@ fn fail<T>(path: &Path, why: impl std::fmt::Display) -> Res<T> {
 
 /// Checked sample count within [`MAX_SAMPLES`].
 fn count(path: &Path, dims: [usize; 3]) -> Res<usize> {
+    count_within(path, dims, MAX_SAMPLES)
+}
+
+/// Checked sample count within `limit`.
+fn count_within(path: &Path, dims: [usize; 3], limit: usize) -> Res<usize> {
     if dims.contains(&0) {
         return fail(path, format!("dimension of zero in {dims:?}"));
     }
     match dims.iter().try_fold(1usize, |a, &d| a.checked_mul(d)) {
-        Some(n) if n <= MAX_SAMPLES => Ok(n),
+        Some(n) if n <= limit => Ok(n),
         _ => fail(
             path,
-            format!("dimensions {dims:?} exceed the limit of {MAX_SAMPLES} samples"),
+            format!("dimensions {dims:?} exceed the limit of {limit} samples"),
         ),
     }
 }
@@ -232,6 +255,10 @@ pub fn load_with(path: &Path, opts: &Options) -> Res<Loaded> {
 fn read_any(path: &Path, opts: &Options) -> Res<Loaded> {
     let name = path.to_string_lossy().to_lowercase();
     if let Some(spec) = opts.raw {
+        let (dims, kind) = (spec.dims, spec.kind);
+        if let Some(l) = map_exact(path, 0, dims, spec.spacing, kind, spec.big_endian)? {
+            return Ok(l);
+        }
         let n = count(path, spec.dims)?;
         let bytes = read_limited(path, n * spec.kind.size())?;
         return decode(
@@ -252,9 +279,11 @@ fn read_any(path: &Path, opts: &Options) -> Res<Loaded> {
         let (dims, v) = npy::read(path, opts.axes)?;
         count(path, dims)?;
         let data = match v {
-            npy::Values::U8(v) => Data::U8(v),
-            npy::Values::U16(v) => Data::U16(v),
-            npy::Values::F64(v) => Data::F32(v.iter().map(|&x| x as f32).collect()),
+            npy::Values::U8(v) => Data::U8(v.into()),
+            npy::Values::U16(v) => Data::U16(v.into()),
+            npy::Values::F64(v) => {
+                Data::F32(v.iter().map(|&x| x as f32).collect::<Vec<_>>().into())
+            }
         };
         return Ok(finish(dims, [1.0; 3], data));
     }
@@ -281,8 +310,15 @@ fn read_any(path: &Path, opts: &Options) -> Res<Loaded> {
 
 /// Reads exactly `len` bytes of a file (refusing a shorter or longer one).
 pub(crate) fn read_limited(path: &Path, len: usize) -> Res<Vec<u8>> {
+    exact_size(path, len as u64)?;
+    budget::check(path.display(), Some(len as u64))?;
+    fs::read(path).map_err(|e| Error::io(path, e))
+}
+
+/// Refuses a file that is not a regular one of exactly `len` bytes.
+fn exact_size(path: &Path, len: u64) -> Res<()> {
     let meta = regular(path)?;
-    if meta.len() != len as u64 {
+    if meta.len() != len {
         return fail(
             path,
             format!(
@@ -291,8 +327,55 @@ pub(crate) fn read_limited(path: &Path, len: usize) -> Res<Vec<u8>> {
             ),
         );
     }
-    budget::check(path.display(), Some(meta.len()))?;
-    fs::read(path).map_err(|e| Error::io(path, e))
+    Ok(())
+}
+
+/// [`mapped`] for a data file that must hold exactly `offset` bytes and the
+/// samples (refused otherwise, naming both sizes).
+pub(super) fn map_exact(
+    path: &Path,
+    offset: u64,
+    dims: [usize; 3],
+    spacing: [f64; 3],
+    kind: Kind,
+    big: bool,
+) -> Res<Option<Loaded>> {
+    let n = count_within(path, dims, MAX_MAPPED_SAMPLES)? as u64;
+    let len = n
+        .checked_mul(kind.size() as u64)
+        .and_then(|b| b.checked_add(offset));
+    let len = len.ok_or_else(|| Error::format(path, "size overflows"))?;
+    exact_size(path, len)?;
+    mapped(path, offset, dims, spacing, kind, big)
+}
+
+/// The samples of `dims` stored from byte `offset` of `path`, mapped in
+/// place when they can be used as stored — u8, or u16 in the host's byte
+/// order, neither rescaled — or `None` (the caller reads and converts
+/// them). A mapped volume is not read into memory: only the pages a render
+/// touches are, by the kernel, and they stay droppable (out-of-core).
+fn mapped(
+    path: &Path,
+    offset: u64,
+    dims: [usize; 3],
+    spacing: [f64; 3],
+    kind: Kind,
+    big: bool,
+) -> Res<Option<Loaded>> {
+    let n = count_within(path, dims, MAX_MAPPED_SAMPLES)?;
+    let native = big == cfg!(target_endian = "big");
+    let data = match kind {
+        Kind::U8 => Store::map(path, offset, n)?.map(Data::U8),
+        Kind::U16 if native => Store::map(path, offset, n)?.map(Data::U16),
+        _ => None,
+    };
+    let Some(data) = data else { return Ok(None) };
+    if spacing.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+        return fail(path, format!("spacing {spacing:?} is not positive"));
+    }
+    let mut loaded = finish(dims, spacing, data);
+    loaded.files.push(path.to_path_buf());
+    Ok(Some(loaded))
 }
 
 /// A regular file's metadata: a device, FIFO or folder named as a volume
@@ -352,7 +435,7 @@ fn finish(dims: [usize; 3], spacing: [f64; 3], data: Data) -> Loaded {
         Data::U16(v) => (int_range(v.iter().map(|&x| x as f32)), 0),
         Data::F32(v) => {
             let (mut lo, mut hi, mut bad) = (f32::INFINITY, f32::NEG_INFINITY, 0);
-            for &x in v {
+            for &x in v.iter() {
                 if x.is_finite() {
                     lo = lo.min(x);
                     hi = hi.max(x);
@@ -419,9 +502,15 @@ fn decode(
     };
     let scaled = slope != 1.0 || inter != 0.0;
     let data = match kind {
-        Kind::U8 if !scaled => Data::U8(bytes.to_vec()),
-        Kind::U16 if !scaled => Data::U16(bytes.chunks_exact(2).map(|c| word(c) as u16).collect()),
-        _ => Data::F32(
+        Kind::U8 if !scaled => Data::U8(bytes.to_vec().into()),
+        Kind::U16 if !scaled => Data::U16(
+            bytes
+                .chunks_exact(2)
+                .map(|c| word(c) as u16)
+                .collect::<Vec<_>>()
+                .into(),
+        ),
+        _ => Data::F32(Store::Owned(
             bytes
                 .chunks_exact(kind.size())
                 .map(|c| {
@@ -439,7 +528,7 @@ fn decode(
                     (v * slope + inter) as f32
                 })
                 .collect(),
-        ),
+        )),
     };
     let mut loaded = finish(dims, spacing, data);
     loaded.files.push(path.to_path_buf());

@@ -103,6 +103,11 @@ fn version(path: &Path, h: &[u8]) -> Res<(usize, bool)> {
 
 pub(super) fn read(path: &Path, frame: usize) -> Res<Loaded> {
     let name = path.to_string_lossy().to_lowercase();
+    if !name.ends_with(".gz") {
+        if let Some(loaded) = read_mapped(path, frame)? {
+            return Ok(loaded);
+        }
+    }
     let file = read_file(path)?;
     let bytes = if name.ends_with(".gz") {
         // The header says how much to expect; read it first.
@@ -166,14 +171,54 @@ pub(super) fn read(path: &Path, frame: usize) -> Res<Loaded> {
         decode(&img, h.dims, h.spacing, h.kind, h.big, data, slope, inter)?
     };
     loaded.orientation = h.orientation;
-    if h.frames > 1 {
-        eprintln!(
-            "{}: frame {frame} of {} (--frame K)",
-            path.display(),
-            h.frames
-        );
-    }
+    report_frame(path, frame, h.frames);
     Ok(loaded)
+}
+
+/// An uncompressed single-file NIfTI whose samples can be used as stored
+/// (see [`super::mapped`]), mapped rather than read; `None` for every
+/// other file (including damaged ones: [`read`] then says what is wrong).
+fn read_mapped(path: &Path, frame: usize) -> Res<Option<Loaded>> {
+    let mut head = Vec::with_capacity(540);
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let size = file.metadata().map_err(|e| Error::io(path, e))?.len();
+    file.take(540)
+        .read_to_end(&mut head)
+        .map_err(|e| Error::io(path, e))?;
+    let Ok((len, _)) = version(path, &head) else {
+        return Ok(None);
+    };
+    let Some(h) = head.get(..len).and_then(|b| header(path, b).ok()) else {
+        return Ok(None);
+    };
+    let n = h
+        .dims
+        .iter()
+        .try_fold(1u64, |a, &d| a.checked_mul(d as u64));
+    let frame_bytes = n.and_then(|n| n.checked_mul(h.kind.size() as u64));
+    let whole = frame_bytes
+        .and_then(|b| b.checked_mul(h.frames as u64))
+        .and_then(|b| b.checked_add(h.offset as u64));
+    let (Some(frame_bytes), Some(whole)) = (frame_bytes, whole) else {
+        return Ok(None);
+    };
+    if !h.single || frame >= h.frames || h.scale != (1.0, 0.0) || whole != size {
+        return Ok(None);
+    }
+    let offset = h.offset as u64 + frame as u64 * frame_bytes;
+    let mapped = super::mapped(path, offset, h.dims, h.spacing, h.kind, h.big)?;
+    Ok(mapped.map(|mut l| {
+        l.orientation = h.orientation;
+        report_frame(path, frame, h.frames);
+        l
+    }))
+}
+
+/// Says which frame of a 4D file is rendered.
+fn report_frame(path: &Path, frame: usize, frames: usize) {
+    if frames > 1 {
+        eprintln!("{}: frame {frame} of {frames} (--frame K)", path.display());
+    }
 }
 
 fn header(path: &Path, h: &[u8]) -> Res<Header> {

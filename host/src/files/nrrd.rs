@@ -68,6 +68,20 @@ pub(super) fn read(path: &Path) -> Res<Loaded> {
         Some("big") => true,
         Some(e) => return fail(path, format!("NRRD endian `{e}` is neither little nor big")),
     };
+    // A detached raw data file may be mapped (and larger than memory).
+    let detached = get(&f, "data file").or_else(|| get(&f, "datafile"));
+    let encoding = get(&f, "encoding").unwrap_or("raw");
+    if let (Some(file), "raw", Ok(skip @ 0..)) = (
+        detached,
+        encoding,
+        get(&f, "byte skip").unwrap_or("0").parse::<i64>(),
+    ) {
+        let p = path.parent().unwrap_or(Path::new(".")).join(file);
+        if let Some(mut loaded) = super::map_exact(&p, skip as u64, dims, spacing, kind, big)? {
+            loaded.orientation = orientation(path, &f)?;
+            return Ok(loaded);
+        }
+    }
     let n = count(path, dims)?;
     let need = n * kind.size();
     // `byte skip`: bytes before the data (after decompression); -1 means the
@@ -84,7 +98,6 @@ pub(super) fn read(path: &Path) -> Res<Loaded> {
             }
         },
     };
-    let encoding = get(&f, "encoding").unwrap_or("raw");
     if skip == -1 && encoding != "raw" {
         return fail(path, "`byte skip: -1` needs raw encoding");
     }

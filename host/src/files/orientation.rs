@@ -131,9 +131,9 @@ impl Loaded {
             }
         }
         self.data = match &self.data {
-            Data::U8(v) => Data::U8(reorder(v, dims, base, step)),
-            Data::U16(v) => Data::U16(reorder(v, dims, base, step)),
-            Data::F32(v) => Data::F32(reorder(v, dims, base, step)),
+            Data::U8(v) => Data::U8(reorder(v, dims, base, step).into()),
+            Data::U16(v) => Data::U16(reorder(v, dims, base, step).into()),
+            Data::F32(v) => Data::F32(reorder(v, dims, base, step).into()),
         };
         self.dims = dims;
         self.spacing = spacing;

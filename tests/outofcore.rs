@@ -1,0 +1,172 @@
+//! Out-of-core volumes: samples that can be used as stored (u8, u16 in the
+//! host's byte order, not rescaled) in raw files and uncompressed NIfTI
+//! are mapped from the file, not read — and render the same bytes as the
+//! same samples read into memory.
+
+mod common;
+
+use std::io::Write;
+
+use common::{dir, hisplat, nifti1_header, put_f32, s};
+use hisplat_host::files::{self, Data, Kind, RawSpec};
+
+const DIMS: [usize; 3] = [37, 29, 23];
+
+/// A smooth blob with some structure, as stored values up to `top`.
+fn values(top: f64) -> Vec<f64> {
+    let [nx, ny, nz] = DIMS;
+    let mut v = Vec::with_capacity(nx * ny * nz);
+    for z in 0..nz {
+        for y in 0..ny {
+            for x in 0..nx {
+                let p = [
+                    x as f64 / nx as f64,
+                    y as f64 / ny as f64,
+                    z as f64 / nz as f64,
+                ];
+                let r2: f64 = p.iter().map(|c| (c - 0.5) * (c - 0.5)).sum();
+                let ripple = 0.5 + 0.5 * (9.0 * p[0] + 5.0 * p[1] * p[2]).sin();
+                v.push((top * (1.0 - 3.0 * r2).max(0.0) * ripple).round());
+            }
+        }
+    }
+    v
+}
+
+fn render(input: &std::path::Path, extra: &[&str], out: &std::path::Path) -> Vec<u8> {
+    let mut args = vec![
+        "render",
+        "--input",
+        s(input),
+        "--size",
+        "48x40",
+        "--azimuth",
+        "70",
+    ];
+    args.extend_from_slice(extra);
+    args.extend_from_slice(&["--tf", "ct-skin", "--window", "0,60000", "-o", s(out)]);
+    assert!(hisplat(&args), "render {input:?} {extra:?}");
+    std::fs::read(out).unwrap()
+}
+
+fn gzip(bytes: &[u8]) -> Vec<u8> {
+    let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    e.write_all(bytes).unwrap();
+    e.finish().unwrap()
+}
+
+#[test]
+fn mapped_volumes_render_what_read_ones_do() {
+    let d = dir("outofcore");
+    let raw = |name: &str, kind: Kind, big_endian: bool| {
+        let spec = RawSpec {
+            dims: DIMS,
+            kind,
+            big_endian,
+            spacing: [1.0, 1.0, 1.5],
+        };
+        files::load(&d.join(name), Some(spec)).unwrap()
+    };
+
+    // u8: a raw file and a NIfTI are mapped; the same NIfTI gzipped is read.
+    let bytes: Vec<u8> = values(255.0).iter().map(|&v| v as u8).collect();
+    std::fs::write(d.join("v8.raw"), &bytes).unwrap();
+    let mut nii = nifti1_header(DIMS, 2, 8);
+    nii.extend_from_slice(&bytes);
+    std::fs::write(d.join("v8.nii"), &nii).unwrap();
+    std::fs::write(d.join("v8.nii.gz"), gzip(&nii)).unwrap();
+    let mapped = files::load(&d.join("v8.nii"), None).unwrap();
+    let read = files::load(&d.join("v8.nii.gz"), None).unwrap();
+    assert!(mapped.data.is_mapped() && !read.data.is_mapped());
+    assert!(raw("v8.raw", Kind::U8, false).data.is_mapped());
+    assert_eq!(mapped.data, read.data);
+    assert!(matches!(&mapped.data, Data::U8(v) if v[..] == bytes[..]));
+    let a = render(&d.join("v8.nii"), &[], &d.join("a.png"));
+    let b = render(&d.join("v8.nii.gz"), &[], &d.join("b.png"));
+    assert_eq!(a, b, "u8 NIfTI: mapped and read differ");
+    for method in ["raycast", "fast", "complete"] {
+        let m = ["--method", method];
+        let a = render(&d.join("v8.nii"), &m, &d.join("a.png"));
+        assert_eq!(
+            a,
+            render(&d.join("v8.nii.gz"), &m, &d.join("b.png")),
+            "{method}"
+        );
+    }
+
+    // Detached NRRD (after a byte skip) and MetaImage data files are
+    // mapped too: the same samples.
+    let mut skipped = b"12345".to_vec();
+    skipped.extend_from_slice(&bytes);
+    std::fs::write(d.join("skip.raw"), &skipped).unwrap();
+    let nhdr = "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 37 29 23\nbyte skip: 5\nencoding: raw\ndata file: skip.raw\n\n";
+    std::fs::write(d.join("v8.nhdr"), nhdr).unwrap();
+    let mhd = "ObjectType = Image\nNDims = 3\nDimSize = 37 29 23\nElementType = MET_UCHAR\nElementDataFile = v8.raw\n";
+    std::fs::write(d.join("v8.mhd"), mhd).unwrap();
+    for name in ["v8.nhdr", "v8.mhd"] {
+        let l = files::load(&d.join(name), None).unwrap();
+        assert!(l.data.is_mapped(), "{name}");
+        assert_eq!(l.data, read.data, "{name}");
+    }
+
+    // u16: little-endian samples are mapped (on this little-endian host),
+    // big-endian ones converted into memory — the same volume, the same
+    // image.
+    let words: Vec<u16> = values(60000.0).iter().map(|&v| v as u16).collect();
+    let le: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
+    let be: Vec<u8> = words.iter().flat_map(|w| w.to_be_bytes()).collect();
+    std::fs::write(d.join("le.raw"), &le).unwrap();
+    std::fs::write(d.join("be.raw"), &be).unwrap();
+    let (l, b) = (
+        raw("le.raw", Kind::U16, false),
+        raw("be.raw", Kind::U16, true),
+    );
+    assert_eq!(l.data.is_mapped(), cfg!(target_endian = "little"));
+    assert_eq!(b.data.is_mapped(), cfg!(target_endian = "big"));
+    assert_eq!(l.data, b.data);
+    let raw_args = |big: bool| {
+        let mut a = vec![
+            "--dims",
+            "37,29,23",
+            "--type",
+            "u16",
+            "--spacing",
+            "1,1,1.5",
+        ];
+        if big {
+            a.push("--big-endian");
+        }
+        a
+    };
+    let a = render(&d.join("le.raw"), &raw_args(false), &d.join("a.png"));
+    let b = render(&d.join("be.raw"), &raw_args(true), &d.join("b.png"));
+    assert_eq!(a, b, "u16 raw: mapped and converted differ");
+
+    // Rescaled samples are converted, never mapped; a short file is still
+    // refused with its sizes.
+    let mut scaled = nifti1_header(DIMS, 2, 8);
+    put_f32(&mut scaled, 112, 2.0);
+    scaled.extend_from_slice(&bytes);
+    std::fs::write(d.join("scaled.nii"), &scaled).unwrap();
+    let sc = files::load(&d.join("scaled.nii"), None).unwrap();
+    assert!(!sc.data.is_mapped() && matches!(sc.data, Data::F32(_)));
+    std::fs::write(d.join("short.nii"), &nii[..nii.len() - 1]).unwrap();
+    let err = files::load(&d.join("short.nii"), None)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("data bytes"), "{err}");
+    std::fs::write(d.join("short.raw"), &bytes[1..]).unwrap();
+    let spec = RawSpec {
+        dims: DIMS,
+        kind: Kind::U8,
+        big_endian: false,
+        spacing: [1.0; 3],
+    };
+    let err = files::load(&d.join("short.raw"), Some(spec))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("bytes, but the dimensions and type need"),
+        "{err}"
+    );
+}
