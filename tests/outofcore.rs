@@ -57,6 +57,7 @@ fn gzip(bytes: &[u8]) -> Vec<u8> {
 
 #[test]
 fn mapped_volumes_render_what_read_ones_do() {
+    let _guard = common::serial();
     let d = dir("outofcore");
     let raw = |name: &str, kind: Kind, big_endian: bool| {
         let spec = RawSpec {
@@ -169,4 +170,60 @@ fn mapped_volumes_render_what_read_ones_do() {
         err.contains("bytes, but the dimensions and type need"),
         "{err}"
     );
+}
+
+/// A gzipped NIfTI larger than the memory budget is decompressed to a
+/// temporary file and mapped (the file is gone once mapped); within the
+/// budget it is read as before.
+#[test]
+fn compressed_volumes_over_the_budget_are_spooled_and_mapped() {
+    let _guard = common::serial();
+    let d = dir("spool");
+    let bytes: Vec<u8> = values(255.0).iter().map(|&v| v as u8).collect();
+    let mut nii = nifti1_header(DIMS, 2, 8);
+    nii.extend_from_slice(&bytes);
+    let packed = gzip(&nii);
+    std::fs::write(d.join("v.nii.gz"), &packed).unwrap();
+    // Room for the compressed file, not for its samples.
+    let budget = packed.len() as u64 + 1;
+    assert!(budget < bytes.len() as u64);
+    let spools = || {
+        let prefix = format!("hisplat-{}-", std::process::id());
+        std::fs::read_dir(std::env::temp_dir())
+            .unwrap()
+            .filter(|e| {
+                e.as_ref()
+                    .unwrap()
+                    .file_name()
+                    .to_string_lossy()
+                    .starts_with(&prefix)
+            })
+            .count()
+    };
+    let read = files::load(&d.join("v.nii.gz"), None).unwrap();
+    assert!(!read.data.is_mapped());
+    let before = hisplat_host::budget::get();
+    hisplat_host::budget::set(budget);
+    let spooled = files::load(&d.join("v.nii.gz"), None);
+    hisplat_host::budget::set(before);
+    let spooled = spooled.unwrap();
+    assert!(spooled.data.is_mapped());
+    // The same samples uncompressed are mapped whatever the budget.
+    std::fs::write(d.join("v.nii"), &nii).unwrap();
+    hisplat_host::budget::set(budget);
+    let plain = files::load(&d.join("v.nii"), None);
+    hisplat_host::budget::set(before);
+    assert!(plain.as_ref().unwrap().data.is_mapped());
+    assert_eq!(plain.unwrap().data, read.data);
+    assert_eq!(spooled.data, read.data);
+    assert_eq!(spools(), 0, "a spool file was left behind");
+    // A stream shorter than its header says is still refused.
+    let mut short = nii.clone();
+    short.truncate(nii.len() - 10);
+    std::fs::write(d.join("short.nii.gz"), gzip(&short)).unwrap();
+    hisplat_host::budget::set(budget);
+    let err = files::load(&d.join("short.nii.gz"), None);
+    hisplat_host::budget::set(before);
+    assert!(err.unwrap_err().to_string().contains("bytes"));
+    assert_eq!(spools(), 0);
 }

@@ -258,6 +258,27 @@ fn sizes_from_untrusted_headers_are_checked_before_allocating() {
     )
     .unwrap();
     refused_quickly(&["info", s(&p)]);
+    // A FIFO named as a volume is refused without being opened (opening it
+    // waits for a writer; on a regression the test writes once to end the
+    // wait, then fails).
+    let fifo = d.join("fifo.nii");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if made.is_ok_and(|st| st.success()) {
+        let (tx, rx) = std::sync::mpsc::channel();
+        let path = s(&fifo).to_string();
+        std::thread::spawn(move || {
+            let _ = tx.send(hisplat(&["info", &path]));
+        });
+        let answer = rx.recv_timeout(std::time::Duration::from_secs(20));
+        if answer.is_err() {
+            let _ = std::fs::OpenOptions::new().write(true).open(&fifo);
+        }
+        assert_eq!(
+            answer,
+            Ok(false),
+            "a FIFO named as a .nii was opened or read"
+        );
+    }
     // --max-memory is honoured: a volume that fits the default does not
     // fit one kilobyte.
     let v = small_nii(&d);

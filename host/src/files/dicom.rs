@@ -44,9 +44,11 @@ struct Slice {
 pub(super) fn is_dicom(path: &Path) -> bool {
     use std::io::Read;
     let mut head = [0u8; 132];
-    std::fs::File::open(path)
-        .and_then(|mut f| f.read_exact(&mut head))
-        .is_ok()
+    // Only regular files: opening a FIFO would wait for a writer.
+    std::fs::metadata(path).is_ok_and(|m| m.is_file())
+        && std::fs::File::open(path)
+            .and_then(|mut f| f.read_exact(&mut head))
+            .is_ok()
         && &head[128..] == b"DICM"
 }
 

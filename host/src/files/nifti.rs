@@ -4,7 +4,7 @@
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-use super::{count, decode, fail, read_file, read_limited, Kind, Loaded, Orientation, Res};
+use super::{count, decode, fail, read_file, read_limited, Data, Kind, Loaded, Orientation, Res};
 use crate::budget;
 use crate::error::Error;
 
@@ -122,9 +122,15 @@ pub(super) fn read(path: &Path, frame: usize) -> Res<Loaded> {
         }
         head.truncate(len);
         let h = header(path, &head)?;
-        let data = h.frames.checked_mul(count(path, h.dims)? * h.kind.size());
+        let n = super::count_within(path, h.dims, super::MAX_MAPPED_SAMPLES)?;
+        let data = h.frames.checked_mul(n * h.kind.size());
         let need = data.and_then(|n| n.checked_add(h.offset.max(len)));
         let need = need.ok_or_else(|| Error::format(path, "size overflows"))?;
+        if budget::check(path.display(), Some(need as u64)).is_err() {
+            if let Some(loaded) = spool(path, &h, (len, need), &mut d, frame)? {
+                return Ok(loaded);
+            }
+        }
         let rest = super::read_exact_stream(path, d, need - len)?;
         head.extend_from_slice(&rest);
         head
@@ -179,9 +185,11 @@ pub(super) fn read(path: &Path, frame: usize) -> Res<Loaded> {
 /// (see [`super::mapped`]), mapped rather than read; `None` for every
 /// other file (including damaged ones: [`read`] then says what is wrong).
 fn read_mapped(path: &Path, frame: usize) -> Res<Option<Loaded>> {
+    // A FIFO or device is refused before it is opened (opening a FIFO
+    // waits for a writer).
+    let size = super::regular(path)?.len();
     let mut head = Vec::with_capacity(540);
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let size = file.metadata().map_err(|e| Error::io(path, e))?.len();
     file.take(540)
         .read_to_end(&mut head)
         .map_err(|e| Error::io(path, e))?;
@@ -210,6 +218,48 @@ fn read_mapped(path: &Path, frame: usize) -> Res<Option<Loaded>> {
     Ok(mapped.map(|mut l| {
         l.orientation = h.orientation;
         report_frame(path, frame, h.frames);
+        l
+    }))
+}
+
+/// A gzipped single-file NIfTI too large for the memory budget whose
+/// samples can be used as stored: the rest of its stream (`len` header
+/// bytes are read, `need` in all) decompressed to a temporary file and
+/// mapped ([`super::Store::spool`]); `None` for any other.
+fn spool(
+    path: &Path,
+    h: &Header,
+    (len, need): (usize, usize),
+    rest: impl Read,
+    frame: usize,
+) -> Res<Option<Loaded>> {
+    let native = h.big == cfg!(target_endian = "big");
+    let mappable = matches!(h.kind, Kind::U8) || (matches!(h.kind, Kind::U16) && native);
+    let spaced = h.spacing.iter().all(|s| s.is_finite() && *s > 0.0);
+    if !h.single
+        || frame >= h.frames
+        || h.scale != (1.0, 0.0)
+        || !mappable
+        || !spaced
+        || h.offset < len
+    {
+        return Ok(None);
+    }
+    let n = super::count_within(path, h.dims, super::MAX_MAPPED_SAMPLES)?;
+    let at = (h.offset - len + frame * n * h.kind.size()) as u64;
+    let data = match h.kind {
+        Kind::U8 => super::Store::spool(path, rest, (need - len) as u64, (at, n))?.map(Data::U8),
+        _ => super::Store::spool(path, rest, (need - len) as u64, (at, n))?.map(Data::U16),
+    };
+    Ok(data.map(|data| {
+        let mut l = super::finish(h.dims, h.spacing, data);
+        l.files.push(path.to_path_buf());
+        l.orientation = h.orientation;
+        report_frame(path, frame, h.frames);
+        eprintln!(
+            "{}: larger than the memory budget; decompressed to a temporary file and mapped",
+            path.display()
+        );
         l
     }))
 }
@@ -291,11 +341,12 @@ fn header(path: &Path, h: &[u8]) -> Res<Header> {
     } else {
         (slope, inter)
     };
-    // Every frame within the budget before anything is read.
-    let total = frames
-        .checked_mul(count(path, dims)?)
+    // Every frame within the limits before anything is read (the budget
+    // too, for the samples read into memory: `read` checks it).
+    frames
+        .checked_mul(super::count_within(path, dims, super::MAX_MAPPED_SAMPLES)?)
+        .and_then(|n| n.checked_mul(kind.size()))
         .ok_or_else(|| Error::format(path, "size overflows"))?;
-    budget::check(path.display(), budget::bytes(total, kind.size()))?;
     Ok(Header {
         dims,
         frames,
