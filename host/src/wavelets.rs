@@ -51,6 +51,54 @@ pub fn matched_kernel(w: Wavelet) -> hisplat_core::Kernel {
     }
 }
 
+/// A number of decomposition levels, or `auto`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LevelCount {
+    /// The most levels the volume allows ([`LevelCount::resolve`]).
+    Auto,
+    /// Exactly this many.
+    Exactly(u32),
+}
+
+impl std::str::FromStr for LevelCount {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "auto" => Ok(LevelCount::Auto),
+            n => n
+                .parse()
+                .map(LevelCount::Exactly)
+                .map_err(|_| format!("`{n}` is neither a number of levels nor `auto`")),
+        }
+    }
+}
+
+/// Fewest samples the coarsest band keeps along every axis under `auto`:
+/// coarser bands are shorter than the B-spline and Daubechies filters, so
+/// the periodic transform would wrap them around the volume.
+pub const COARSEST: usize = 8;
+
+impl LevelCount {
+    /// The levels for a volume of `dims`: `auto` is the deepest level
+    /// (at least one, at most the core's limit) whose coarsest band keeps
+    /// [`COARSEST`] samples along every axis — after padding each axis to a
+    /// multiple of 2^levels when `padded` (compression pads), or among the
+    /// levels that divide every axis when not (the plain transform).
+    pub fn resolve(self, dims: [usize; 3], padded: bool) -> u32 {
+        let LevelCount::Exactly(n) = self else {
+            let ok = |l: u32| {
+                dims.iter().all(|&d| {
+                    let step = 1usize << l;
+                    d.div_ceil(step) >= COARSEST && (padded || d % step == 0)
+                })
+            };
+            let max = hisplat_core::compress::MAX_LEVELS as u32;
+            return (1..=max).take_while(|&l| ok(l)).last().unwrap_or(1);
+        };
+        n
+    }
+}
+
 /// Forward (`inverse = false`) or inverse transform of a whole volume.
 pub fn transform(
     dims: [usize; 3],
@@ -270,6 +318,25 @@ pub fn decode(bytes: &[u8]) -> Result<([usize; 3], Vec<f64>)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `--levels auto` by hand: the MNI head (197 x 233 x 189) padded
+    /// keeps ceil(189 / 16) = 12 >= 8 samples at four levels and 6 at
+    /// five; 41³ keeps 11 at two, 6 at three; unpadded, 64 x 64 x 48
+    /// stops at two (48 / 8 = 6 < 8) and 7³ still gets one.
+    #[test]
+    fn auto_levels_keep_eight_coarse_samples() {
+        let auto = LevelCount::Auto;
+        assert_eq!(auto.resolve([197, 233, 189], true), 4);
+        assert_eq!(auto.resolve([41; 3], true), 2);
+        assert_eq!(auto.resolve([64, 64, 48], false), 2);
+        assert_eq!(auto.resolve([64, 64, 50], false), 1);
+        assert_eq!(auto.resolve([1 << 20; 3], true), 16);
+        assert_eq!(auto.resolve([7; 3], true), 1);
+        assert_eq!(LevelCount::Exactly(5).resolve([7; 3], true), 5);
+        assert_eq!("auto".parse(), Ok(auto));
+        assert_eq!("3".parse(), Ok(LevelCount::Exactly(3)));
+        assert!("three".parse::<LevelCount>().is_err());
+    }
     use crate::phantom;
 
     #[test]

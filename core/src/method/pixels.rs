@@ -232,10 +232,9 @@ pub(super) fn composite_densities<N: Num>(
                 let sample = f
                     .classify
                     .sample::<CH>(dens, at.slab, |sat| gradient(b, sat), sat);
-                // Compositing zero changes nothing (exactly, in every type).
-                if sample.iter().any(|&v| v != N::ZERO) {
-                    over(acc, &sample, sat);
-                }
+                // Compositing zero changes nothing (exactly, in every type):
+                // no test, no unpredictable branch.
+                over(acc, &sample, sat);
             },
         );
     }

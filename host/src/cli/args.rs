@@ -11,6 +11,7 @@ use hisplat_core::{
 use crate::error::{Error, Result};
 use crate::scene::{parse_kernel, RIPPLES_TF};
 use crate::transfer::{colour_map, Spec};
+use crate::wavelets::LevelCount;
 use crate::{files, npy, phantom, wavelets, Numeric};
 
 /// Where a volume comes from.
@@ -84,9 +85,10 @@ pub(crate) struct Transform {
     /// haar, daub4, bspline2, bspline3 or bspline4 (B-spline order m).
     #[arg(long, default_value = "bspline2")]
     pub(crate) wavelet: String,
-    /// Decomposition levels.
-    #[arg(long, default_value_t = 3)]
-    pub(crate) levels: u32,
+    /// Decomposition levels, or auto: the deepest whose coarsest band keeps
+    /// 8 samples along every axis.
+    #[arg(long, default_value = "3")]
+    pub(crate) levels: LevelCount,
 }
 
 #[derive(clap::Args)]
@@ -445,13 +447,14 @@ pub(crate) struct RenderArgs {
         default_value = "bspline2"
     )]
     pub(crate) wavelet: String,
-    /// --method wavelet on a volume: decomposition levels.
+    /// --method wavelet on a volume: decomposition levels, or auto (the
+    /// deepest whose coarsest band keeps 8 samples along every axis).
     #[arg(
         help_heading = "Wavelet splatting (--method wavelet)",
         long,
-        default_value_t = 3
+        default_value = "3"
     )]
-    pub(crate) levels: u32,
+    pub(crate) levels: LevelCount,
     /// --method wavelet on a volume: drop details below this magnitude.
     #[arg(
         help_heading = "Wavelet splatting (--method wavelet)",
@@ -655,7 +658,12 @@ pub(crate) fn method_of(a: &RenderArgs) -> Result<Method> {
         MethodArg::Intermediate => Method::Intermediate { slices: a.slices },
         MethodArg::Wavelet => Method::Wavelet(Levels {
             wavelet: wavelets::parse_wavelet(&a.wavelet)?,
-            levels: a.levels,
+            // `auto` is resolved on the volume; the compressed volume's own
+            // levels replace these (`Job::new`).
+            levels: match a.levels {
+                LevelCount::Exactly(n) => n,
+                LevelCount::Auto => 1,
+            },
             lod_drop: a.lod_drop,
             band: a.band,
         }),

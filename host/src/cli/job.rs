@@ -13,6 +13,7 @@ use crate::error::{Error, Result};
 use crate::frame::render_as_with;
 use crate::progress::Progress;
 use crate::scene::{kernel_name, reference_of};
+use crate::wavelets::LevelCount;
 use crate::{bands, files, phantom, wavelets, Numeric, Rendered};
 
 /// Most render threads (each holds a tile's work buffer).
@@ -137,7 +138,20 @@ impl Job {
                 )));
             }
             let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-            Sparse::parse(&bytes).map_err(|e| Error::format(path, e))?;
+            let c = Sparse::parse(&bytes).map_err(|e| Error::format(path, e))?;
+            // The compression flags shape compressing on the fly only.
+            let asked = a.wavelet != "bspline2"
+                || a.levels != LevelCount::Exactly(3)
+                || a.threshold != 0.0
+                || a.keep.is_some();
+            if asked {
+                eprintln!(
+                    "{}: already compressed ({}, {} levels); --wavelet, --levels, --threshold and --keep are ignored",
+                    path.display(),
+                    wavelets::wavelet_name(c.wavelet()),
+                    c.levels()
+                );
+            }
             job.coded = Some(bytes);
         } else if a.method == MethodArg::Wavelet {
             job.coded = Some(job.compress(a)?);
@@ -183,7 +197,8 @@ impl Job {
             Some(f) => wavelets::Drop::Keep(f),
             None => wavelets::Drop::Threshold(a.threshold),
         };
-        self.compress_with(w, a.levels, how)
+        let dims = self.loaded.as_ref().map_or([1; 3], |l| l.dims);
+        self.compress_with(w, levels_said(a.levels, dims, true), how)
     }
 
     pub(crate) fn compress_with(
@@ -392,4 +407,17 @@ pub(crate) fn load_input(a: &RenderArgs) -> Result<files::Loaded> {
         );
     }
     Ok(v)
+}
+
+/// The levels `--levels` names for a volume of `dims` (see
+/// [`LevelCount::resolve`]), saying which `auto` chose.
+pub(crate) fn levels_said(count: LevelCount, dims: [usize; 3], padded: bool) -> u32 {
+    let levels = count.resolve(dims, padded);
+    if count == LevelCount::Auto {
+        eprintln!(
+            "--levels auto: {levels} (the coarsest band keeps at least {} samples per axis)",
+            wavelets::COARSEST
+        );
+    }
+    levels
 }

@@ -1,6 +1,7 @@
 //! `hisplat wavelet` and `hisplat compress`.
 
 use super::args::{CompressArgs, WaveletArgs};
+use super::job::levels_said;
 use crate::error::{Error, Result};
 use crate::output::{distinct, Outputs};
 use crate::progress::Progress;
@@ -10,7 +11,8 @@ pub(crate) fn run_wavelet(a: &WaveletArgs) -> Result<()> {
     distinct(&a.source.inputs(), &[("--output", &a.output)])?;
     let (dims, data) = a.source.load()?;
     let w = wavelets::parse_wavelet(&a.transform.wavelet)?;
-    let out = wavelets::transform(dims, &data, w, a.transform.levels, a.inverse)?;
+    let levels = levels_said(a.transform.levels, dims, false);
+    let out = wavelets::transform(dims, &data, w, levels, a.inverse)?;
     npy::write_f64(&a.output, dims, &out)?;
     eprintln!(
         "{}: {}x{}x{} {}",
@@ -42,8 +44,14 @@ pub(crate) fn run_compress(a: &CompressArgs) -> Result<()> {
         }
     };
     let progress = Progress::new(wavelets::STAGES.len() as u64, "compress");
-    let (bytes, r) =
-        wavelets::compress_with(dims, &data, w, a.transform.levels, how, &|_| progress.inc())?;
+    let (bytes, r) = wavelets::compress_with(
+        dims,
+        &data,
+        w,
+        levels_said(a.transform.levels, dims, true),
+        how,
+        &|_| progress.inc(),
+    )?;
     progress.finish();
     let mut out = Outputs::new();
     out.stage(&a.output, &bytes)?;
