@@ -232,9 +232,15 @@ pub(super) fn composite_densities<N: Num>(
                 let sample = f
                     .classify
                     .sample::<CH>(dens, at.slab, |sat| gradient(b, sat), sat);
-                // Compositing zero changes nothing (exactly, in every type):
-                // no test, no unpredictable branch.
-                over(acc, &sample, sat);
+                // Compositing zero changes nothing (exactly, in every type).
+                // On an out-of-order core the unpredictable test cost more
+                // than the multiply-adds it saves (MNI head: 3-11 % of the
+                // frame); on an in-order microcontroller the reverse
+                // (scene (a): 2.7 M instructions of 68).
+                let skip = cfg!(target_os = "none") && sample.iter().all(|&v| v == N::ZERO);
+                if !skip {
+                    over(acc, &sample, sat);
+                }
             },
         );
     }
