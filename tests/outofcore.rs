@@ -7,7 +7,7 @@ mod common;
 
 use std::io::Write;
 
-use common::{dir, hisplat, nifti1_header, put_f32, s};
+use common::{dir, hisplat, nifti1_header, put_f32, s, set_sform};
 use hisplat_host::files::{self, Data, Kind, RawSpec};
 
 const DIMS: [usize; 3] = [37, 29, 23];
@@ -226,4 +226,36 @@ fn compressed_volumes_over_the_budget_are_spooled_and_mapped() {
     hisplat_host::budget::set(before);
     assert!(err.unwrap_err().to_string().contains("bytes"));
     assert_eq!(spools(), 0);
+}
+
+/// Reordering a mapped volume into RAS makes a copy in memory: it is held
+/// to the memory budget like every other (and names the way out).
+#[test]
+fn reordering_a_mapped_volume_is_held_to_the_budget() {
+    let _guard = common::serial();
+    let d = dir("reorder");
+    let bytes: Vec<u8> = values(255.0).iter().map(|&v| v as u8).collect();
+    let mut nii = nifti1_header(DIMS, 2, 8);
+    // x runs right to left: RAS needs x reversed.
+    set_sform(
+        &mut nii,
+        [[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        [36.0, 0.0, 0.0],
+    );
+    nii.extend_from_slice(&bytes);
+    std::fs::write(d.join("flip.nii"), &nii).unwrap();
+    let mut l = files::load(&d.join("flip.nii"), None).unwrap();
+    assert!(l.data.is_mapped());
+    let before = hisplat_host::budget::get();
+    hisplat_host::budget::set(bytes.len() as u64 - 1);
+    let refused = l.to_ras();
+    hisplat_host::budget::set(before);
+    let err = refused.unwrap_err().to_string();
+    assert!(err.contains("--orientation stored"), "{err}");
+    l.to_ras().unwrap();
+    assert!(!l.data.is_mapped());
+    let Data::U8(v) = &l.data else { panic!("u8") };
+    // The first stored row, reversed, is the first RAS row.
+    let row: Vec<u8> = bytes[..DIMS[0]].iter().rev().copied().collect();
+    assert_eq!(&v[..DIMS[0]], &row[..]);
 }

@@ -130,6 +130,20 @@ impl Loaded {
                 base += (d[j] - 1) * stride[j];
             }
         }
+        // The reordered copy lives in memory (a mapped volume too).
+        let size = match &self.data {
+            Data::U8(_) => 1,
+            Data::U16(_) => 2,
+            Data::F32(_) => 4,
+        };
+        let n = dims.iter().product::<usize>();
+        crate::budget::check(
+            format!(
+                "{} reordered to RAS (--orientation stored renders it as stored)",
+                name.display()
+            ),
+            crate::budget::bytes(n, size),
+        )?;
         self.data = match &self.data {
             Data::U8(v) => Data::U8(reorder(v, dims, base, step).into()),
             Data::U16(v) => Data::U16(reorder(v, dims, base, step).into()),
