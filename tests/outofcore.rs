@@ -33,6 +33,14 @@ fn values(top: f64) -> Vec<f64> {
     v
 }
 
+/// The u8 samples and a NIfTI-1 file holding them (no orientation).
+fn u8_nifti() -> (Vec<u8>, Vec<u8>) {
+    let bytes: Vec<u8> = values(255.0).iter().map(|&v| v as u8).collect();
+    let mut nii = nifti1_header(DIMS, 2, 8);
+    nii.extend_from_slice(&bytes);
+    (bytes, nii)
+}
+
 fn render(input: &std::path::Path, extra: &[&str], out: &std::path::Path) -> Vec<u8> {
     let mut args = vec![
         "render",
@@ -70,10 +78,8 @@ fn mapped_volumes_render_what_read_ones_do() {
     };
 
     // u8: a raw file and a NIfTI are mapped; the same NIfTI gzipped is read.
-    let bytes: Vec<u8> = values(255.0).iter().map(|&v| v as u8).collect();
+    let (bytes, nii) = u8_nifti();
     std::fs::write(d.join("v8.raw"), &bytes).unwrap();
-    let mut nii = nifti1_header(DIMS, 2, 8);
-    nii.extend_from_slice(&bytes);
     std::fs::write(d.join("v8.nii"), &nii).unwrap();
     std::fs::write(d.join("v8.nii.gz"), gzip(&nii)).unwrap();
     let mapped = files::load(&d.join("v8.nii"), None).unwrap();
@@ -179,9 +185,7 @@ fn mapped_volumes_render_what_read_ones_do() {
 fn compressed_volumes_over_the_budget_are_spooled_and_mapped() {
     let _guard = common::serial();
     let d = dir("spool");
-    let bytes: Vec<u8> = values(255.0).iter().map(|&v| v as u8).collect();
-    let mut nii = nifti1_header(DIMS, 2, 8);
-    nii.extend_from_slice(&bytes);
+    let (bytes, nii) = u8_nifti();
     let packed = gzip(&nii);
     std::fs::write(d.join("v.nii.gz"), &packed).unwrap();
     // Room for the compressed file, not for its samples.
@@ -236,7 +240,7 @@ fn reordering_a_mapped_volume_is_held_to_the_budget() {
     let d = dir("reorder");
     let bytes: Vec<u8> = values(255.0).iter().map(|&v| v as u8).collect();
     let mut nii = nifti1_header(DIMS, 2, 8);
-    // x runs right to left: RAS needs x reversed.
+    // x runs right to left: RAS needs x reversed (before the samples).
     set_sform(
         &mut nii,
         [[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],

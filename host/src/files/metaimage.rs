@@ -71,8 +71,8 @@ pub(super) fn read(path: &Path) -> Res<Loaded> {
     let file = get(&f, "elementdatafile").unwrap_or("");
     // A raw data file may be mapped (and larger than memory).
     if !compressed && !file.eq_ignore_ascii_case("LOCAL") {
-        let p = path.parent().unwrap_or(Path::new(".")).join(file);
-        if let Some(mut loaded) = super::map_exact(&p, 0, dims, spacing, kind, big)? {
+        let layout = (dims, kind, big, spacing);
+        if let Some(mut loaded) = super::map_beside(path, file, 0, layout)? {
             loaded.orientation = orientation(path, &f, spacing)?;
             return Ok(loaded);
         }

@@ -255,8 +255,7 @@ pub fn load_with(path: &Path, opts: &Options) -> Res<Loaded> {
 fn read_any(path: &Path, opts: &Options) -> Res<Loaded> {
     let name = path.to_string_lossy().to_lowercase();
     if let Some(spec) = opts.raw {
-        let (dims, kind) = (spec.dims, spec.kind);
-        if let Some(l) = map_exact(path, 0, dims, spec.spacing, kind, spec.big_endian)? {
+        if let Some(l) = map_exact(path, 0, spec)? {
             return Ok(l);
         }
         let n = count(path, spec.dims)?;
@@ -332,21 +331,32 @@ fn exact_size(path: &Path, len: u64) -> Res<()> {
 
 /// [`mapped`] for a data file that must hold exactly `offset` bytes and the
 /// samples (refused otherwise, naming both sizes).
-pub(super) fn map_exact(
-    path: &Path,
-    offset: u64,
-    dims: [usize; 3],
-    spacing: [f64; 3],
-    kind: Kind,
-    big: bool,
-) -> Res<Option<Loaded>> {
-    let n = count_within(path, dims, MAX_MAPPED_SAMPLES)? as u64;
+pub(super) fn map_exact(path: &Path, offset: u64, spec: RawSpec) -> Res<Option<Loaded>> {
+    let n = count_within(path, spec.dims, MAX_MAPPED_SAMPLES)? as u64;
     let len = n
-        .checked_mul(kind.size() as u64)
+        .checked_mul(spec.kind.size() as u64)
         .and_then(|b| b.checked_add(offset));
     let len = len.ok_or_else(|| Error::format(path, "size overflows"))?;
     exact_size(path, len)?;
-    mapped(path, offset, dims, spacing, kind, big)
+    mapped(path, offset, spec)
+}
+
+/// [`map_exact`] for a header's raw data `file` (named relative to the
+/// header at `header`), the samples from byte `offset`.
+pub(super) fn map_beside(
+    header: &Path,
+    file: &str,
+    offset: u64,
+    (dims, kind, big_endian, spacing): ([usize; 3], Kind, bool, [f64; 3]),
+) -> Res<Option<Loaded>> {
+    let p = header.parent().unwrap_or(Path::new(".")).join(file);
+    let spec = RawSpec {
+        dims,
+        kind,
+        big_endian,
+        spacing,
+    };
+    map_exact(&p, offset, spec)
 }
 
 /// The samples of `dims` stored from byte `offset` of `path`, mapped in
@@ -354,14 +364,13 @@ pub(super) fn map_exact(
 /// order, neither rescaled — or `None` (the caller reads and converts
 /// them). A mapped volume is not read into memory: only the pages a render
 /// touches are, by the kernel, and they stay droppable (out-of-core).
-fn mapped(
-    path: &Path,
-    offset: u64,
-    dims: [usize; 3],
-    spacing: [f64; 3],
-    kind: Kind,
-    big: bool,
-) -> Res<Option<Loaded>> {
+fn mapped(path: &Path, offset: u64, spec: RawSpec) -> Res<Option<Loaded>> {
+    let RawSpec {
+        dims,
+        kind,
+        big_endian: big,
+        spacing,
+    } = spec;
     let n = count_within(path, dims, MAX_MAPPED_SAMPLES)?;
     let native = big == cfg!(target_endian = "big");
     let data = match kind {

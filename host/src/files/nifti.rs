@@ -181,6 +181,18 @@ pub(super) fn read(path: &Path, frame: usize) -> Res<Loaded> {
     Ok(loaded)
 }
 
+impl Header {
+    /// The samples' layout.
+    fn raw(&self) -> super::RawSpec {
+        super::RawSpec {
+            dims: self.dims,
+            kind: self.kind,
+            big_endian: self.big,
+            spacing: self.spacing,
+        }
+    }
+}
+
 /// An uncompressed single-file NIfTI whose samples can be used as stored
 /// (see [`super::mapped`]), mapped rather than read; `None` for every
 /// other file (including damaged ones: [`read`] then says what is wrong).
@@ -214,7 +226,7 @@ fn read_mapped(path: &Path, frame: usize) -> Res<Option<Loaded>> {
         return Ok(None);
     }
     let offset = h.offset as u64 + frame as u64 * frame_bytes;
-    let mapped = super::mapped(path, offset, h.dims, h.spacing, h.kind, h.big)?;
+    let mapped = super::mapped(path, offset, h.raw())?;
     Ok(mapped.map(|mut l| {
         l.orientation = h.orientation;
         report_frame(path, frame, h.frames);

@@ -76,8 +76,8 @@ pub(super) fn read(path: &Path) -> Res<Loaded> {
         encoding,
         get(&f, "byte skip").unwrap_or("0").parse::<i64>(),
     ) {
-        let p = path.parent().unwrap_or(Path::new(".")).join(file);
-        if let Some(mut loaded) = super::map_exact(&p, skip as u64, dims, spacing, kind, big)? {
+        let layout = (dims, kind, big, spacing);
+        if let Some(mut loaded) = super::map_beside(path, file, skip as u64, layout)? {
             loaded.orientation = orientation(path, &f)?;
             return Ok(loaded);
         }
