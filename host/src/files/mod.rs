@@ -359,6 +359,13 @@ pub(super) fn map_beside(
     map_exact(&p, offset, spec)
 }
 
+/// Whether samples of `kind` stored in this byte order (`big`) are what
+/// [`Data`] holds, as they are: u8, or u16 in the host's byte order.
+pub(super) fn mappable(kind: Kind, big: bool) -> bool {
+    let native = big == cfg!(target_endian = "big");
+    kind == Kind::U8 || (kind == Kind::U16 && native)
+}
+
 /// The samples of `dims` stored from byte `offset` of `path`, mapped in
 /// place when they can be used as stored — u8, or u16 in the host's byte
 /// order, neither rescaled — or `None` (the caller reads and converts
@@ -372,11 +379,10 @@ fn mapped(path: &Path, offset: u64, spec: RawSpec) -> Res<Option<Loaded>> {
         spacing,
     } = spec;
     let n = count_within(path, dims, MAX_MAPPED_SAMPLES)?;
-    let native = big == cfg!(target_endian = "big");
     let data = match kind {
+        _ if !mappable(kind, big) => None,
         Kind::U8 => Store::map(path, offset, n)?.map(Data::U8),
-        Kind::U16 if native => Store::map(path, offset, n)?.map(Data::U16),
-        _ => None,
+        _ => Store::map(path, offset, n)?.map(Data::U16),
     };
     let Some(data) = data else { return Ok(None) };
     if spacing.iter().any(|s| !(s.is_finite() && *s > 0.0)) {

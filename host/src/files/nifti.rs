@@ -4,7 +4,7 @@
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-use super::{count, decode, fail, read_file, read_limited, Data, Kind, Loaded, Orientation, Res};
+use super::{count, decode, fail, read_file, read_limited, Kind, Loaded, Orientation, Res};
 use crate::budget;
 use crate::error::Error;
 
@@ -193,9 +193,29 @@ impl Header {
     }
 }
 
-/// An uncompressed single-file NIfTI whose samples can be used as stored
-/// (see [`super::mapped`]), mapped rather than read; `None` for every
-/// other file (including damaged ones: [`read`] then says what is wrong).
+/// Where frame `frame`'s samples start in a single-file NIfTI when they
+/// can be used in place — unscaled and of a type [`super::mappable`] — or
+/// `None`. ([`header`] has checked that every frame's bytes fit `usize`.)
+fn in_place(h: &Header, frame: usize) -> Option<u64> {
+    let unscaled = h.scale == (1.0, 0.0);
+    if !h.single || frame >= h.frames || !unscaled || !super::mappable(h.kind, h.big) {
+        return None;
+    }
+    let frame_bytes = h.dims.iter().product::<usize>() * h.kind.size();
+    (h.offset as u64).checked_add((frame * frame_bytes) as u64)
+}
+
+/// A mapped frame as [`read`] returns it: named by `path`, oriented, said.
+fn mapped_frame(mut l: Loaded, h: &Header, path: &Path, frame: usize) -> Loaded {
+    l.files = vec![path.to_path_buf()];
+    l.orientation = h.orientation;
+    report_frame(path, frame, h.frames);
+    l
+}
+
+/// An uncompressed single-file NIfTI whose samples can be used in place
+/// ([`in_place`]), mapped rather than read; `None` for every other file
+/// (including damaged ones: [`read`] then says what is wrong).
 fn read_mapped(path: &Path, frame: usize) -> Res<Option<Loaded>> {
     // A FIFO or device is refused before it is opened (opening a FIFO
     // waits for a writer).
@@ -211,33 +231,23 @@ fn read_mapped(path: &Path, frame: usize) -> Res<Option<Loaded>> {
     let Some(h) = head.get(..len).and_then(|b| header(path, b).ok()) else {
         return Ok(None);
     };
-    let n = h
-        .dims
-        .iter()
-        .try_fold(1u64, |a, &d| a.checked_mul(d as u64));
-    let frame_bytes = n.and_then(|n| n.checked_mul(h.kind.size() as u64));
-    let whole = frame_bytes
-        .and_then(|b| b.checked_mul(h.frames as u64))
-        .and_then(|b| b.checked_add(h.offset as u64));
-    let (Some(frame_bytes), Some(whole)) = (frame_bytes, whole) else {
+    let Some(at) = in_place(&h, frame) else {
         return Ok(None);
     };
-    if !h.single || frame >= h.frames || h.scale != (1.0, 0.0) || whole != size {
+    // Exactly the frames the header describes (else `read` says so).
+    let frame_bytes = (h.dims.iter().product::<usize>() * h.kind.size()) as u64;
+    let whole = (frame_bytes * h.frames as u64).checked_add(h.offset as u64);
+    if whole != Some(size) {
         return Ok(None);
     }
-    let offset = h.offset as u64 + frame as u64 * frame_bytes;
-    let mapped = super::mapped(path, offset, h.raw())?;
-    Ok(mapped.map(|mut l| {
-        l.orientation = h.orientation;
-        report_frame(path, frame, h.frames);
-        l
-    }))
+    let mapped = super::mapped(path, at, h.raw())?;
+    Ok(mapped.map(|l| mapped_frame(l, &h, path, frame)))
 }
 
 /// A gzipped single-file NIfTI too large for the memory budget whose
-/// samples can be used as stored: the rest of its stream (`len` header
+/// samples can be used in place: the rest of its stream (`len` header
 /// bytes are read, `need` in all) decompressed to a temporary file and
-/// mapped ([`super::Store::spool`]); `None` for any other.
+/// mapped ([`super::store::spooled`]); `None` for any other.
 fn spool(
     path: &Path,
     h: &Header,
@@ -245,34 +255,17 @@ fn spool(
     rest: impl Read,
     frame: usize,
 ) -> Res<Option<Loaded>> {
-    let native = h.big == cfg!(target_endian = "big");
-    let mappable = matches!(h.kind, Kind::U8) || (matches!(h.kind, Kind::U16) && native);
-    let spaced = h.spacing.iter().all(|s| s.is_finite() && *s > 0.0);
-    if !h.single
-        || frame >= h.frames
-        || h.scale != (1.0, 0.0)
-        || !mappable
-        || !spaced
-        || h.offset < len
-    {
+    let Some(at) = in_place(h, frame).and_then(|at| at.checked_sub(len as u64)) else {
         return Ok(None);
-    }
-    let n = super::count_within(path, h.dims, super::MAX_MAPPED_SAMPLES)?;
-    let at = (h.offset - len + frame * n * h.kind.size()) as u64;
-    let data = match h.kind {
-        Kind::U8 => super::Store::spool(path, rest, (need - len) as u64, (at, n))?.map(Data::U8),
-        _ => super::Store::spool(path, rest, (need - len) as u64, (at, n))?.map(Data::U16),
     };
-    Ok(data.map(|data| {
-        let mut l = super::finish(h.dims, h.spacing, data);
-        l.files.push(path.to_path_buf());
-        l.orientation = h.orientation;
-        report_frame(path, frame, h.frames);
+    let bytes = (need - len) as u64;
+    let mapped = super::store::spooled(path, rest, bytes, |tmp| super::mapped(tmp, at, h.raw()))?;
+    Ok(mapped.map(|l| {
         eprintln!(
             "{}: larger than the memory budget; decompressed to a temporary file and mapped",
             path.display()
         );
-        l
+        mapped_frame(l, h, path, frame)
     }))
 }
 

@@ -51,44 +51,7 @@ impl<T: Pod> Store<T> {
         if !fits || offset % std::mem::align_of::<T>() != 0 {
             return Ok(None);
         }
-        #[cfg(unix)]
-        let _ = map.advise(memmap2::Advice::Sequential);
         Ok(Some(Store::Mapped { map, offset, len }))
-    }
-
-    /// Decompresses exactly `bytes` bytes of `stream` (from `path`) into a
-    /// temporary file and maps `len` samples of it from byte `offset`: a
-    /// compressed volume larger than the memory budget. The file is made in
-    /// the system's temporary folder (`TMPDIR`, else `/tmp`) and removed as
-    /// soon as it is mapped: the mapping keeps its pages until the volume is
-    /// dropped, and nothing is left behind even if the process is killed.
-    /// `None` when the samples cannot be viewed in place (see
-    /// [`Store::map`]).
-    pub fn spool(
-        path: &Path,
-        stream: impl std::io::Read,
-        bytes: u64,
-        (offset, len): (u64, usize),
-    ) -> Result<Option<Self>, Error> {
-        static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-        let k = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let tmp = std::env::temp_dir().join(format!("hisplat-{}-{k}.spool", std::process::id()));
-        let spooled = (|| {
-            let mut out = std::io::BufWriter::new(File::create(&tmp)?);
-            let got = std::io::copy(&mut stream.take(bytes + 1), &mut out)?;
-            out.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-            Ok::<_, std::io::Error>(got)
-        })();
-        let mapped = match spooled {
-            Ok(got) if got == bytes => Self::map(&tmp, offset, len),
-            Ok(got) => Err(Error::format(
-                path,
-                format!("compressed data hold {got} bytes, but the header describes {bytes}"),
-            )),
-            Err(e) => Err(Error::io(&tmp, e)),
-        };
-        let _ = std::fs::remove_file(&tmp);
-        mapped
     }
 
     /// Whether the samples are mapped from their file.
@@ -140,4 +103,38 @@ impl<T: Pod> std::fmt::Debug for Store<T> {
         let how = if self.is_mapped() { "mapped" } else { "owned" };
         write!(f, "{} {how} samples", self.len())
     }
+}
+
+/// Decompresses exactly `bytes` bytes of `stream` (from `path`) into a
+/// temporary file and returns what `map` makes of it (a mapping of it: a
+/// compressed volume larger than the memory budget). The file is made in
+/// the system's temporary folder (`TMPDIR`, else `/tmp`) and removed as
+/// soon as `map` returns: a mapping keeps its pages until it is dropped,
+/// and only a process killed while decompressing leaves the file behind.
+pub fn spooled<R>(
+    path: &Path,
+    stream: impl std::io::Read,
+    bytes: u64,
+    map: impl FnOnce(&Path) -> Result<R, Error>,
+) -> Result<R, Error> {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let k = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let tmp = std::env::temp_dir().join(format!("hisplat-{}-{k}.spool", std::process::id()));
+    let written = (|| {
+        let mut out = std::io::BufWriter::new(File::create(&tmp)?);
+        let got = std::io::copy(&mut stream.take(bytes + 1), &mut out)?;
+        // Flushed into the page cache the mapping reads; no need to sync.
+        out.into_inner().map_err(|e| e.into_error())?;
+        Ok::<_, std::io::Error>(got)
+    })();
+    let result = match written {
+        Ok(got) if got == bytes => map(&tmp),
+        Ok(got) => Err(Error::format(
+            path,
+            format!("compressed data hold {got} bytes, but the header describes {bytes}"),
+        )),
+        Err(e) => Err(Error::io(&tmp, e)),
+    };
+    let _ = std::fs::remove_file(&tmp);
+    result
 }
