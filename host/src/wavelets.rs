@@ -85,17 +85,28 @@ impl LevelCount {
     /// multiple of 2^levels when `padded` (compression pads), or among the
     /// levels that divide every axis when not (the plain transform).
     pub fn resolve(self, dims: [usize; 3], padded: bool) -> u32 {
-        let LevelCount::Exactly(n) = self else {
-            let ok = |l: u32| {
-                dims.iter().all(|&d| {
-                    let step = 1usize << l;
-                    d.div_ceil(step) >= COARSEST && (padded || d % step == 0)
-                })
-            };
-            let max = hisplat_core::compress::MAX_LEVELS as u32;
-            return (1..=max).take_while(|&l| ok(l)).last().unwrap_or(1);
+        let ok = |l: u32| {
+            dims.iter().all(|&d| {
+                let step = 1usize << l;
+                d.div_ceil(step) >= COARSEST && (padded || d % step == 0)
+            })
         };
-        n
+        match self {
+            LevelCount::Exactly(n) => n,
+            LevelCount::Auto => (1..=hisplat_core::compress::MAX_LEVELS as u32)
+                .take_while(|&l| ok(l))
+                .last()
+                .unwrap_or(1),
+        }
+    }
+}
+
+impl std::fmt::Display for LevelCount {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LevelCount::Auto => write!(f, "auto"),
+            LevelCount::Exactly(n) => write!(f, "{n}"),
+        }
     }
 }
 
@@ -335,6 +346,10 @@ mod tests {
         assert_eq!(LevelCount::Exactly(5).resolve([7; 3], true), 5);
         assert_eq!("auto".parse(), Ok(auto));
         assert_eq!("3".parse(), Ok(LevelCount::Exactly(3)));
+        // What clap prints as the default parses back to it.
+        for c in [auto, LevelCount::Exactly(3)] {
+            assert_eq!(c.to_string().parse(), Ok(c));
+        }
         assert!("three".parse::<LevelCount>().is_err());
     }
     use crate::phantom;

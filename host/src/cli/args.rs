@@ -79,15 +79,20 @@ impl Source {
     }
 }
 
+/// The wavelet family compression uses unless told.
+pub(crate) const DEFAULT_WAVELET: &str = "bspline2";
+/// The decomposition levels compression uses unless told.
+pub(crate) const DEFAULT_LEVELS: LevelCount = LevelCount::Exactly(3);
+
 /// Which transform: family and depth.
 #[derive(clap::Args)]
 pub(crate) struct Transform {
     /// haar, daub4, bspline2, bspline3 or bspline4 (B-spline order m).
-    #[arg(long, default_value = "bspline2")]
+    #[arg(long, default_value = DEFAULT_WAVELET)]
     pub(crate) wavelet: String,
     /// Decomposition levels, or auto: the deepest whose coarsest band keeps
     /// 8 samples along every axis.
-    #[arg(long, default_value = "3")]
+    #[arg(long, default_value_t = DEFAULT_LEVELS)]
     pub(crate) levels: LevelCount,
 }
 
@@ -444,7 +449,7 @@ pub(crate) struct RenderArgs {
     #[arg(
         help_heading = "Wavelet splatting (--method wavelet)",
         long,
-        default_value = "bspline2"
+        default_value = DEFAULT_WAVELET
     )]
     pub(crate) wavelet: String,
     /// --method wavelet on a volume: decomposition levels, or auto (the
@@ -452,7 +457,7 @@ pub(crate) struct RenderArgs {
     #[arg(
         help_heading = "Wavelet splatting (--method wavelet)",
         long,
-        default_value = "3"
+        default_value_t = DEFAULT_LEVELS
     )]
     pub(crate) levels: LevelCount,
     /// --method wavelet on a volume: drop details below this magnitude.

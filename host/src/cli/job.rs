@@ -7,7 +7,7 @@ use hisplat_core::{Boundary, Bricks, Input, Levels, Method, Plan, Scene, Volume}
 
 use super::args::{
     parse_list, parse_window, scene_of, scene_with, tf_of, BoundaryArg, MethodArg, OnOff,
-    RenderArgs,
+    RenderArgs, DEFAULT_LEVELS, DEFAULT_WAVELET,
 };
 use crate::error::{Error, Result};
 use crate::frame::render_as_with;
@@ -140,8 +140,8 @@ impl Job {
             let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
             let c = Sparse::parse(&bytes).map_err(|e| Error::format(path, e))?;
             // The compression flags shape compressing on the fly only.
-            let asked = a.wavelet != "bspline2"
-                || a.levels != LevelCount::Exactly(3)
+            let asked = a.wavelet != DEFAULT_WAVELET
+                || a.levels != DEFAULT_LEVELS
                 || a.threshold != 0.0
                 || a.keep.is_some();
             if asked {
