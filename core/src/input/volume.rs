@@ -455,11 +455,13 @@ mod tests {
             let w = N::from_f32(0.75, &mut 0);
             for first in (0..plain.dims()[0]).step_by(256) {
                 let (mut a, mut b) = ([N::ZERO; 256], [N::ZERO; 256]);
-                // Strided lines read through the table, contiguous ones not.
+                // Strided lines read through the table, contiguous ones not:
+                // the chunk's first half contiguously, its odd samples
+                // strided (all within the chunk).
                 plain.add_line(first, 1, w, &mut a[..128], &mut 0);
                 fast.add_line(first, 1, w, &mut b[..128], &mut 0);
-                plain.add_line(first + 128, 3, w, &mut a[128..], &mut 0);
-                fast.add_line(first + 128, 3, w, &mut b[128..], &mut 0);
+                plain.add_line(first + 1, 2, w, &mut a[128..], &mut 0);
+                fast.add_line(first + 1, 2, w, &mut b[128..], &mut 0);
                 for (i, (a, b)) in a.iter().zip(&b).enumerate() {
                     let (x, y) = (
                         plain.density_at::<N>(first + i, &mut 0),
