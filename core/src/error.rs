@@ -75,6 +75,8 @@ pub enum Parameter {
     Warp,
     /// An intensity projection (needs the `projection` feature).
     Mode,
+    /// A clip to a slab of the medium (needs the `clip` feature).
+    Clip,
 }
 
 impl Parameter {
@@ -84,6 +86,7 @@ impl Parameter {
             Parameter::Spacing => "spacing: every component must be finite and positive",
             Parameter::Warp => "warp once needs the core built with its warp-once feature",
             Parameter::Mode => "an intensity projection needs ray casting or a high-resolution method, one warp per plane, colour, no pre-integration, and the core's projection feature",
+            Parameter::Clip => "clip: axis 0, 1 or 2, bounds not NaN, no pre-integration, and the core's clip feature",
             Parameter::Zoom => "zoom must be finite and positive (and give a finite pixel size)",
             Parameter::Azimuth => "azimuth must be finite",
             Parameter::Elevation => "elevation must be finite, within -90..=90 degrees",

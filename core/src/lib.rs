@@ -124,7 +124,7 @@ pub use reconstruct::footprint::MAX_TAPS;
 pub use scene::camera::{Basis, Camera};
 pub use scene::kernel::{Kernel, MAX_RADIUS};
 pub use scene::transfer::{alpha_to_tau, ControlPoint, TransferFunction, MAX_POINTS, TAU_MAX};
-pub use scene::{Classify, Method, Mode, Scene, Shading, Splat, Warp};
+pub use scene::{Classify, Clip, Method, Mode, Scene, Shading, Splat, Warp};
 pub use stats::Stats;
 pub use wavelet::{compress, sparse, Levels};
 

@@ -29,6 +29,9 @@ pub enum Error {
     Core(hisplat_core::Error),
     /// The system refused a resource (threads, a terminal).
     System(String),
+    /// Failed, and another process says why (the other ranks of a
+    /// distributed render: rank 0 reports every rank's failure).
+    Quiet,
     /// `what` needs more memory than the budget allows ([`crate::budget`];
     /// `need` is `None` when the size does not even fit 64 bits).
     Budget {
@@ -73,6 +76,7 @@ impl fmt::Display for Error {
             Error::Io { path, source } => write!(f, "{}: {source}", path.display()),
             Error::Format { path, reason } => write!(f, "{}: {reason}", path.display()),
             Error::Usage(what) | Error::System(what) => f.write_str(what),
+            Error::Quiet => f.write_str("failed (another rank reports why)"),
             Error::Core(e) => write!(f, "{e}"),
             Error::Budget { what, need, budget } => {
                 match need {

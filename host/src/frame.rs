@@ -146,17 +146,31 @@ pub fn render_with<'a, N: Num>(
         }
     }
     let time_ms = start.elapsed().as_secs_f64() * 1e3;
-    let mut image = Image::new(w, h);
-    for (dst, c) in image.rgb.chunks_exact_mut(3).zip(&linear) {
-        dst.copy_from_slice(&to_rgb8(*c));
+    Ok(Rendered::new((w, h), linear, alpha, stats, time_ms))
+}
+
+impl Rendered {
+    /// A frame of `w × h` linear colours and opacities (row-major), its
+    /// 8-bit image quantised from them.
+    pub fn new(
+        (w, h): (u32, u32),
+        linear: Vec<[f32; 3]>,
+        alpha: Vec<f32>,
+        stats: Stats,
+        time_ms: f64,
+    ) -> Rendered {
+        let mut image = Image::new(w, h);
+        for (dst, c) in image.rgb.chunks_exact_mut(3).zip(&linear) {
+            dst.copy_from_slice(&to_rgb8(*c));
+        }
+        Rendered {
+            image,
+            linear,
+            alpha,
+            stats,
+            time_ms,
+        }
     }
-    Ok(Rendered {
-        image,
-        linear,
-        alpha,
-        stats,
-        time_ms,
-    })
 }
 
 /// [`render`] in the numeric type chosen at run time.

@@ -19,6 +19,7 @@ pub mod phantom;
 pub mod plot;
 pub mod progress;
 pub mod scene;
+pub mod slabs;
 pub mod tradeoff;
 pub mod transfer;
 pub mod wavelets;

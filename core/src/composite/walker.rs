@@ -117,6 +117,15 @@ pub(crate) fn walk<N: Num, C>(
     let mut visits = 0u32;
     let ((ub, ux, uy), (vb, vx, vy)) = (g.u, g.v);
     let (sw, sh) = ((plan.sheet[0] - 1) as f32, (plan.sheet[1] - 1) as f32);
+    // The points whose sheet coordinates lie in the sheet — and in the
+    // clip: `u < hi` is `u <= hi.next_down()`, so the per-point test
+    // stays four comparisons.
+    let mut inside = [(0.0f32, sw), (0.0, sh)];
+    if let Some((s, lo, hi)) = plan.sheet_clip() {
+        let (a, b) = inside[s];
+        inside[s] = (a.max(lo), b.min(hi.next_down()));
+    }
+    let [(u_lo, u_hi), (v_lo, v_hi)] = inside;
     // The cell test in 32 bits (two instructions fewer per comparison on
     // 32-bit cores): pixel cells lie in [0, 2^20], so clamping the bounds
     // to i32 keeps every answer.
@@ -155,7 +164,7 @@ pub(crate) fn walk<N: Num, C>(
             }
             let u = au + px as f32 * ux;
             let v = av + px as f32 * vx;
-            if !(u >= 0.0 && u <= sw && v >= 0.0 && v <= sh) {
+            if !(u >= u_lo && u <= u_hi && v >= v_lo && v <= v_hi) {
                 continue;
             }
             // u, v are in [0, 2^20]: an i32 conversion is exact and, unlike

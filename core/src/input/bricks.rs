@@ -69,7 +69,35 @@ impl<'a> Bricks<'a> {
     /// # Ok::<(), Error>(())
     /// ```
     pub fn build(vol: &Volume, out: &'a mut [[f32; 2]]) -> Result<Bricks<'a>, Error> {
+        Self::build_rows(vol, 0..vol.dims()[2], out)
+    }
+
+    /// [`Bricks::build`] from the z slices `rows` alone (a caller that holds
+    /// or may read only part of a volume — a rank's slab and its halo):
+    /// each brick's range covers its widened box within `rows`, and a brick
+    /// whose box misses `rows` is empty (`[∞, −∞]`: it never shows). A
+    /// frame that samples only where every voxel its kernels read lies in
+    /// `rows` ([`crate::Clip`] with that reach) is then skipped exactly as
+    /// with the whole summary.
+    ///
+    /// ```
+    /// use hisplat_core::*;
+    /// let mut samples = [0u8; 8 * 8 * 32];
+    /// samples[8 * 8 * 30] = 200; // a bright voxel in the last brick along z
+    /// let vol = Volume::new(Samples::U8(&samples), [8, 8, 32])?;
+    /// let mut buf = vec![[0f32; 2]; Bricks::len(vol.dims())];
+    /// let part = Bricks::build_rows(&vol, 0..12, &mut buf)?;
+    /// assert_eq!(part.range([0, 0, 0]), Some([0.0, 0.0]));
+    /// assert_eq!(part.range([0, 0, 3]), Some([f32::INFINITY, f32::NEG_INFINITY]));
+    /// # Ok::<(), Error>(())
+    /// ```
+    pub fn build_rows(
+        vol: &Volume,
+        rows: core::ops::Range<usize>,
+        out: &'a mut [[f32; 2]],
+    ) -> Result<Bricks<'a>, Error> {
         let dims = vol.dims();
+        let rows = rows.start.min(dims[2])..rows.end.min(dims[2]);
         let c = count(dims);
         let n = Self::len(dims);
         check_len(Buffer::Bricks, n, out.len())?;
@@ -89,14 +117,22 @@ impl<'a> Bricks<'a> {
         };
         match vol.samples() {
             Samples::U8(s) => {
-                fold_rows(dims, out, |row, b0, w| windows(s, row, b0, w, u8::MAX));
-                out.iter_mut().for_each(|r| *r = r.map(density(255.0)));
+                fold_rows(dims, rows.clone(), out, |row, b0, w| {
+                    windows(s, row, b0, w, u8::MAX)
+                });
+                out.iter_mut()
+                    .filter(|r| r[0] <= r[1])
+                    .for_each(|r| *r = r.map(density(255.0)));
             }
             Samples::U16(s) => {
-                fold_rows(dims, out, |row, b0, w| windows(s, row, b0, w, u16::MAX));
-                out.iter_mut().for_each(|r| *r = r.map(density(65535.0)));
+                fold_rows(dims, rows.clone(), out, |row, b0, w| {
+                    windows(s, row, b0, w, u16::MAX)
+                });
+                out.iter_mut()
+                    .filter(|r| r[0] <= r[1])
+                    .for_each(|r| *r = r.map(density(65535.0)));
             }
-            Samples::F32(_) => fold_rows(dims, out, |(first, _), b0, w| {
+            Samples::F32(_) => fold_rows(dims, rows, out, |(first, _), b0, w| {
                 let n = dims[0];
                 w.iter_mut().enumerate().for_each(|(k, r)| {
                     let (lo, hi, _) = span(b0 + k, n);
@@ -110,10 +146,11 @@ impl<'a> Bricks<'a> {
                 })
             }),
         }
-        // Where a brick's reach leaves the volume its kernels see zeros.
+        // Where a brick's reach leaves the volume its kernels see zeros
+        // (a brick no row reached stays empty).
         for (i, cell) in out.iter_mut().enumerate() {
             let b = [i % c[0], (i / c[0]) % c[1], i / (c[0] * c[1])];
-            if (0..3).any(|a| span(b[a], dims[a]).2) {
+            if cell[0] <= cell[1] && (0..3).any(|a| span(b[a], dims[a]).2) {
                 cell[0] = cell[0].min(0.0);
             }
         }
@@ -188,10 +225,11 @@ fn windows<T: Copy + Ord + Default + Into<f32>>(
 }
 
 /// Folds every brick's widened window along x (`windows(row, b0, w)` fills
-/// the windows of bricks `b0..` of a row into `w`), row by row, into every
-/// brick whose widened y and z ranges hold the row.
+/// the windows of bricks `b0..` of a row into `w`), row by row of the z
+/// `slices`, into every brick whose widened y and z ranges hold the row.
 fn fold_rows(
     dims: [usize; 3],
+    slices: core::ops::Range<usize>,
     out: &mut [[f32; 2]],
     windows: impl Fn((usize, usize), usize, &mut [[f32; 2]]),
 ) {
@@ -199,7 +237,7 @@ fn fold_rows(
     // One row's windows, a bounded batch of bricks at a time.
     const BATCH: usize = 64;
     let mut w = [[0f32; 2]; BATCH];
-    for z in 0..dims[2] {
+    for z in slices {
         let bz = bricks_holding(z, c[2]);
         for y in 0..dims[1] {
             let first = dims[0] * (y + dims[1] * z);

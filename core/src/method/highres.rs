@@ -106,14 +106,16 @@ impl<'p, N: Num> Needs<'p, N> {
             .filter(|_| cfg!(feature = "skip-empty"))
     }
 
-    /// What the tile's pixels (or intermediate samples) read at plane `q`.
+    /// What the tile's pixels (or intermediate samples) read at plane `q`
+    /// inside the clip.
     fn untrimmed(&self, q: usize) -> Region {
         let z = self.plan.plane_z(q);
-        if self.plan.once() {
+        let need = if self.plan.once() {
             self.plan.needed_once(self.inter, z)
         } else {
             self.plan.needed(self.tile, z)
-        }
+        };
+        self.plan.clip_region(need, z)
     }
 
     /// Plane `q`'s mask over what the tile reads there (`None` without a

@@ -101,6 +101,9 @@ fn extreme<N: Num>(
     for i in 0..n {
         let s = s0 + (i as f64 + 0.5) * dt;
         let p = plan.to_index([0, 1, 2].map(|a| q[a] - s * e[a]));
+        if clipped(plan, p) {
+            continue;
+        }
         let d = density(f, p, sat);
         best = if max { best.max(d) } else { best.min(d) };
     }
@@ -133,6 +136,9 @@ fn ray<N: Num, const CH: usize>(
         let s = s0 + (i as f64 + 0.5) * dt;
         let x = [0, 1, 2].map(|a| q[a] - s * e[a]);
         let p = plan.to_index(x);
+        if clipped(plan, p) {
+            continue;
+        }
         if f.occupancy().is_some_and(|o| !o.sample_may_show(p)) {
             continue; // in a brick the transfer function makes transparent
         }
@@ -152,6 +158,12 @@ fn ray<N: Num, const CH: usize>(
             }
         }
     }
+}
+
+/// Whether the clip leaves out the sample at index position `p`.
+#[inline(always)]
+fn clipped(plan: &crate::plan::Plan, p: [f64; 3]) -> bool {
+    plan.clip().is_some_and(|c| !c.holds(p[c.axis]))
 }
 
 /// A field's density as the renderer takes it: clamped to `[0, 1]`, NaN as

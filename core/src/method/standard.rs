@@ -48,9 +48,26 @@ pub(crate) fn render<N: Num>(
         .map_or(1, |s| (libm::floor(s.offset as f64 + 0.5) as i64).max(1));
     let inv_span: [N; 3] = gradient::inverse_spans(grad_off as f64, plan.spacing, &mut *sat);
     let early = plan.early::<N>(&mut *sat);
+    // A clip across a sheet axis: the pixels whose ray meets the plane
+    // inside it are composited, from the voxels whose footprints reach
+    // them (an in-plane offset shrinks by at most cos θ in the image).
+    let cut = plan.clip().filter(|c| c.axis != ax.a);
+    let voxels = |axis: usize| match cut {
+        Some(c) if c.axis == axis => {
+            let halo = plan.std_half / (plan.cos_theta * plan.spacing[axis]) + 1.0;
+            let n = dims[axis] as f64;
+            let lo = libm::floor(c.lo - halo).clamp(0.0, n) as i64;
+            lo..libm::ceil(c.hi + halo).clamp(0.0, n) as i64
+        }
+        _ => 0..dims[axis] as i64,
+    };
+    let (rows, cols) = (voxels(ax.c), voxels(ax.b));
     for p in 0..plan.planes {
         progress(1);
         let z = plan.plane_z(p);
+        if plan.clips_plane(z) {
+            continue;
+        }
         let s = z as i64;
         // The first and last slabs are clipped to the box (half thick; a
         // one-slice box holds no medium), as for every splatting method.
@@ -58,8 +75,8 @@ pub(crate) fn render<N: Num>(
         let thickness = (hi - lo) / plan.plane_step;
         let clip = (thickness < 1.0).then(|| N::from_f64(thickness, &mut *sat));
         view.fill(N::ZERO);
-        for j in 0..dims[ax.c] as i64 {
-            for i in 0..dims[ax.b] as i64 {
+        for j in rows.clone() {
+            for i in cols.clone() {
                 let mut pos = [0i64; 3];
                 pos[ax.b] = i;
                 pos[ax.c] = j;
@@ -117,9 +134,21 @@ pub(crate) fn render<N: Num>(
             }
         }
         // Composite the view sheet: opacity 1 - exp(-tau), colour c tau / tau.
-        for (acc, v) in accum.chunks_exact_mut(ch).zip(view.chunks_exact(ch)) {
+        let inside = |i: usize| {
+            cut.is_none_or(|c| {
+                let (x, y) = (tile.x + i as u32 % tile.w, tile.y + i as u32 / tile.w);
+                let w = plan.warp[if c.axis == ax.b { 0 } else { 1 }];
+                let u = w.base + z * w.dz + x as f64 * w.dx + y as f64 * w.dy;
+                c.holds(u / plan.k as f64)
+            })
+        };
+        for (i, (acc, v)) in accum
+            .chunks_exact_mut(ch)
+            .zip(view.chunks_exact(ch))
+            .enumerate()
+        {
             let tau = v[ch - 1];
-            if tau <= N::ZERO {
+            if tau <= N::ZERO || !inside(i) {
                 continue;
             }
             if let Some(e) = early {

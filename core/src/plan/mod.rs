@@ -28,7 +28,7 @@ pub(crate) use tile::Tile;
 
 use crate::error::{Error, Parameter};
 use crate::scene::camera::Basis;
-use crate::scene::{Method, Scene, Warp};
+use crate::scene::{Clip, Method, Scene, Warp};
 use crate::wavelet::Shape;
 use footprint::StandardFootprint;
 use view::View;
@@ -243,6 +243,80 @@ impl Plan {
     #[inline(always)]
     pub(crate) fn once(&self) -> bool {
         cfg!(feature = "warp-once") && self.once
+    }
+
+    /// The slab the scene composites (always `None` in a core built
+    /// without the `clip` feature, whose code is then left out).
+    #[inline(always)]
+    pub(crate) fn clip(&self) -> Option<Clip> {
+        self.scene.clip.filter(|_| cfg!(feature = "clip"))
+    }
+
+    /// Whether the clip leaves out plane `z` (index units along the slicing
+    /// axis): only a clip across the slicing axis does, whole planes.
+    pub(crate) fn clips_plane(&self, z: f64) -> bool {
+        self.clip()
+            .is_some_and(|c| c.axis == self.axes.a && !c.holds(z))
+    }
+
+    /// A clip across a sheet axis: that axis (0: columns, 1: rows) and the
+    /// sheet coordinates `[lo, hi)` it keeps, in the walker's single
+    /// precision (`k` samples per index unit). Bounds past the sheet are
+    /// clamped just beyond it, which keeps or leaves out the same samples;
+    /// neighbouring slabs round their common bound alike, so every sample
+    /// falls in exactly one.
+    pub(crate) fn sheet_clip(&self) -> Option<(usize, f32, f32)> {
+        let c = self.clip()?;
+        let s = [self.axes.b, self.axes.c]
+            .iter()
+            .position(|&a| a == c.axis)?;
+        let top = self.sheet[s] as f64 + 2.0;
+        let at = |x: f64| (x * self.k as f64).clamp(-2.0, top) as f32;
+        Some((s, at(c.lo), at(c.hi)))
+    }
+
+    /// Voxels beyond a clip across `axis` that the samples it keeps may
+    /// read: the kernel's radius, a sheet sample's cell (`1/k`), the
+    /// gradient offset, and for standard splatting a footprint's radius
+    /// across the plane (a caller holding only a slab of the volume holds
+    /// this many more slices on each side).
+    pub fn reach(&self, axis: usize) -> usize {
+        let offset = self.scene.shading.map_or(0.0, |s| s.offset as f64);
+        let spread = match self.scene.method {
+            Method::Standard { .. } => {
+                let s = self.spacing.get(axis).copied().unwrap_or(1.0);
+                self.std_half / (self.cos_theta * s)
+            }
+            _ => self.scene.kernel.radius() + 1.0,
+        };
+        // Reaches are at most a few hundred voxels; the cast saturates.
+        (libm::ceil(spread + offset) + 1.0) as usize
+    }
+
+    /// `need` (plane `z`'s sheet region) less what the clip leaves out,
+    /// keeping the cells of every kept sample.
+    pub(crate) fn clip_region(&self, need: Region, z: f64) -> Region {
+        if self.clips_plane(z) {
+            return Region::EMPTY;
+        }
+        let Some((s, lo, hi)) = self.sheet_clip() else {
+            return need;
+        };
+        // A sample at u reads the cell floor(u) ..= floor(u) + 1.
+        let (a, b) = (libm::floorf(lo) as i64, libm::floorf(hi) as i64 + 1);
+        let keep = match s {
+            0 => Region {
+                m0: a,
+                m1: b,
+                ..need
+            },
+            _ => Region {
+                n0: a,
+                n1: b,
+                ..need
+            },
+        };
+        need.intersect(keep)
     }
 
     /// The early-termination threshold in `N` (`None` when off).

@@ -48,6 +48,18 @@ pub(super) fn scene(s: &Scene, dims: [usize; 3], spacing: [f64; 3]) -> Result<Sc
     {
         return Err(Error::OutOfRange(Parameter::Mode));
     }
+    if let Some(c) = s.clip {
+        if !cfg!(feature = "clip")
+            || c.axis > 2
+            || c.lo.is_nan()
+            || c.hi.is_nan()
+            || s.preintegration.is_some()
+        {
+            // (A pre-integrated segment starts at the previous plane's
+            // sample, which the clip may have left to another slab.)
+            return Err(Error::OutOfRange(Parameter::Clip));
+        }
+    }
     if !(s.early_termination >= 0.0 && s.early_termination < 1.0) {
         return Err(Error::OutOfRange(Parameter::EarlyTermination));
     }

@@ -237,6 +237,40 @@ pub struct Scene {
     /// Emission–absorption, or a maximum or minimum intensity projection
     /// (ray casting and the high-resolution methods).
     pub mode: Mode,
+    /// Composite only the medium inside a slab (`None`: all of it) — the
+    /// part of the volume one rank of a distributed render owns.
+    pub clip: Option<Clip>,
+}
+
+/// A slab of the medium: the samples whose index coordinate along `axis`
+/// (0 = x, 1 = y, 2 = z) lies in `[lo, hi)`. Every sample a method
+/// composites — a ray-casting sample, or a ray's crossing of a plane — is
+/// kept or left out whole, with its own slab length along the ray, so
+/// clips that tile an axis (`hi` of one is `lo` of the next) partition the
+/// samples exactly: composited front to back in their order along the
+/// view, their images make the unclipped one (up to the rounding of the
+/// over operator's association, and a pixel that early termination would
+/// have stopped in an earlier slab). Reconstruction still reads the
+/// voxels around a kept sample, so a caller holding only part of a
+/// volume needs the kernel's reach (and the gradient offset) beyond the
+/// slab. Infinite bounds are allowed.
+#[derive(Clone, Copy, PartialEq, Debug)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Clip {
+    /// The axis the slab is cut across.
+    pub axis: usize,
+    /// The first index coordinate kept.
+    pub lo: f64,
+    /// The first index coordinate past the slab.
+    pub hi: f64,
+}
+
+impl Clip {
+    /// Whether index coordinate `x` along the axis is inside.
+    #[inline(always)]
+    pub fn holds(&self, x: f64) -> bool {
+        x >= self.lo && x < self.hi
+    }
 }
 
 impl Scene {
@@ -269,6 +303,7 @@ impl Scene {
             warp: Warp::PerPlane,
             background: [0.0; 3],
             mode: Mode::Emission,
+            clip: None,
         }
     }
 }

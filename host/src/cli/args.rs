@@ -520,6 +520,12 @@ pub(crate) struct RenderArgs {
     /// Render this many times and report the median time.
     #[arg(help_heading = "Performance", long, default_value_t = 1)]
     pub(crate) repeat: u32,
+    /// Render across the ranks of an MPI job (`mpirun -np N hisplat render
+    /// --distributed …`; a build with the `mpi` feature): each rank renders
+    /// one slab of the volume across z, the partial images composite in
+    /// visibility order, rank 0 writes the outputs. Without mpirun: one rank.
+    #[arg(help_heading = "Performance", long)]
+    pub(crate) distributed: bool,
 }
 
 /// Parses `N` comma-separated values.

@@ -69,6 +69,9 @@ pub(crate) struct Job {
     /// load per sample instead of a division), filled on first use; empty
     /// for float samples.
     pub(crate) densities: std::sync::OnceLock<Vec<f32>>,
+    /// The z slices a distributed rank may read (`None`: all): its brick
+    /// summary is built from them alone.
+    pub(crate) slices: Option<std::ops::Range<usize>>,
 }
 
 impl Job {
@@ -124,6 +127,7 @@ impl Job {
             tile_rows: a.tile_rows,
             bricks: (a.skip_empty == OnOff::On).then(Default::default),
             densities: Default::default(),
+            slices: None,
             analytic: a
                 .input
                 .is_none()
@@ -242,7 +246,10 @@ impl Job {
             cache
                 .get_or_init(|| {
                     let mut buf = vec![[0f32; 2]; Bricks::len(vol.dims())];
-                    Bricks::build(&vol, &mut buf).is_ok().then_some(buf)
+                    let rows = self.slices.clone().unwrap_or(0..vol.dims()[2]);
+                    Bricks::build_rows(&vol, rows, &mut buf)
+                        .is_ok()
+                        .then_some(buf)
                 })
                 .as_ref()
         });
@@ -261,11 +268,7 @@ impl Job {
         repeat: u32,
         label: Option<&str>,
     ) -> Result<(Rendered, Vec<f64>, Plan)> {
-        let input: Input = match (&self.coded, scene.method) {
-            (Some(bytes), Method::Wavelet(_)) => Sparse::parse(bytes)?.into(),
-            _ => self.volume()?.into(),
-        };
-        self.render_input(scene, input, numeric, repeat, label)
+        self.render_input(scene, self.input(scene)?, numeric, repeat, label)
     }
 
     /// The f64 reference ray cast through the phantom's closed form, when it
@@ -284,16 +287,30 @@ impl Job {
         Ok(Some(r))
     }
 
-    pub(crate) fn render_input(
-        &self,
-        scene: &Scene,
-        input: Input,
-        numeric: Numeric,
-        repeat: u32,
-        label: Option<&str>,
-    ) -> Result<(Rendered, Vec<f64>, Plan)> {
+    /// The plan of `scene` over this job's input.
+    #[cfg_attr(not(feature = "mpi"), allow(dead_code))]
+    pub(crate) fn plan(&self, scene: &Scene) -> Result<Plan> {
+        let input = self.input(scene)?;
+        let (dims, spacing) = self.geometry_of(input)?;
+        Plan::new(scene, dims, spacing).map_err(|e| Error::usage(format!("scene: {e}")))
+    }
+
+    /// The dimensions and spacing of the box the input renders.
+    #[cfg_attr(not(feature = "mpi"), allow(dead_code))]
+    pub(crate) fn geometry(&self) -> Result<([usize; 3], [f64; 3])> {
+        self.geometry_of(self.input(&self.scene)?)
+    }
+
+    fn input(&self, scene: &Scene) -> Result<Input<'_>> {
+        Ok(match (&self.coded, scene.method) {
+            (Some(bytes), Method::Wavelet(_)) => Sparse::parse(bytes)?.into(),
+            _ => self.volume()?.into(),
+        })
+    }
+
+    fn geometry_of(&self, input: Input) -> Result<([usize; 3], [f64; 3])> {
         let sampled = self.loaded.as_ref().map(|l| (l.dims, l.spacing));
-        let (dims, spacing) = match input {
+        Ok(match input {
             Input::Samples(v) => (v.dims(), v.spacing()),
             // The box the coefficients cover (padded) is the volume's own.
             Input::Coeffs(c) => (
@@ -306,7 +323,18 @@ impl Job {
             Input::Field(_) => {
                 sampled.ok_or_else(|| Error::usage("a field needs the box of a volume"))?
             }
-        };
+        })
+    }
+
+    pub(crate) fn render_input(
+        &self,
+        scene: &Scene,
+        input: Input,
+        numeric: Numeric,
+        repeat: u32,
+        label: Option<&str>,
+    ) -> Result<(Rendered, Vec<f64>, Plan)> {
+        let (dims, spacing) = self.geometry_of(input)?;
         let plan =
             Plan::new(scene, dims, spacing).map_err(|e| Error::usage(format!("scene: {e}")))?;
         let rows = if self.tile_rows == 0 {

@@ -21,6 +21,8 @@ macro_rules! say {
 
 mod args;
 mod compare;
+#[cfg(feature = "mpi")]
+mod distributed;
 mod info;
 mod job;
 mod json;
@@ -169,6 +171,7 @@ pub fn run(args: Vec<String>) -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(crate::Error::Quiet) => ExitCode::FAILURE,
         Err(e) => {
             eprintln!("hisplat: {e}");
             ExitCode::FAILURE

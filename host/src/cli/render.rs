@@ -8,103 +8,160 @@ use crate::error::{Error, Result};
 use crate::output::{distinct, Outputs};
 use crate::scene::kernel_name;
 use crate::{compare, Image, Rendered};
+use hisplat_core::Plan;
 
 /// Renders; `scene_file` is the text `--write-json` writes. Outputs are
 /// checked against the inputs first and written together at the end, once
 /// the image, its error and its statistics exist.
 pub(crate) fn run_render(a: &RenderArgs, scene_file: Option<String>) -> Result<()> {
-    let mut inputs: Vec<(&str, &Path)> = Vec::new();
-    inputs.extend(a.input.as_deref().map(|p| ("--input", p)));
-    inputs.extend(a.reference.as_deref().map(|p| ("--reference", p)));
-    inputs.extend(a.json.as_deref().map(|p| ("--json", p)));
-    if a.bits != 8 && a.bits != 16 {
-        return Err(Error::usage(format!("--bits {}: 8 or 16", a.bits)));
+    if a.distributed {
+        return distributed(a, scene_file);
     }
-    let output = a.output.clone().unwrap_or_else(|| "out.png".into());
-    let turntable: Vec<PathBuf> = (0..a.orbit).map(|k| numbered(&output, k)).collect();
-    let mut outputs = vec![("--output", output.as_path())];
-    outputs.extend(turntable.iter().map(|p| ("--orbit", p.as_path())));
-    outputs.extend(a.stats.as_deref().map(|p| ("--stats", p)));
-    outputs.extend(a.write_json.as_deref().map(|p| ("--write-json", p)));
-    distinct(&inputs, &outputs)?;
-    // A missing or damaged reference fails before the work, not after.
-    let reference = a.reference.as_deref().map(Image::read_png).transpose()?;
-    let job = Job::new(a)?;
-    if let Some(l) = &job.loaded {
-        // The files a header led to (an .img, a raw data file) are inputs too.
-        let read: Vec<(&str, &Path)> = l.files.iter().map(|p| ("--input", p.as_path())).collect();
-        distinct(&read, &outputs)?;
-    }
-    let (r, times, plan) = job.render(&job.scene, a.numeric, a.repeat, Some("render"))?;
-    let median = times[times.len() / 2];
-    let error = reference
-        .map(|reference| compare(&r.image, &reference))
-        .transpose()?;
-    let (width, height) = (job.scene.width, job.scene.height);
-    let kernel = job.scene.kernel;
-    let bg = job.scene.background;
-    let encode = |f: &Rendered, path: &Path| match (a.alpha, a.bits) {
-        (true, bits) => Image::png_rgba((width, height), (&f.linear, &f.alpha), bg, bits, path),
-        (false, 16) => Image::png16(width, height, &f.linear, path),
-        _ => f.image.png(path),
-    };
-    let mut out = Outputs::new();
-    if a.orbit == 0 {
-        out.stage(&output, &encode(&r, &output)?)?;
-    } else {
-        // Frame k at azimuth + 360° k/N; frame 0 is the render above.
-        let mut images = vec![r.image.clone()];
-        out.stage(&turntable[0], &encode(&r, &turntable[0])?)?;
-        for (k, path) in turntable.iter().enumerate().skip(1) {
-            let mut s = job.scene.clone();
-            s.camera.azimuth += 360.0 * k as f64 / a.orbit as f64;
-            let (f, ..) = job.render(&s, a.numeric, 1, Some("orbit"))?;
-            out.stage(path, &encode(&f, path)?)?;
-            images.push(f.image);
+    let p = Prepared::new(a)?;
+    let (r, times, plan) = p
+        .job
+        .render(&p.job.scene, a.numeric, a.repeat, Some("render"))?;
+    p.deliver(a, (&r, &times, &plan), scene_file, serde_json::Map::new())
+}
+
+#[cfg(feature = "mpi")]
+fn distributed(a: &RenderArgs, scene_file: Option<String>) -> Result<()> {
+    super::distributed::run(a, scene_file)
+}
+
+#[cfg(not(feature = "mpi"))]
+fn distributed(_: &RenderArgs, _: Option<String>) -> Result<()> {
+    Err(Error::usage(
+        "--distributed: this hisplat was built without MPI (cargo build --release --features mpi, with Open MPI installed)",
+    ))
+}
+
+/// A render request whose inputs and outputs were checked, and its job.
+pub(crate) struct Prepared {
+    pub(crate) job: Job,
+    output: PathBuf,
+    turntable: Vec<PathBuf>,
+    reference: Option<Image>,
+}
+
+impl Prepared {
+    pub(crate) fn new(a: &RenderArgs) -> Result<Prepared> {
+        let mut inputs: Vec<(&str, &Path)> = Vec::new();
+        inputs.extend(a.input.as_deref().map(|p| ("--input", p)));
+        inputs.extend(a.reference.as_deref().map(|p| ("--reference", p)));
+        inputs.extend(a.json.as_deref().map(|p| ("--json", p)));
+        if a.bits != 8 && a.bits != 16 {
+            return Err(Error::usage(format!("--bits {}: 8 or 16", a.bits)));
         }
-        out.stage(&output, &Image::apng(&images, 40, &output)?)?;
+        let output = a.output.clone().unwrap_or_else(|| "out.png".into());
+        let turntable: Vec<PathBuf> = (0..a.orbit).map(|k| numbered(&output, k)).collect();
+        let mut outputs = vec![("--output", output.as_path())];
+        outputs.extend(turntable.iter().map(|p| ("--orbit", p.as_path())));
+        outputs.extend(a.stats.as_deref().map(|p| ("--stats", p)));
+        outputs.extend(a.write_json.as_deref().map(|p| ("--write-json", p)));
+        distinct(&inputs, &outputs)?;
+        // A missing or damaged reference fails before the work, not after.
+        let reference = a.reference.as_deref().map(Image::read_png).transpose()?;
+        let job = Job::new(a)?;
+        if let Some(l) = &job.loaded {
+            // The files a header led to (an .img, a raw data file) are inputs too.
+            let read: Vec<(&str, &Path)> =
+                l.files.iter().map(|p| ("--input", p.as_path())).collect();
+            distinct(&read, &outputs)?;
+        }
+        Ok(Prepared {
+            job,
+            output,
+            turntable,
+            reference,
+        })
     }
-    if let Some(path) = &a.stats {
-        let json = serde_json::json!({
-            "method": method_name(a.method),
-            "kernel": kernel_name(kernel),
-            "numeric": a.numeric.name(),
-            "width": width,
-            "height": height,
-            "sheet_res": plan.sheet_res(),
-            "planes": plan.planes(),
-            "threads": job.threads,
-            "time_ms": median,
-            "times_ms": times,
-            "splats": r.stats.splats,
-            "sheet_samples": r.stats.sheet_samples,
-            "ray_samples": r.stats.ray_samples,
-            "pixel_visits": r.stats.pixel_visits,
-            "saturations": r.stats.saturations,
-            "error": error,
-        });
-        let text = serde_json::to_string_pretty(&json).map_err(Error::usage)?;
-        out.stage(path, (text + "\n").as_bytes())?;
+
+    /// Writes the image (and the turntable), the statistics (with `extra`
+    /// entries) and the scene file of the render `r`, timed `times`.
+    pub(crate) fn deliver(
+        &self,
+        a: &RenderArgs,
+        (r, times, plan): (&Rendered, &[f64], &Plan),
+        scene_file: Option<String>,
+        extra: serde_json::Map<String, serde_json::Value>,
+    ) -> Result<()> {
+        let (job, output, turntable) = (&self.job, &self.output, &self.turntable);
+        let median = times[times.len() / 2];
+        let error = self
+            .reference
+            .as_ref()
+            .map(|reference| compare(&r.image, reference))
+            .transpose()?;
+        let (width, height) = (job.scene.width, job.scene.height);
+        let kernel = job.scene.kernel;
+        let bg = job.scene.background;
+        let encode = |f: &Rendered, path: &Path| match (a.alpha, a.bits) {
+            (true, bits) => Image::png_rgba((width, height), (&f.linear, &f.alpha), bg, bits, path),
+            (false, 16) => Image::png16(width, height, &f.linear, path),
+            _ => f.image.png(path),
+        };
+        let mut out = Outputs::new();
+        if a.orbit == 0 {
+            out.stage(output, &encode(r, output)?)?;
+        } else {
+            // Frame k at azimuth + 360° k/N; frame 0 is the render above.
+            let mut images = vec![r.image.clone()];
+            out.stage(&turntable[0], &encode(r, &turntable[0])?)?;
+            for (k, path) in turntable.iter().enumerate().skip(1) {
+                let mut s = job.scene.clone();
+                s.camera.azimuth += 360.0 * k as f64 / a.orbit as f64;
+                let (f, ..) = job.render(&s, a.numeric, 1, Some("orbit"))?;
+                out.stage(path, &encode(&f, path)?)?;
+                images.push(f.image);
+            }
+            out.stage(output, &Image::apng(&images, 40, output)?)?;
+        }
+        if let Some(path) = &a.stats {
+            let mut json = serde_json::json!({
+                "method": method_name(a.method),
+                "kernel": kernel_name(kernel),
+                "numeric": a.numeric.name(),
+                "width": width,
+                "height": height,
+                "sheet_res": plan.sheet_res(),
+                "planes": plan.planes(),
+                "threads": job.threads,
+                "time_ms": median,
+                "times_ms": times,
+                "splats": r.stats.splats,
+                "sheet_samples": r.stats.sheet_samples,
+                "ray_samples": r.stats.ray_samples,
+                "pixel_visits": r.stats.pixel_visits,
+                "saturations": r.stats.saturations,
+                "error": error,
+            });
+            if let Some(map) = json.as_object_mut() {
+                map.extend(extra);
+            }
+            let text = serde_json::to_string_pretty(&json).map_err(Error::usage)?;
+            out.stage(path, (text + "\n").as_bytes())?;
+        }
+        if let (Some(path), Some(text)) = (&a.write_json, scene_file) {
+            out.stage(path, text.as_bytes())?;
+        }
+        out.commit()?;
+        eprintln!(
+            "{}: {}x{} {} {} {} in {:.1} ms (median of {}), {} splats, {} sheet samples{}",
+            output.display(),
+            width,
+            height,
+            method_name(a.method),
+            kernel_name(kernel),
+            a.numeric.name(),
+            median,
+            times.len(),
+            r.stats.splats,
+            r.stats.sheet_samples,
+            error.map_or(String::new(), |e| format!(", mean error {:.3}", e.mean_abs)),
+        );
+        Ok(())
     }
-    if let (Some(path), Some(text)) = (&a.write_json, scene_file) {
-        out.stage(path, text.as_bytes())?;
-    }
-    out.commit()?;
-    eprintln!(
-        "{}: {}x{} {} {} {} in {:.1} ms (median of {}), {} splats, {} sheet samples{}",
-        output.display(),
-        width,
-        height,
-        method_name(a.method),
-        kernel_name(kernel),
-        a.numeric.name(),
-        median,
-        times.len(),
-        r.stats.splats,
-        r.stats.sheet_samples,
-        error.map_or(String::new(), |e| format!(", mean error {:.3}", e.mean_abs)),
-    );
-    Ok(())
 }
 
 /// `turn.png`'s frame `k`: `turn-007.png` beside it.

@@ -1,0 +1,245 @@
+//! `hisplat render --distributed`: brick-parallel (sort-last) rendering over
+//! MPI. Each rank loads the same input (a mapped file is read only where
+//! its slab's samples reach), renders its slab across z ([`slabs::split`],
+//! the core's clip) into a partial image, and the partial images are
+//! composited by direct send: rank `k` owns a band of image rows, receives
+//! that band of every rank's partial image, composites them in the slabs'
+//! visibility order, and rank 0 gathers the bands and writes the outputs.
+//! A failure on any rank (a bad file, a refused scene) is gathered to rank
+//! 0, which says which rank failed and why; every rank then stops.
+
+use mpi::datatype::{Partition, PartitionMut};
+use mpi::traits::*;
+use mpi::Count;
+
+use super::args::RenderArgs;
+use super::render::Prepared;
+use crate::error::{Error, Result};
+use crate::slabs::{finish, order, over, partial, split, Partial};
+use crate::Rendered;
+use hisplat_core::{Mode, Stats, Warp};
+
+/// Runs the render on every rank of the job (one rank without `mpirun`).
+pub(crate) fn run(a: &RenderArgs, scene_file: Option<String>) -> Result<()> {
+    let universe =
+        mpi::initialize().ok_or_else(|| Error::System("MPI was initialised already".into()))?;
+    let world = universe.world();
+    let (rank, ranks) = (world.rank() as usize, world.size() as usize);
+    let prepared = agree(&world, Prepared::new(a).and_then(|p| refusals(a, p)))?;
+    if ranks == 1 {
+        // One rank is the ordinary render: the same bytes.
+        let job = &prepared.job;
+        let (r, times, plan) = job.render(&job.scene, a.numeric, a.repeat, Some("render"))?;
+        let extra = [("ranks".to_string(), 1.into())].into_iter().collect();
+        return prepared.deliver(a, (&r, &times, &plan), scene_file, extra);
+    }
+    let mut prepared = prepared;
+    let scene = prepared.job.scene.clone();
+    let job = &mut prepared.job;
+    let (dims, _) = job.geometry()?;
+    let plan = agree(&world, job.plan(&scene))?;
+    let slab = split(dims[2], ranks, plan.reach(2)).swap_remove(rank);
+    job.slices = Some(slab.slices.clone());
+    let mut mine = scene.clone();
+    mine.clip = Some(slab.clip);
+    mine.background = [0.0; 3];
+    let eye = scene.camera.basis().map_err(Error::Core)?.eye;
+    let front_to_back = order(ranks, eye);
+    let colour = !scene.absorption_only;
+    let (w, h) = (scene.width as usize, scene.height as usize);
+    let bands: Vec<(usize, usize)> = (0..ranks)
+        .map(|k| (k * h / ranks * w, (k + 1) * h / ranks * w))
+        .collect();
+    let mut times = Vec::new();
+    let mut last = None;
+    for _ in 0..a.repeat.max(1) {
+        world.barrier();
+        let start = std::time::Instant::now();
+        let rendered = job.render(&mine, a.numeric, 1, (rank == 0).then_some("render"));
+        let (part, stats, plan) = agree(&world, rendered).map(|(r, _, plan)| {
+            let stats = r.stats;
+            (partial(&r, colour), stats, plan)
+        })?;
+        let band = exchange(&world, &part, &bands, &front_to_back);
+        let image = gather(&world, &band, &bands);
+        let stats = total(&world, stats);
+        let ms = start.elapsed().as_secs_f64() * 1e3;
+        times.push(ms);
+        last = image.map(|img| (img, stats, plan));
+    }
+    let Some((image, stats, plan)) = last else {
+        return Ok(()); // the other ranks: rank 0 writes
+    };
+    times.sort_by(f64::total_cmp);
+    let (linear, alpha) = finish(&image, colour, scene.background);
+    let r = Rendered::new(
+        (w as u32, h as u32),
+        linear,
+        alpha,
+        stats,
+        times[times.len() / 2],
+    );
+    let pixel = std::mem::size_of::<[f32; 4]>() as u64;
+    let image_bytes = (w * h) as u64 * pixel;
+    // Each rank sends every band but its own, then every band but rank
+    // 0's travels once more to rank 0.
+    let own: u64 = bands
+        .iter()
+        .map(|b| (b.1 - b.0) as u64 * pixel)
+        .sum::<u64>();
+    let exchanged = (ranks as u64 - 1) * own + (own - (bands[0].1 - bands[0].0) as u64 * pixel);
+    eprintln!(
+        "distributed: {ranks} ranks, slabs across z; {} bytes exchanged per frame ({:.2} images)",
+        exchanged,
+        exchanged as f64 / image_bytes as f64
+    );
+    let extra = [
+        ("ranks".to_string(), ranks.into()),
+        ("bytes_exchanged".to_string(), exchanged.into()),
+        ("image_bytes".to_string(), image_bytes.into()),
+    ]
+    .into_iter()
+    .collect();
+    prepared.deliver(a, (&r, &times, &plan), scene_file, extra)
+}
+
+/// What a distributed render cannot do, said before any work.
+fn refusals(a: &RenderArgs, p: Prepared) -> Result<Prepared> {
+    let s = &p.job.scene;
+    if s.mode != Mode::Emission {
+        return Err(Error::usage(
+            "--distributed composites colour and transmittance: an intensity projection (--mode) is not distributed",
+        ));
+    }
+    if s.warp == Warp::Once {
+        return Err(Error::usage(
+            "--distributed with --warp once: each slab's image would have to composite before the warp; use --warp per-plane",
+        ));
+    }
+    if s.preintegration.is_some() {
+        return Err(Error::usage(
+            "--distributed with pre-integration: a segment starts at the previous plane's sample, which may lie in another slab",
+        ));
+    }
+    if a.orbit > 0 {
+        return Err(Error::usage("--distributed renders one frame: no --orbit"));
+    }
+    Ok(p)
+}
+
+/// Every rank's `r`, agreed: when any rank failed, rank 0 returns an error
+/// naming each failed rank and its reason, the others a short one (the
+/// message is rank 0's to print) — and no rank goes on to wait for a
+/// collective the failed ones will never join.
+fn agree<T>(world: &impl Communicator, r: Result<T>) -> Result<T> {
+    let ok = Count::from(r.is_ok());
+    let mut all = vec![0 as Count; world.size() as usize];
+    world.all_gather_into(&ok, &mut all[..]);
+    if all.iter().all(|&v| v == 1) {
+        return r;
+    }
+    let mine = r.as_ref().err().map(|e| e.to_string()).unwrap_or_default();
+    let root = world.process_at_rank(0);
+    if world.rank() != 0 {
+        if r.is_err() {
+            root.send(mine.as_bytes());
+        }
+        return Err(Error::Quiet);
+    }
+    let mut said = Vec::new();
+    for (k, &v) in all.iter().enumerate() {
+        if v == 1 {
+            continue;
+        }
+        let text = if k == 0 {
+            mine.clone()
+        } else {
+            let (bytes, _) = world.process_at_rank(k as i32).receive_vec::<u8>();
+            String::from_utf8_lossy(&bytes).into_owned()
+        };
+        said.push(format!("rank {k}: {text}"));
+    }
+    Err(Error::System(said.join("; ")))
+}
+
+/// Direct send: every rank sends band `k` of its partial image to rank
+/// `k` and composites the bands it receives in visibility order.
+fn exchange(
+    world: &impl Communicator,
+    part: &Partial,
+    bands: &[(usize, usize)],
+    front_to_back: &[usize],
+) -> Partial {
+    let rank = world.rank() as usize;
+    let floats = |n: usize| (n * 4) as Count;
+    let counts: Vec<Count> = bands.iter().map(|b| floats(b.1 - b.0)).collect();
+    let displs: Vec<Count> = bands.iter().map(|b| floats(b.0)).collect();
+    let (lo, hi) = bands[rank];
+    let n = hi - lo;
+    let recv_counts = vec![floats(n); bands.len()];
+    let recv_displs: Vec<Count> = (0..bands.len()).map(|j| floats(j * n)).collect();
+    let send: &[f32] = bytemuck::cast_slice(part);
+    let mut recv = vec![0f32; n * 4 * bands.len()];
+    {
+        let s = Partition::new(send, counts, displs);
+        let mut r = PartitionMut::new(&mut recv[..], recv_counts, recv_displs);
+        world.all_to_all_varcount_into(&s, &mut r);
+    }
+    let pieces: Vec<&[[f32; 4]]> = recv.chunks(n * 4).map(bytemuck::cast_slice).collect();
+    let mut band: Partial = pieces
+        .get(front_to_back[0])
+        .map_or(Vec::new(), |p| p.to_vec());
+    for &j in &front_to_back[1..] {
+        over(&mut band, pieces[j]);
+    }
+    band
+}
+
+/// The composited bands, gathered to rank 0 (`None` on the others).
+fn gather(world: &impl Communicator, band: &Partial, bands: &[(usize, usize)]) -> Option<Partial> {
+    let root = world.process_at_rank(0);
+    let send: &[f32] = bytemuck::cast_slice(band);
+    if world.rank() != 0 {
+        root.gather_varcount_into(send);
+        return None;
+    }
+    let counts: Vec<Count> = bands.iter().map(|b| ((b.1 - b.0) * 4) as Count).collect();
+    let displs: Vec<Count> = bands.iter().map(|b| (b.0 * 4) as Count).collect();
+    let total = bands.last().map_or(0, |b| b.1);
+    let mut image = vec![[0f32; 4]; total];
+    {
+        let flat: &mut [f32] = bytemuck::cast_slice_mut(&mut image);
+        let mut r = PartitionMut::new(flat, counts, displs);
+        root.gather_varcount_into_root(send, &mut r);
+    }
+    Some(image)
+}
+
+/// The ranks' counters summed on rank 0.
+fn total(world: &impl Communicator, s: Stats) -> Stats {
+    let mine = [
+        s.splats,
+        s.sheet_samples,
+        s.ray_samples,
+        s.pixel_visits,
+        s.saturations,
+    ];
+    let mut sum = [0u64; 5];
+    let root = world.process_at_rank(0);
+    if world.rank() == 0 {
+        root.reduce_into_root(
+            &mine[..],
+            &mut sum[..],
+            mpi::collective::SystemOperation::sum(),
+        );
+    } else {
+        root.reduce_into(&mine[..], mpi::collective::SystemOperation::sum());
+    }
+    Stats {
+        splats: sum[0],
+        sheet_samples: sum[1],
+        ray_samples: sum[2],
+        pixel_visits: sum[3],
+        saturations: sum[4],
+    }
+}

@@ -1,0 +1,73 @@
+#!/usr/bin/env python3
+"""Strong scaling of `hisplat render --distributed` on this machine: the
+MNI head upsampled twice (394 x 466 x 378, 69 M voxels, a raw .nii the
+ranks map; written by benches/peer/common.py on first use) at 512^2,
+lateral view, one thread per rank: one process, then mpirun with 1 and 2
+ranks, alternating rounds; per-frame medians (render and compositing,
+rank 0's clock between barriers), their ratio, bytes exchanged and the
+difference from the one-process image.
+
+Needs the binary built with MPI: cargo build --release -p hisplat-host
+--features mpi (and numpy for writing the volume)."""
+import json
+import os
+import subprocess
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "benches", "peer"))
+from common import BIN, OUT, SCENES, run, tf_arg, upsampled  # noqa: E402
+
+ROUNDS = int(os.environ.get("ROUNDS", "5"))
+REPEAT = 3
+
+
+def render(ranks, png, size):
+    sc = SCENES["mni2x"]
+    cmd = [BIN, "render", "--input", sc["volume"], "--window", "%g,%g" % sc["window"],
+           "--tf-points", tf_arg(sc["tf"]), "--shading", "off",
+           "--azimuth", str(sc["azimuth"]), "--elevation", str(sc["elevation"]),
+           "--zoom", str(sc["zoom"]), "--size", f"{size}x{size}", "--threads", "1",
+           "--repeat", str(REPEAT), "-o", png, "--stats", png + ".json"]
+    if ranks:
+        cmd = ["mpirun", "--oversubscribe", "--allow-run-as-root", "-np", str(ranks)] + cmd
+        cmd.append("--distributed")
+    run(cmd)
+    return json.load(open(png + ".json"))
+
+
+def main():
+    os.makedirs(OUT, exist_ok=True)
+    upsampled(SCENES["mni"]["volume"], SCENES["mni2x"]["volume"])
+    size = 512
+    times = {"one process": [], "1 rank": [], "2 ranks": []}
+    last = {}
+    for r in range(ROUNDS):
+        for label, ranks in [("one process", 0), ("1 rank", 1), ("2 ranks", 2)]:
+            png = os.path.join(OUT, f"distributed-{ranks}.png")
+            st = render(ranks, png, size)
+            times[label].append(st["time_ms"])
+            last[label] = (png, st)
+        print(f"round {r + 1}: " + ", ".join(f"{k} {v[-1]:.1f} ms" for k, v in times.items()),
+              flush=True)
+    med = {k: sorted(v)[len(v) // 2] for k, v in times.items()}
+    ratios = sorted(a / b for a, b in zip(times["1 rank"], times["2 ranks"]))
+    diff = subprocess.run([BIN, "compare", last["one process"][0], last["2 ranks"][0]],
+                          capture_output=True, text=True).stdout.split()
+    st = last["2 ranks"][1]
+    rows = [
+        "| run | per-frame median (ms) |",
+        "|---|---|",
+    ] + [f"| {k} | {v:.1f} |" for k, v in med.items()]
+    text = "\n".join(rows) + (
+        f"\n\nstrong scaling 1 -> 2 ranks: {med['1 rank'] / med['2 ranks']:.2f}x "
+        f"(median of per-round ratios {ratios[len(ratios) // 2]:.2f}x); "
+        f"bytes exchanged per frame {st['bytes_exchanged']} "
+        f"({st['bytes_exchanged'] / st['image_bytes']:.2f} images of {st['image_bytes']} bytes); "
+        f"2 ranks against one process: mean {diff[1]}, max {diff[3]} grey levels\n")
+    print(text)
+    with open(os.path.join(OUT, "distributed.md"), "w") as f:
+        f.write(text)
+
+
+if __name__ == "__main__":
+    main()
