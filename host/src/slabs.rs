@@ -18,7 +18,7 @@
 
 use std::ops::Range;
 
-use hisplat_core::Clip;
+use hisplat_core::{Bricks, Clip, TransferFunction, BRICK};
 
 use crate::Rendered;
 
@@ -34,27 +34,49 @@ pub struct Slab {
 }
 
 /// `parts` slabs of a volume of `nz` slices, as equal in slices as
-/// integers allow, each reading `reach` slices beyond its clip. Slab `r`
-/// keeps the slices `i` with `r nz / parts <= i + 1/2 < (r + 1) nz / parts`.
+/// integers allow, each reading `reach` slices beyond its clip.
 pub fn split(nz: usize, parts: usize, reach: usize) -> Vec<Slab> {
-    let parts = parts.max(1);
+    balanced(&vec![1.0; nz], parts, reach)
+}
+
+/// `parts` slabs of the `work.len()` slices whose shares of `work` (slice
+/// `z`'s estimated cost) are as equal as whole slices allow: slab `r` ends
+/// at the first slice where the running sum reaches `r + 1` parts of the
+/// total. Slab `r` keeps the slices `i` with `c_r <= i + 1/2 < c_(r+1)`
+/// (its cuts), reading `reach` slices beyond; the first starts at −∞, the
+/// last ends at +∞. A slab may be empty when there are more parts than
+/// slices.
+pub fn balanced(work: &[f64], parts: usize, reach: usize) -> Vec<Slab> {
+    let (nz, parts) = (work.len(), parts.max(1));
+    let total: f64 = work.iter().map(|w| w.max(0.0)).sum();
+    let mut cuts = vec![0usize; parts + 1];
+    let (mut sum, mut z) = (0.0, 0);
+    for (r, cut) in cuts.iter_mut().enumerate().skip(1) {
+        let target = total * r as f64 / parts as f64;
+        while z < nz && (sum < target || r == parts) {
+            sum += work[z].max(0.0);
+            z += 1;
+        }
+        *cut = z;
+    }
+    cuts[parts] = nz;
     let bound = |r: usize| match r {
         0 => f64::NEG_INFINITY,
         r if r == parts => f64::INFINITY,
-        r => (r * nz) as f64 / parts as f64 - 0.5,
+        r => cuts[r] as f64 - 0.5,
     };
     (0..parts)
         .map(|r| {
             let (lo, hi) = (bound(r), bound(r + 1));
-            let first = if lo.is_finite() {
-                (lo.floor() as i64 - reach as i64).max(0) as usize
-            } else {
+            let first = if r == 0 {
                 0
-            };
-            let last = if hi.is_finite() {
-                ((hi.ceil() as i64).saturating_add(reach as i64 + 1)).max(0) as usize
             } else {
+                cuts[r].saturating_sub(reach + 1)
+            };
+            let last = if r + 1 == parts {
                 nz
+            } else {
+                cuts[r + 1].saturating_add(reach)
             };
             Slab {
                 clip: Clip { axis: 2, lo, hi },
@@ -62,6 +84,45 @@ pub fn split(nz: usize, parts: usize, reach: usize) -> Vec<Slab> {
             }
         })
         .collect()
+}
+
+/// Each slice's estimated share of a frame's work: the bricks of its layer
+/// that the transfer function `tf` may show (whose density range meets a
+/// visible part of it), plus a twentieth of a layer's bricks (a slice costs
+/// something even where nothing shows). The frame's work follows the
+/// visible bricks: the others are skipped.
+pub fn work(bricks: &Bricks, tf: &TransferFunction) -> Vec<f64> {
+    let c = bricks.count();
+    let layer = (c[0] * c[1]) as f64;
+    (0..bricks.dims()[2])
+        .map(|z| {
+            let bz = z / BRICK;
+            let shown = (0..c[1])
+                .flat_map(|y| (0..c[0]).map(move |x| [x, y, bz]))
+                .filter(|&b| bricks.range(b).is_some_and(|r| may_show(tf, r)))
+                .count();
+            shown as f64 + layer / 20.0
+        })
+        .collect()
+}
+
+/// Whether some density in `[r[0], r[1]]` has a non-zero opacity in `tf`
+/// (linear between its points, constant beyond them).
+fn may_show(tf: &TransferFunction, r: [f32; 2]) -> bool {
+    let p = tf.points();
+    let (lo, hi) = (r[0] as f64, r[1] as f64);
+    // An empty brick (`[∞, −∞]`) or a NaN range shows nothing.
+    if lo > hi || lo.is_nan() || hi.is_nan() || p.is_empty() {
+        return false;
+    }
+    let first = p[0].density as f64;
+    let last = p[p.len() - 1].density as f64;
+    (lo < first && p[0].alpha > 0.0)
+        || (hi > last && p[p.len() - 1].alpha > 0.0)
+        || p.windows(2).any(|w| {
+            let (a, b) = (w[0].density as f64, w[1].density as f64);
+            hi >= a && lo <= b && (w[0].alpha > 0.0 || w[1].alpha > 0.0)
+        })
 }
 
 /// The slabs front to back for a view whose `eye` points towards the
@@ -150,9 +211,46 @@ mod tests {
                 }
             }
         }
-        // As equal as integers allow: 189 slices in 2 → 94 + 95.
+        // As equal as integers allow: 189 slices in 2 → 95 + 94.
         let s = split(189, 2, 0);
-        assert_eq!(s[0].clip.hi, 94.0);
+        assert_eq!(s[0].clip.hi, 94.5);
+    }
+
+    #[test]
+    fn balanced_slabs_share_the_work() {
+        // Work in the first quarter only: the cuts crowd there.
+        let mut w = vec![0.0; 40];
+        w[..10].fill(1.0);
+        let s = balanced(&w, 2, 1);
+        assert_eq!(s[0].clip.hi, 4.5);
+        assert_eq!((s[0].slices.clone(), s[1].slices.clone()), (0..6, 3..40));
+        // More parts than slices: the last ones are empty, none is lost.
+        let s = balanced(&[1.0; 2], 4, 0);
+        let kept: Vec<usize> = (0..2)
+            .map(|i| s.iter().filter(|p| p.clip.holds(i as f64)).count())
+            .collect();
+        assert_eq!(kept, vec![1, 1]);
+    }
+
+    #[test]
+    fn work_counts_the_bricks_that_may_show() {
+        use hisplat_core::{ControlPoint, Samples, Volume};
+        let mut v = vec![0u8; 16 * 16 * 32];
+        v[16 * 16 * 20..16 * 16 * 21].fill(200); // slice 20: brick layer 2
+        let vol = Volume::new(Samples::U8(&v), [16, 16, 32]).unwrap();
+        let mut buf = vec![[0f32; 2]; Bricks::len(vol.dims())];
+        let b = Bricks::build(&vol, &mut buf).unwrap();
+        let pt = |density, alpha| ControlPoint {
+            density,
+            rgb: [1.0; 3],
+            alpha,
+        };
+        let tf = TransferFunction::new(&[pt(0.0, 0.0), pt(0.5, 0.0), pt(0.6, 0.5)]).unwrap();
+        let w = work(&b, &tf);
+        // Layer 2 (slices 16..24) shows in its 4 bricks; the layers beside
+        // it read 3 voxels around, not as far as slice 20.
+        assert_eq!((w[16], w[20], w[23]), (4.2, 4.2, 4.2));
+        assert_eq!((w[0], w[15], w[24], w[31]), (0.2, 0.2, 0.2, 0.2));
     }
 
     #[test]

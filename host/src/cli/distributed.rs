@@ -13,11 +13,13 @@ use mpi::traits::*;
 use mpi::Count;
 
 use super::args::RenderArgs;
+use super::job::Job;
 use super::render::Prepared;
 use crate::error::{Error, Result};
-use crate::slabs::{finish, order, over, partial, split, Partial};
+use crate::slabs::{balanced, finish, order, over, partial, split, work, Partial};
 use crate::Rendered;
-use hisplat_core::{Mode, Stats, Warp};
+use hisplat_core::{Bricks, Mode, Stats, Warp};
+use mpi::collective::SystemOperation;
 
 /// Runs the render on every rank of the job (one rank without `mpirun`).
 pub(crate) fn run(a: &RenderArgs, scene_file: Option<String>) -> Result<()> {
@@ -33,13 +35,26 @@ pub(crate) fn run(a: &RenderArgs, scene_file: Option<String>) -> Result<()> {
         let extra = [("ranks".to_string(), 1.into())].into_iter().collect();
         return prepared.deliver(a, (&r, &times, &plan), scene_file, extra);
     }
-    let mut prepared = prepared;
     let scene = prepared.job.scene.clone();
-    let job = &mut prepared.job;
+    let job = &prepared.job;
     let (dims, _) = job.geometry()?;
     let plan = agree(&world, job.plan(&scene))?;
-    let slab = split(dims[2], ranks, plan.reach(2)).swap_remove(rank);
-    job.slices = Some(slab.slices.clone());
+    // The slabs share the estimated work (the bricks that may show, from
+    // a summary the ranks build a part each of); equal in slices without
+    // one.
+    let summary = agree(&world, summary(&world, job, dims))?;
+    let slabs = match &summary {
+        Some(s) => balanced(
+            &work(&Bricks::view(s, dims)?, &scene.transfer),
+            ranks,
+            plan.reach(2),
+        ),
+        None => split(dims[2], ranks, plan.reach(2)),
+    };
+    if let (Some(cache), Some(s)) = (&job.bricks, summary) {
+        let _ = cache.set(Some(s));
+    }
+    let slab = &slabs[rank];
     let mut mine = scene.clone();
     mine.clip = Some(slab.clip);
     mine.background = [0.0; 3];
@@ -56,6 +71,7 @@ pub(crate) fn run(a: &RenderArgs, scene_file: Option<String>) -> Result<()> {
         world.barrier();
         let start = std::time::Instant::now();
         let rendered = job.render(&mine, a.numeric, 1, (rank == 0).then_some("render"));
+        let own_ms = start.elapsed().as_secs_f64() * 1e3;
         let (part, stats, plan) = agree(&world, rendered).map(|(r, _, plan)| {
             let stats = r.stats;
             (partial(&r, colour), stats, plan)
@@ -65,9 +81,10 @@ pub(crate) fn run(a: &RenderArgs, scene_file: Option<String>) -> Result<()> {
         let stats = total(&world, stats);
         let ms = start.elapsed().as_secs_f64() * 1e3;
         times.push(ms);
-        last = image.map(|img| (img, stats, plan));
+        let spent = render_times(&world, own_ms);
+        last = image.map(|img| (img, stats, plan, spent));
     }
-    let Some((image, stats, plan)) = last else {
+    let Some((image, stats, plan, spent)) = last else {
         return Ok(()); // the other ranks: rank 0 writes
     };
     times.sort_by(f64::total_cmp);
@@ -88,19 +105,53 @@ pub(crate) fn run(a: &RenderArgs, scene_file: Option<String>) -> Result<()> {
         .map(|b| (b.1 - b.0) as u64 * pixel)
         .sum::<u64>();
     let exchanged = (ranks as u64 - 1) * own + (own - (bands[0].1 - bands[0].0) as u64 * pixel);
+    let cuts: Vec<String> = slabs[1..]
+        .iter()
+        .map(|s| format!("{}", s.clip.lo))
+        .collect();
     eprintln!(
-        "distributed: {ranks} ranks, slabs across z; {} bytes exchanged per frame ({:.2} images)",
+        "distributed: {ranks} ranks, slabs across z cut at {}; {} bytes exchanged per frame ({:.2} images); ranks rendered in {} ms",
+        cuts.join(", "),
         exchanged,
-        exchanged as f64 / image_bytes as f64
+        exchanged as f64 / image_bytes as f64,
+        spent.iter().map(|t| format!("{t:.1}")).collect::<Vec<_>>().join(", ")
     );
     let extra = [
         ("ranks".to_string(), ranks.into()),
         ("bytes_exchanged".to_string(), exchanged.into()),
         ("image_bytes".to_string(), image_bytes.into()),
+        ("rank_render_ms".to_string(), spent.into()),
     ]
     .into_iter()
     .collect();
     prepared.deliver(a, (&r, &times, &plan), scene_file, extra)
+}
+
+/// The volume's brick summary (`--skip-empty`; `None` without it, or for
+/// coefficients): each rank summarises its share of the slices alone
+/// (bricks it does not reach are empty, `[∞, −∞]`), and the ranks' parts
+/// reduce to the whole summary — every slice is some rank's, and a range
+/// is the extremes of its voxels, so the minimum of the minima and the
+/// maximum of the maxima are exactly the whole volume's ranges.
+fn summary(
+    world: &impl Communicator,
+    job: &Job,
+    dims: [usize; 3],
+) -> Result<Option<Vec<[f32; 2]>>> {
+    if job.bricks.is_none() || job.coded.is_some() {
+        return Ok(None);
+    }
+    let vol = job.samples()?;
+    let (rank, ranks) = (world.rank() as usize, world.size() as usize);
+    let rows = rank * dims[2] / ranks..(rank + 1) * dims[2] / ranks;
+    let mut part = vec![[0f32; 2]; Bricks::len(dims)];
+    Bricks::build_rows(&vol, rows, &mut part)?;
+    let lows: Vec<f32> = part.iter().map(|r| r[0]).collect();
+    let highs: Vec<f32> = part.iter().map(|r| r[1]).collect();
+    let (mut lo, mut hi) = (vec![0f32; lows.len()], vec![0f32; highs.len()]);
+    world.all_reduce_into(&lows[..], &mut lo[..], SystemOperation::min());
+    world.all_reduce_into(&highs[..], &mut hi[..], SystemOperation::max());
+    Ok(Some(lo.into_iter().zip(hi).map(|(a, b)| [a, b]).collect()))
 }
 
 /// What a distributed render cannot do, said before any work.
@@ -215,6 +266,19 @@ fn gather(world: &impl Communicator, band: &Partial, bands: &[(usize, usize)]) -
     Some(image)
 }
 
+/// Every rank's time to render its partial image (the last frame), on
+/// rank 0 (empty on the others): the frame waits for the slowest.
+fn render_times(world: &impl Communicator, ms: f64) -> Vec<f64> {
+    let root = world.process_at_rank(0);
+    if world.rank() != 0 {
+        root.gather_into(&ms);
+        return Vec::new();
+    }
+    let mut all = vec![0f64; world.size() as usize];
+    root.gather_into_root(&ms, &mut all[..]);
+    all
+}
+
 /// The ranks' counters summed on rank 0.
 fn total(world: &impl Communicator, s: Stats) -> Stats {
     let mine = [
@@ -227,13 +291,9 @@ fn total(world: &impl Communicator, s: Stats) -> Stats {
     let mut sum = [0u64; 5];
     let root = world.process_at_rank(0);
     if world.rank() == 0 {
-        root.reduce_into_root(
-            &mine[..],
-            &mut sum[..],
-            mpi::collective::SystemOperation::sum(),
-        );
+        root.reduce_into_root(&mine[..], &mut sum[..], SystemOperation::sum());
     } else {
-        root.reduce_into(&mine[..], mpi::collective::SystemOperation::sum());
+        root.reduce_into(&mine[..], SystemOperation::sum());
     }
     Stats {
         splats: sum[0],

@@ -69,9 +69,6 @@ pub(crate) struct Job {
     /// load per sample instead of a division), filled on first use; empty
     /// for float samples.
     pub(crate) densities: std::sync::OnceLock<Vec<f32>>,
-    /// The z slices a distributed rank may read (`None`: all): its brick
-    /// summary is built from them alone.
-    pub(crate) slices: Option<std::ops::Range<usize>>,
 }
 
 impl Job {
@@ -127,7 +124,6 @@ impl Job {
             tile_rows: a.tile_rows,
             bricks: (a.skip_empty == OnOff::On).then(Default::default),
             densities: Default::default(),
-            slices: None,
             analytic: a
                 .input
                 .is_none()
@@ -229,7 +225,9 @@ impl Job {
         Ok(bytes)
     }
 
-    pub(crate) fn volume(&self) -> Result<Volume<'_>> {
+    /// The loaded volume's samples as the core reads them (window,
+    /// boundary, density table), without a brick summary.
+    pub(crate) fn samples(&self) -> Result<Volume<'_>> {
         let l = self.loaded.as_ref().ok_or_else(|| {
             Error::usage("a compressed .hwv volume renders only with --method wavelet")
         })?;
@@ -238,18 +236,21 @@ impl Job {
             let mut t = vec![0f32; vol.densities_len()];
             vol.fill_densities(&mut t).map_or(Vec::new(), |()| t)
         });
-        let vol = match table.is_empty() {
+        Ok(match table.is_empty() {
             true => vol,
             false => vol.with_densities(table)?,
-        };
+        })
+    }
+
+    /// [`Job::samples`] with the brick summary (`--skip-empty`), built on
+    /// first use unless one was set ([`Job::bricks`]).
+    pub(crate) fn volume(&self) -> Result<Volume<'_>> {
+        let vol = self.samples()?;
         let built = self.bricks.as_ref().and_then(|cache| {
             cache
                 .get_or_init(|| {
                     let mut buf = vec![[0f32; 2]; Bricks::len(vol.dims())];
-                    let rows = self.slices.clone().unwrap_or(0..vol.dims()[2]);
-                    Bricks::build_rows(&vol, rows, &mut buf)
-                        .is_ok()
-                        .then_some(buf)
+                    Bricks::build(&vol, &mut buf).is_ok().then_some(buf)
                 })
                 .as_ref()
         });
@@ -268,7 +269,7 @@ impl Job {
         repeat: u32,
         label: Option<&str>,
     ) -> Result<(Rendered, Vec<f64>, Plan)> {
-        self.render_input(scene, self.input(scene)?, numeric, repeat, label)
+        self.render_input(scene, self.input(scene, true)?, numeric, repeat, label)
     }
 
     /// The f64 reference ray cast through the phantom's closed form, when it
@@ -290,21 +291,24 @@ impl Job {
     /// The plan of `scene` over this job's input.
     #[cfg_attr(not(feature = "mpi"), allow(dead_code))]
     pub(crate) fn plan(&self, scene: &Scene) -> Result<Plan> {
-        let input = self.input(scene)?;
-        let (dims, spacing) = self.geometry_of(input)?;
+        let (dims, spacing) = self.geometry_of(self.input(scene, false)?)?;
         Plan::new(scene, dims, spacing).map_err(|e| Error::usage(format!("scene: {e}")))
     }
 
     /// The dimensions and spacing of the box the input renders.
     #[cfg_attr(not(feature = "mpi"), allow(dead_code))]
     pub(crate) fn geometry(&self) -> Result<([usize; 3], [f64; 3])> {
-        self.geometry_of(self.input(&self.scene)?)
+        self.geometry_of(self.input(&self.scene, false)?)
     }
 
-    fn input(&self, scene: &Scene) -> Result<Input<'_>> {
+    /// What `scene` renders: the coefficients, or the volume — with its
+    /// brick summary when `bricks` (built on first use: a pass over the
+    /// samples the plan alone does not need).
+    fn input(&self, scene: &Scene, bricks: bool) -> Result<Input<'_>> {
         Ok(match (&self.coded, scene.method) {
             (Some(bytes), Method::Wavelet(_)) => Sparse::parse(bytes)?.into(),
-            _ => self.volume()?.into(),
+            _ if bricks => self.volume()?.into(),
+            _ => self.samples()?.into(),
         })
     }
 
