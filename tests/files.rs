@@ -61,10 +61,10 @@ fn files_from_other_tools_read_exactly() {
         Data::U16(_)
     ));
     let i = load(&fixture("vol_i16.nii"), None).unwrap();
-    assert_eq!(i.range, (0.0, 234.0));
+    assert_eq!(i.range(), (0.0, 234.0));
     // Integer data report the range they use, not their type's.
     let u = load(&fixture("vol_u16.nii"), None).unwrap();
-    assert_eq!(u.range, (0.0, 234.0));
+    assert_eq!(u.range(), (0.0, 234.0));
 }
 
 #[test]
@@ -172,7 +172,7 @@ fn non_finite_samples_are_counted_and_excluded_from_the_range() {
     v[2] = -3.0;
     hisplat_host::npy::write_f64(&p, [2, 2, 2], &v).unwrap();
     let l = load(&p, None).unwrap();
-    assert_eq!((l.non_finite, l.range), (2, (-3.0, 1.0)));
+    assert_eq!((l.non_finite, l.range()), (2, (-3.0, 1.0)));
     std::fs::remove_dir_all(&dir).ok();
 }
 

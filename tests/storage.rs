@@ -323,7 +323,7 @@ fn the_mni_head_renders_the_same_however_it_is_stored() {
         panic!("the head is u8")
     };
     assert_eq!(
-        l.range,
+        l.range(),
         (0.0, 255.0),
         "u8 data using its whole range (the equivalences below rely on it)"
     );

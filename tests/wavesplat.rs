@@ -450,3 +450,69 @@ fn render_png(out: &std::path::Path, args: &[&str]) -> Vec<u8> {
     assert!(hisplat(&all), "{all:?}");
     png_pixels(out)
 }
+
+/// A `.hwv` keeps its volume's spacing: compressed from an anisotropic
+/// NIfTI (box and spacing trailers both), it renders the image the file
+/// renders compressed on the fly — not the unit-spacing one — and the box
+/// still comes first for readers that know only it.
+#[test]
+fn compressed_volumes_keep_their_spacing() {
+    use hisplat_host::wavelets::{volume_box, volume_spacing, with_spacing};
+    let d = dir("spacing");
+    let p = ripples(21);
+    let nii = d.join("aniso.nii");
+    hisplat_host::files::save(&nii, p.dims, [2.0, 1.0, 0.5], &p.data).unwrap();
+    let hwv = d.join("aniso.hwv");
+    let how = [
+        "--wavelet",
+        "bspline2",
+        "--levels",
+        "2",
+        "--keep",
+        "0.2",
+        "--window",
+        "0,1",
+    ];
+    let mut compress = vec!["compress", "--input", s(&nii), "-o", s(&hwv)];
+    compress.extend_from_slice(&how);
+    assert!(hisplat(&compress));
+    let bytes = std::fs::read(&hwv).unwrap();
+    assert_eq!(volume_spacing(&bytes).unwrap(), [2.0, 1.0, 0.5]);
+    assert_eq!(volume_box(&bytes).unwrap(), [21, 21, 21]);
+    let png = |name: &str, args: &[&str]| render_png(&d.join(name), args);
+    // One transfer function for both (a file's default is fitted to it).
+    let tf = "0,0,0,0,0;0.3,0.2,0.3,0.8,0;0.6,1,0.7,0.3,0.6;1,1,1,1,0.8";
+    let stored = png(
+        "stored.png",
+        &["--method", "wavelet", "--input", s(&hwv), "--tf-points", tf],
+    );
+    let mut fly = vec!["--method", "wavelet", "--input", s(&nii), "--tf-points", tf];
+    fly.extend_from_slice(&how);
+    let on_the_fly = png("fly.png", &fly);
+    let same = mean_abs_u8(&stored, &on_the_fly);
+    assert!(same == 0.0, "the .hwv renders its own proportions: {same}");
+    // Without the trailer the same coefficients render at unit spacing.
+    let unit = d.join("unit.hwv");
+    let end = Sparse::parse(&bytes).unwrap().entries_end();
+    std::fs::write(&unit, &bytes[..end + 16]).unwrap();
+    let flat = png(
+        "unit.png",
+        &[
+            "--method",
+            "wavelet",
+            "--input",
+            s(&unit),
+            "--tf-points",
+            tf,
+        ],
+    );
+    assert!(
+        mean_abs_u8(&flat, &stored) > 1.0,
+        "spacing changes the image"
+    );
+    // Unit spacing writes nothing.
+    let mut b = bytes[..end + 16].to_vec();
+    with_spacing(&mut b, [1.0; 3]);
+    assert_eq!(b.len(), end + 16);
+    std::fs::remove_dir_all(&d).ok();
+}

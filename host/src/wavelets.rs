@@ -261,16 +261,40 @@ pub fn compress_with(
 /// firmware) see the padded volume; the entries are unchanged.
 const BOX_MARK: &[u8; 4] = b"HWVB";
 
+/// Marks the trailer that records the volume's spacing when it is not one
+/// unit along every axis: `HWVS` and three f64 (little-endian), after the
+/// box's trailer (so readers that know only the box still find it first).
+const SPACING_MARK: &[u8; 4] = b"HWVS";
+
+/// The trailers after a `.hwv`'s entries: each mark and its payload, up to
+/// the first unknown or short one.
+fn trailers(bytes: &[u8]) -> Result<Vec<(&[u8], &[u8])>> {
+    let mut at = Sparse::parse(bytes)?.entries_end();
+    let mut found = Vec::new();
+    while let Some(mark) = bytes.get(at..at + 4) {
+        let len = match mark {
+            m if m == BOX_MARK => 12,
+            m if m == SPACING_MARK => 24,
+            _ => break,
+        };
+        let Some(payload) = bytes.get(at + 4..at + 4 + len) else {
+            break;
+        };
+        found.push((mark, payload));
+        at += 4 + len;
+    }
+    Ok(found)
+}
+
 /// The box of the volume a `.hwv` holds: the recorded one, else the
 /// coefficients' dimensions.
 pub fn volume_box(bytes: &[u8]) -> Result<[usize; 3]> {
     let s = Sparse::parse(bytes)?;
-    let at = s.entries_end();
-    let Some(t) = bytes.get(at..at + 16).filter(|t| &t[..4] == BOX_MARK) else {
+    let Some((_, t)) = trailers(bytes)?.into_iter().find(|(m, _)| *m == BOX_MARK) else {
         return Ok(s.dims());
     };
     let d = |k: usize| u32::from_le_bytes([t[k], t[k + 1], t[k + 2], t[k + 3]]) as usize;
-    let b = [d(4), d(8), d(12)];
+    let b = [d(0), d(4), d(8)];
     if hisplat_core::wavelet::padded(b, s.levels()) != Some(s.dims()) {
         return Err(Error::usage(format!(
             "a .hwv box {b:?} that its {:?} coefficients do not pad",
@@ -278,6 +302,36 @@ pub fn volume_box(bytes: &[u8]) -> Result<[usize; 3]> {
         )));
     }
     Ok(b)
+}
+
+/// The spacing of the volume a `.hwv` holds: the recorded one, else one
+/// unit along every axis (files written before it was recorded, or of
+/// unit spacing).
+pub fn volume_spacing(bytes: &[u8]) -> Result<[f64; 3]> {
+    let found = trailers(bytes)?;
+    let Some((_, t)) = found.into_iter().find(|(m, _)| *m == SPACING_MARK) else {
+        return Ok([1.0; 3]);
+    };
+    let v: [f64; 3] = core::array::from_fn(|i| {
+        let b: [u8; 8] = t[8 * i..8 * i + 8].try_into().unwrap_or([0; 8]);
+        f64::from_le_bytes(b)
+    });
+    if v.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
+        return Err(Error::usage(format!(
+            "a .hwv spacing {v:?}: every component must be finite and positive"
+        )));
+    }
+    Ok(v)
+}
+
+/// Records `spacing` in a `.hwv` byte image (nothing for unit spacing).
+pub fn with_spacing(bytes: &mut Vec<u8>, spacing: [f64; 3]) {
+    if spacing != [1.0; 3] {
+        bytes.extend_from_slice(SPACING_MARK);
+        for v in spacing {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+    }
 }
 
 /// `data` (x fastest, `dims`) inside a zero volume of `to`.

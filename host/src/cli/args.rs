@@ -43,14 +43,15 @@ impl Source {
     /// Normalised densities (through --window or the file's default
     /// window) of a volume file of any supported format,
     /// or the phantom's.
-    pub(crate) fn densities(&self) -> Result<([usize; 3], Vec<f64>)> {
+    pub(crate) fn densities(&self) -> Result<([usize; 3], [f64; 3], Vec<f64>)> {
         match &self.input {
             Some(p) => {
                 let mut l = files::load(p, None)?;
                 l.to_ras()?;
-                Ok((l.dims, l.densities(parse_window(self.window.as_deref())?)?))
+                let d = l.densities(parse_window(self.window.as_deref())?)?;
+                Ok((l.dims, l.spacing, d))
             }
-            None => self.load(),
+            None => self.load().map(|(dims, v)| (dims, [1.0; 3], v)),
         }
     }
 

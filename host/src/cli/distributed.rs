@@ -16,7 +16,7 @@ use super::args::RenderArgs;
 use super::job::Job;
 use super::render::Prepared;
 use crate::error::{Error, Result};
-use crate::slabs::{balanced, finish, order, over, partial, split, work, Partial};
+use crate::slabs::{balanced, finish, order, over, partial, split, work, Partial, Slab};
 use crate::Rendered;
 use hisplat_core::{Bricks, Mode, Stats, Warp};
 use mpi::collective::SystemOperation;
@@ -37,23 +37,7 @@ pub(crate) fn run(a: &RenderArgs, scene_file: Option<String>) -> Result<()> {
     }
     let scene = prepared.job.scene.clone();
     let job = &prepared.job;
-    let (dims, _) = job.geometry()?;
-    let plan = agree(&world, job.plan(&scene))?;
-    // The slabs share the estimated work (the bricks that may show, from
-    // a summary the ranks build a part each of); equal in slices without
-    // one.
-    let summary = agree(&world, summary(&world, job, dims))?;
-    let slabs = match &summary {
-        Some(s) => balanced(
-            &work(&Bricks::view(s, dims)?, &scene.transfer),
-            ranks,
-            plan.reach(2),
-        ),
-        None => split(dims[2], ranks, plan.reach(2)),
-    };
-    if let (Some(cache), Some(s)) = (&job.bricks, summary) {
-        let _ = cache.set(Some(s));
-    }
+    let slabs = cut(&world, job)?;
     let slab = &slabs[rank];
     let mut mine = scene.clone();
     mine.clip = Some(slab.clip);
@@ -96,15 +80,11 @@ pub(crate) fn run(a: &RenderArgs, scene_file: Option<String>) -> Result<()> {
         stats,
         times[times.len() / 2],
     );
-    let pixel = std::mem::size_of::<[f32; 4]>() as u64;
-    let image_bytes = (w * h) as u64 * pixel;
+    let image_bytes = (w * h * std::mem::size_of::<[f32; 4]>()) as u64;
     // Each rank sends every band but its own, then every band but rank
-    // 0's travels once more to rank 0.
-    let own: u64 = bands
-        .iter()
-        .map(|b| (b.1 - b.0) as u64 * pixel)
-        .sum::<u64>();
-    let exchanged = (ranks as u64 - 1) * own + (own - (bands[0].1 - bands[0].0) as u64 * pixel);
+    // 0's travels once more, to rank 0.
+    let first = image_bytes * bands[0].1 as u64 / (w * h) as u64;
+    let exchanged = (ranks as u64 - 1) * image_bytes + (image_bytes - first);
     let cuts: Vec<String> = slabs[1..]
         .iter()
         .map(|s| format!("{}", s.clip.lo))
@@ -127,17 +107,37 @@ pub(crate) fn run(a: &RenderArgs, scene_file: Option<String>) -> Result<()> {
     prepared.deliver(a, (&r, &times, &plan), scene_file, extra)
 }
 
-/// The volume's brick summary (`--skip-empty`; `None` without it, or for
-/// coefficients): each rank summarises its share of the slices alone
-/// (bricks it does not reach are empty, `[∞, −∞]`), and the ranks' parts
-/// reduce to the whole summary — every slice is some rank's, and a range
-/// is the extremes of its voxels, so the minimum of the minima and the
-/// maximum of the maxima are exactly the whole volume's ranges.
-fn summary(
-    world: &impl Communicator,
-    job: &Job,
-    dims: [usize; 3],
-) -> Result<Option<Vec<[f32; 2]>>> {
+/// The slabs across z, one per rank: sharing the estimated work (the
+/// bricks that may show, from a summary the ranks build a share each of;
+/// it becomes the job's summary), or equal in slices without a summary.
+/// Every step that can fail on one rank is agreed before the next
+/// collective, so no rank waits for one that left.
+fn cut(world: &impl Communicator, job: &Job) -> Result<Vec<Slab>> {
+    let ranks = world.size() as usize;
+    let geometry = job
+        .geometry()
+        .and_then(|(dims, _)| Ok((dims, job.plan(&job.scene)?.reach(2))));
+    let (dims, reach) = agree(world, geometry)?;
+    let Some(part) = agree(world, share(world, job, dims))? else {
+        return Ok(split(dims[2], ranks, reach));
+    };
+    let whole = reduce(world, &part);
+    let slabs = agree(
+        world,
+        Bricks::view(&whole, dims)
+            .map(|b| balanced(&work(&b, &job.scene.transfer), ranks, reach))
+            .map_err(Error::Core),
+    )?;
+    if let Some(cache) = &job.bricks {
+        let _ = cache.set(Some(whole));
+    }
+    Ok(slabs)
+}
+
+/// This rank's share of the volume's brick summary (`--skip-empty`;
+/// `None` without it, or for coefficients): the bricks over its share of
+/// the slices, the others empty (`[∞, −∞]`).
+fn share(world: &impl Communicator, job: &Job, dims: [usize; 3]) -> Result<Option<Vec<[f32; 2]>>> {
     if job.bricks.is_none() || job.coded.is_some() {
         return Ok(None);
     }
@@ -146,12 +146,20 @@ fn summary(
     let rows = rank * dims[2] / ranks..(rank + 1) * dims[2] / ranks;
     let mut part = vec![[0f32; 2]; Bricks::len(dims)];
     Bricks::build_rows(&vol, rows, &mut part)?;
+    Ok(Some(part))
+}
+
+/// The ranks' shares reduced to the whole summary: every slice is some
+/// rank's, and a range is the extremes of its voxels, so the minimum of
+/// the minima and the maximum of the maxima are exactly the whole
+/// volume's ranges.
+fn reduce(world: &impl Communicator, part: &[[f32; 2]]) -> Vec<[f32; 2]> {
     let lows: Vec<f32> = part.iter().map(|r| r[0]).collect();
     let highs: Vec<f32> = part.iter().map(|r| r[1]).collect();
     let (mut lo, mut hi) = (vec![0f32; lows.len()], vec![0f32; highs.len()]);
     world.all_reduce_into(&lows[..], &mut lo[..], SystemOperation::min());
     world.all_reduce_into(&highs[..], &mut hi[..], SystemOperation::max());
-    Ok(Some(lo.into_iter().zip(hi).map(|(a, b)| [a, b]).collect()))
+    lo.into_iter().zip(hi).map(|(a, b)| [a, b]).collect()
 }
 
 /// What a distributed render cannot do, said before any work.

@@ -28,8 +28,8 @@ pub(crate) fn run_info(file: &std::path::Path, size: &str) -> Result<()> {
     );
     say!(
         "  range {} .. {}   non-finite {}",
-        v.range.0,
-        v.range.1,
+        v.range().0,
+        v.range().1,
         v.non_finite
     );
     let window = v
@@ -85,7 +85,7 @@ pub(crate) fn run_info(file: &std::path::Path, size: &str) -> Result<()> {
         pct(0.5),
         pct(0.99)
     );
-    let (lo, hi) = v.range;
+    let (lo, hi) = v.range();
     let mut bins = [0usize; 10];
     for &(x, c) in &runs {
         let t = if hi > lo { (x - lo) / (hi - lo) } else { 0.0 };

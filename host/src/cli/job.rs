@@ -322,7 +322,11 @@ impl Job {
                     Some(bytes) => wavelets::volume_box(bytes)?,
                     None => c.dims(),
                 },
-                sampled.map_or([1.0; 3], |s| s.1),
+                match (sampled, &self.coded) {
+                    (Some(s), _) => s.1,
+                    (None, Some(bytes)) => wavelets::volume_spacing(bytes)?,
+                    (None, None) => [1.0; 3],
+                },
             ),
             Input::Field(_) => {
                 sampled.ok_or_else(|| Error::usage("a field needs the box of a volume"))?
@@ -379,7 +383,7 @@ pub(crate) fn load_input(a: &RenderArgs) -> Result<files::Loaded> {
             dims: ph.dims,
             spacing: [1.0; 3],
             data: files::Data::F32(ph.data.into()),
-            range: (0.0, 1.0),
+            range: (0.0f32, 1.0f32).into(),
             non_finite: 0,
             files: Vec::new(),
             orientation: None,

@@ -29,7 +29,7 @@ pub(crate) fn run_compress(a: &CompressArgs) -> Result<()> {
     let mut outputs = vec![("--output", a.output.as_path())];
     outputs.extend(a.stats.as_deref().map(|p| ("--stats", p)));
     distinct(&a.source.inputs(), &outputs)?;
-    let (dims, data) = a.source.densities()?;
+    let (dims, spacing, data) = a.source.densities()?;
     let w = wavelets::parse_wavelet(&a.transform.wavelet)?;
     // Without either, every coefficient is kept (threshold 0), as render's
     // on-the-fly compression does.
@@ -44,7 +44,7 @@ pub(crate) fn run_compress(a: &CompressArgs) -> Result<()> {
         }
     };
     let progress = Progress::new(wavelets::STAGES.len() as u64, "compress");
-    let (bytes, r) = wavelets::compress_with(
+    let (mut bytes, mut r) = wavelets::compress_with(
         dims,
         &data,
         w,
@@ -53,6 +53,9 @@ pub(crate) fn run_compress(a: &CompressArgs) -> Result<()> {
         &|_| progress.inc(),
     )?;
     progress.finish();
+    // The spacing renders the .hwv in the volume's own proportions.
+    wavelets::with_spacing(&mut bytes, spacing);
+    r.bytes = bytes.len();
     let mut out = Outputs::new();
     out.stage(&a.output, &bytes)?;
     if let Some(p) = &a.stats {

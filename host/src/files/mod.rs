@@ -66,7 +66,7 @@ impl Data {
 }
 
 /// A volume read from a file.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Loaded {
     /// Samples along x, y, z.
     pub dims: [usize; 3],
@@ -74,8 +74,10 @@ pub struct Loaded {
     pub spacing: [f64; 3],
     /// The samples, x fastest.
     pub data: Data,
-    /// Smallest and largest finite value the data hold.
-    pub range: (f32, f32),
+    /// Smallest and largest finite value the data hold ([`Loaded::range`]):
+    /// found on first use for integer samples, so a mapped volume is not
+    /// read for it unless something asks (a window from the data, `info`).
+    pub(crate) range: std::sync::OnceLock<(f32, f32)>,
     /// NaN and infinite samples found.
     pub non_finite: usize,
     /// The files the volume was read from (a header and its data file).
@@ -85,7 +87,28 @@ pub struct Loaded {
     pub orientation: Option<Orientation>,
 }
 
+impl PartialEq for Loaded {
+    fn eq(&self, o: &Loaded) -> bool {
+        (self.dims, self.spacing, &self.data, self.non_finite)
+            == (o.dims, o.spacing, &o.data, o.non_finite)
+            && (&self.files, &self.orientation) == (&o.files, &o.orientation)
+            && self.range() == o.range()
+    }
+}
+
 impl Loaded {
+    /// Smallest and largest finite value the data hold (`(0, 0)` for no
+    /// samples; `(0, 1)` when none is finite).
+    pub fn range(&self) -> (f32, f32) {
+        *self.range.get_or_init(|| match &self.data {
+            // Integer samples: the range the data use (what `info`
+            // reports), not the type's.
+            Data::U8(v) => int_range(v.iter().map(|&x| x as f32)),
+            Data::U16(v) => int_range(v.iter().map(|&x| x as f32)),
+            Data::F32(v) => float_range(v).0,
+        })
+    }
+
     /// The window samples are read through when no `--window` is given:
     /// none for u8 (density `v / 255`, the type's range: 8-bit scans and
     /// phantoms use it whole), the finite data range for every other type
@@ -96,7 +119,7 @@ impl Loaded {
         match self.data {
             Data::U8(_) => None,
             _ => {
-                let (lo, hi) = self.range;
+                let (lo, hi) = self.range();
                 Some(if hi > lo { (lo, hi) } else { (lo, lo + 1.0) })
             }
         }
@@ -442,28 +465,34 @@ fn int_range(v: impl Iterator<Item = f32>) -> (f32, f32) {
     .unwrap_or((0.0, 0.0))
 }
 
-fn finish(dims: [usize; 3], spacing: [f64; 3], data: Data) -> Loaded {
-    let (range, non_finite) = match &data {
-        // Integer samples: the range the data use (what `info` reports),
-        // not the type's.
-        Data::U8(v) => (int_range(v.iter().map(|&x| x as f32)), 0),
-        Data::U16(v) => (int_range(v.iter().map(|&x| x as f32)), 0),
-        Data::F32(v) => {
-            let (mut lo, mut hi, mut bad) = (f32::INFINITY, f32::NEG_INFINITY, 0);
-            for &x in v.iter() {
-                if x.is_finite() {
-                    lo = lo.min(x);
-                    hi = hi.max(x);
-                } else {
-                    bad += 1;
-                }
-            }
-            if lo > hi {
-                (lo, hi) = (0.0, 1.0);
-            }
-            ((lo, hi), bad)
+/// The finite range of `v` (`(0, 1)` when none is finite) and how many
+/// samples are NaN or infinite.
+fn float_range(v: &[f32]) -> ((f32, f32), usize) {
+    let (mut lo, mut hi, mut bad) = (f32::INFINITY, f32::NEG_INFINITY, 0);
+    for &x in v {
+        if x.is_finite() {
+            lo = lo.min(x);
+            hi = hi.max(x);
+        } else {
+            bad += 1;
         }
-    };
+    }
+    if lo > hi {
+        (lo, hi) = (0.0, 1.0);
+    }
+    ((lo, hi), bad)
+}
+
+fn finish(dims: [usize; 3], spacing: [f64; 3], data: Data) -> Loaded {
+    // Float samples are counted for non-finite values at once (the load
+    // says how many); integer ones are scanned for their range on use.
+    let range = std::sync::OnceLock::new();
+    let mut non_finite = 0;
+    if let Data::F32(v) = &data {
+        let (r, bad) = float_range(v);
+        let _ = range.set(r);
+        non_finite = bad;
+    }
     Loaded {
         dims,
         spacing,
