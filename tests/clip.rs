@@ -26,28 +26,17 @@ const DIMS: [usize; 3] = [22, 18, 26];
 /// Soft blobs and a dense corner: bricks empty, full and in between, and
 /// different along every axis.
 fn blobs() -> Vec<f32> {
-    let [nx, ny, nz] = DIMS;
-    let mut v = vec![0f32; nx * ny * nz];
-    for z in 0..nz {
-        for y in 0..ny {
-            for x in 0..nx {
-                let p = [
-                    x as f32 / nx as f32,
-                    y as f32 / ny as f32,
-                    z as f32 / nz as f32,
-                ];
-                let blob = |c: [f32; 3], r: f32, d: f32| {
-                    let q: f32 = (0..3).map(|a| (p[a] - c[a]).powi(2)).sum::<f32>() / (r * r);
-                    d * (1.0 - q).max(0.0)
-                };
-                let corner = if p[0] > 0.8 && p[2] < 0.25 { 0.85 } else { 0.0 };
-                v[x + nx * (y + ny * z)] = blob([0.35, 0.4, 0.45], 0.3, 1.0)
-                    .max(blob([0.7, 0.6, 0.7], 0.2, 0.7))
-                    .max(corner);
-            }
-        }
-    }
-    v
+    grid(DIMS, |p| {
+        let p = p.map(|c| c as f32);
+        let blob = |c: [f32; 3], r: f32, d: f32| {
+            let q: f32 = (0..3).map(|a| (p[a] - c[a]).powi(2)).sum::<f32>() / (r * r);
+            d * (1.0 - q).max(0.0)
+        };
+        let corner = if p[0] > 0.8 && p[2] < 0.25 { 0.85 } else { 0.0 };
+        blob([0.35, 0.4, 0.45], 0.3, 1.0)
+            .max(blob([0.7, 0.6, 0.7], 0.2, 0.7))
+            .max(corner)
+    })
 }
 
 fn tf() -> TransferFunction {

@@ -7,30 +7,18 @@ mod common;
 
 use std::io::Write;
 
-use common::{dir, hisplat, nifti1_header, put_f32, s, set_sform};
+use common::{dir, grid, hisplat, nifti1_header, put_f32, s, set_sform};
 use hisplat_host::files::{self, Data, Kind, RawSpec};
 
 const DIMS: [usize; 3] = [37, 29, 23];
 
 /// A smooth blob with some structure, as stored values up to `top`.
 fn values(top: f64) -> Vec<f64> {
-    let [nx, ny, nz] = DIMS;
-    let mut v = Vec::with_capacity(nx * ny * nz);
-    for z in 0..nz {
-        for y in 0..ny {
-            for x in 0..nx {
-                let p = [
-                    x as f64 / nx as f64,
-                    y as f64 / ny as f64,
-                    z as f64 / nz as f64,
-                ];
-                let r2: f64 = p.iter().map(|c| (c - 0.5) * (c - 0.5)).sum();
-                let ripple = 0.5 + 0.5 * (9.0 * p[0] + 5.0 * p[1] * p[2]).sin();
-                v.push((top * (1.0 - 3.0 * r2).max(0.0) * ripple).round());
-            }
-        }
-    }
-    v
+    grid(DIMS, |p| {
+        let r2: f64 = p.iter().map(|c| (c - 0.5) * (c - 0.5)).sum();
+        let ripple = 0.5 + 0.5 * (9.0 * p[0] + 5.0 * p[1] * p[2]).sin();
+        (top * (1.0 - 3.0 * r2).max(0.0) * ripple).round()
+    })
 }
 
 /// The u8 samples and a NIfTI-1 file holding them (no orientation).

@@ -186,3 +186,22 @@ pub fn mean_abs_u8(a: &[u8], b: &[u8]) -> f64 {
         .sum::<f64>()
         / a.len().max(1) as f64
 }
+
+/// `f` at every voxel of `dims`, x fastest, given the voxel's fraction of
+/// each side (`i / n` along each axis).
+pub fn grid<T>(dims: [usize; 3], f: impl Fn([f64; 3]) -> T) -> Vec<T> {
+    let [nx, ny, nz] = dims;
+    let mut v = Vec::with_capacity(nx * ny * nz);
+    for z in 0..nz {
+        for y in 0..ny {
+            for x in 0..nx {
+                v.push(f([
+                    x as f64 / nx as f64,
+                    y as f64 / ny as f64,
+                    z as f64 / nz as f64,
+                ]));
+            }
+        }
+    }
+    v
+}
