@@ -52,16 +52,21 @@ pub(crate) fn render<N: Num>(
     // inside it are composited, from the voxels whose footprints reach
     // them (an in-plane offset shrinks by at most cos θ in the image).
     let cut = plan.clip().filter(|c| c.axis != ax.a);
-    let voxels = |axis: usize| match cut {
-        Some(c) if c.axis == axis => {
-            let halo = plan.std_half / (plan.cos_theta * plan.spacing[axis]) + 1.0;
-            let n = dims[axis] as f64;
-            let lo = libm::floor(c.lo - halo).clamp(0.0, n) as i64;
-            lo..libm::ceil(c.hi + halo).clamp(0.0, n) as i64
+    // (No closure: at opt-level "s" one called twice is not inlined, and
+    // its clipped arm stayed in the firmware, 1.1 KB.)
+    let (mut rows, mut cols) = ((0, dims[ax.c] as i64), (0, dims[ax.b] as i64));
+    if let Some(c) = cut {
+        let halo = plan.std_half / (plan.cos_theta * plan.spacing[c.axis]) + 1.0;
+        let n = dims[c.axis] as f64;
+        let lo = libm::floor(c.lo - halo).clamp(0.0, n) as i64;
+        let reach = (lo, libm::ceil(c.hi + halo).clamp(0.0, n) as i64);
+        if c.axis == ax.c {
+            rows = reach;
+        } else {
+            cols = reach;
         }
-        _ => 0..dims[axis] as i64,
-    };
-    let (rows, cols) = (voxels(ax.c), voxels(ax.b));
+    }
+    let ((j0, j1), (i0, i1)) = (rows, cols);
     for p in 0..plan.planes {
         progress(1);
         let z = plan.plane_z(p);
@@ -75,8 +80,8 @@ pub(crate) fn render<N: Num>(
         let thickness = (hi - lo) / plan.plane_step;
         let clip = (thickness < 1.0).then(|| N::from_f64(thickness, &mut *sat));
         view.fill(N::ZERO);
-        for j in rows.clone() {
-            for i in cols.clone() {
+        for j in j0..j1 {
+            for i in i0..i1 {
                 let mut pos = [0i64; 3];
                 pos[ax.b] = i;
                 pos[ax.c] = j;

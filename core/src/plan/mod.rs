@@ -249,7 +249,12 @@ impl Plan {
     /// without the `clip` feature, whose code is then left out).
     #[inline(always)]
     pub(crate) fn clip(&self) -> Option<Clip> {
-        self.scene.clip.filter(|_| cfg!(feature = "clip"))
+        // A constant `None` without the feature: every clipped path folds away.
+        if cfg!(feature = "clip") {
+            self.scene.clip
+        } else {
+            None
+        }
     }
 
     /// Whether the clip leaves out plane `z` (index units along the slicing
