@@ -40,7 +40,9 @@ def projection(one, overhead, image_bytes):
     slabs share the work; the measured 2-rank frame is within a few percent
     of half), direct send costs every rank (N-1)/N of an image out and in,
     and rank 0 gathers (N-1)/N of it, at a link's bandwidth, plus 2N
-    messages' latency and the measured fixed overhead per frame."""
+    messages' latency and what the measured 2-rank frame spent beyond its
+    slowest rank's render (exchange, compositing, waits: an upper bound on
+    the fixed cost, since it includes the 2-rank exchange itself)."""
     rows = ["| ranks | render (ms) | compositing, 10 Gb/s (ms) | frame, 10 Gb/s (ms) | "
             "compositing, 100 Gb/s (ms) | frame, 100 Gb/s (ms) |", "|---|---|---|---|---|---|"]
     for n in (2, 8, 16, 32, 64):
@@ -84,12 +86,12 @@ def main():
         f"\n\nstrong scaling 1 -> 2 ranks: {med['1 rank'] / med['2 ranks']:.2f}x "
         f"(median of per-round ratios {ratios[len(ratios) // 2]:.2f}x; one process, 1 -> 2 "
         f"threads: {threads[len(threads) // 2]:.2f}x); ranks rendered their slabs in "
-        f"{', '.join('%.1f' % t for t in st['rank_render_ms'])} ms (the last frame); "
+        f"{', '.join('%.1f' % t for t in st['rank_render_ms'])} ms (the last frame), the frame "
+        f"{st['composite_ms']:.1f} ms more (median: exchange, compositing, waits); "
         f"bytes exchanged per frame {st['bytes_exchanged']} "
         f"({st['bytes_exchanged'] / st['image_bytes']:.2f} images of {st['image_bytes']} bytes); "
         f"2 ranks against one process: mean {diff[1]}, max {diff[3]} grey levels\n")
-    text += "\n" + projection(med["1 rank"], med["2 ranks"] - max(st["rank_render_ms"]),
-                               st["image_bytes"])
+    text += "\n" + projection(med["1 rank"], st["composite_ms"], st["image_bytes"])
     print(text)
     with open(os.path.join(OUT, "distributed.md"), "w") as f:
         f.write(text)

@@ -49,7 +49,7 @@ pub(crate) fn run(a: &RenderArgs, scene_file: Option<String>) -> Result<()> {
     let bands: Vec<(usize, usize)> = (0..ranks)
         .map(|k| (k * h / ranks * w, (k + 1) * h / ranks * w))
         .collect();
-    let mut times = Vec::new();
+    let (mut times, mut beyond) = (Vec::new(), Vec::new());
     let mut last = None;
     for _ in 0..a.repeat.max(1) {
         world.barrier();
@@ -66,12 +66,16 @@ pub(crate) fn run(a: &RenderArgs, scene_file: Option<String>) -> Result<()> {
         let ms = start.elapsed().as_secs_f64() * 1e3;
         times.push(ms);
         let spent = render_times(&world, own_ms);
+        // What the frame cost beyond its slowest rank's render: the
+        // exchange, the compositing and the waits (rank 0 knows).
+        beyond.push(ms - spent.iter().copied().fold(0.0, f64::max));
         last = image.map(|img| (img, stats, plan, spent));
     }
     let Some((image, stats, plan, spent)) = last else {
         return Ok(()); // the other ranks: rank 0 writes
     };
     times.sort_by(f64::total_cmp);
+    beyond.sort_by(f64::total_cmp);
     let (linear, alpha) = finish(&image, colour, scene.background);
     let r = Rendered::new(
         (w as u32, h as u32),
@@ -101,6 +105,7 @@ pub(crate) fn run(a: &RenderArgs, scene_file: Option<String>) -> Result<()> {
         ("bytes_exchanged".to_string(), exchanged.into()),
         ("image_bytes".to_string(), image_bytes.into()),
         ("rank_render_ms".to_string(), spent.into()),
+        ("composite_ms".to_string(), beyond[beyond.len() / 2].into()),
     ]
     .into_iter()
     .collect();
