@@ -94,15 +94,18 @@ pub fn balanced(work: &[f64], parts: usize, reach: usize) -> Vec<Slab> {
 pub fn work(bricks: &Bricks, tf: &TransferFunction) -> Vec<f64> {
     let c = bricks.count();
     let layer = (c[0] * c[1]) as f64;
-    (0..bricks.dims()[2])
-        .map(|z| {
-            let bz = z / BRICK;
+    // Counted once per brick layer, shared by its slices.
+    let per_layer: Vec<f64> = (0..c[2])
+        .map(|bz| {
             let shown = (0..c[1])
                 .flat_map(|y| (0..c[0]).map(move |x| [x, y, bz]))
                 .filter(|&b| bricks.range(b).is_some_and(|r| may_show(tf, r)))
                 .count();
             shown as f64 + layer / 20.0
         })
+        .collect();
+    (0..bricks.dims()[2])
+        .map(|z| per_layer[z / BRICK])
         .collect()
 }
 

@@ -35,8 +35,8 @@ pub(crate) fn run(a: &RenderArgs, scene_file: Option<String>) -> Result<()> {
         let extra = [("ranks".to_string(), 1.into())].into_iter().collect();
         return prepared.deliver(a, (&r, &times, &plan), scene_file, extra);
     }
-    let scene = prepared.job.scene.clone();
     let job = &prepared.job;
+    let scene = &job.scene;
     let slabs = cut(&world, job)?;
     let slab = &slabs[rank];
     let mut mine = scene.clone();
