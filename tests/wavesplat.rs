@@ -4,12 +4,14 @@
 mod common;
 
 use common::*;
+use hisplat_core::coarse::Coarse;
+use hisplat_core::order::{Entry, Order};
 use hisplat_core::sparse::encode;
 use hisplat_core::sparse::Sparse;
 use hisplat_core::wavelet::Wavelet;
 use hisplat_core::wavelet::{decompose, scratch_len};
 use hisplat_core::{
-    Boundary, Kernel, Levels, Method, Num, Plan, Samples, Scene, Splat, Volume, Q16,
+    Boundary, Frame, Kernel, Levels, Method, Num, Plan, Samples, Scene, Splat, Volume, Q16,
 };
 use hisplat_host::phantom::Phantom;
 use hisplat_host::wavelets::{compress, decode, Drop};
@@ -515,4 +517,108 @@ fn compressed_volumes_keep_their_spacing() {
     with_spacing(&mut b, [1.0; 3]);
     assert_eq!(b.len(), end + 16);
     std::fs::remove_dir_all(&d).ok();
+}
+
+/// A frame's linear colours and opacities rendered by the core alone, in
+/// bands of `rows` (the host's `render` attaches its caches itself).
+fn core_frame<N: Num>(plan: &Plan, c: Sparse, rows: u32) -> Vec<[f32; 4]> {
+    let s = plan.scene();
+    let mut tables = vec![N::ZERO; plan.memory(1, 1).unwrap().tables()];
+    let frame = Frame::wavelet(plan, c, &mut tables).unwrap();
+    let mut out = vec![[0f32; 4]; (s.width * s.height) as usize];
+    for tile in bands(s.width, s.height, rows) {
+        let mut work = vec![N::ZERO; plan.memory(tile.w, tile.h).unwrap().work()];
+        frame
+            .render_tile_observed(
+                tile,
+                &mut work,
+                |x, y, px| out[(y * s.width + x) as usize] = px,
+                |_| {},
+            )
+            .unwrap();
+    }
+    out
+}
+
+fn largest_diff(a: &[[f32; 4]], b: &[[f32; 4]]) -> f32 {
+    let d = a.iter().flatten().zip(b.iter().flatten());
+    d.map(|(x, y)| (x - y).abs()).fold(0.0, f32::max)
+}
+
+/// The caller's caches of a wavelet volume change no byte (the sorted
+/// order) or only the rounding (a coarse grid synthesised once), for
+/// planes across each axis, every tile height and level of detail, in f32
+/// and Q15.16.
+#[test]
+fn sorted_coefficients_and_coarse_grids_render_the_same_frame() {
+    let dims = [32, 16, 24];
+    let (_, c) = mallat(dims, Wavelet::BSpline3, 3);
+    // Thresholded: most detail coefficients gone, as a compressed file.
+    let c: Vec<f64> = c
+        .iter()
+        .map(|&v| if v.abs() < 0.02 { 0.0 } else { v })
+        .collect();
+    let bytes = encoded(&c, dims, Wavelet::BSpline3, 3);
+    let plain = Sparse::parse(&bytes).unwrap();
+    let mut checked = 0;
+    // Views whose slicing axis is x, y and z, one oblique.
+    for (case, view) in [
+        (90.0, 0.0, 1.0),
+        (0.0, 80.0, 1.2),
+        (10.0, 5.0, 0.8),
+        (35.0, 30.0, 1.0),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let mut s = scene(Method::Complete, Kernel::Quadratic, view);
+        (s.width, s.height) = (48, 40);
+        for lod_drop in [0, 1, 2] {
+            s.method = Method::Wavelet(Levels {
+                lod_drop,
+                ..Levels::all(Wavelet::BSpline3, 3)
+            });
+            let plan = Plan::new(&s, dims, [1.0; 3]).unwrap();
+            let axis = plan.axes().a;
+            let (ne, ns) = Order::lens(&plain, axis);
+            let (mut e, mut st) = (vec![Entry::default(); ne], vec![0; ns]);
+            let sorted = plain
+                .with_order(Order::build(&plain, axis, &mut e, &mut st).unwrap())
+                .unwrap();
+            for rows in [7, 1, 40] {
+                let reference = core_frame::<f32>(&plan, plain, rows);
+                let top = reference.iter().map(|p| p[3]).fold(0.0, f32::max);
+                assert!(top > 0.05, "case {case}: blank ({top})");
+                let same = core_frame::<f32>(&plan, sorted, rows);
+                assert_eq!(same, reference, "case {case} rows {rows}: the order");
+                let q = core_frame::<Q16>(&plan, plain, rows);
+                assert_eq!(
+                    core_frame::<Q16>(&plan, sorted, rows),
+                    q,
+                    "case {case}: Q16"
+                );
+                for grid in 0..=3 {
+                    let (nv, nsc) = Coarse::lens(&plain, grid).unwrap();
+                    let (mut v, mut sc) = (vec![0.0; nv], vec![0.0; nsc]);
+                    let coarse = Coarse::build(&plain, grid, axis, &mut v, &mut sc).unwrap();
+                    let both = sorted.with_coarse(coarse).unwrap();
+                    let d = largest_diff(&core_frame::<f32>(&plan, both, rows), &reference);
+                    assert!(d < 2e-5, "case {case} grid {grid} rows {rows}: {d}");
+                    let dq = largest_diff(&core_frame::<Q16>(&plan, both, rows), &q);
+                    assert!(dq < 2e-3, "case {case} grid {grid} rows {rows}: Q16 {dq}");
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert_eq!(checked, 4 * 3 * 3 * 4);
+    // Caches of other bytes are refused; an order serves its axis only.
+    let other = bytes.clone();
+    let foreign = Sparse::parse(&other).unwrap();
+    let (ne, ns) = Order::lens(&foreign, 0);
+    let (mut e, mut st) = (vec![Entry::default(); ne], vec![0; ns]);
+    let order = Order::build(&foreign, 0, &mut e, &mut st).unwrap();
+    assert!(plain.with_order(order).is_err());
+    assert!(plain.order(0).is_none() && foreign.with_order(order).unwrap().order(0).is_some());
+    assert!(foreign.with_order(order).unwrap().order(1).is_none());
 }

@@ -169,6 +169,9 @@ pub enum Mismatch {
     BricksAndVolume,
     /// The density table is not the volume's (another window or type).
     DensitiesAndVolume,
+    /// The coefficients' sorted order or coarse grid was made from other
+    /// bytes.
+    OrderAndCoefficients,
 }
 
 impl Mismatch {
@@ -178,6 +181,9 @@ impl Mismatch {
             Mismatch::VolumeAndPlan => "the volume's dimensions or spacing are not the plan's",
             Mismatch::BricksAndVolume => "the brick summary was built for another volume",
             Mismatch::DensitiesAndVolume => "the density table was filled for another volume",
+            Mismatch::OrderAndCoefficients => {
+                "the sorted order or coarse grid was made from other coefficients"
+            }
             Mismatch::WaveletNeedsCoefficients => {
                 "a wavelet plan renders coefficients (Frame::wavelet), not samples"
             }

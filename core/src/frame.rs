@@ -16,6 +16,8 @@ use crate::wavelet::sparse::Sparse;
 
 /// What a frame renders: volume samples, or the coefficients of a
 /// (compressed) wavelet volume read in place, with their footprint tables.
+// One per frame, never in a collection: its size does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum Source<'a, N> {
     Samples(Volume<'a>),

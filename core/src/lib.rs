@@ -126,7 +126,7 @@ pub use scene::kernel::{Kernel, MAX_RADIUS};
 pub use scene::transfer::{alpha_to_tau, ControlPoint, TransferFunction, MAX_POINTS, TAU_MAX};
 pub use scene::{Classify, Clip, Method, Mode, Scene, Shading, Splat, Warp};
 pub use stats::Stats;
-pub use wavelet::{compress, sparse, Levels};
+pub use wavelet::{coarse, compress, order, sparse, Levels};
 
 /// Test inputs shared by the modules' tests.
 #[cfg(test)]

@@ -17,6 +17,9 @@ pub use volume::{Boundary, Samples, Volume};
 use crate::wavelet::sparse::Sparse;
 
 /// What a [`crate::Frame`] renders.
+// Passed once per frame, never kept in a collection: its size does not
+// matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug)]
 pub enum Input<'a> {
     /// Volume samples (every method but wavelet splatting).

@@ -17,8 +17,9 @@
 use crate::num::Num;
 use crate::plan::{Region, Tile};
 use crate::reconstruct::footprint::Taps;
-use crate::reconstruct::pyramid::{Coded, Tables, Weights};
+use crate::reconstruct::pyramid::{Coded, Tables, Weights, Window};
 use crate::reconstruct::sheet::SheetMut;
+use crate::wavelet::coarse::Coarse;
 use crate::wavelet::compress::MAX_LEVELS;
 use crate::wavelet::sparse::{Spans, Sparse};
 use crate::wavelet::{Shape, MAX_FILTER, PHI, PSI};
@@ -134,12 +135,24 @@ pub(crate) fn reconstruct<N: Num>(
         weights: &weights,
     };
 
-    let g0 = sh.first;
+    // A coarse grid synthesised once stands for the approximation and the
+    // bands below it (when the render keeps them all).
+    // (A core built without `wavelet-cache` leaves this code out.)
+    let coarse = if cfg!(feature = "wavelet-cache") && sh.approx && sh.first == 0 {
+        coeffs
+            .coarse(t.plan.axes.a)
+            .filter(|c| c.grid() as usize <= sh.fin)
+    } else {
+        None
+    };
+    let g0 = coarse.map_or(sh.first, |c| c.grid() as usize);
     approx[..len(r[g0][0]) * len(r[g0][1])].fill(N::ZERO);
-    if sh.approx {
-        lv.combine(0, 0, r[0], approx, &mut [], t);
+    match coarse {
+        Some(c) => combine_coarse(&c, &weights.w[g0][PHI], r[g0], approx, t),
+        None if sh.approx => lv.combine(0, 0, r[0], approx, &mut [], t),
+        None => {}
     }
-    for g in sh.first..sh.fin {
+    for g in g0..sh.fin {
         let area = len(r[g][0]) * len(r[g][1]);
         let d = &mut details[..3 * area];
         d.fill(N::ZERO);
@@ -184,36 +197,125 @@ impl<N: Num> Level<'_, N> {
             }
         }
         let (wg, area) = (len(r[0]), len(r[0]) * len(r[1]));
-        self.coeffs.for_each_in(band, &spans, |c, value| {
-            let bit = |a: usize| usize::from(band > 0 && c[a] >= side[a]);
-            let local = |a: usize| c[a] - bit(a) * side[a];
-            let wz = win[bit(ax.a)].images(local(ax.a), side[ax.a], &mut t.sat);
-            if wz == N::ZERO {
-                return;
-            }
+        let sides = [side[ax.b], side[ax.c]];
+        // Adds a coefficient at Mallat coordinates `(col, row)` along the
+        // sheet axes, its value times its slab weight `wz`, into its plane.
+        let mut add = |[col, row]: [usize; 2], value: f32, wz: N, t: &mut Tile| {
+            let bit = |c: usize, s: usize| usize::from(band > 0 && c >= s);
+            let (bb, bc) = (bit(col, sides[0]), bit(row, sides[1]));
             let v = N::from_f32(value, &mut t.sat).mul(wz, &mut t.sat);
-            let plane = bit(ax.b) + 2 * bit(ax.c);
-            let dst = if plane == 0 {
-                &mut approx[..area]
-            } else {
-                let at = (plane - 1) * area;
-                &mut details[at..at + area]
+            let dst = match bb + 2 * bc {
+                0 => &mut approx[..area],
+                plane => &mut details[(plane - 1) * area..][..area],
             };
-            let first = |l: usize, s: usize, r: Range| r.0 + (l as i64 - r.0).rem_euclid(s as i64);
-            let (sb, sc) = (side[ax.b] as i64, side[ax.c] as i64);
-            let mut y = first(local(ax.c), side[ax.c], r[1]);
-            while y <= r[1].1 {
-                let row = (y - r[1].0) as usize * wg;
-                let mut x = first(local(ax.b), side[ax.b], r[0]);
-                while x <= r[0].1 {
-                    let o = &mut dst[row + (x - r[0].0) as usize];
-                    *o = o.add(v, &mut t.sat);
-                    t.stats.splats += 1;
-                    x += sb;
+            let local = [col - bb * sides[0], row - bc * sides[1]];
+            deposit(dst, wg, r, local, sides, v, t);
+        };
+        let order = if cfg!(feature = "wavelet-cache") {
+            self.coeffs.order(ax.a)
+        } else {
+            None
+        };
+        if let Some(order) = order {
+            // Per slicing coordinate in reach, its run of entries, by row.
+            for &(a0, a1) in spans[ax.a].ranges() {
+                for ca in a0..=a1 {
+                    let bucket = order.bucket(band, ca);
+                    if bucket.is_empty() {
+                        continue;
+                    }
+                    let bit = usize::from(band > 0 && ca >= side[ax.a]);
+                    let wz = win[bit].images(ca - bit * side[ax.a], side[ax.a], &mut t.sat);
+                    if wz == N::ZERO {
+                        continue;
+                    }
+                    for &(r0, r1) in spans[ax.c].ranges() {
+                        let from = bucket.partition_point(|e| (e.row as usize) < r0);
+                        for e in &bucket[from..] {
+                            let (col, row) = (e.col as usize, e.row as usize);
+                            if row > r1 {
+                                break;
+                            }
+                            if spans[ax.b].contains(col) {
+                                add([col, row], e.value, wz, t);
+                            }
+                        }
+                    }
                 }
-                y += sc;
+            }
+            return;
+        }
+        self.coeffs.for_each_in(band, &spans, |c, value| {
+            let bit = usize::from(band > 0 && c[ax.a] >= side[ax.a]);
+            let wz = win[bit].images(c[ax.a] - bit * side[ax.a], side[ax.a], &mut t.sat);
+            if wz != N::ZERO {
+                add([c[ax.b], c[ax.c]], value, wz, t);
             }
         });
+    }
+}
+
+/// Adds the coarse grid's slices, times their slab weights `win`, into the
+/// approximation plane `approx` over ranges `r` (its periodic images).
+/// Each value sums its slices in window order: the same in every tile.
+fn combine_coarse<N: Num>(
+    coarse: &Coarse,
+    win: &Window<N>,
+    r: [Range; 2],
+    approx: &mut [N],
+    t: &mut Tile,
+) {
+    let [sa, sb, sc] = coarse.sides().map(|s| s as i64);
+    let wg = len(r[0]);
+    for (i, &w) in win.w[..win.len].iter().enumerate() {
+        if w == N::ZERO {
+            continue;
+        }
+        let a = (win.lo + i as i64).rem_euclid(sa) as usize;
+        for (y, dst) in (r[1].0..=r[1].1).zip(approx.chunks_exact_mut(wg)) {
+            let row = coarse.row(a, y.rem_euclid(sc) as usize);
+            // The row's periodic images, a contiguous stretch at a time.
+            let mut x = r[0].0;
+            let mut out = &mut dst[..];
+            while x <= r[0].1 && !row.is_empty() {
+                let from = x.rem_euclid(sb) as usize;
+                let n = (row.len() - from).min((r[0].1 - x + 1) as usize);
+                let (head, tail) = out.split_at_mut(n.min(out.len()));
+                for (o, &v) in head.iter_mut().zip(&row[from..]) {
+                    *o = o.mul_add(w, N::from_f32(v, &mut t.sat), &mut t.sat);
+                }
+                t.stats.splats += head.len() as u64;
+                out = tail;
+                x += n as i64;
+            }
+        }
+    }
+}
+
+/// Adds `v` into `dst` (`wg` a row, over ranges `r`) at every image of
+/// the local position `l` modulo the block sides `s` within the ranges.
+#[inline(always)]
+fn deposit<N: Num>(
+    dst: &mut [N],
+    wg: usize,
+    r: [Range; 2],
+    l: [usize; 2],
+    s: [usize; 2],
+    v: N,
+    t: &mut Tile,
+) {
+    let first = |l: usize, s: usize, r: Range| r.0 + (l as i64 - r.0).rem_euclid(s as i64);
+    let mut y = first(l[1], s[1], r[1]);
+    while y <= r[1].1 {
+        let row = (y - r[1].0) as usize * wg;
+        let mut x = first(l[0], s[0], r[0]);
+        while x <= r[0].1 {
+            let o = &mut dst[row + (x - r[0].0) as usize];
+            *o = o.add(v, &mut t.sat);
+            t.stats.splats += 1;
+            x += s[0] as i64;
+        }
+        y += s[1] as i64;
     }
 }
 

@@ -24,7 +24,9 @@
 use crate::error::sample_count;
 use crate::error::{check_len, Buffer, Error, Parameter};
 use crate::num::Num;
+use crate::wavelet::coarse::Coarse;
 use crate::wavelet::compress::MAX_LEVELS;
+use crate::wavelet::order::Order;
 use crate::wavelet::Wavelet;
 
 const MAGIC: &[u8; 4] = b"HWV2";
@@ -174,8 +176,14 @@ impl Spans {
     fn count(&self) -> usize {
         self.r[..self.n].iter().map(|(a, b)| b - a + 1).sum()
     }
-    fn contains(&self, v: usize) -> bool {
-        self.r[..self.n].iter().any(|&(a, b)| a <= v && v <= b)
+    /// The spans, ascending.
+    #[inline(always)]
+    pub fn ranges(&self) -> &[(usize, usize)] {
+        &self.r[..self.n.min(4)]
+    }
+    #[inline(always)]
+    pub fn contains(&self, v: usize) -> bool {
+        self.ranges().iter().any(|&(a, b)| a <= v && v <= b)
     }
 }
 
@@ -189,6 +197,14 @@ pub struct Sparse<'a> {
     count: usize,
     /// First entry of every band (`bands[levels + 1] == count`).
     bands: [usize; MAX_LEVELS + 2],
+    /// The entries sorted for planes across one axis, if attached (not
+    /// even the field in a core built without `wavelet-cache`: a bigger
+    /// struct cost the firmware 1.6 KB of flash).
+    #[cfg(feature = "wavelet-cache")]
+    order: Option<Order<'a>>,
+    /// A coarse grid synthesised for planes across one axis, if attached.
+    #[cfg(feature = "wavelet-cache")]
+    coarse: Option<Coarse<'a>>,
 }
 
 impl<'a> Sparse<'a> {
@@ -247,6 +263,10 @@ impl<'a> Sparse<'a> {
             levels,
             count,
             bands: [count; MAX_LEVELS + 2],
+            #[cfg(feature = "wavelet-cache")]
+            order: None,
+            #[cfg(feature = "wavelet-cache")]
+            coarse: None,
         };
         let mut prev: Option<(usize, usize)> = None;
         for k in 0..count {
@@ -274,6 +294,51 @@ impl<'a> Sparse<'a> {
             *b = count;
         }
         Ok(s)
+    }
+
+    /// These coefficients with `order` attached (in place of any earlier
+    /// one): planes across its axis then find their coefficients in it (the same values, added in the
+    /// same order: the same bytes). Refused unless it was built from these
+    /// very bytes.
+    #[cfg(feature = "wavelet-cache")]
+    pub fn with_order(mut self, order: Order<'a>) -> Result<Self, Error> {
+        order.belongs_to(&self)?;
+        self.order = Some(order);
+        Ok(self)
+    }
+
+    /// These coefficients with the coarse grid `coarse` attached (in place
+    /// of any earlier one): planes
+    /// across its axis then read its slices instead of the bands it
+    /// synthesises (the same reconstruction, rounded otherwise). Refused
+    /// unless it was synthesised from these very bytes.
+    #[cfg(feature = "wavelet-cache")]
+    pub fn with_coarse(mut self, coarse: Coarse<'a>) -> Result<Self, Error> {
+        coarse.belongs_to(&self)?;
+        self.coarse = Some(coarse);
+        Ok(self)
+    }
+
+    /// The attached coarse grid for planes across `axis`, if any.
+    pub fn coarse(&self, axis: usize) -> Option<Coarse<'a>> {
+        #[cfg(feature = "wavelet-cache")]
+        return self.coarse.filter(|c| c.axis() == axis);
+        #[cfg(not(feature = "wavelet-cache"))]
+        return None.filter(|_: &Coarse| axis < 3);
+    }
+
+    /// The attached order for planes across `axis`, if any.
+    pub fn order(&self, axis: usize) -> Option<Order<'a>> {
+        #[cfg(feature = "wavelet-cache")]
+        return self.order.filter(|o| o.axis() == axis);
+        #[cfg(not(feature = "wavelet-cache"))]
+        return None.filter(|_: &Order| axis < 3);
+    }
+
+    /// Where the bytes are and how many (what an [`Order`] is checked
+    /// against).
+    pub(crate) fn source(&self) -> (usize, usize) {
+        (self.bytes.as_ptr() as usize, self.bytes.len())
     }
 
     /// Volume dimensions.

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Wavelet splatting against `complete` on one volume, per retained
+# fraction (the README's "speed on the whole MNI head" table): compresses
+# once per fraction, then alternates a wavelet render with a `complete`
+# render of the original (its defaults: empty-space skipping, early
+# termination; the same kernel) for ROUNDS rounds, each the median of
+# REPEAT frames; prints the medians over rounds, their ratio and the
+# wavelet image's error against the `complete` one.
+# Usage: scripts/wavelet-speed.sh [VOLUME] — default data/mni.nii.gz.
+# Environment: BIN (target/release/hisplat), KEEP ("0.01 0.05 0.2 1"),
+# ROUNDS (3), REPEAT (3), WAVELET (bspline3), LEVELS (4), KERNEL
+# (quadratic), VIEW ("--azimuth 90 --elevation 0"), TF (mri-head).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+vol=${1:-data/mni.nii.gz}
+bin=${BIN:-target/release/hisplat}
+[ -n "${BIN:-}" ] || cargo build --release -q -p hisplat-host
+rounds=${ROUNDS:-3}; repeat=${REPEAT:-3}
+read -r -a view <<< "${VIEW:---azimuth 90 --elevation 0}"
+common=(--tf "${TF:-mri-head}" "${view[@]}" --size 256x256 --shading off --threads 2
+        --kernel "${KERNEL:-quadratic}" --repeat "$repeat")
+out=$(mktemp -d); trap 'rm -rf "$out"' EXIT
+get() { sed -n "s/.*\"$1\": \([-0-9.e]*\).*/\1/p" "$2" | head -1; }
+median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
+echo "| kept | compress | wavelet | complete | ratio | error (grey levels) |"
+echo "|---|---|---|---|---|---|"
+for keep in ${KEEP:-0.01 0.05 0.2 1}; do
+  t0=$(date +%s.%N)
+  "$bin" compress --input "$vol" --wavelet "${WAVELET:-bspline3}" --levels "${LEVELS:-4}" \
+    --keep "$keep" -o "$out/v.hwv" 2>/dev/null
+  tz=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
+  : > "$out/w"; : > "$out/c"
+  for _ in $(seq "$rounds"); do
+    "$bin" render --input "$vol" --method complete "${common[@]}" -o "$out/c.png" \
+      --stats "$out/c.json" 2>/dev/null
+    get time_ms "$out/c.json" >> "$out/c"
+    "$bin" render --input "$out/v.hwv" --method wavelet "${common[@]}" -o "$out/w.png" \
+      --stats "$out/w.json" --reference "$out/c.png" 2>/dev/null
+    get time_ms "$out/w.json" >> "$out/w"
+  done
+  tw=$(median < "$out/w"); tc=$(median < "$out/c")
+  printf '| %s %% | %s s | %.0f ms | %.1f ms | %.1f× | %.3f |\n' \
+    "$(awk -v k="$keep" 'BEGIN { print 100 * k }')" "$tz" "$tw" "$tc" \
+    "$(awk -v a="$tw" -v b="$tc" 'BEGIN { print a / b }')" "$(get mean_abs "$out/w.json")"
+done
