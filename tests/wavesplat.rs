@@ -11,10 +11,11 @@ use hisplat_core::sparse::Sparse;
 use hisplat_core::wavelet::Wavelet;
 use hisplat_core::wavelet::{decompose, scratch_len};
 use hisplat_core::{
-    Boundary, Frame, Kernel, Levels, Method, Num, Plan, Samples, Scene, Splat, Volume, Q16,
+    Boundary, Bricks, Frame, Kernel, Levels, Method, Num, Plan, Samples, Scene, Splat, Stats,
+    Volume, Q16,
 };
 use hisplat_host::phantom::Phantom;
-use hisplat_host::wavelets::{compress, decode, Drop};
+use hisplat_host::wavelets::{compress, decode, reconstruction_bricks, Drop};
 use hisplat_host::{bands, render, Rendered};
 
 /// The ripples phantom (32³) compressed with `w` over `levels` levels.
@@ -522,13 +523,18 @@ fn compressed_volumes_keep_their_spacing() {
 /// A frame's linear colours and opacities rendered by the core alone, in
 /// bands of `rows` (the host's `render` attaches its caches itself).
 fn core_frame<N: Num>(plan: &Plan, c: Sparse, rows: u32) -> Vec<[f32; 4]> {
+    core_frame_stats::<N>(plan, c, rows).0
+}
+
+fn core_frame_stats<N: Num>(plan: &Plan, c: Sparse, rows: u32) -> (Vec<[f32; 4]>, Stats) {
     let s = plan.scene();
+    let mut stats = Stats::default();
     let mut tables = vec![N::ZERO; plan.memory(1, 1).unwrap().tables()];
     let frame = Frame::wavelet(plan, c, &mut tables).unwrap();
     let mut out = vec![[0f32; 4]; (s.width * s.height) as usize];
     for tile in bands(s.width, s.height, rows) {
         let mut work = vec![N::ZERO; plan.memory(tile.w, tile.h).unwrap().work()];
-        frame
+        stats += frame
             .render_tile_observed(
                 tile,
                 &mut work,
@@ -537,7 +543,7 @@ fn core_frame<N: Num>(plan: &Plan, c: Sparse, rows: u32) -> Vec<[f32; 4]> {
             )
             .unwrap();
     }
-    out
+    (out, stats)
 }
 
 fn largest_diff(a: &[[f32; 4]], b: &[[f32; 4]]) -> f32 {
@@ -621,4 +627,70 @@ fn sorted_coefficients_and_coarse_grids_render_the_same_frame() {
     assert!(plain.with_order(order).is_err());
     assert!(plain.order(0).is_none() && foreign.with_order(order).unwrap().order(0).is_some());
     assert!(foreign.with_order(order).unwrap().order(1).is_none());
+}
+
+/// A brick summary of the reconstruction skips what the transfer function
+/// makes transparent and changes no byte, in f32 and Q15.16, for planes
+/// across each axis, on a padded volume thresholded (ringing around the
+/// empty half).
+#[test]
+fn a_reconstructions_brick_summary_skips_without_changing_a_byte() {
+    // 29 × 13 × 21 pads to 32 × 16 × 24 (three levels): the far faces are
+    // padded, the near faces see them through the periodic wrap.
+    let (dims, padded) = ([29, 13, 21], [32, 16, 24]);
+    let mut v = grid(padded, |f| {
+        let [x, y, z] = [0, 1, 2].map(|a| f[a] * padded[a] as f64);
+        let inside = (0..3).all(|a| f[a] * (padded[a] as f64) < dims[a] as f64);
+        // An empty half along x, a dense slab at the far x face.
+        if !inside || x < 16.0 {
+            0.0
+        } else if x > 25.0 {
+            0.9
+        } else {
+            0.5 + 0.3 * (y * 0.5).sin() * (z * 0.4).cos()
+        }
+    });
+    let mut scratch = vec![0.0; scratch_len(padded)];
+    decompose(Wavelet::BSpline3, &mut v, padded, 3, &mut scratch, &mut 0).unwrap();
+    let c: Vec<f64> = v
+        .iter()
+        .map(|&x| if x.abs() < 0.01 { 0.0 } else { x })
+        .collect();
+    let bytes = encoded(&c, padded, Wavelet::BSpline3, 3);
+    let plain = Sparse::parse(&bytes).unwrap();
+    let summary = reconstruction_bricks(&plain, dims).unwrap();
+    let mut skipped = 0;
+    for view in [
+        (90.0, 0.0, 1.0),
+        (-90.0, 10.0, 1.0),
+        (0.0, 80.0, 1.2),
+        (10.0, 5.0, 0.8),
+        (35.0, 30.0, 1.0),
+    ] {
+        let mut s = scene(
+            Method::Wavelet(Levels::all(Wavelet::BSpline3, 3)),
+            Kernel::Quadratic,
+            view,
+        );
+        (s.width, s.height) = (48, 40);
+        s.transfer =
+            hisplat_host::scene::parse_tf("0,0,0,0,0;0.2,0,0,0,0;0.5,1,0.7,0.3,0.5;1,1,1,1,0.8")
+                .unwrap();
+        let plan = Plan::new(&s, dims, [1.0; 3]).unwrap();
+        let with = plain.with_bricks(Bricks::view(&summary, dims).unwrap());
+        for rows in [5, 40] {
+            let (a, sa) = core_frame_stats::<f32>(&plan, plain, rows);
+            let (b, sb) = core_frame_stats::<f32>(&plan, with, rows);
+            assert!(a.iter().any(|p| p[3] > 0.05), "{view:?}: blank");
+            assert_eq!(a, b, "{view:?} rows {rows}: f32");
+            assert_eq!(
+                core_frame::<Q16>(&plan, plain, rows),
+                core_frame::<Q16>(&plan, with, rows),
+                "{view:?}: Q16"
+            );
+            assert!(sb.pixel_visits <= sa.pixel_visits);
+            skipped += sa.pixel_visits - sb.pixel_visits;
+        }
+    }
+    assert!(skipped > 1000, "nothing was skipped ({skipped})");
 }

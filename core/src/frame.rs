@@ -206,6 +206,8 @@ impl<'a, N: Num> Frame<'a, N> {
             {
                 vol.bricks()
             }
+            // Its summary already covers the periodic reach.
+            Source::Wavelet { coeffs, .. } if cfg!(feature = "skip-empty") => coeffs.bricks(),
             _ => None,
         };
         // A projection shows densities whatever their opacity: no brick is

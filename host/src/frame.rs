@@ -4,15 +4,14 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use hisplat_core::coarse::Coarse;
-use hisplat_core::order::{Entry, Order};
 pub use hisplat_core::Input;
-use hisplat_core::{to_rgb8, Frame, Method, Num, Plan, Rect, Splat, Stats};
+use hisplat_core::{to_rgb8, Frame, Num, Plan, Rect, Stats};
 
 use crate::budget;
 use crate::error::{Error, Result};
 
 use crate::image::Image;
+use crate::wavelets::Caches;
 
 /// The numeric type a frame is computed in.
 #[derive(
@@ -105,8 +104,9 @@ pub fn render_with<'a, N: Num>(
         .and_then(|(a, b)| a.checked_add(b));
     budget::check(format!("a {w}x{h} render"), need)?;
     let mut tables = vec![N::ZERO; mem.tables()];
-    let mut order = Sorted::default();
-    let frame = Frame::from_input(plan, order.attach(plan, input.into())?, &mut tables)?;
+    // Built here only when the caller did not attach them.
+    let mut caches = Caches::default();
+    let frame = Frame::from_input(plan, caches.attach(plan, input.into(), false)?, &mut tables)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(workers)
         .build()
@@ -150,64 +150,6 @@ pub fn render_with<'a, N: Num>(
     }
     let time_ms = start.elapsed().as_secs_f64() * 1e3;
     Ok(Rendered::new((w, h), linear, alpha, stats, time_ms))
-}
-
-/// A wavelet volume's caches for the plan's slicing axis, built once per
-/// frame: its coefficients sorted ([`Order`]: the planes find theirs
-/// without a search; the same bytes) and every band but the finest kept
-/// one synthesised into a coarse grid ([`Coarse`]: an eighth of the
-/// voxels; the planes read its slices instead of combining and
-/// synthesising the coarse bands, each tile again; the same image to
-/// rounding). On the MNI head at 5 % kept (lateral, 256², two threads)
-/// the order takes a frame from 4.7 s to 0.48 s, the coarse grid on to
-/// 0.37 s.
-#[derive(Default)]
-struct Sorted {
-    entries: Vec<Entry>,
-    starts: Vec<u32>,
-    coarse: Vec<f32>,
-}
-
-impl Sorted {
-    /// `input` with the caches its plan reads attached.
-    fn attach<'a>(&'a mut self, plan: &Plan, input: Input<'a>) -> Result<Input<'a>> {
-        let (Input::Coeffs(c), Method::Wavelet(lv)) = (input, plan.scene().method) else {
-            return Ok(input);
-        };
-        if plan.scene().splat != Splat::Separable {
-            return Ok(input);
-        }
-        let axis = plan.axes().a;
-        let (ne, ns) = Order::lens(&c, axis);
-        // A band-pass render keeps no approximation to stand in for.
-        let grid = lv
-            .band
-            .is_none()
-            .then(|| c.levels().saturating_sub(lv.lod_drop).saturating_sub(1));
-        let (nv, nsc) = match grid {
-            Some(g) => Coarse::lens(&c, g)?,
-            None => (0, 0),
-        };
-        let need = [
-            budget::bytes(ne, std::mem::size_of::<Entry>()),
-            budget::bytes(ns, 4),
-            budget::bytes(nv.saturating_add(nsc), 4),
-        ]
-        .into_iter()
-        .try_fold(0u64, |a, b| b.and_then(|b| a.checked_add(b)));
-        budget::check("the wavelet volume sorted and its coarse levels", need)?;
-        self.entries = vec![Entry::default(); ne];
-        self.starts = vec![0; ns];
-        let order = Order::build(&c, axis, &mut self.entries, &mut self.starts)?;
-        let c = c.with_order(order)?;
-        let Some(grid) = grid else {
-            return Ok(c.into());
-        };
-        self.coarse = vec![0.0; nv];
-        let mut scratch = vec![0.0; nsc];
-        let coarse = Coarse::build(&c, grid, axis, &mut self.coarse, &mut scratch)?;
-        Ok(c.with_coarse(coarse)?.into())
-    }
 }
 
 impl Rendered {

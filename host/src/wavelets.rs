@@ -3,9 +3,12 @@
 
 use crate::budget;
 use crate::error::{Error, Result};
+use hisplat_core::coarse::Coarse;
 use hisplat_core::compress::{keep_fraction, threshold, BasisMax, Compression};
+use hisplat_core::order::{Entry, Order};
 use hisplat_core::sparse::{encode, encoded_len, Sparse};
 use hisplat_core::wavelet::{decompose, recompose, scratch_len, Wavelet};
+use hisplat_core::{Bricks, Input, Method, Plan, Splat, BRICK, REACH};
 use serde::Serialize;
 
 /// A wavelet family by its CLI name.
@@ -451,4 +454,141 @@ mod tests {
         assert_eq!(decode(&bytes).unwrap().0, [41; 3]);
         assert!(compress([41; 3], &[0.0; 10], Wavelet::Haar, 2, Drop::Keep(0.1)).is_err());
     }
+}
+
+/// A wavelet volume's caches for a plan's slicing axis, built once for
+/// any number of frames of the same plan: its coefficients sorted ([`Order`]: the planes find theirs
+/// without a search; the same bytes) and every band but the finest kept
+/// one synthesised into a coarse grid ([`Coarse`]: an eighth of the
+/// voxels; the planes read its slices instead of combining and
+/// synthesising the coarse bands, each tile again; the same image to
+/// rounding). On the MNI head at 5 % kept (lateral, 256², two threads)
+/// the order takes a frame from 4.7 s to 0.48 s, the coarse grid on to
+/// 0.37 s.
+#[derive(Default)]
+pub struct Caches {
+    entries: Vec<Entry>,
+    starts: Vec<u32>,
+    coarse: Vec<f32>,
+    /// The brick summary of the reconstruction, when asked for (the
+    /// volume's, not the axis's: built once).
+    bricks: Vec<[f32; 2]>,
+}
+
+impl Caches {
+    /// `input` with the caches `plan` reads built and attached (unchanged
+    /// when they are attached already, or when it reads none), and with
+    /// `skip` the brick summary of what it reconstructs
+    /// ([`reconstruction_bricks`]).
+    pub fn attach<'a>(
+        &'a mut self,
+        plan: &Plan,
+        input: Input<'a>,
+        skip: bool,
+    ) -> Result<Input<'a>> {
+        let (Input::Coeffs(c), Method::Wavelet(lv)) = (input, plan.scene().method) else {
+            return Ok(input);
+        };
+        let axis = plan.axes().a;
+        if plan.scene().splat != Splat::Separable || c.order(axis).is_some() {
+            return Ok(input);
+        }
+        let (ne, ns) = Order::lens(&c, axis);
+        // A band-pass render keeps no approximation to stand in for.
+        let grid = lv
+            .band
+            .is_none()
+            .then(|| c.levels().saturating_sub(lv.lod_drop).saturating_sub(1));
+        let (nv, nsc) = match grid {
+            Some(g) => Coarse::lens(&c, g)?,
+            None => (0, 0),
+        };
+        let need = [
+            budget::bytes(ne, std::mem::size_of::<Entry>()),
+            budget::bytes(ns, 4),
+            budget::bytes(nv.saturating_add(nsc), 4),
+        ]
+        .into_iter()
+        .try_fold(0u64, |a, b| b.and_then(|b| a.checked_add(b)));
+        budget::check("the wavelet volume sorted and its coarse levels", need)?;
+        self.entries = vec![Entry::default(); ne];
+        self.starts = vec![0; ns];
+        let order = Order::build(&c, axis, &mut self.entries, &mut self.starts)?;
+        let mut c = c.with_order(order)?;
+        if skip && c.bricks().is_none() {
+            self.bricks = reconstruction_bricks(&c, plan.dims())?;
+            c = c.with_bricks(Bricks::view(&self.bricks, plan.dims())?);
+        }
+        let Some(grid) = grid else {
+            return Ok(c.into());
+        };
+        self.coarse = vec![0.0; nv];
+        let mut scratch = vec![0.0; nsc];
+        let coarse = Coarse::build(&c, grid, axis, &mut self.coarse, &mut scratch)?;
+        Ok(c.with_coarse(coarse)?.into())
+    }
+}
+
+/// What rounding can move a reconstructed density between the whole
+/// volume's f32 synthesis and wavelet splatting's (f32, or Q15.16: four
+/// levels of filters, 2⁻¹⁷ a product): far below this.
+const SYNTHESIS_ROUNDING: f32 = 2e-3;
+
+/// The brick summary ([`Bricks::view`]) of the volume `c` reconstructs,
+/// over the box `dims` it renders: each brick's range over its voxels
+/// and [`REACH`] around read periodically — past the box the pad, past
+/// the pad the opposite face, as wavelet splatting's kernels see them —
+/// widened by [`SYNTHESIS_ROUNDING`]. Frames over `c` then skip what the
+/// transfer function makes transparent (the same image). Needs the whole
+/// volume synthesised once (4 bytes a voxel, twice, while it is built).
+pub fn reconstruction_bricks(c: &Sparse, dims: [usize; 3]) -> Result<Vec<[f32; 2]>> {
+    let (nv, ns) = Coarse::lens(c, c.levels())?;
+    let need = budget::bytes(nv.saturating_add(ns), 4);
+    budget::check("the wavelet volume synthesised for its brick summary", need)?;
+    let mut full = vec![0f32; nv];
+    Coarse::build(c, c.levels(), 2, &mut full, &mut vec![0f32; ns])?;
+    let pd = c.dims();
+    let count = dims.map(|n| n.div_ceil(BRICK));
+    // One axis at a time: the range over each brick's window along x for
+    // every row, then along y, then z (ranges of ranges are ranges).
+    let window = |b: usize, n: usize| {
+        let lo = (b * BRICK) as i64 - REACH as i64;
+        (lo..lo + (BRICK + 2 * REACH) as i64).map(move |p| p.rem_euclid(n as i64) as usize)
+    };
+    let fold = |r: [f32; 2], v: [f32; 2]| [r[0].min(v[0]), r[1].max(v[1])];
+    let empty = [f32::INFINITY, f32::NEG_INFINITY];
+    let mut along_x = vec![empty; count[0] * pd[1] * pd[2]];
+    for (row, out) in full
+        .chunks_exact(pd[0])
+        .zip(along_x.chunks_exact_mut(count[0]))
+    {
+        for (bx, o) in out.iter_mut().enumerate() {
+            *o = window(bx, pd[0]).fold(empty, |r, x| fold(r, [row[x]; 2]));
+        }
+    }
+    drop(full);
+    let mut along_y = vec![empty; count[0] * count[1] * pd[2]];
+    for z in 0..pd[2] {
+        for by in 0..count[1] {
+            for bx in 0..count[0] {
+                along_y[bx + count[0] * (by + count[1] * z)] = window(by, pd[1])
+                    .fold(empty, |r, y| {
+                        fold(r, along_x[bx + count[0] * (y + pd[1] * z)])
+                    });
+            }
+        }
+    }
+    let mut out = vec![empty; Bricks::len(dims)];
+    for bz in 0..count[2] {
+        for by in 0..count[1] {
+            for bx in 0..count[0] {
+                let r = window(bz, pd[2]).fold(empty, |r, z| {
+                    fold(r, along_y[bx + count[0] * (by + count[1] * z)])
+                });
+                out[bx + count[0] * (by + count[1] * bz)] =
+                    [r[0] - SYNTHESIS_ROUNDING, r[1] + SYNTHESIS_ROUNDING];
+            }
+        }
+    }
+    Ok(out)
 }

@@ -203,6 +203,12 @@ impl Plan {
     pub fn scene(&self) -> &Scene {
         &self.scene
     }
+    /// The dimensions of the box rendered (the volume's; a wavelet
+    /// volume's before its padding).
+    pub fn dims(&self) -> [usize; 3] {
+        self.dims
+    }
+
     /// The slicing axis and the two sheet axes.
     pub fn axes(&self) -> Axes {
         self.axes

@@ -23,6 +23,7 @@
 
 use crate::error::sample_count;
 use crate::error::{check_len, Buffer, Error, Parameter};
+use crate::input::Bricks;
 use crate::num::Num;
 use crate::wavelet::coarse::Coarse;
 use crate::wavelet::compress::MAX_LEVELS;
@@ -205,6 +206,9 @@ pub struct Sparse<'a> {
     /// A coarse grid synthesised for planes across one axis, if attached.
     #[cfg(feature = "wavelet-cache")]
     coarse: Option<Coarse<'a>>,
+    /// The density range of the reconstruction in bricks, if attached.
+    #[cfg(feature = "wavelet-cache")]
+    bricks: Option<Bricks<'a>>,
 }
 
 impl<'a> Sparse<'a> {
@@ -267,6 +271,8 @@ impl<'a> Sparse<'a> {
             order: None,
             #[cfg(feature = "wavelet-cache")]
             coarse: None,
+            #[cfg(feature = "wavelet-cache")]
+            bricks: None,
         };
         let mut prev: Option<(usize, usize)> = None;
         for k in 0..count {
@@ -317,6 +323,28 @@ impl<'a> Sparse<'a> {
         coarse.belongs_to(&self)?;
         self.coarse = Some(coarse);
         Ok(self)
+    }
+
+    /// These coefficients with a brick summary of what they reconstruct
+    /// attached: frames then skip the bricks their transfer function makes
+    /// transparent, as over samples. The summary must bound the
+    /// reconstruction over the rendered box as wavelet splatting computes
+    /// it — each brick's range over its voxels and [`crate::REACH`]
+    /// around, read periodically (the pad and the wrap are what the kernels
+    /// see there), widened by the rounding of the synthesis; a frame checks
+    /// only that its dimensions are the box's.
+    #[cfg(feature = "wavelet-cache")]
+    pub fn with_bricks(mut self, bricks: Bricks<'a>) -> Self {
+        self.bricks = Some(bricks);
+        self
+    }
+
+    /// The attached brick summary, if any.
+    pub fn bricks(&self) -> Option<Bricks<'a>> {
+        #[cfg(feature = "wavelet-cache")]
+        return self.bricks;
+        #[cfg(not(feature = "wavelet-cache"))]
+        return None;
     }
 
     /// The attached coarse grid for planes across `axis`, if any.

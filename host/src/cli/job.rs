@@ -22,7 +22,7 @@ const MAX_THREADS: usize = 4096;
 /// A render request parsed once: the scene, the loaded volume and how to
 /// run it. `render` and `tradeoff` both start from one.
 /// The rows of a band when `--tile-rows` is 0: the thinnest band, from
-/// 32 rows, whose frame reconstructs at most twice the sheet samples of the
+/// 32 rows (64 for wavelet splatting), whose frame reconstructs at most twice the sheet samples of the
 /// cheapest choice (at most one band per thread). Thin bands keep the
 /// voxels a band's sheets read in the cache across planes (MNI head,
 /// lateral, one thread: 32 rows 1.6x faster than 256 at 1.7x the samples);
@@ -38,8 +38,15 @@ fn band_rows(plan: &Plan, threads: u32) -> u32 {
             .map_or(u64::MAX, |m| bands.saturating_mul(m.sheets as u64))
             .max(1)
     };
+    // A wavelet band's coarse grids reach past its rows by the filters'
+    // margins, repeated by every band (MNI head at 5 % kept, lateral,
+    // two threads: 32 rows 263 ms, 64 rows 181-198 ms, 128 rows 185-205).
+    let thinnest = match plan.scene().method {
+        Method::Wavelet(_) => 64,
+        _ => 32,
+    };
     let candidates: Vec<u32> = (0..)
-        .map(|k| 32u32 << k)
+        .map(|k| thinnest << k)
         .take_while(|&r| r < widest)
         .chain([widest])
         .collect();
@@ -360,13 +367,20 @@ impl Job {
             .map(|&t| u64::from(plan.progress_steps(t)))
             .sum();
         let progress = label.map(|l| Progress::new(u64::from(repeat) * steps, l));
+        // A wavelet volume's caches, built once for every repeat: the first
+        // frame's time includes them.
+        let start = std::time::Instant::now();
+        let mut caches = wavelets::Caches::default();
+        let input = caches.attach(&plan, input, self.bricks.is_some())?;
+        let mut setup_ms = start.elapsed().as_secs_f64() * 1e3;
         let on_step = || {
             if let Some(p) = &progress {
                 p.inc();
             }
         };
         for _ in 0..repeat {
-            let r = render_as_with(numeric, &plan, input, &tiles, self.threads, &on_step)?;
+            let mut r = render_as_with(numeric, &plan, input, &tiles, self.threads, &on_step)?;
+            r.time_ms += std::mem::take(&mut setup_ms);
             times.push(r.time_ms);
             last = Some(r);
         }
