@@ -659,6 +659,8 @@ fn a_reconstructions_brick_summary_skips_without_changing_a_byte() {
     let bytes = encoded(&c, padded, Wavelet::BSpline3, 3);
     let plain = Sparse::parse(&bytes).unwrap();
     let summary = reconstruction_bricks(&plain, dims).unwrap();
+    // Transparent up to 0.2: the empty half, ringing included.
+    const TF: &str = "0,0,0,0,0;0.2,0,0,0,0;0.5,1,0.7,0.3,0.5;1,1,1,1,0.8";
     let mut skipped = 0;
     for view in [
         (90.0, 0.0, 1.0),
@@ -693,4 +695,29 @@ fn a_reconstructions_brick_summary_skips_without_changing_a_byte() {
         }
     }
     assert!(skipped > 1000, "nothing was skipped ({skipped})");
+    // It bounds the whole reconstruction: a render that drops a level or
+    // keeps one band reconstructs something else and ignores it (the same
+    // scene with every level skips: the control).
+    let all = Levels::all(Wavelet::BSpline3, 3);
+    for (lv, skips) in [
+        (all, true),
+        (Levels { lod_drop: 1, ..all }, false),
+        (
+            Levels {
+                band: Some(2),
+                ..all
+            },
+            false,
+        ),
+    ] {
+        let mut s = scene(Method::Wavelet(lv), Kernel::Quadratic, (0.0, 80.0, 1.2));
+        (s.width, s.height) = (48, 40);
+        s.transfer = hisplat_host::scene::parse_tf(TF).unwrap();
+        let plan = Plan::new(&s, dims, [1.0; 3]).unwrap();
+        let with = plain.with_bricks(Bricks::view(&summary, dims).unwrap());
+        let (a, sa) = core_frame_stats::<f32>(&plan, plain, 40);
+        let (b, sb) = core_frame_stats::<f32>(&plan, with, 40);
+        assert_eq!(a, b, "{lv:?}");
+        assert_eq!(sb.pixel_visits < sa.pixel_visits, skips, "{lv:?}");
+    }
 }

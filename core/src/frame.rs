@@ -206,8 +206,16 @@ impl<'a, N: Num> Frame<'a, N> {
             {
                 vol.bricks()
             }
-            // Its summary already covers the periodic reach.
-            Source::Wavelet { coeffs, .. } if cfg!(feature = "skip-empty") => coeffs.bricks(),
+            // Its summary already covers the periodic reach; it bounds the
+            // whole reconstruction, not fewer levels or one band.
+            Source::Wavelet { coeffs, .. }
+                if cfg!(feature = "skip-empty")
+                    && plan
+                        .pyramid
+                        .is_some_and(|p| p.approx && p.first == 0 && p.fin == p.levels) =>
+            {
+                coeffs.bricks()
+            }
             _ => None,
         };
         // A projection shows densities whatever their opacity: no brick is

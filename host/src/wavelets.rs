@@ -515,7 +515,10 @@ impl Caches {
         self.starts = vec![0; ns];
         let order = Order::build(&c, axis, &mut self.entries, &mut self.starts)?;
         let mut c = c.with_order(order)?;
-        if skip && c.bricks().is_none() {
+        // The summary bounds the whole reconstruction: a render that drops
+        // levels or keeps one band reconstructs something else.
+        let whole = lv.band.is_none() && lv.lod_drop == 0;
+        if skip && whole && c.bricks().is_none() {
             self.bricks = reconstruction_bricks(&c, plan.dims())?;
             c = c.with_bricks(Bricks::view(&self.bricks, plan.dims())?);
         }
@@ -538,7 +541,7 @@ const SYNTHESIS_ROUNDING: f32 = 2e-3;
 /// over the box `dims` it renders: each brick's range over its voxels
 /// and [`REACH`] around read periodically — past the box the pad, past
 /// the pad the opposite face, as wavelet splatting's kernels see them —
-/// widened by [`SYNTHESIS_ROUNDING`]. Frames over `c` then skip what the
+/// widened by 2e-3 (the synthesis's rounding). Frames over `c` then skip what the
 /// transfer function makes transparent (the same image). Needs the whole
 /// volume synthesised once (4 bytes a voxel, twice, while it is built).
 pub fn reconstruction_bricks(c: &Sparse, dims: [usize; 3]) -> Result<Vec<[f32; 2]>> {

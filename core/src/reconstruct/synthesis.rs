@@ -304,11 +304,21 @@ fn deposit<N: Num>(
     v: N,
     t: &mut Tile,
 ) {
-    let first = |l: usize, s: usize, r: Range| r.0 + (l as i64 - r.0).rem_euclid(s as i64);
+    // The first image at or after the range's start: mostly the position
+    // itself (ranges start within one block), without a division.
+    let first = |l: usize, s: usize, r: Range| {
+        let d = l as i64 - r.0;
+        r.0 + if (0..s as i64).contains(&d) {
+            d
+        } else {
+            d.rem_euclid(s as i64)
+        }
+    };
+    let x0 = first(l[0], s[0], r[0]);
     let mut y = first(l[1], s[1], r[1]);
     while y <= r[1].1 {
         let row = (y - r[1].0) as usize * wg;
-        let mut x = first(l[0], s[0], r[0]);
+        let mut x = x0;
         while x <= r[0].1 {
             let o = &mut dst[row + (x - r[0].0) as usize];
             *o = o.add(v, &mut t.sat);
@@ -333,21 +343,26 @@ fn synth_line<N: Num>(
     o0: i64,
     sat: &mut u32,
 ) {
-    let [np, nq] = sh.taps;
+    let n = out.len() as i64;
     for (i, (&a, &d)) in lo.iter().zip(hi).enumerate() {
         let base = 2 * (l0 + i as i64) + sh.p0 - o0;
-        for tau in 0..np.max(nq) {
-            let Some(o) = usize::try_from(base + tau as i64)
-                .ok()
-                .and_then(|j| out.get_mut(j))
-            else {
+        // All of `a`'s taps, then `d`'s: every output still adds this
+        // input's scaling term before its wavelet term, as it did tap by
+        // tap (the same bytes), and a zero costs nothing.
+        for (kind, v) in [(PHI, a), (PSI, d)] {
+            let taps = sh.taps[kind].min(MAX_FILTER);
+            if v == N::ZERO {
+                continue;
+            }
+            // The taps that land inside `out`.
+            let t0 = (-base).clamp(0, taps as i64);
+            let t1 = (n - base).clamp(t0, taps as i64);
+            let (t0, t1) = (t0 as usize, t1 as usize);
+            let Some(dst) = out.get_mut((base + t0 as i64) as usize..) else {
                 continue;
             };
-            if tau < np && a != N::ZERO {
-                *o = o.mul_add(f[PHI][tau], a, sat);
-            }
-            if tau < nq && d != N::ZERO {
-                *o = o.mul_add(f[PSI][tau], d, sat);
+            for (o, &c) in dst.iter_mut().zip(&f[kind][t0..t1]) {
+                *o = o.mul_add(c, v, sat);
             }
         }
     }

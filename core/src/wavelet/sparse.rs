@@ -332,7 +332,8 @@ impl<'a> Sparse<'a> {
     /// it — each brick's range over its voxels and [`crate::REACH`]
     /// around, read periodically (the pad and the wrap are what the kernels
     /// see there), widened by the rounding of the synthesis; a frame checks
-    /// only that its dimensions are the box's.
+    /// only that its dimensions are the box's, and uses it only when it
+    /// renders every level (no level of detail dropped, no single band).
     #[cfg(feature = "wavelet-cache")]
     pub fn with_bricks(mut self, bricks: Bricks<'a>) -> Self {
         self.bricks = Some(bricks);
