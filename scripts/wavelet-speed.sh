@@ -10,7 +10,8 @@
 # Usage: scripts/wavelet-speed.sh [VOLUME] — default data/mni.nii.gz.
 # Environment: BIN (target/release/hisplat), KEEP ("0.01 0.05 0.2 1"),
 # ROUNDS (3), REPEAT (3), WAVELET (bspline3), LEVELS (4), KERNEL
-# (quadratic), VIEW ("--azimuth 90 --elevation 0"), TF (mri-head).
+# (quadratic), VIEW ("--azimuth 90 --elevation 0"), TF (mri-head),
+# SPARSE ("1 0": the --sparse-levels settings, a row each).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 vol=${1:-data/mni.nii.gz}
@@ -23,27 +24,29 @@ common=(--tf "${TF:-mri-head}" "${view[@]}" --size 256x256 --shading off --threa
 out=$(mktemp -d); trap 'rm -rf "$out"' EXIT
 get() { sed -n "s/.*\"$1\": \([-0-9.e]*\).*/\1/p" "$2" | head -1; }
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
-echo "| kept | compress | wavelet | first wavelet frame | complete | ratio | error (grey levels) |"
-echo "|---|---|---|---|---|---|---|"
+echo "| kept | compress | --sparse-levels | wavelet | first wavelet frame | complete | ratio | error (grey levels) |"
+echo "|---|---|---|---|---|---|---|---|"
 for keep in ${KEEP:-0.01 0.05 0.2 1}; do
   t0=$(date +%s.%N)
   "$bin" compress --input "$vol" --wavelet "${WAVELET:-bspline3}" --levels "${LEVELS:-4}" \
     --keep "$keep" -o "$out/v.hwv" 2>/dev/null
   tz=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
+  for sparse in ${SPARSE:-1 0}; do
   : > "$out/w"; : > "$out/c"; : > "$out/f"
   for _ in $(seq "$rounds"); do
     "$bin" render --input "$vol" --method complete "${common[@]}" -o "$out/c.png" \
       --stats "$out/c.json" 2>/dev/null
     get time_ms "$out/c.json" >> "$out/c"
-    "$bin" render --input "$out/v.hwv" --method wavelet "${common[@]}" -o "$out/w.png" \
-      --stats "$out/w.json" --reference "$out/c.png" 2>/dev/null
+    "$bin" render --input "$out/v.hwv" --method wavelet "${common[@]}" --sparse-levels "$sparse" \
+      -o "$out/w.png" --stats "$out/w.json" --reference "$out/c.png" 2>/dev/null
     get time_ms "$out/w.json" >> "$out/w"
     # The slowest repeat: the one that built the caches.
     tr -d ' \n' < "$out/w.json" | sed 's/.*"times_ms":\[\([^]]*\)\].*/\1/' | tr ',' '\n' \
       | sort -g | tail -1 >> "$out/f"
   done
   tw=$(median < "$out/w"); tc=$(median < "$out/c"); tf=$(median < "$out/f")
-  printf '| %s %% | %s s | %.0f ms | %.0f ms | %.1f ms | %.2f× | %.3f |\n' \
-    "$(awk -v k="$keep" 'BEGIN { print 100 * k }')" "$tz" "$tw" "$tf" "$tc" \
+  printf '| %s %% | %s s | %s | %.0f ms | %.0f ms | %.1f ms | %.2f× | %.3f |\n' \
+    "$(awk -v k="$keep" 'BEGIN { print 100 * k }')" "$tz" "$sparse" "$tw" "$tf" "$tc" \
     "$(awk -v a="$tw" -v b="$tc" 'BEGIN { print a / b }')" "$(get mean_abs "$out/w.json")"
+  done
 done

@@ -721,3 +721,46 @@ fn a_reconstructions_brick_summary_skips_without_changing_a_byte() {
         assert_eq!(sb.pixel_visits < sa.pixel_visits, skips, "{lv:?}");
     }
 }
+
+/// `--sparse-levels` trades memory for speed, not the image: the phantom
+/// compressed to 5 %, every level synthesised once, all but the finest,
+/// or none, renders within rounding of the others (and with empty-space
+/// skipping on and off).
+#[test]
+fn sparse_levels_change_the_memory_not_the_image() {
+    let d = dir("sparse-levels");
+    let png = |name: &str, n: &str, skip: &str| {
+        render_png(
+            &d.join(name),
+            &[
+                "--method",
+                "wavelet",
+                "--wavelet",
+                "bspline3",
+                "--levels",
+                "2",
+                "--keep",
+                "0.05",
+                "--sparse-levels",
+                n,
+                "--skip-empty",
+                skip,
+            ],
+        )
+    };
+    let reference = png("ref.png", "2", "off");
+    assert!(reference.iter().any(|&v| v > 40), "blank");
+    for (n, skip) in [
+        ("0", "on"),
+        ("1", "on"),
+        ("2", "on"),
+        ("0", "off"),
+        ("1", "off"),
+    ] {
+        let mean = mean_abs_u8(&png("p.png", n, skip), &reference);
+        assert!(
+            mean <= 0.01,
+            "--sparse-levels {n} --skip-empty {skip}: {mean}"
+        );
+    }
+}

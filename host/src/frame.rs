@@ -106,7 +106,11 @@ pub fn render_with<'a, N: Num>(
     let mut tables = vec![N::ZERO; mem.tables()];
     // Built here only when the caller did not attach them.
     let mut caches = Caches::default();
-    let frame = Frame::from_input(plan, caches.attach(plan, input.into(), false)?, &mut tables)?;
+    let frame = Frame::from_input(
+        plan,
+        caches.attach(plan, input.into(), false, 1)?,
+        &mut tables,
+    )?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(workers)
         .build()

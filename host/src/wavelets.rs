@@ -457,14 +457,15 @@ mod tests {
 }
 
 /// A wavelet volume's caches for a plan's slicing axis, built once for
-/// any number of frames of the same plan: its coefficients sorted ([`Order`]: the planes find theirs
-/// without a search; the same bytes) and every band but the finest kept
-/// one synthesised into a coarse grid ([`Coarse`]: an eighth of the
-/// voxels; the planes read its slices instead of combining and
-/// synthesising the coarse bands, each tile again; the same image to
-/// rounding). On the MNI head at 5 % kept (lateral, 256², two threads)
-/// the order takes a frame from 4.7 s to 0.48 s, the coarse grid on to
-/// 0.37 s.
+/// any number of frames of the same plan: its coefficients sorted
+/// ([`Order`]: the planes find theirs without a search; the same bytes),
+/// the bands above the finest few synthesised into a grid ([`Coarse`]:
+/// the planes read its slices instead of combining and synthesising those
+/// bands, each tile again; the same image to rounding), and optionally the
+/// brick summary of the reconstruction (empty space skipped; the same
+/// bytes). MNI head at 5 % kept (lateral, 256², two threads): the order
+/// takes a frame from 4.7 s to 0.48 s, the grid of all but the finest
+/// level on to 0.37 s, the summary to about 0.1 s.
 #[derive(Default)]
 pub struct Caches {
     entries: Vec<Entry>,
@@ -477,14 +478,17 @@ pub struct Caches {
 
 impl Caches {
     /// `input` with the caches `plan` reads built and attached (unchanged
-    /// when they are attached already, or when it reads none), and with
-    /// `skip` the brick summary of what it reconstructs
+    /// when they are attached already, or when it reads none): the finest
+    /// `sparse` kept levels stay coefficients, the coarser ones are
+    /// synthesised into a grid (none with `sparse` at least the levels
+    /// kept); with `skip` the brick summary of what it reconstructs
     /// ([`reconstruction_bricks`]).
     pub fn attach<'a>(
         &'a mut self,
         plan: &Plan,
         input: Input<'a>,
         skip: bool,
+        sparse: u32,
     ) -> Result<Input<'a>> {
         let (Input::Coeffs(c), Method::Wavelet(lv)) = (input, plan.scene().method) else {
             return Ok(input);
@@ -495,10 +499,8 @@ impl Caches {
         }
         let (ne, ns) = Order::lens(&c, axis);
         // A band-pass render keeps no approximation to stand in for.
-        let grid = lv
-            .band
-            .is_none()
-            .then(|| c.levels().saturating_sub(lv.lod_drop).saturating_sub(1));
+        let kept = c.levels().saturating_sub(lv.lod_drop);
+        let grid = (lv.band.is_none() && sparse < kept).then(|| kept - sparse);
         let (nv, nsc) = match grid {
             Some(g) => Coarse::lens(&c, g)?,
             None => (0, 0),

@@ -481,6 +481,16 @@ pub(crate) struct RenderArgs {
     /// --method wavelet: render only this detail level (0 = coarsest).
     #[arg(help_heading = "Wavelet splatting (--method wavelet)", long)]
     pub(crate) band: Option<u32>,
+    /// --method wavelet: the finest N kept levels are splatted from their
+    /// coefficients on every plane; the coarser ones are synthesised once
+    /// into a grid of 4 bytes per voxel / 8^N (0: the whole volume, the
+    /// fastest; 1: an eighth; more: less memory, slower).
+    #[arg(
+        help_heading = "Wavelet splatting (--method wavelet)",
+        long,
+        default_value_t = 1
+    )]
+    pub(crate) sparse_levels: u32,
     /// Output: the PNG of `render` (default out.png), the folder of
     /// `tradeoff` (default ./tradeoff).
     #[arg(help_heading = "Output", long, short)]

@@ -66,6 +66,9 @@ pub(crate) struct Job {
     pub(crate) boundary: Boundary,
     pub(crate) threads: usize,
     pub(crate) tile_rows: u32,
+    /// `--sparse-levels`: the finest levels a wavelet frame splats from
+    /// their coefficients (the rest it reads synthesised once).
+    pub(crate) sparse_levels: u32,
     /// The phantom's closed form, if it has one (ripples).
     pub(crate) analytic: Option<phantom::RipplesField>,
     /// `--skip-empty`: the volume's brick summary, built on first use
@@ -129,6 +132,7 @@ impl Job {
             },
             threads,
             tile_rows: a.tile_rows,
+            sparse_levels: a.sparse_levels,
             bricks: (a.skip_empty == OnOff::On).then(Default::default),
             densities: Default::default(),
             analytic: a
@@ -371,7 +375,7 @@ impl Job {
         // frame's time includes them.
         let start = std::time::Instant::now();
         let mut caches = wavelets::Caches::default();
-        let input = caches.attach(&plan, input, self.bricks.is_some())?;
+        let input = caches.attach(&plan, input, self.bricks.is_some(), self.sparse_levels)?;
         let mut setup_ms = start.elapsed().as_secs_f64() * 1e3;
         let on_step = || {
             if let Some(p) = &progress {
