@@ -764,3 +764,59 @@ fn sparse_levels_change_the_memory_not_the_image() {
         );
     }
 }
+
+/// `compress` stores the brick summary of what the file reconstructs; a
+/// render reads it instead of synthesising the volume for it: the same
+/// image as without it, and a summary that says nothing shows makes the
+/// frame black (so it is read).
+#[test]
+fn a_compressed_file_stores_its_brick_summary() {
+    use hisplat_host::wavelets::{stored_bricks, volume_box};
+    let d = dir("stored-bricks");
+    let hwv = d.join("r.hwv");
+    let args = ["--wavelet", "bspline3", "--levels", "2", "--keep", "0.05"];
+    let mut compress = vec!["compress", "--phantom", "ripples:29", "-o", s(&hwv)];
+    compress.extend_from_slice(&args);
+    assert!(hisplat(&compress));
+    let bytes = std::fs::read(&hwv).unwrap();
+    let c = Sparse::parse(&bytes).unwrap();
+    assert_eq!(volume_box(&bytes).unwrap(), [29; 3]);
+    let stored = stored_bricks(&bytes).unwrap().expect("a summary");
+    assert_eq!(stored, reconstruction_bricks(&c, [29; 3]).unwrap());
+    let png = |name: &str, file: &std::path::Path, skip: &str| {
+        render_png(
+            &d.join(name),
+            &[
+                "--method",
+                "wavelet",
+                "--input",
+                s(file),
+                "--skip-empty",
+                skip,
+            ],
+        )
+    };
+    let with = png("with.png", &hwv, "on");
+    assert!(with.iter().any(|&v| v > 40), "blank");
+    assert_eq!(with, png("off.png", &hwv, "off"));
+    // Cut off, the render builds the summary itself: the same image.
+    let cut = d.join("cut.hwv");
+    let at = bytes.len() - 8 - 8 * stored.len();
+    std::fs::write(&cut, &bytes[..at]).unwrap();
+    assert_eq!(stored_bricks(&bytes[..at]).unwrap(), None);
+    assert_eq!(with, png("cut.png", &cut, "on"));
+    // A summary that says every brick is empty is believed.
+    let mut lie = bytes[..at + 8].to_vec();
+    for _ in &stored {
+        lie.extend_from_slice(&0f32.to_le_bytes());
+        lie.extend_from_slice(&0f32.to_le_bytes());
+    }
+    let liar = d.join("lie.hwv");
+    std::fs::write(&liar, &lie).unwrap();
+    let black = png("lie.png", &liar, "on");
+    assert!(
+        black.iter().all(|&v| v < 8),
+        "the stored summary was not read"
+    );
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -11,7 +11,7 @@ use crate::budget;
 use crate::error::{Error, Result};
 
 use crate::image::Image;
-use crate::wavelets::Caches;
+use crate::wavelets::{Caches, LevelCount};
 
 /// The numeric type a frame is computed in.
 #[derive(
@@ -108,7 +108,7 @@ pub fn render_with<'a, N: Num>(
     let mut caches = Caches::default();
     let frame = Frame::from_input(
         plan,
-        caches.attach(plan, input.into(), false, 1)?,
+        caches.attach(plan, input.into(), false, LevelCount::Exactly(1))?,
         &mut tables,
     )?;
     let pool = rayon::ThreadPoolBuilder::new()

@@ -269,6 +269,14 @@ const BOX_MARK: &[u8; 4] = b"HWVB";
 /// box's trailer (so readers that know only the box still find it first).
 const SPACING_MARK: &[u8; 4] = b"HWVS";
 
+/// Marks the trailer that stores the brick summary of the volume the
+/// coefficients reconstruct ([`reconstruction_bricks`] over the box):
+/// `HWVK`, a u32 count of bricks, then `[min, max]` per brick as two f32
+/// (little-endian), x fastest. Written last, so readers that stop at it
+/// have read the box and the spacing already. Trusted like the
+/// coefficients: a frame skips what it says cannot show.
+const BRICKS_MARK: &[u8; 4] = b"HWVK";
+
 /// The trailers after a `.hwv`'s entries: each mark and its payload, up to
 /// the first unknown or short one.
 fn trailers(bytes: &[u8]) -> Result<Vec<(&[u8], &[u8])>> {
@@ -278,6 +286,13 @@ fn trailers(bytes: &[u8]) -> Result<Vec<(&[u8], &[u8])>> {
         let len = match mark {
             m if m == BOX_MARK => 12,
             m if m == SPACING_MARK => 24,
+            m if m == BRICKS_MARK => match bytes.get(at + 4..at + 8) {
+                Some(n) => {
+                    let n = u32::from_le_bytes([n[0], n[1], n[2], n[3]]) as usize;
+                    n.saturating_mul(8).saturating_add(4)
+                }
+                None => break,
+            },
             _ => break,
         };
         let Some(payload) = bytes.get(at + 4..at + 4 + len) else {
@@ -325,6 +340,34 @@ pub fn volume_spacing(bytes: &[u8]) -> Result<[f64; 3]> {
         )));
     }
     Ok(v)
+}
+
+/// Appends the brick summary of what `bytes`' coefficients reconstruct
+/// over their box (after every other trailer: call it last), so that a
+/// render skips empty space from its first frame instead of synthesising
+/// the whole volume for the summary first.
+pub fn with_bricks(bytes: &mut Vec<u8>) -> Result<()> {
+    let summary = reconstruction_bricks(&Sparse::parse(bytes)?, volume_box(bytes)?)?;
+    bytes.extend_from_slice(BRICKS_MARK);
+    bytes.extend_from_slice(&(summary.len() as u32).to_le_bytes());
+    for r in summary.iter().flatten() {
+        bytes.extend_from_slice(&r.to_le_bytes());
+    }
+    Ok(())
+}
+
+/// The brick summary a `.hwv` stores, if it stores one.
+pub fn stored_bricks(bytes: &[u8]) -> Result<Option<Vec<[f32; 2]>>> {
+    let found = trailers(bytes)?;
+    let Some((_, t)) = found.into_iter().find(|(m, _)| *m == BRICKS_MARK) else {
+        return Ok(None);
+    };
+    let f = |k: usize| f32::from_le_bytes([t[k], t[k + 1], t[k + 2], t[k + 3]]);
+    Ok(Some(
+        (0..(t.len() - 4) / 8)
+            .map(|i| [f(4 + 8 * i), f(8 + 8 * i)])
+            .collect(),
+    ))
 }
 
 /// Records `spacing` in a `.hwv` byte image (nothing for unit spacing).
@@ -481,14 +524,15 @@ impl Caches {
     /// when they are attached already, or when it reads none): the finest
     /// `sparse` kept levels stay coefficients, the coarser ones are
     /// synthesised into a grid (none with `sparse` at least the levels
-    /// kept); with `skip` the brick summary of what it reconstructs
-    /// ([`reconstruction_bricks`]).
+    /// kept; `auto`: the fewest levels whose grid takes at most a quarter
+    /// of the memory budget); with `skip` the brick summary of what it
+    /// reconstructs ([`reconstruction_bricks`]) unless one is attached.
     pub fn attach<'a>(
         &'a mut self,
         plan: &Plan,
         input: Input<'a>,
         skip: bool,
-        sparse: u32,
+        sparse: LevelCount,
     ) -> Result<Input<'a>> {
         let (Input::Coeffs(c), Method::Wavelet(lv)) = (input, plan.scene().method) else {
             return Ok(input);
@@ -500,6 +544,15 @@ impl Caches {
         let (ne, ns) = Order::lens(&c, axis);
         // A band-pass render keeps no approximation to stand in for.
         let kept = c.levels().saturating_sub(lv.lod_drop);
+        let fits = |g: u32| {
+            Coarse::lens(&c, g).is_ok_and(|(v, s)| {
+                budget::bytes(v.saturating_add(s), 4).is_some_and(|b| b <= budget::get() / 4)
+            })
+        };
+        let sparse = match sparse {
+            LevelCount::Exactly(n) => n,
+            LevelCount::Auto => (0..kept).find(|&n| fits(kept - n)).unwrap_or(kept),
+        };
         let grid = (lv.band.is_none() && sparse < kept).then(|| kept - sparse);
         let (nv, nsc) = match grid {
             Some(g) => Coarse::lens(&c, g)?,
@@ -520,17 +573,26 @@ impl Caches {
         // The summary bounds the whole reconstruction: a render that drops
         // levels or keeps one band reconstructs something else.
         let whole = lv.band.is_none() && lv.lod_drop == 0;
+        let coarse = match grid {
+            Some(g) => {
+                self.coarse = vec![0.0; nv];
+                let mut scratch = vec![0.0; nsc];
+                Some(Coarse::build(&c, g, axis, &mut self.coarse, &mut scratch)?)
+            }
+            None => None,
+        };
         if skip && whole && c.bricks().is_none() {
-            self.bricks = reconstruction_bricks(&c, plan.dims())?;
+            // A grid of every level is the volume itself: summarised as it is.
+            self.bricks = match coarse.filter(|g| g.grid() == c.levels()) {
+                Some(g) => summary(c.dims(), plan.dims(), |p| g.value(p)),
+                None => reconstruction_bricks(&c, plan.dims())?,
+            };
             c = c.with_bricks(Bricks::view(&self.bricks, plan.dims())?);
         }
-        let Some(grid) = grid else {
-            return Ok(c.into());
-        };
-        self.coarse = vec![0.0; nv];
-        let mut scratch = vec![0.0; nsc];
-        let coarse = Coarse::build(&c, grid, axis, &mut self.coarse, &mut scratch)?;
-        Ok(c.with_coarse(coarse)?.into())
+        match coarse {
+            Some(g) => Ok(c.with_coarse(g)?.into()),
+            None => Ok(c.into()),
+        }
     }
 }
 
@@ -553,6 +615,14 @@ pub fn reconstruction_bricks(c: &Sparse, dims: [usize; 3]) -> Result<Vec<[f32; 2
     let mut full = vec![0f32; nv];
     Coarse::build(c, c.levels(), 2, &mut full, &mut vec![0f32; ns])?;
     let pd = c.dims();
+    Ok(summary(pd, dims, |[x, y, z]| {
+        full[x + pd[0] * (y + pd[1] * z)]
+    }))
+}
+
+/// The summary of [`reconstruction_bricks`] over the box `dims` of a
+/// periodic volume of `pd` whose voxel `p` is `at(p)`.
+fn summary(pd: [usize; 3], dims: [usize; 3], at: impl Fn([usize; 3]) -> f32) -> Vec<[f32; 2]> {
     let count = dims.map(|n| n.div_ceil(BRICK));
     // One axis at a time: the range over each brick's window along x for
     // every row, then along y, then z (ranges of ranges are ranges).
@@ -563,15 +633,14 @@ pub fn reconstruction_bricks(c: &Sparse, dims: [usize; 3]) -> Result<Vec<[f32; 2
     let fold = |r: [f32; 2], v: [f32; 2]| [r[0].min(v[0]), r[1].max(v[1])];
     let empty = [f32::INFINITY, f32::NEG_INFINITY];
     let mut along_x = vec![empty; count[0] * pd[1] * pd[2]];
-    for (row, out) in full
-        .chunks_exact(pd[0])
-        .zip(along_x.chunks_exact_mut(count[0]))
-    {
+    for (yz, out) in along_x.chunks_exact_mut(count[0]).enumerate() {
+        let row: Vec<f32> = (0..pd[0])
+            .map(|x| at([x, yz % pd[1], yz / pd[1]]))
+            .collect();
         for (bx, o) in out.iter_mut().enumerate() {
             *o = window(bx, pd[0]).fold(empty, |r, x| fold(r, [row[x]; 2]));
         }
     }
-    drop(full);
     let mut along_y = vec![empty; count[0] * count[1] * pd[2]];
     for z in 0..pd[2] {
         for by in 0..count[1] {
@@ -595,5 +664,5 @@ pub fn reconstruction_bricks(c: &Sparse, dims: [usize; 3]) -> Result<Vec<[f32; 2
             }
         }
     }
-    Ok(out)
+    out
 }

@@ -155,6 +155,17 @@ impl<'a> Coarse<'a> {
         self.sides
     }
 
+    /// The value at grid position `p` (x, y, z; 0 outside the grid).
+    pub fn value(&self, p: [usize; 3]) -> f32 {
+        let (col, row) = sheet_axes(self.axis);
+        let [_, w, h] = self.sides;
+        let (a, r, c) = (p[self.axis], p[row], p[col]);
+        if a >= self.sides[0] || r >= h || c >= w {
+            return 0.0;
+        }
+        self.values.get((a * h + r) * w + c).copied().unwrap_or(0.0)
+    }
+
     /// Row `r` of slice `a` (both within the grid; empty otherwise).
     #[inline(always)]
     pub(crate) fn row(&self, a: usize, r: usize) -> &'a [f32] {

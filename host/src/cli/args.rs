@@ -484,13 +484,14 @@ pub(crate) struct RenderArgs {
     /// --method wavelet: the finest N kept levels are splatted from their
     /// coefficients on every plane; the coarser ones are synthesised once
     /// into a grid of 4 bytes per voxel / 8^N (0: the whole volume, the
-    /// fastest; 1: an eighth; more: less memory, slower).
+    /// fastest; 1: an eighth; more: less memory, slower), or auto: the
+    /// fewest whose grid takes at most a quarter of --max-memory.
     #[arg(
         help_heading = "Wavelet splatting (--method wavelet)",
         long,
-        default_value_t = 1
+        default_value_t = LevelCount::Auto
     )]
-    pub(crate) sparse_levels: u32,
+    pub(crate) sparse_levels: LevelCount,
     /// Output: the PNG of `render` (default out.png), the folder of
     /// `tradeoff` (default ./tradeoff).
     #[arg(help_heading = "Output", long, short)]

@@ -68,7 +68,7 @@ pub(crate) struct Job {
     pub(crate) tile_rows: u32,
     /// `--sparse-levels`: the finest levels a wavelet frame splats from
     /// their coefficients (the rest it reads synthesised once).
-    pub(crate) sparse_levels: u32,
+    pub(crate) sparse_levels: wavelets::LevelCount,
     /// The phantom's closed form, if it has one (ripples).
     pub(crate) analytic: Option<phantom::RipplesField>,
     /// `--skip-empty`: the volume's brick summary, built on first use
@@ -374,6 +374,18 @@ impl Job {
         // A wavelet volume's caches, built once for every repeat: the first
         // frame's time includes them.
         let start = std::time::Instant::now();
+        let stored = match (&self.coded, self.bricks.is_some()) {
+            (Some(bytes), true) => wavelets::stored_bricks(bytes)?,
+            _ => None,
+        };
+        let input = match (input, &stored) {
+            // A summary for another box is not this file's: built afresh.
+            (Input::Coeffs(c), Some(s)) => match Bricks::view(s, plan.dims()) {
+                Ok(b) if s.len() == Bricks::len(plan.dims()) => c.with_bricks(b).into(),
+                _ => input,
+            },
+            _ => input,
+        };
         let mut caches = wavelets::Caches::default();
         let input = caches.attach(&plan, input, self.bricks.is_some(), self.sparse_levels)?;
         let mut setup_ms = start.elapsed().as_secs_f64() * 1e3;

@@ -55,6 +55,9 @@ pub(crate) fn run_compress(a: &CompressArgs) -> Result<()> {
     progress.finish();
     // The spacing renders the .hwv in the volume's own proportions.
     wavelets::with_spacing(&mut bytes, spacing);
+    // The summary of what it reconstructs: renders skip empty space from
+    // their first frame.
+    wavelets::with_bricks(&mut bytes)?;
     r.bytes = bytes.len();
     let mut out = Outputs::new();
     out.stage(&a.output, &bytes)?;
