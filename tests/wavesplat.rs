@@ -546,6 +546,15 @@ fn core_frame_stats<N: Num>(plan: &Plan, c: Sparse, rows: u32) -> (Vec<[f32; 4]>
     (out, stats)
 }
 
+/// Three-level B-spline (m = 3) coefficients below `cut` dropped, encoded.
+fn encoded_above(c: &[f64], dims: [usize; 3], cut: f64) -> Vec<u8> {
+    let kept: Vec<f64> = c
+        .iter()
+        .map(|&v| if v.abs() < cut { 0.0 } else { v })
+        .collect();
+    encoded(&kept, dims, Wavelet::BSpline3, 3)
+}
+
 fn largest_diff(a: &[[f32; 4]], b: &[[f32; 4]]) -> f32 {
     let d = a.iter().flatten().zip(b.iter().flatten());
     d.map(|(x, y)| (x - y).abs()).fold(0.0, f32::max)
@@ -560,11 +569,7 @@ fn sorted_coefficients_and_coarse_grids_render_the_same_frame() {
     let dims = [32, 16, 24];
     let (_, c) = mallat(dims, Wavelet::BSpline3, 3);
     // Thresholded: most detail coefficients gone, as a compressed file.
-    let c: Vec<f64> = c
-        .iter()
-        .map(|&v| if v.abs() < 0.02 { 0.0 } else { v })
-        .collect();
-    let bytes = encoded(&c, dims, Wavelet::BSpline3, 3);
+    let bytes = encoded_above(&c, dims, 0.02);
     let plain = Sparse::parse(&bytes).unwrap();
     let mut checked = 0;
     // Views whose slicing axis is x, y and z, one oblique.
@@ -652,11 +657,7 @@ fn a_reconstructions_brick_summary_skips_without_changing_a_byte() {
     });
     let mut scratch = vec![0.0; scratch_len(padded)];
     decompose(Wavelet::BSpline3, &mut v, padded, 3, &mut scratch, &mut 0).unwrap();
-    let c: Vec<f64> = v
-        .iter()
-        .map(|&x| if x.abs() < 0.01 { 0.0 } else { x })
-        .collect();
-    let bytes = encoded(&c, padded, Wavelet::BSpline3, 3);
+    let bytes = encoded_above(&v, padded, 0.01);
     let plain = Sparse::parse(&bytes).unwrap();
     let summary = reconstruction_bricks(&plain, dims).unwrap();
     // Transparent up to 0.2: the empty half, ringing included.

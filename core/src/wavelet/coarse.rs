@@ -12,8 +12,8 @@
 //! covers. The result is the same reconstruction (synthesis is linear and
 //! separable, and the slab weights are its transpose), rounded otherwise.
 
-use crate::error::{check_len, Buffer, Error, Mismatch, Parameter};
-use crate::wavelet::sparse::{coords, Sparse};
+use crate::error::{check_len, Buffer, Error, Parameter};
+use crate::wavelet::sparse::{coords, Origin, Sparse};
 use crate::wavelet::transform::{recompose, scratch_len};
 
 /// The approximation of a [`Sparse`] volume on one grid, slices across
@@ -26,9 +26,8 @@ pub struct Coarse<'a> {
     sides: [usize; 3],
     /// Slices across the axis, each rows of columns.
     values: &'a [f32],
-    /// The coefficients' bytes it was synthesised from.
-    source: (usize, usize),
-    dims: [usize; 3],
+    /// The coefficients it was synthesised from.
+    origin: Origin,
 }
 
 /// The column and row axes of planes across `axis`.
@@ -124,8 +123,7 @@ impl<'a> Coarse<'a> {
             axis,
             sides,
             values: &values[..n],
-            source: coeffs.source(),
-            dims,
+            origin: coeffs.origin(),
         })
     }
 
@@ -139,15 +137,9 @@ impl<'a> Coarse<'a> {
         self.axis
     }
 
-    /// Whether this grid was synthesised from `coeffs`' own bytes.
-    // Attaching needs the `wavelet-cache` feature.
-    #[cfg_attr(not(feature = "wavelet-cache"), allow(dead_code))]
-    pub(crate) fn belongs_to(&self, coeffs: &Sparse) -> Result<(), Error> {
-        if self.source == coeffs.source() && self.dims == coeffs.dims() {
-            Ok(())
-        } else {
-            Err(Error::Mismatch(Mismatch::OrderAndCoefficients))
-        }
+    /// The coefficients it was synthesised from.
+    pub(crate) fn origin(&self) -> Origin {
+        self.origin
     }
 
     /// Grid sides along the slicing, column and row axes.

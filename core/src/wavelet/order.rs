@@ -11,9 +11,9 @@
 //! plane's coefficients are runs of consecutive entries, one per slicing
 //! coordinate in reach, each sorted by row for a tile's rows.
 
-use crate::error::{check_len, Buffer, Error, Mismatch};
+use crate::error::{check_len, Buffer, Error};
 use crate::wavelet::coarse::sheet_axes;
-use crate::wavelet::sparse::{band_of, coords, Sparse};
+use crate::wavelet::sparse::{band_of, coords, Origin, Sparse};
 
 /// One stored coefficient as an [`Order`] keeps it: its Mallat coordinates
 /// along the sheet's column and row axes (the two axes that are not the
@@ -30,10 +30,9 @@ pub struct Entry {
 #[derive(Clone, Copy, Debug)]
 pub struct Order<'a> {
     axis: usize,
-    /// The volume's Mallat dimensions and the coefficients' bytes it was
-    /// built from (a [`Sparse`] accepts only its own order).
-    dims: [usize; 3],
-    source: (usize, usize),
+    /// The coefficients it was built from (a [`Sparse`] accepts only its
+    /// own order).
+    origin: Origin,
     entries: &'a [Entry],
     /// Per band `b`, `dims[axis] + 1` bucket starts from `b (dims[axis] + 1)`.
     starts: &'a [u32],
@@ -117,8 +116,7 @@ impl<'a> Order<'a> {
         }
         Ok(Order {
             axis,
-            dims,
-            source: coeffs.source(),
+            origin: coeffs.origin(),
             entries,
             starts,
         })
@@ -129,23 +127,18 @@ impl<'a> Order<'a> {
         self.axis
     }
 
-    /// Whether this order was built from `coeffs`' own bytes.
-    // Attaching needs the `wavelet-cache` feature.
-    #[cfg_attr(not(feature = "wavelet-cache"), allow(dead_code))]
-    pub(crate) fn belongs_to(&self, coeffs: &Sparse) -> Result<(), Error> {
-        if self.source == coeffs.source() && self.dims == coeffs.dims() {
-            Ok(())
-        } else {
-            Err(Error::Mismatch(Mismatch::OrderAndCoefficients))
-        }
+    /// The coefficients it was built from.
+    pub(crate) fn origin(&self) -> Origin {
+        self.origin
     }
 
     /// The entries of `band` at Mallat coordinate `a` along the axis, by
     /// row then column (empty outside the volume).
     #[inline(always)]
     pub(crate) fn bucket(&self, band: usize, a: usize) -> &'a [Entry] {
-        let stride = self.dims[self.axis] + 1;
-        if a >= self.dims[self.axis] {
+        let n = self.origin.dims[self.axis];
+        let stride = n + 1;
+        if a >= n {
             return &[];
         }
         let at = band.saturating_mul(stride).saturating_add(a);

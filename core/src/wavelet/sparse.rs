@@ -22,7 +22,7 @@
 //! Coefficients that are not stored are zero.
 
 use crate::error::sample_count;
-use crate::error::{check_len, Buffer, Error, Parameter};
+use crate::error::{check_len, Buffer, Error, Mismatch, Parameter};
 use crate::input::Bricks;
 use crate::num::Num;
 use crate::wavelet::coarse::Coarse;
@@ -188,6 +188,14 @@ impl Spans {
     }
 }
 
+/// Where a [`Sparse`]'s bytes are, and its dimensions: what the caches made
+/// from it are checked against before they are attached.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Origin {
+    bytes: (usize, usize),
+    pub dims: [usize; 3],
+}
+
 /// A parsed compressed volume borrowing its bytes.
 #[derive(Clone, Copy, Debug)]
 pub struct Sparse<'a> {
@@ -308,7 +316,7 @@ impl<'a> Sparse<'a> {
     /// very bytes.
     #[cfg(feature = "wavelet-cache")]
     pub fn with_order(mut self, order: Order<'a>) -> Result<Self, Error> {
-        order.belongs_to(&self)?;
+        self.check_origin(order.origin())?;
         self.order = Some(order);
         Ok(self)
     }
@@ -320,7 +328,7 @@ impl<'a> Sparse<'a> {
     /// unless it was synthesised from these very bytes.
     #[cfg(feature = "wavelet-cache")]
     pub fn with_coarse(mut self, coarse: Coarse<'a>) -> Result<Self, Error> {
-        coarse.belongs_to(&self)?;
+        self.check_origin(coarse.origin())?;
         self.coarse = Some(coarse);
         Ok(self)
     }
@@ -364,10 +372,23 @@ impl<'a> Sparse<'a> {
         return None.filter(|_: &Order| axis < 3);
     }
 
-    /// Where the bytes are and how many (what an [`Order`] is checked
-    /// against).
-    pub(crate) fn source(&self) -> (usize, usize) {
-        (self.bytes.as_ptr() as usize, self.bytes.len())
+    /// Which bytes these are (what an [`Order`] or a [`Coarse`] grid
+    /// records of the coefficients it was made from).
+    pub(crate) fn origin(&self) -> Origin {
+        Origin {
+            bytes: (self.bytes.as_ptr() as usize, self.bytes.len()),
+            dims: self.dims,
+        }
+    }
+
+    /// Whether something made from `origin` was made from these bytes.
+    #[cfg_attr(not(feature = "wavelet-cache"), allow(dead_code))]
+    fn check_origin(&self, origin: Origin) -> Result<(), Error> {
+        if origin == self.origin() {
+            Ok(())
+        } else {
+            Err(Error::Mismatch(Mismatch::OrderAndCoefficients))
+        }
     }
 
     /// Volume dimensions.
