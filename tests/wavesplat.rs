@@ -235,14 +235,24 @@ fn levels_of_detail_and_bands_equal_renders_of_the_kept_coefficients() {
             let e = error(&coarse, &full);
             assert!(e.mean_abs <= 0.1, "{splat:?} drop {drop}: {e:?}");
         }
+        // A band's field is small and signed: a table that shows its
+        // positive part from 0.005 up (with the scene's own the frames
+        // would both be black, and equal).
+        let mut sb = s.clone();
+        sb.transfer =
+            hisplat_host::scene::parse_tf("0,0,0,0,0;0.005,1,0.8,0.5,0.6;1,1,0.8,0.5,0.9").unwrap();
         for band in 0..3 {
             let lv = Levels {
                 band: Some(band),
                 ..Levels::all(w, 3)
             };
-            let b = wavelet_render::<f32>(&s, &bytes, lv, 32);
+            let b = wavelet_render::<f32>(&sb, &bytes, lv, 32);
             let only = encoded(&only_bands(&c, dims, 3, &[1 + band as usize]), dims, w, 3);
-            let full = wavelet_render::<f32>(&s, &only, Levels::all(w, 3), 32);
+            let full = wavelet_render::<f32>(&sb, &only, Levels::all(w, 3), 32);
+            assert!(
+                b.alpha.iter().any(|&a| a > 0.05),
+                "{splat:?} band {band}: black"
+            );
             let e = error(&b, &full);
             assert!(e.mean_abs <= 0.1, "{splat:?} band {band}: {e:?}");
         }
