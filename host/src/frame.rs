@@ -104,11 +104,14 @@ pub fn render_with<'a, N: Num>(
         .and_then(|(a, b)| a.checked_add(b));
     budget::check(format!("a {w}x{h} render"), need)?;
     let mut tables = vec![N::ZERO; mem.tables()];
-    // Built here only when the caller did not attach them.
+    // Unless the caller attached its own caches ([`Caches::attach`]: a
+    // coarse grid and a brick summary trade memory for speed, the grid to
+    // rounding), only the sorted order, which changes no byte.
     let mut caches = Caches::default();
+    let all_sparse = LevelCount::Exactly(u32::MAX);
     let frame = Frame::from_input(
         plan,
-        caches.attach(plan, input.into(), false, LevelCount::Exactly(1))?,
+        caches.attach(plan, input.into(), false, all_sparse)?,
         &mut tables,
     )?;
     let pool = rayon::ThreadPoolBuilder::new()

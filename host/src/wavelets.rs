@@ -426,79 +426,6 @@ pub fn decode(bytes: &[u8]) -> Result<([usize; 3], Vec<f64>)> {
     Ok((inner, out))
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// `--levels auto` by hand: the MNI head (197 x 233 x 189) padded
-    /// keeps ceil(189 / 16) = 12 >= 8 samples at four levels and 6 at
-    /// five; 41³ keeps 11 at two, 6 at three; unpadded, 64 x 64 x 48
-    /// stops at two (48 / 8 = 6 < 8) and 7³ still gets one.
-    #[test]
-    fn auto_levels_keep_eight_coarse_samples() {
-        let auto = LevelCount::Auto;
-        assert_eq!(auto.resolve([197, 233, 189], true), 4);
-        assert_eq!(auto.resolve([41; 3], true), 2);
-        assert_eq!(auto.resolve([64, 64, 48], false), 2);
-        assert_eq!(auto.resolve([64, 64, 50], false), 1);
-        assert_eq!(auto.resolve([1 << 20; 3], true), 16);
-        assert_eq!(auto.resolve([7; 3], true), 1);
-        assert_eq!(LevelCount::Exactly(5).resolve([7; 3], true), 5);
-        assert_eq!("auto".parse(), Ok(auto));
-        assert_eq!("3".parse(), Ok(LevelCount::Exactly(3)));
-        // What clap prints as the default parses back to it.
-        for c in [auto, LevelCount::Exactly(3)] {
-            assert_eq!(c.to_string().parse(), Ok(c));
-        }
-        assert!("three".parse::<LevelCount>().is_err());
-    }
-    use crate::phantom;
-
-    #[test]
-    fn compression_reports_its_stages_in_order() {
-        let p = phantom::ripples(8);
-        let data: Vec<f64> = p.data.iter().map(|&v| v as f64).collect();
-        let seen = std::cell::RefCell::new(Vec::new());
-        let done = |s: &str| seen.borrow_mut().push(s.to_string());
-        compress_with(p.dims, &data, Wavelet::Haar, 1, Drop::Keep(0.5), &done).unwrap();
-        assert_eq!(*seen.borrow(), STAGES.map(String::from).to_vec());
-    }
-
-    #[test]
-    fn compression_error_stays_within_its_bound() {
-        let p = phantom::ripples(32);
-        let data: Vec<f64> = p.data.iter().map(|&v| v as f64).collect();
-        for w in [Wavelet::Haar, Wavelet::BSpline2, Wavelet::BSpline4] {
-            let (_, exact) = compress(p.dims, &data, w, 3, Drop::Threshold(0.0)).unwrap();
-            // Only the f32 storage separates it from the original.
-            assert!(exact.max_abs_error < 1e-6, "{w:?}: {exact:?}");
-            for how in [Drop::Threshold(0.01), Drop::Keep(0.05)] {
-                let (bytes, r) = compress(p.dims, &data, w, 3, how).unwrap();
-                assert!(
-                    r.max_abs_error <= r.linf_bound + 1e-6,
-                    "{w:?} {how:?}: {r:?}"
-                );
-                assert_eq!(bytes.len(), r.bytes);
-                if let Drop::Keep(f) = how {
-                    assert!(r.retained <= f, "{r:?}");
-                }
-            }
-        }
-        // Any size compresses (padded) and decodes to its own box; data of
-        // the wrong length are refused.
-        let (bytes, _) = compress(
-            [41; 3],
-            &vec![0.5; 41 * 41 * 41],
-            Wavelet::Haar,
-            2,
-            Drop::Keep(0.1),
-        )
-        .unwrap();
-        assert_eq!(decode(&bytes).unwrap().0, [41; 3]);
-        assert!(compress([41; 3], &[0.0; 10], Wavelet::Haar, 2, Drop::Keep(0.1)).is_err());
-    }
-}
-
 /// A wavelet volume's caches for a plan's slicing axis, built once for
 /// any number of frames of the same plan: its coefficients sorted
 /// ([`Order`]: the planes find theirs without a search; the same bytes),
@@ -542,7 +469,6 @@ impl Caches {
             return Ok(input);
         }
         let (ne, ns) = Order::lens(&c, axis);
-        // A band-pass render keeps no approximation to stand in for.
         let kept = c.levels().saturating_sub(lv.lod_drop);
         let fits = |g: u32| {
             Coarse::lens(&c, g).is_ok_and(|(v, s)| {
@@ -553,6 +479,7 @@ impl Caches {
             LevelCount::Exactly(n) => n,
             LevelCount::Auto => (0..kept).find(|&n| fits(kept - n)).unwrap_or(kept),
         };
+        // A band-pass render keeps no approximation to stand in for.
         let grid = (lv.band.is_none() && sparse < kept).then(|| kept - sparse);
         let (nv, nsc) = match grid {
             Some(g) => Coarse::lens(&c, g)?,
@@ -665,4 +592,77 @@ fn summary(pd: [usize; 3], dims: [usize; 3], at: impl Fn([usize; 3]) -> f32) -> 
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `--levels auto` by hand: the MNI head (197 x 233 x 189) padded
+    /// keeps ceil(189 / 16) = 12 >= 8 samples at four levels and 6 at
+    /// five; 41³ keeps 11 at two, 6 at three; unpadded, 64 x 64 x 48
+    /// stops at two (48 / 8 = 6 < 8) and 7³ still gets one.
+    #[test]
+    fn auto_levels_keep_eight_coarse_samples() {
+        let auto = LevelCount::Auto;
+        assert_eq!(auto.resolve([197, 233, 189], true), 4);
+        assert_eq!(auto.resolve([41; 3], true), 2);
+        assert_eq!(auto.resolve([64, 64, 48], false), 2);
+        assert_eq!(auto.resolve([64, 64, 50], false), 1);
+        assert_eq!(auto.resolve([1 << 20; 3], true), 16);
+        assert_eq!(auto.resolve([7; 3], true), 1);
+        assert_eq!(LevelCount::Exactly(5).resolve([7; 3], true), 5);
+        assert_eq!("auto".parse(), Ok(auto));
+        assert_eq!("3".parse(), Ok(LevelCount::Exactly(3)));
+        // What clap prints as the default parses back to it.
+        for c in [auto, LevelCount::Exactly(3)] {
+            assert_eq!(c.to_string().parse(), Ok(c));
+        }
+        assert!("three".parse::<LevelCount>().is_err());
+    }
+    use crate::phantom;
+
+    #[test]
+    fn compression_reports_its_stages_in_order() {
+        let p = phantom::ripples(8);
+        let data: Vec<f64> = p.data.iter().map(|&v| v as f64).collect();
+        let seen = std::cell::RefCell::new(Vec::new());
+        let done = |s: &str| seen.borrow_mut().push(s.to_string());
+        compress_with(p.dims, &data, Wavelet::Haar, 1, Drop::Keep(0.5), &done).unwrap();
+        assert_eq!(*seen.borrow(), STAGES.map(String::from).to_vec());
+    }
+
+    #[test]
+    fn compression_error_stays_within_its_bound() {
+        let p = phantom::ripples(32);
+        let data: Vec<f64> = p.data.iter().map(|&v| v as f64).collect();
+        for w in [Wavelet::Haar, Wavelet::BSpline2, Wavelet::BSpline4] {
+            let (_, exact) = compress(p.dims, &data, w, 3, Drop::Threshold(0.0)).unwrap();
+            // Only the f32 storage separates it from the original.
+            assert!(exact.max_abs_error < 1e-6, "{w:?}: {exact:?}");
+            for how in [Drop::Threshold(0.01), Drop::Keep(0.05)] {
+                let (bytes, r) = compress(p.dims, &data, w, 3, how).unwrap();
+                assert!(
+                    r.max_abs_error <= r.linf_bound + 1e-6,
+                    "{w:?} {how:?}: {r:?}"
+                );
+                assert_eq!(bytes.len(), r.bytes);
+                if let Drop::Keep(f) = how {
+                    assert!(r.retained <= f, "{r:?}");
+                }
+            }
+        }
+        // Any size compresses (padded) and decodes to its own box; data of
+        // the wrong length are refused.
+        let (bytes, _) = compress(
+            [41; 3],
+            &vec![0.5; 41 * 41 * 41],
+            Wavelet::Haar,
+            2,
+            Drop::Keep(0.1),
+        )
+        .unwrap();
+        assert_eq!(decode(&bytes).unwrap().0, [41; 3]);
+        assert!(compress([41; 3], &[0.0; 10], Wavelet::Haar, 2, Drop::Keep(0.1)).is_err());
+    }
 }
