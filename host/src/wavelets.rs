@@ -560,10 +560,11 @@ fn summary(pd: [usize; 3], dims: [usize; 3], at: impl Fn([usize; 3]) -> f32) -> 
     let fold = |r: [f32; 2], v: [f32; 2]| [r[0].min(v[0]), r[1].max(v[1])];
     let empty = [f32::INFINITY, f32::NEG_INFINITY];
     let mut along_x = vec![empty; count[0] * pd[1] * pd[2]];
+    let mut row = vec![0f32; pd[0]];
     for (yz, out) in along_x.chunks_exact_mut(count[0]).enumerate() {
-        let row: Vec<f32> = (0..pd[0])
-            .map(|x| at([x, yz % pd[1], yz / pd[1]]))
-            .collect();
+        for (x, v) in row.iter_mut().enumerate() {
+            *v = at([x, yz % pd[1], yz / pd[1]]);
+        }
         for (bx, o) in out.iter_mut().enumerate() {
             *o = window(bx, pd[0]).fold(empty, |r, x| fold(r, [row[x]; 2]));
         }
