@@ -59,6 +59,19 @@ pub struct Axes {
     pub c: usize,
 }
 
+impl Axes {
+    /// The axes of sheets across `a` (0 = x, 1 = y, 2 = z): the other two,
+    /// ascending, as columns and rows.
+    pub(crate) fn across(a: usize) -> Axes {
+        let (b, c) = match a {
+            0 => (1, 2),
+            1 => (0, 2),
+            _ => (0, 1),
+        };
+        Axes { a, b, c }
+    }
+}
+
 /// An affine map `base + px*dx + py*dy + z*dz` from pixel (centre) and plane
 /// position (index units along the slicing axis) to a sheet coordinate.
 #[derive(Clone, Copy, PartialEq, Debug)]

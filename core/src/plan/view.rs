@@ -43,12 +43,8 @@ impl View {
                 a = i;
             }
         }
-        let (b, c) = match a {
-            0 => (1, 2),
-            1 => (0, 2),
-            _ => (0, 1),
-        };
-        let axes = Axes { a, b, c };
+        let axes = Axes::across(a);
+        let (b, c) = (axes.b, axes.c);
         let cos_theta = libm::fabs(e[a]);
         // The viewer sits at +a when e_a > 0: the last slice is in front.
         let reverse = e[a] > 0.0;

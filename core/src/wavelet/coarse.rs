@@ -13,6 +13,7 @@
 //! separable, and the slab weights are its transpose), rounded otherwise.
 
 use crate::error::{check_len, Buffer, Error, Parameter};
+use crate::plan::Axes;
 use crate::wavelet::sparse::{coords, Origin, Sparse};
 use crate::wavelet::transform::{recompose, scratch_len};
 
@@ -28,15 +29,6 @@ pub struct Coarse<'a> {
     values: &'a [f32],
     /// The coefficients it was synthesised from.
     origin: Origin,
-}
-
-/// The column and row axes of planes across `axis`.
-pub(crate) fn sheet_axes(axis: usize) -> (usize, usize) {
-    match axis {
-        0 => (1, 2),
-        1 => (0, 2),
-        _ => (0, 1),
-    }
 }
 
 impl<'a> Coarse<'a> {
@@ -105,7 +97,7 @@ impl<'a> Coarse<'a> {
         if grid > 0 {
             recompose(coeffs.wavelet(), block, side, grid, work, &mut 0)?;
         }
-        let (col, row) = sheet_axes(axis);
+        let Axes { b: col, c: row, .. } = Axes::across(axis);
         let sides = [side[axis], side[col], side[row]];
         let mut at = 0;
         for a in 0..sides[0] {
@@ -149,7 +141,7 @@ impl<'a> Coarse<'a> {
 
     /// The value at grid position `p` (x, y, z; 0 outside the grid).
     pub fn value(&self, p: [usize; 3]) -> f32 {
-        let (col, row) = sheet_axes(self.axis);
+        let Axes { b: col, c: row, .. } = Axes::across(self.axis);
         let [_, w, h] = self.sides;
         let (a, r, c) = (p[self.axis], p[row], p[col]);
         if a >= self.sides[0] || r >= h || c >= w {

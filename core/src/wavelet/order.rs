@@ -12,7 +12,7 @@
 //! coordinate in reach, each sorted by row for a tile's rows.
 
 use crate::error::{check_len, Buffer, Error};
-use crate::wavelet::coarse::sheet_axes;
+use crate::plan::Axes;
 use crate::wavelet::sparse::{band_of, coords, Origin, Sparse};
 
 /// One stored coefficient as an [`Order`] keeps it: its Mallat coordinates
@@ -84,7 +84,7 @@ impl<'a> Order<'a> {
         }
         let (dims, levels) = (coeffs.dims(), coeffs.levels());
         let stride = dims[axis] + 1;
-        let (col, row) = sheet_axes(axis);
+        let Axes { b: col, c: row, .. } = Axes::across(axis);
         let (entries, starts) = (&mut entries[..ne], &mut starts[..ns]);
         // Bucket of every entry: its band's, then its coordinate's.
         let bucket = |i: usize| {
