@@ -28,6 +28,7 @@ pub struct Coarse<'a> {
     /// Slices across the axis, each rows of columns.
     values: &'a [f32],
     /// The coefficients it was synthesised from.
+    #[cfg_attr(not(feature = "wavelet-cache"), allow(dead_code))]
     origin: Origin,
 }
 
@@ -130,6 +131,8 @@ impl<'a> Coarse<'a> {
     }
 
     /// The coefficients it was synthesised from.
+    // Attaching needs the `wavelet-cache` feature.
+    #[cfg_attr(not(feature = "wavelet-cache"), allow(dead_code))]
     pub(crate) fn origin(&self) -> Origin {
         self.origin
     }

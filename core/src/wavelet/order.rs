@@ -32,6 +32,7 @@ pub struct Order<'a> {
     axis: usize,
     /// The coefficients it was built from (a [`Sparse`] accepts only its
     /// own order).
+    #[cfg_attr(not(feature = "wavelet-cache"), allow(dead_code))]
     origin: Origin,
     entries: &'a [Entry],
     /// Per band `b`, `dims[axis] + 1` bucket starts from `b (dims[axis] + 1)`.
@@ -128,6 +129,8 @@ impl<'a> Order<'a> {
     }
 
     /// The coefficients it was built from.
+    // Attaching needs the `wavelet-cache` feature.
+    #[cfg_attr(not(feature = "wavelet-cache"), allow(dead_code))]
     pub(crate) fn origin(&self) -> Origin {
         self.origin
     }
