@@ -53,3 +53,45 @@ fn the_default_termination_moves_no_pixel_beyond_its_bound() {
     assert!(stopped > 5, "termination changed {stopped} frames");
     eprintln!("worst pixel change: {worst:.2} of the bound");
 }
+
+/// Finished pixels cost nothing: a tile reconstructs only what its
+/// unfinished pixels read and stops once all have finished, so an opaque
+/// scene cut into small tiles reconstructs far fewer sheet samples with
+/// termination than without — and every tiling gives the same bits.
+#[test]
+fn finished_tiles_stop_reconstructing() {
+    let ph = ripples(33);
+    let vol = Volume::new(Samples::F32(&ph.data), ph.dims).unwrap();
+    let opaque = parse_tf("0,0,0,0,0;0.2,0.9,0.6,0.3,0.9;1,1,1,1,1").unwrap();
+    for method in [
+        Method::Fast,
+        Method::Complete,
+        Method::Intermediate { slices: 2 },
+    ] {
+        for once in [false, true] {
+            let mut s = smooth_scene(method, 64, 48, (35.0, 25.0, 1.2));
+            s.transfer = opaque.clone();
+            s.shading = None;
+            if once {
+                s.warp = hisplat_core::Warp::Once;
+            }
+            let tiles: Vec<_> = full_frame(&s).tiles(8, 8).collect();
+            let all = render_tiles::<f32>(&s, vol, &tiles);
+            s.early_termination = DEFAULT_EARLY_TERMINATION;
+            let cut = render_tiles::<f32>(&s, vol, &tiles);
+            let whole = render_tiles::<f32>(&s, vol, &[full_frame(&s)]);
+            let (a, c) = (all.stats.sheet_samples, cut.stats.sheet_samples);
+            assert!(
+                c * 2 < a,
+                "{method:?} once {once}: {c} sheet samples with termination, {a} without"
+            );
+            assert!(
+                cut.linear
+                    .iter()
+                    .zip(&whole.linear)
+                    .all(|(x, y)| x.map(f32::to_bits) == y.map(f32::to_bits)),
+                "{method:?} once {once}: 8 x 8 tiles differ from the whole frame"
+            );
+        }
+    }
+}

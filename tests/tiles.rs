@@ -79,7 +79,7 @@ fn tiles_and_threads_do_not_change_a_bit() {
     let ph = ripples(17);
     let vol = Volume::new(Samples::F32(&ph.data), ph.dims).unwrap();
     for method in METHODS {
-        for variant in 0..5 {
+        for variant in 0..6 {
             let mut s = ripples_scene(tuned(method, 0.7, 2), 29, 23);
             s.camera = Camera {
                 azimuth: 33.0,
@@ -100,6 +100,9 @@ fn tiles_and_threads_do_not_change_a_bit() {
                     s.preintegration = Some(33);
                 }
                 3 => continue,
+                // Finished pixels shrink each tile's live rectangle, which
+                // depends on the tile: the frame must not.
+                4 => s.early_termination = 0.3,
                 _ => {
                     s.classify = Classify::Sheet;
                     if !matches!(method, Method::Standard { .. }) {

@@ -6,7 +6,10 @@ on (the defaults), alternating the runs (the machines are noisy) and
 reporting medians of the per-run medians, the speed-up over "all off" and
 the error against the f64 reference. Levers: empty-space skipping
 (--skip-empty), 32-row tiles (--tile-rows 32 against one band per
-thread), early termination at 2^-10 and warping once (--warp once).
+thread), early termination at 2^-10, the square tiles the defaults pick
+with early termination (whose finished rows and columns a tile stops
+reconstructing; against whole-width bands, --tile-cols SIZE) and warping
+once (--warp once).
 
     python3 benches/peer/levers.py [--size 256] [--threads 1] [--rounds 5] [--scenes mni,mni-top,mni-grey]
 """
@@ -31,6 +34,7 @@ def main():
         ("32-row tiles", OFF + ["--tile-rows", "32"]),
         ("empty-space skipping", ["--skip-empty", "on", "--early-termination", "0", "--tile-rows", band]),
         ("early termination 2^-10", ["--skip-empty", "off", "--tile-rows", band]),
+        ("all but square tiles (bands)", ["--tile-cols", str(a.size)]),
         ("all (the defaults)", []),
         ("all, warp once", ["--warp", "once"]),
     ]

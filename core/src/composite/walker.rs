@@ -147,11 +147,25 @@ pub(crate) fn walk<N: Num, C>(
         (m0.max(0) as f32, (m1 as f32).min(sw)),
         (n0.max(0) as f32, (n1 as f32).min(sh)),
     );
-    for row in 0..g.h {
+    // Finished points outside the tile's live rectangle are not looked at
+    // (a core without `skip-empty` keeps no rectangle: every row and column).
+    let skip = cfg!(feature = "skip-empty");
+    let live = t.live;
+    let rows = if skip {
+        live.r0..live.r1.min(g.h)
+    } else {
+        0..g.h
+    };
+    for row in rows {
         let py = g.y0.wrapping_add(row as i32);
         let au = ub + py as f32 * uy;
         let av = vb + py as f32 * vy;
         let (c0, c1) = row_span((au, ux, ru), (av, vx, rv), (g.x0, g.w));
+        let (c0, c1) = if skip {
+            (c0.max(live.c0), c1.min(live.c1))
+        } else {
+            (c0, c1)
+        };
         let row0 = row as usize * g.w as usize;
         for col in c0..c1 {
             let px = g.x0.wrapping_add(col as i32);

@@ -17,7 +17,7 @@ use super::pixels::{
 use crate::error::Error;
 use crate::frame::{Frame, Source};
 use crate::num::Num;
-use crate::plan::{checked_mul, Memory, Plan, Rect, Region, Tile, MAX_GRAD_REACH};
+use crate::plan::{checked_mul, Live, Memory, Plan, Rect, Region, Tile, MAX_GRAD_REACH};
 use crate::reconstruct::footprint::{taps, z_table_len};
 use crate::reconstruct::occupancy::{self, Mask, Occupancy, Shape};
 use crate::reconstruct::pyramid::Coded;
@@ -52,6 +52,8 @@ struct Needs<'p, N> {
     plan: &'p Plan,
     tile: Rect,
     inter: Region,
+    /// The tile's unfinished points when the planes ahead were asked for.
+    live: Live,
     occupancy: Option<(Occupancy<'p>, &'p [N])>,
     /// The plane whose mask the cells hold, and its shape.
     held: Option<(usize, Shape)>,
@@ -65,6 +67,7 @@ impl<'p, N: Num> Needs<'p, N> {
             plan: f.plan,
             tile: t.rect,
             inter: t.inter,
+            live: t.live,
             occupancy: f.occupancy().map(|&o| (o, f.ztable)),
             held: None,
             regions: [Region::EMPTY; RING],
@@ -110,10 +113,24 @@ impl<'p, N: Num> Needs<'p, N> {
     /// inside the clip.
     fn untrimmed(&self, q: usize) -> Region {
         let z = self.plan.plane_z(q);
+        let l = self.live;
+        if l.is_empty() {
+            return Region::EMPTY;
+        }
+        // Only the unfinished points read anything.
         let need = if self.plan.once() {
-            self.plan.needed_once(self.inter, z)
+            let i = self.inter;
+            let live = Region {
+                m0: i.m0 + l.c0 as i64,
+                m1: i.m0 + l.c1 as i64 - 1,
+                n0: i.n0 + l.r0 as i64,
+                n1: i.n0 + l.r1 as i64 - 1,
+            };
+            self.plan.needed_once(live, z)
         } else {
-            self.plan.needed(self.tile, z)
+            let r = self.tile;
+            let live = Rect::new(r.x + l.c0, r.y + l.r0, l.c1 - l.c0, l.r1 - l.r0);
+            self.plan.needed(live, z)
         };
         self.plan.clip_region(need, z)
     }
@@ -266,7 +283,29 @@ pub(crate) fn render<N: Num>(
                 composite_densities(f, t, at, &cur, g.as_ref(), mask, accum);
             }
         }
+        if finish(t, accum, &mut needs) {
+            // Every point has finished: the planes left change nothing.
+            progress((plan.planes - 1 - p) as u32);
+            return;
+        }
     }
+}
+
+/// Shrinks the tile's unfinished rectangle after a plane (with early
+/// termination, in a core built with `skip-empty`) and hands it to the
+/// planes ahead; true when no point is left.
+fn finish<N: Num>(t: &mut Tile, accum: &[N], needs: &mut Needs<N>) -> bool {
+    if !cfg!(feature = "skip-empty") {
+        return false;
+    }
+    let Some(early) = t.plan.early::<N>(&mut t.sat) else {
+        return false;
+    };
+    let t_index = if t.plan.colour() { 3 } else { 0 };
+    t.live
+        .shrink((accum, t.plan.accum_stride(), t_index), early);
+    needs.live = t.live;
+    t.live.is_empty()
 }
 
 /// Most density sheets kept at once.

@@ -24,7 +24,7 @@ mod view;
 pub use geometry::Rect;
 pub(crate) use geometry::Region;
 pub use memory::Memory;
-pub(crate) use tile::Tile;
+pub(crate) use tile::{Live, Tile};
 
 use crate::error::{Error, Parameter};
 use crate::scene::camera::Basis;

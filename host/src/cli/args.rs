@@ -529,6 +529,11 @@ pub(crate) struct RenderArgs {
     /// oblique views, large ones fall out of the cache.
     #[arg(help_heading = "Performance", long, default_value_t = 0)]
     pub(crate) tile_rows: u32,
+    /// Columns per tile (0: with early termination and both 0, square
+    /// tiles from 32 pixels spanning at least 32 sheet samples — a tile
+    /// stops where its pixels have finished; otherwise the image's width).
+    #[arg(help_heading = "Performance", long, default_value_t = 0)]
+    pub(crate) tile_cols: u32,
     /// Render this many times and report the median time.
     #[arg(help_heading = "Performance", long, default_value_t = 1)]
     pub(crate) repeat: u32,

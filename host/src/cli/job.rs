@@ -14,7 +14,7 @@ use crate::frame::render_as_with;
 use crate::progress::Progress;
 use crate::scene::{kernel_name, reference_of};
 use crate::wavelets::LevelCount;
-use crate::{bands, files, phantom, wavelets, Numeric, Rendered};
+use crate::{files, phantom, wavelets, Numeric, Rendered};
 
 /// Most render threads (each holds a tile's work buffer).
 const MAX_THREADS: usize = 4096;
@@ -57,6 +57,36 @@ fn band_rows(plan: &Plan, threads: u32) -> u32 {
         .unwrap_or(widest)
 }
 
+/// The tile when neither `--tile-cols` nor `--tile-rows` is given
+/// (`band`: `band_rows`'s whole-width band). With early termination a tile
+/// stops reconstructing and visiting the rows and columns whose pixels
+/// have all finished, and stops altogether when every pixel has (the
+/// core's live rectangle): small square tiles let the opaque middle of a
+/// head finish while its translucent rim goes on (MNI head, lateral, 256²,
+/// `complete`, two threads: 32 × 32 tiles 1.48x faster than whole bands,
+/// 64 × 32 1.31x; `fast`, one thread, 1.25x). A tile repeats its sheet
+/// margins, which costs where pixels are finer than voxels (the 41³
+/// phantom at 256², 0.21 sheet samples a pixel: 128 × 128 tiles 0.83x):
+/// the smallest square from 32 pixels whose side spans at least 32 sheet
+/// samples (the margins then add at most about half). Without early
+/// termination (nothing finishes) and for wavelet splatting (its grids'
+/// filter margins), the band.
+fn tile_shape(plan: &Plan, spacing: [f64; 3], band: (u32, u32)) -> (u32, u32) {
+    let s = plan.scene();
+    if s.early_termination <= 0.0 || matches!(s.method, Method::Wavelet(_) | Method::Raycast { .. })
+    {
+        return band;
+    }
+    let ax = plan.axes();
+    let voxel = spacing[ax.b].min(spacing[ax.c]);
+    let per_pixel = plan.pixel_size() / voxel * f64::from(plan.sheet_res());
+    (0..)
+        .map(|k| 32u32 << k)
+        .take_while(|&side| side < s.width)
+        .find(|&side| f64::from(side) * per_pixel >= 32.0)
+        .map_or(band, |side| (side, side.min(s.height)))
+}
+
 pub(crate) struct Job {
     pub(crate) scene: Scene,
     pub(crate) loaded: Option<files::Loaded>,
@@ -66,6 +96,7 @@ pub(crate) struct Job {
     pub(crate) boundary: Boundary,
     pub(crate) threads: usize,
     pub(crate) tile_rows: u32,
+    pub(crate) tile_cols: u32,
     /// `--sparse-levels`: the finest levels a wavelet frame splats from
     /// their coefficients (the rest it reads synthesised once).
     pub(crate) sparse_levels: wavelets::LevelCount,
@@ -132,6 +163,7 @@ impl Job {
             },
             threads,
             tile_rows: a.tile_rows,
+            tile_cols: a.tile_cols,
             sparse_levels: a.sparse_levels,
             bricks: (a.skip_empty == OnOff::On).then(Default::default),
             densities: Default::default(),
@@ -356,12 +388,14 @@ impl Job {
         let (dims, spacing) = self.geometry_of(input)?;
         let plan =
             Plan::new(scene, dims, spacing).map_err(|e| Error::usage(format!("scene: {e}")))?;
-        let rows = if self.tile_rows == 0 {
-            band_rows(&plan, self.threads as u32)
-        } else {
-            self.tile_rows
+        let bands = || band_rows(&plan, self.threads as u32);
+        let (cols, rows) = match (self.tile_cols, self.tile_rows) {
+            (0, 0) => tile_shape(&plan, spacing, (scene.width, bands())),
+            (0, rows) => (scene.width, rows),
+            (cols, 0) => (cols, bands()),
+            shape => shape,
         };
-        let tiles = bands(scene.width, scene.height, rows);
+        let tiles: Vec<_> = plan.full_frame().tiles(cols, rows).collect();
         let mut times = Vec::new();
         let mut last = None;
         let repeat = repeat.max(1);
