@@ -163,12 +163,7 @@ fn slabs_composite_into_the_unclipped_frame() {
         Method::Fast,
         Method::Complete,
         Method::Intermediate { slices: 3 },
-        Method::Wavelet(Levels {
-            wavelet: Wavelet::BSpline2,
-            levels: 1,
-            lod_drop: 0,
-            band: None,
-        }),
+        Method::Wavelet(Levels::all(Wavelet::BSpline2, 1)),
     ];
     let kernels = [Kernel::Tent, Kernel::Quadratic, Kernel::Cubic];
     let mut bits = seed();

@@ -257,6 +257,62 @@ fn levels_of_detail_and_bands_equal_renders_of_the_kept_coefficients() {
             assert!(e.mean_abs <= 0.1, "{splat:?} band {band}: {e:?}");
         }
     }
+    // A band windowed onto a diverging table (the command line's default
+    // for --band): the same frame as every level of the coefficients of
+    // (v - lo) / (hi - lo) — the band's scaled by 1 / (hi - lo) and the
+    // approximation of the constant -lo / (hi - lo) — an independent route
+    // to the window's affine map.
+    let mut sd = s.clone();
+    sd.transfer = hisplat_host::scene::parse_tf(hisplat_host::transfer::BAND_TF).unwrap();
+    let n: usize = dims.iter().product();
+    for band in 0..3u32 {
+        let [w0, w1] =
+            hisplat_host::wavelets::band_window(&Sparse::parse(&bytes).unwrap(), band).unwrap();
+        // Off centre, so the offset is not 0.5 by symmetry.
+        let (lo, hi) = (f64::from(w0) * 0.8, f64::from(w1) * 1.3);
+        let lv = Levels {
+            band: Some(band),
+            band_window: [lo as f32, hi as f32],
+            ..Levels::all(w, 3)
+        };
+        let windowed = wavelet_render::<f32>(&sd, &bytes, lv, 32);
+        let (g, o) = (1.0 / (hi - lo), -lo / (hi - lo));
+        let mut constant = vec![o; n];
+        decompose(
+            w,
+            &mut constant,
+            dims,
+            3,
+            &mut vec![0.0; scratch_len(dims)],
+            &mut 0,
+        )
+        .unwrap();
+        let only = only_bands(&c, dims, 3, &[1 + band as usize]);
+        let mapped: Vec<f64> = only.iter().zip(&constant).map(|(b, k)| b * g + k).collect();
+        let full = wavelet_render::<f32>(&sd, &encoded(&mapped, dims, w, 3), Levels::all(w, 3), 32);
+        let shown = windowed.alpha.iter().filter(|&&a| a > 0.05).count();
+        assert!(
+            shown * 10 > windowed.alpha.len(),
+            "band {band}: {shown} pixels show"
+        );
+        let e = error(&windowed, &full);
+        assert!(e.mean_abs <= 0.1, "band {band} windowed: {e:?}");
+        // The window is applied: without it the diverging table sees the
+        // band's values near 0, its blue end.
+        let raw = wavelet_render::<f32>(
+            &sd,
+            &bytes,
+            Levels {
+                band: Some(band),
+                ..Levels::all(w, 3)
+            },
+            32,
+        );
+        assert!(
+            error(&raw, &windowed).mean_abs > 1.0,
+            "band {band}: the window changed nothing"
+        );
+    }
     // Plans refuse what the volume cannot give.
     for lv in [
         Levels {
@@ -276,6 +332,17 @@ fn levels_of_detail_and_bands_equal_renders_of_the_kept_coefficients() {
         // any size is padded; no levels, or more than the format holds, are not.)
         Levels::all(w, 0),
         Levels::all(w, 17),
+        // A band's window must be finite and ascending.
+        Levels {
+            band: Some(1),
+            band_window: [0.2, 0.2],
+            ..Levels::all(w, 3)
+        },
+        Levels {
+            band: Some(1),
+            band_window: [f32::NAN, 1.0],
+            ..Levels::all(w, 3)
+        },
     ] {
         s.method = Method::Wavelet(lv);
         assert!(Plan::new(&s, dims, [1.0; 3]).is_err(), "{lv:?}");
@@ -830,4 +897,50 @@ fn a_compressed_file_stores_its_brick_summary() {
         "the stored summary was not read"
     );
     std::fs::remove_dir_all(&d).ok();
+}
+
+/// Every detail band of the default phantom shows something from the
+/// command line alone: windowed symmetrically onto the diverging table
+/// (zero at 0.5), both signs visible; a window given by hand moves it, and
+/// a band past the levels names the valid range.
+#[test]
+fn bands_show_from_the_command_line() {
+    let d = dir("bands");
+    let band = |b: &str, extra: &[&str]| {
+        let mut args = vec!["--method", "wavelet", "--levels", "2", "--band", b];
+        args.extend_from_slice(extra);
+        render_png(&d.join(format!("band{b}.png")), &args)
+    };
+    for b in ["0", "1"] {
+        let px = band(b, &[]);
+        // Blue (negative) and red (positive) pixels both appear.
+        let (mut blue, mut red) = (0, 0);
+        for p in px.chunks_exact(3) {
+            let (r, b) = (i32::from(p[0]), i32::from(p[2]));
+            blue += usize::from(b > r + 20);
+            red += usize::from(r > b + 20);
+        }
+        let n = px.len() / 3;
+        assert!(
+            blue * 50 > n && red * 50 > n,
+            "band {b}: {blue} blue, {red} red of {n}"
+        );
+        let shifted = band(b, &["--band-window", "-0.01,0.05"]);
+        assert!(
+            mean_abs_u8(&px, &shifted) > 1.0,
+            "band {b}: the window changed nothing"
+        );
+    }
+    let out = d.join("band2.png");
+    assert!(!hisplat(&[
+        "render",
+        "--method",
+        "wavelet",
+        "--levels",
+        "2",
+        "--band",
+        "2",
+        "-o",
+        s(&out),
+    ]));
 }

@@ -38,6 +38,11 @@ fuzz_target!(|data: &[u8]| {
             levels: coeffs.levels(),
             lod_drop: data.len() as u32 % 3,
             band: data.len().is_multiple_of(5).then_some(0),
+            // A window, some of them degenerate (the plan must refuse those).
+            band_window: [
+                -((data.len() % 7) as f32) * 0.1,
+                (data.len() % 4) as f32 * 0.1,
+            ],
         };
         let mut s = ripples_scene(Method::Wavelet(lv), 8, 4);
         s.splat = splat;

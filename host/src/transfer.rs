@@ -38,7 +38,7 @@ pub struct Spec {
 
 /// Named transfer functions: `(name, units, d,r,g,b,a;…, what it is for)`.
 /// The CT presets are in Hounsfield units.
-pub const PRESETS: [(&str, Units, &str, &str); 5] = [
+pub const PRESETS: [(&str, Units, &str, &str); 6] = [
     (
         "ripples-surface",
         Units::Density,
@@ -69,7 +69,19 @@ pub const PRESETS: [(&str, Units, &str, &str); 5] = [
         "0,1,1,1,0;1,1,1,1,0.3",
         "linear attenuation for --absorption-only",
     ),
+    (
+        "diverging",
+        Units::Density,
+        BAND_TF,
+        "signed values around 0.5: blue below, red above, clear near it (--band's default)",
+    ),
 ];
+
+/// A diverging table for signed fields windowed symmetrically (a wavelet
+/// band: 0.5 is a zero coefficient): clear within ±0.03 of the middle,
+/// blue below, red above, more opaque towards the ends.
+pub const BAND_TF: &str =
+    "0,0.1,0.3,1,0.9;0.35,0.3,0.6,1,0.3;0.47,0.6,0.8,1,0;0.53,1,0.8,0.6,0;0.65,1,0.6,0.3,0.3;1,1,0.3,0.1,0.9";
 
 /// Colour maps, nine stops each from 0 to 1 (matplotlib's, sampled at
 /// k/8; `grey` is linear).

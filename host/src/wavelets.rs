@@ -304,6 +304,34 @@ fn trailers(bytes: &[u8]) -> Result<Vec<(&[u8], &[u8])>> {
     Ok(found)
 }
 
+/// The default window of a band-pass render of detail level `band` (0
+/// coarsest): `±` the 99th percentile, over the band's stored
+/// coefficients, of the largest value each adds to the volume (`k_max |c|`,
+/// the compression's own bound) — zero at 0.5 of a symmetric diverging
+/// table; the few beyond it saturate its ends instead of squeezing the
+/// rest towards the clear middle (the largest is 1.6-2.1x the percentile
+/// in every band of the MNI head at 5 % kept and of the phantom).
+/// An empty band gets `±1` (its frame is clear).
+pub fn band_window(c: &Sparse, band: u32) -> Result<[f32; 2]> {
+    let dims = c.dims();
+    let levels = c.levels();
+    let longest = dims.iter().copied().max().unwrap_or(0);
+    let basis = BasisMax::new(c.wavelet(), dims, levels, &mut vec![0.0; 2 * longest])?;
+    let depth = levels.saturating_sub(band);
+    let mut peaks: Vec<f64> = c
+        .entries()
+        .filter(|&(i, _)| basis.band(i).is_some_and(|(d, _)| d == depth))
+        .map(|(i, v)| basis.k_max(i) * f64::from(v.abs()))
+        .filter(|p| p.is_finite() && *p > 0.0)
+        .collect();
+    peaks.sort_by(f64::total_cmp);
+    let w = match peaks.len() {
+        0 => 1.0,
+        n => peaks[(n - 1) * 99 / 100] as f32,
+    };
+    Ok([-w, w])
+}
+
 /// The box of the volume a `.hwv` holds: the recorded one, else the
 /// coefficients' dimensions.
 pub fn volume_box(bytes: &[u8]) -> Result<[usize; 3]> {

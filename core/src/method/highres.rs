@@ -23,9 +23,9 @@ use crate::reconstruct::occupancy::{self, Mask, Occupancy, Shape};
 use crate::reconstruct::pyramid::Coded;
 use crate::reconstruct::sheet::{reconstruct, Sheet, SheetMut};
 use crate::reconstruct::{octree, synthesis};
-use crate::scene::{Classify, Splat};
+use crate::scene::{Classify, Method, Splat};
 use crate::shade::gradient::Gradient;
-use crate::wavelet::PHI;
+use crate::wavelet::{Levels, PHI};
 
 /// Sheet region the plane `p` is reconstructed over: what the tile reads,
 /// and with shading also what the neighbouring planes read (their z
@@ -308,6 +308,22 @@ fn finish<N: Num>(t: &mut Tile, accum: &[N], needs: &mut Needs<N>) -> bool {
     t.live.is_empty()
 }
 
+/// A band-pass render's window as `(lo, 1 / (hi - lo))` ([`Levels`]'s
+/// `band_window`; none when it is the identity, whose sheets stay as
+/// reconstructed).
+fn band_map(plan: &Plan) -> Option<(f64, f64)> {
+    match plan.scene.method {
+        Method::Wavelet(Levels {
+            band: Some(_),
+            band_window: [lo, hi],
+            ..
+        }) if [lo, hi] != [0.0, 1.0] => {
+            Some((f64::from(lo), 1.0 / (f64::from(hi) - f64::from(lo))))
+        }
+        _ => None,
+    }
+}
+
 /// Most density sheets kept at once.
 const RING: usize = 2 * MAX_GRAD_REACH + 1;
 
@@ -339,7 +355,10 @@ impl<N: Num> Slots<'_, N> {
         if region.is_empty() {
             return;
         }
-        let sheet = SheetMut { data, region };
+        let sheet = SheetMut {
+            data: &mut *data,
+            region,
+        };
         match (&f.source, plan.pyramid.as_ref()) {
             (Source::Samples(vol), _) => reconstruct(t, vol, f.footprint, &taps, sheet, scratch),
             (Source::Wavelet { coeffs, tables }, Some(shape)) => {
@@ -351,6 +370,12 @@ impl<N: Num> Slots<'_, N> {
                 match plan.scene.splat {
                     Splat::Separable => synthesis::reconstruct(t, &coded, &taps, sheet, scratch),
                     Splat::PerVoxel => octree::reconstruct(t, &coded, &taps, sheet),
+                }
+                if let Some((lo, inv)) = band_map(plan) {
+                    let (lo, inv) = (N::from_f64(lo, &mut t.sat), N::from_f64(inv, &mut t.sat));
+                    for v in data.iter_mut() {
+                        *v = v.sub(lo, &mut t.sat).mul(inv, &mut t.sat);
+                    }
                 }
             }
             (Source::Wavelet { .. }, None) | (Source::Field(_), _) => {}

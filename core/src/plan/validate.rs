@@ -119,6 +119,10 @@ pub(super) fn levels(
     if lv.band.is_some_and(|b| b >= kept) {
         return Err(Error::OutOfRange(Parameter::Band));
     }
+    let [lo, hi] = lv.band_window;
+    if lv.band.is_some() && !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(Error::OutOfRange(Parameter::Window));
+    }
     Shape::new(lv, dims, splat == Splat::Separable, k, half_width)
         .ok_or(Error::OutOfRange(Parameter::WaveletLevels))
 }

@@ -21,7 +21,7 @@ pub fn padded(dims: [usize; 3], levels: u32) -> Option<[usize; 3]> {
 }
 
 /// Which levels of a wavelet volume a [`crate::Method::Wavelet`] scene renders.
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+#[derive(Clone, Copy, PartialEq, Debug)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Levels {
     /// The family the volume was transformed with.
@@ -35,6 +35,12 @@ pub struct Levels {
     /// Band-pass: render only the detail coefficients of this level
     /// (0 = coarsest). Densities are then signed.
     pub band: Option<u32>,
+    /// A band-pass render's window `[lo, hi]`: the band's signed values map
+    /// onto the transfer function's densities, `d = (v - lo) / (hi - lo)`,
+    /// so a diverging table centred on `-lo / (hi - lo)` (0.5 for a
+    /// symmetric window) shows both signs. `[0, 1]` takes the values as
+    /// they are; renders of every level ignore it.
+    pub band_window: [f32; 2],
 }
 
 impl Levels {
@@ -45,6 +51,7 @@ impl Levels {
             levels,
             lod_drop: 0,
             band: None,
+            band_window: [0.0, 1.0],
         }
     }
 }

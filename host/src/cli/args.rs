@@ -478,9 +478,20 @@ pub(crate) struct RenderArgs {
         default_value_t = 0
     )]
     pub(crate) lod_drop: u32,
-    /// --method wavelet: render only this detail level (0 = coarsest).
+    /// --method wavelet: render only this detail level (0 = coarsest). Its
+    /// values are signed: they are windowed (--band-window) onto the
+    /// transfer function, by default the `diverging` preset.
     #[arg(help_heading = "Wavelet splatting (--method wavelet)", long)]
     pub(crate) band: Option<u32>,
+    /// --band's window LO,HI: the band's values LO..HI map onto densities
+    /// 0..1 (default: ± the largest value one of its coefficients adds, so
+    /// 0.5 is zero).
+    #[arg(
+        help_heading = "Wavelet splatting (--method wavelet)",
+        long,
+        allow_hyphen_values = true
+    )]
+    pub(crate) band_window: Option<String>,
     /// --method wavelet: the finest N kept levels are splatted from their
     /// coefficients on every plane; the coarser ones are synthesised once
     /// into a grid of 4 bytes per voxel / 8^N (0: the whole volume, the
@@ -615,6 +626,7 @@ pub(crate) fn tf_of(
     // function fitted to its histogram, the phantom its iso-surface band.
     let named = match (&a.tf, &a.tf_points) {
         (Some(t), _) => Some(t.as_str()),
+        (None, None) if a.band.is_some() => Some("diverging"),
         (None, None) if a.input.is_some() && data.is_some() => Some("auto"),
         _ => None,
     };
@@ -694,6 +706,22 @@ pub(crate) fn method_of(a: &RenderArgs) -> Result<Method> {
             },
             lod_drop: a.lod_drop,
             band: a.band,
+            // Resolved on the coefficients (`Job::new`).
+            band_window: [0.0, 1.0],
         }),
     })
+}
+
+/// `--band-window LO,HI` (finite, LO < HI), if given.
+pub(crate) fn band_window_of(a: &RenderArgs) -> Result<Option<[f32; 2]>> {
+    let Some(text) = &a.band_window else {
+        return Ok(None);
+    };
+    let v = parse_list::<f32>(text, 2, "--band-window")?;
+    if !(v[0].is_finite() && v[1].is_finite() && v[0] < v[1]) {
+        return Err(Error::usage(format!(
+            "--band-window {text}: needs finite LO < HI"
+        )));
+    }
+    Ok(Some([v[0], v[1]]))
 }

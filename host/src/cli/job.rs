@@ -6,8 +6,8 @@ use hisplat_core::wavelet::Wavelet;
 use hisplat_core::{Boundary, Bricks, Input, Levels, Method, Plan, Scene, Volume};
 
 use super::args::{
-    parse_list, parse_window, scene_of, scene_with, tf_of, BoundaryArg, MethodArg, OnOff,
-    RenderArgs, DEFAULT_LEVELS, DEFAULT_WAVELET,
+    band_window_of, parse_list, parse_window, scene_of, scene_with, tf_of, BoundaryArg, MethodArg,
+    OnOff, RenderArgs, DEFAULT_LEVELS, DEFAULT_WAVELET,
 };
 use crate::error::{Error, Result};
 use crate::frame::render_as_with;
@@ -201,11 +201,17 @@ impl Job {
         }
         if let Some(bytes) = &job.coded {
             let c = Sparse::parse(bytes)?;
+            let band_window = match (a.band, band_window_of(a)?) {
+                (_, Some(w)) => w,
+                (Some(b), None) => wavelets::band_window(&c, b)?,
+                (None, None) => [0.0, 1.0],
+            };
             job.scene.method = Method::Wavelet(Levels {
                 wavelet: c.wavelet(),
                 levels: c.levels(),
                 lod_drop: a.lod_drop,
                 band: a.band,
+                band_window,
             });
             if let Some(b) = a.band {
                 let kept = c.levels().saturating_sub(a.lod_drop);
