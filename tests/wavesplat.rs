@@ -163,6 +163,32 @@ fn tiles_threads_and_paths_agree() {
     assert!(max_linear_diff(&a, &b) < 1e-4);
     // The direct path splats only what is stored: 5 % of the coefficients.
     assert!(b.stats.splats > 0 && b.stats.splats < a.stats.splats);
+    // Early termination: square tiles stop where their pixels have
+    // finished (the live rectangle), and still give the whole frame's bits.
+    s.transfer = hisplat_host::scene::parse_tf("0,0,0,0,0;0.3,0.9,0.6,0.3,0.9;1,1,1,1,1").unwrap();
+    s.early_termination = 0.01;
+    let c = Sparse::parse(&bytes).unwrap();
+    for splat in [Splat::Separable, Splat::PerVoxel] {
+        s.splat = splat;
+        let plan = Plan::new(&s, c.dims(), [1.0; 3]).unwrap();
+        let squares: Vec<_> = plan.full_frame().tiles(16, 16).collect();
+        let whole = render::<f32>(&plan, c, &[plan.full_frame()], THREADS).unwrap();
+        let tiled = render::<f32>(&plan, c, &squares, THREADS).unwrap();
+        assert_eq!(
+            whole.linear, tiled.linear,
+            "{splat:?} 16 x 16 tiles, termination"
+        );
+        let mut all = s.clone();
+        all.early_termination = 0.0;
+        let plan_all = Plan::new(&all, c.dims(), [1.0; 3]).unwrap();
+        let full = render::<f32>(&plan_all, c, &squares, THREADS).unwrap();
+        assert!(
+            tiled.stats.sheet_samples * 10 < full.stats.sheet_samples * 9,
+            "{splat:?}: {} sheet samples with termination, {} without",
+            tiled.stats.sheet_samples,
+            full.stats.sheet_samples
+        );
+    }
 }
 
 #[test]

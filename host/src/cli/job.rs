@@ -67,21 +67,26 @@ fn band_rows(plan: &Plan, threads: u32) -> u32 {
 /// 64 × 32 1.31x; `fast`, one thread, 1.25x). A tile repeats its sheet
 /// margins, which costs where pixels are finer than voxels (the 41³
 /// phantom at 256², 0.21 sheet samples a pixel: 128 × 128 tiles 0.83x):
-/// the smallest square from 32 pixels whose side spans at least 32 sheet
-/// samples (the margins then add at most about half). Without early
-/// termination (nothing finishes) and for wavelet splatting (its grids'
-/// filter margins), the band.
+/// the smallest square from 32 pixels (64 for wavelet splatting, whose
+/// grids' filter margins repeat per tile: the MNI head at 5 % kept, 64 ×
+/// 64 tiles 1.43x faster than bands, median of 7 alternating rounds; 32 ×
+/// 32 less) whose side spans at
+/// least 32 sheet samples (the margins then add at most about half).
+/// Without early termination (nothing finishes) and for ray casting, the
+/// band.
 fn tile_shape(plan: &Plan, spacing: [f64; 3], band: (u32, u32)) -> (u32, u32) {
     let s = plan.scene();
-    if s.early_termination <= 0.0 || matches!(s.method, Method::Wavelet(_) | Method::Raycast { .. })
-    {
-        return band;
-    }
+    let first = match s.method {
+        _ if s.early_termination <= 0.0 => return band,
+        Method::Raycast { .. } => return band,
+        Method::Wavelet(_) => 64,
+        _ => 32,
+    };
     let ax = plan.axes();
     let voxel = spacing[ax.b].min(spacing[ax.c]);
     let per_pixel = plan.pixel_size() / voxel * f64::from(plan.sheet_res());
     (0..)
-        .map(|k| 32u32 << k)
+        .map(|k| first << k)
         .take_while(|&side| side < s.width)
         .find(|&side| f64::from(side) * per_pixel >= 32.0)
         .map_or(band, |side| (side, side.min(s.height)))
