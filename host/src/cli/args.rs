@@ -4,15 +4,10 @@
 use std::path::PathBuf;
 
 use clap::ValueEnum;
-use hisplat_core::{
-    Classify, Levels, Method, Mode, Scene, Shading, Splat, TransferFunction, Volume, Warp,
-};
 
 use crate::error::{Error, Result};
-use crate::scene::{parse_kernel, RIPPLES_TF};
-use crate::transfer::{colour_map, Spec};
 use crate::wavelets::LevelCount;
-use crate::{files, npy, phantom, wavelets, Numeric};
+use crate::{files, npy, phantom, Numeric};
 
 /// Where a volume comes from.
 #[derive(clap::Args)]
@@ -580,7 +575,6 @@ pub(crate) fn method_name(m: MethodArg) -> String {
         .map_or_else(String::new, |v| v.get_name().to_owned())
 }
 
-/// `--window LO,HI`, if given.
 /// `--window LO,HI`, if given: finite, `LO < HI` (a reversed, empty or
 /// NaN window is refused, not replaced).
 pub(crate) fn parse_window(w: Option<&str>) -> Result<Option<(f32, f32)>> {
@@ -608,120 +602,4 @@ pub(crate) fn parse_size(s: &str) -> Result<(u32, u32)> {
         Err(_) => Err(Error::usage(format!("size `{s}` is not WxH"))),
     };
     Ok((p(w)?, p(h)?))
-}
-
-/// The scene the render options describe (everything but the volume).
-pub(crate) fn scene_of(a: &RenderArgs) -> Result<Scene> {
-    scene_with(a, tf_of(a, None)?)
-}
-
-/// The transfer function of --tf (or --tf-points) and --colormap, over the
-/// window `data.1` (data units) of volume `data.0`; without a volume the
-/// data are taken as densities (the phantom's), and `--tf auto` is refused.
-pub(crate) fn tf_of(
-    a: &RenderArgs,
-    data: Option<(&Volume, (f64, f64))>,
-) -> Result<TransferFunction> {
-    // What was asked for; without --tf or --tf-points a file gets the
-    // function fitted to its histogram, the phantom its iso-surface band.
-    let named = match (&a.tf, &a.tf_points) {
-        (Some(t), _) => Some(t.as_str()),
-        (None, None) if a.band.is_some() => Some("diverging"),
-        (None, None) if a.input.is_some() && data.is_some() => Some("auto"),
-        _ => None,
-    };
-    let spec = match (named, data) {
-        (Some("auto"), Some((vol, _))) => Spec::auto(vol),
-        (Some("auto"), None) => {
-            return Err(Error::usage(
-                "--tf auto fits the volume's histogram: it needs a volume",
-            ))
-        }
-        (Some(spec), _) => Spec::parse(spec)?,
-        (None, _) => Spec::parse(a.tf_points.as_deref().unwrap_or(RIPPLES_TF))?,
-    };
-    let map = a.colormap.as_deref().map(colour_map).transpose()?;
-    spec.resolve(data.map_or((0.0, 1.0), |d| d.1), map)
-}
-
-/// The scene the render options describe with transfer function `tf`.
-pub(crate) fn scene_with(a: &RenderArgs, tf: TransferFunction) -> Result<Scene> {
-    let (width, height) = parse_size(&a.size)?;
-    let mut scene = Scene::new(method_of(a)?, tf);
-    let bg = parse_list::<f32>(&a.background, 3, "--background")?;
-    scene.background = [bg[0], bg[1], bg[2]];
-    scene.kernel = parse_kernel(a.kernel.as_deref().unwrap_or("tent"))?;
-    scene.camera = super::view::camera_of(a)?;
-    scene.width = width;
-    scene.height = height;
-    scene.sheet_res = a.sheet_res;
-    scene.shading = (a.shading == OnOff::On).then(|| Shading {
-        offset: a.gradient_offset,
-        ..Shading::default()
-    });
-    scene.absorption_only = a.absorption_only;
-    scene.splat = match a.splat {
-        SplatArg::Auto => scene.splat,
-        SplatArg::PerVoxel => Splat::PerVoxel,
-        SplatArg::Separable => Splat::Separable,
-    };
-    scene.classify = match a.classify {
-        ClassifyArg::Pixel => Classify::Pixel,
-        ClassifyArg::Sheet => Classify::Sheet,
-    };
-    scene.lut_len = a.lut_len;
-    scene.preintegration = (a.preintegration > 0).then_some(a.preintegration);
-    scene.early_termination = a.early_termination;
-    scene.warp = match a.warp {
-        WarpArg::PerPlane => Warp::PerPlane,
-        WarpArg::Once => Warp::Once,
-    };
-    scene.mode = match a.mode {
-        ModeArg::Ea => Mode::Emission,
-        ModeArg::Mip => Mode::Maximum,
-        ModeArg::Minip => Mode::Minimum,
-    };
-    Ok(scene)
-}
-
-/// The method `--method` names, with the parameters only it reads (for
-/// wavelet splatting the levels of `--wavelet` and `--levels`, which a
-/// `.hwv` input replaces by its own).
-pub(crate) fn method_of(a: &RenderArgs) -> Result<Method> {
-    Ok(match a.method {
-        MethodArg::Raycast => Method::Raycast { step: a.step },
-        MethodArg::Standard => Method::Standard {
-            footprint_res: a.footprint_res,
-        },
-        MethodArg::Fast => Method::Fast,
-        MethodArg::Complete => Method::Complete,
-        MethodArg::Intermediate => Method::Intermediate { slices: a.slices },
-        MethodArg::Wavelet => Method::Wavelet(Levels {
-            wavelet: wavelets::parse_wavelet(&a.wavelet)?,
-            // `auto` is resolved on the volume; the compressed volume's own
-            // levels replace these (`Job::new`).
-            levels: match a.levels {
-                LevelCount::Exactly(n) => n,
-                LevelCount::Auto => 1,
-            },
-            lod_drop: a.lod_drop,
-            band: a.band,
-            // Resolved on the coefficients (`Job::new`).
-            band_window: [0.0, 1.0],
-        }),
-    })
-}
-
-/// `--band-window LO,HI` (finite, LO < HI), if given.
-pub(crate) fn band_window_of(a: &RenderArgs) -> Result<Option<[f32; 2]>> {
-    let Some(text) = &a.band_window else {
-        return Ok(None);
-    };
-    let v = parse_list::<f32>(text, 2, "--band-window")?;
-    if !(v[0].is_finite() && v[1].is_finite() && v[0] < v[1]) {
-        return Err(Error::usage(format!(
-            "--band-window {text}: needs finite LO < HI"
-        )));
-    }
-    Ok(Some([v[0], v[1]]))
 }

@@ -6,9 +6,10 @@ use hisplat_core::wavelet::Wavelet;
 use hisplat_core::{Boundary, Bricks, Input, Levels, Method, Plan, Scene, Volume};
 
 use super::args::{
-    band_window_of, parse_list, parse_window, scene_of, scene_with, tf_of, BoundaryArg, MethodArg,
-    OnOff, RenderArgs, DEFAULT_LEVELS, DEFAULT_WAVELET,
+    parse_list, parse_window, BoundaryArg, MethodArg, OnOff, RenderArgs, DEFAULT_LEVELS,
+    DEFAULT_WAVELET,
 };
+use super::scene::{band_window_of, scene_of, scene_with, tf_of};
 use crate::error::{Error, Result};
 use crate::frame::render_as_with;
 use crate::progress::Progress;
@@ -69,11 +70,10 @@ fn band_rows(plan: &Plan, threads: u32) -> u32 {
 /// phantom at 256², 0.21 sheet samples a pixel: 128 × 128 tiles 0.83x):
 /// the smallest square from 32 pixels (64 for wavelet splatting, whose
 /// grids' filter margins repeat per tile: the MNI head at 5 % kept, 64 ×
-/// 64 tiles 1.43x faster than bands, median of 7 alternating rounds; 32 ×
-/// 32 less) whose side spans at
-/// least 32 sheet samples (the margins then add at most about half).
-/// Without early termination (nothing finishes) and for ray casting, the
-/// band.
+/// 64 tiles 1.43x faster than bands, median of 7 alternating rounds) whose
+/// side spans at least 32 sheet samples (the margins then add at most
+/// about half). Without early termination (nothing finishes) and for ray
+/// casting, the band.
 fn tile_shape(plan: &Plan, spacing: [f64; 3], band: (u32, u32)) -> (u32, u32) {
     let s = plan.scene();
     let first = match s.method {
@@ -206,18 +206,6 @@ impl Job {
         }
         if let Some(bytes) = &job.coded {
             let c = Sparse::parse(bytes)?;
-            let band_window = match (a.band, band_window_of(a)?) {
-                (_, Some(w)) => w,
-                (Some(b), None) => wavelets::band_window(&c, b)?,
-                (None, None) => [0.0, 1.0],
-            };
-            job.scene.method = Method::Wavelet(Levels {
-                wavelet: c.wavelet(),
-                levels: c.levels(),
-                lod_drop: a.lod_drop,
-                band: a.band,
-                band_window,
-            });
             if let Some(b) = a.band {
                 let kept = c.levels().saturating_sub(a.lod_drop);
                 if b >= kept {
@@ -229,6 +217,23 @@ impl Job {
                     )));
                 }
             }
+            let band_window = match (a.band, band_window_of(a)?) {
+                (Some(_), Some(w)) => w,
+                (Some(b), None) => wavelets::band_window(&c, b)?,
+                (None, given) => {
+                    if given.is_some() {
+                        eprintln!("--band-window: ignored without --band (every level renders)");
+                    }
+                    [0.0, 1.0]
+                }
+            };
+            job.scene.method = Method::Wavelet(Levels {
+                wavelet: c.wavelet(),
+                levels: c.levels(),
+                lod_drop: a.lod_drop,
+                band: a.band,
+                band_window,
+            });
             let own = wavelets::matched_kernel(c.wavelet());
             match &a.kernel {
                 None => job.scene.kernel = own,

@@ -1,7 +1,7 @@
 //! Scene files: `--json FILE` expanded into flags, `--write-json` of every
 //! effective option, and [`scene_from_json`] for library users.
 
-use super::args::scene_of;
+use super::scene::scene_of;
 use super::{Cli, Command};
 use crate::error::{Error, Result};
 use clap::Parser;

@@ -27,6 +27,7 @@ mod info;
 mod job;
 mod json;
 mod render;
+mod scene;
 mod tradeoff;
 mod view;
 mod wavelet;
