@@ -134,7 +134,7 @@ pub(crate) fn walk<N: Num, C>(
         narrow(plan.sheet[0] as i64 - 1),
         narrow(plan.sheet[1] as i64 - 1),
     );
-    let t_index = if plan.colour() { 3 } else { 0 };
+    let t_index = plan.transmittance_slot();
     let (m0, m1, n0, n1) = (
         narrow(region.m0),
         narrow(region.m1),

@@ -301,9 +301,8 @@ fn finish<N: Num>(t: &mut Tile, accum: &[N], needs: &mut Needs<N>) -> bool {
     let Some(early) = t.plan.early::<N>(&mut t.sat) else {
         return false;
     };
-    let t_index = if t.plan.colour() { 3 } else { 0 };
-    t.live
-        .shrink((accum, t.plan.accum_stride(), t_index), early);
+    let at = (accum, t.plan.accum_stride(), t.plan.transmittance_slot());
+    t.live.shrink(at, early);
     needs.live = t.live;
     t.live.is_empty()
 }

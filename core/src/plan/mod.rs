@@ -366,11 +366,22 @@ impl Plan {
         }
     }
 
+    /// Where a pixel accumulator keeps its transmittance: after the three
+    /// colour channels, or first in absorption-only mode (what early
+    /// termination reads).
+    pub(crate) fn transmittance_slot(&self) -> usize {
+        if self.colour() {
+            3
+        } else {
+            0
+        }
+    }
+
     /// Values per pixel accumulator: colour and transmittance (or
     /// transmittance), plus the previous plane's density and index when
     /// segments are pre-integrated.
     pub(crate) fn accum_stride(&self) -> usize {
-        let base = if self.colour() { 4 } else { 1 };
+        let base = self.transmittance_slot() + 1;
         base + if self.scene.preintegration.is_some() {
             2
         } else {
