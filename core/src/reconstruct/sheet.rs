@@ -98,6 +98,65 @@ fn footprint(i: i64, half: i64, k: i64, lo: i64, hi: i64) -> (i64, i64) {
     ((i * k - half).max(lo), (i * k + half).min(hi))
 }
 
+/// Adds the splat of a row of values into a row of samples: `dst[m - m0]
+/// += Σ_l src[l - l0] table[m - step l - t0]` for every sample `m` the
+/// row holds, where entry `e` of `table` lands `t0 + e` samples from a
+/// value's first (`step` samples a value). By table entry, each entry one
+/// strided multiply-add along the row — which vectorises, where a loop
+/// per value (a branch on zero, a footprint clipped to the row each)
+/// does not. Every sample still sums its terms in ascending `l` (the
+/// entries run backwards) and a zero term adds nothing (accumulators
+/// start at +0), so the bits are those of the loop per value. Returns
+/// the products of non-zero values (`N_sheet`). (Out of line on
+/// bare-metal targets, where flash is the budget; inlined elsewhere.)
+#[cfg_attr(target_os = "none", inline(never))]
+#[cfg_attr(not(target_os = "none"), inline(always))]
+pub(crate) fn splat_row<N: Num>(
+    (dst, m0): (&mut [N], i64),
+    (src, l0): (&[N], i64),
+    (table, t0): (&[N], i64),
+    step: i64,
+    sat: &mut u32,
+) -> u64 {
+    let (m1, l1) = (m0 + dst.len() as i64 - 1, l0 + src.len() as i64 - 1);
+    let step = step.max(1);
+    let nonzero = |s: &[N]| s.iter().map(|&v| u32::from(v != N::ZERO)).sum::<u32>();
+    let every = nonzero(src);
+    let mut products = 0;
+    for (e, &h) in table.iter().enumerate().rev() {
+        let t = t0 + e as i64;
+        // The values whose entry `e` lands inside the row.
+        let la = (m0 - t + step - 1).div_euclid(step).max(l0);
+        let lb = (m1 - t).div_euclid(step).min(l1);
+        if lb < la {
+            continue;
+        }
+        let n = (lb - la + 1) as usize;
+        let (first, from) = ((step * la + t - m0) as usize, (la - l0) as usize);
+        let (Some(out), Some(vals)) = (dst.get_mut(first..), src.get(from..from + n)) else {
+            continue; // the bounds above keep both inside: unreachable
+        };
+        // `N_sheet` counts the locations non-zero values write, zero
+        // entries of the table included, as the loop per value did (it
+        // skipped zero values): the same count on every path.
+        // (The row's count, less the few values this entry misses.)
+        products += (every - nonzero(&src[..from]) - nonzero(&src[from + n..])) as u64;
+        if h == N::ZERO {
+            continue; // adds zeros
+        }
+        if step == 1 {
+            for (o, &v) in out.iter_mut().zip(vals) {
+                *o = o.mul_add(v, h, sat);
+            }
+        } else {
+            for (o, &v) in out.iter_mut().step_by(step as usize).zip(vals) {
+                *o = o.mul_add(v, h, sat);
+            }
+        }
+    }
+    products
+}
+
 /// The volume position of in-slice voxel `(i, j)` of slice `s`.
 #[inline(always)]
 fn position(ax: Axes, i: i64, j: i64, s: i64) -> [i64; 3] {
@@ -283,25 +342,79 @@ pub(crate) fn reconstruct<N: Num>(
                 }
             }
             // 3. Along the columns: out[n][m] = Σ_i tmp[n][i] h(m/k - i).
-            for (nn, src) in tmp.chunks_exact(ni).enumerate() {
-                let row = &mut out[nn * w..][..w];
-                for (ii, &tv) in src.iter().enumerate() {
-                    if tv == N::ZERO {
-                        continue;
-                    }
-                    let i = i0 + ii as i64;
-                    let (ma, mb) = footprint(i, half, k, region.m0, region.m1);
-                    if mb < ma {
-                        continue;
-                    }
-                    let vals = &values[(ma - i * k + half) as usize..=(mb - i * k + half) as usize];
-                    let dst = &mut row[(ma - region.m0) as usize..=(mb - region.m0) as usize];
-                    t.stats.sheet_samples += dst.len() as u64;
-                    for (o, v) in dst.iter_mut().zip(vals) {
-                        *o = o.mul_add(tv, *v, &mut t.sat);
-                    }
+            for (row, src) in out.chunks_exact_mut(w).zip(tmp.chunks_exact(ni)) {
+                let along = (row, region.m0);
+                t.stats.sheet_samples +=
+                    splat_row(along, (src, i0), (values, -half), k, &mut t.sat);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::num::Q16;
+
+    /// The loop per value `splat_row` replaced: each non-zero value adds
+    /// its table, clipped to the row (the reference).
+    fn per_value<N: Num>(
+        (dst, m0): (&mut [N], i64),
+        (src, l0): (&[N], i64),
+        (table, t0): (&[N], i64),
+        step: i64,
+    ) -> u64 {
+        let (mut sat, mut n) = (0, 0);
+        let m1 = m0 + dst.len() as i64 - 1;
+        for (ii, &v) in src.iter().enumerate() {
+            if v == N::ZERO {
+                continue;
+            }
+            let l = l0 + ii as i64;
+            let (ma, mb) = (
+                (step * l + t0).max(m0),
+                (step * l + t0 + table.len() as i64 - 1).min(m1),
+            );
+            for m in ma..=mb {
+                let o = &mut dst[(m - m0) as usize];
+                *o = o.mul_add(v, table[(m - step * l - t0) as usize], &mut sat);
+                n += 1;
+            }
+        }
+        n
+    }
+
+    /// Random rows (a third of the values zero), tables (some entries
+    /// zero) and offsets, steps 1-3: the same bits and the same count as
+    /// the loop per value, in f32 and Q15.16.
+    #[test]
+    fn splat_row_is_the_loop_per_value() {
+        fn check<N: Num>(case: usize, bits: &mut impl Iterator<Item = u32>) {
+            let mut next = |n: u32| bits.next().unwrap_or(0) % n.max(1);
+            fn value<N: Num>(next: &mut impl FnMut(u32) -> u32, zero_in: u32) -> N {
+                if next(zero_in) == 0 {
+                    N::ZERO
+                } else {
+                    N::from_f32(next(2000) as f32 / 1000.0 - 1.0, &mut 0)
                 }
             }
+            let step = 1 + (case % 3) as i64;
+            let table: [N; 7] = core::array::from_fn(|_| value(&mut next, 4));
+            let table = &table[..1 + next(7) as usize];
+            let src: [N; 40] = core::array::from_fn(|_| value(&mut next, 3));
+            let src = &src[..next(41) as usize];
+            let (l0, t0, m0) = (next(9) as i64 - 4, next(9) as i64 - 6, next(30) as i64 - 10);
+            let len = next(60) as usize;
+            let (mut a, mut b) = ([N::ZERO; 60], [N::ZERO; 60]);
+            let n = splat_row((&mut a[..len], m0), (src, l0), (table, t0), step, &mut 0);
+            let m = per_value((&mut b[..len], m0), (src, l0), (table, t0), step);
+            assert_eq!(a, b, "case {case}: {table:?} {src:?}");
+            assert_eq!(n, m, "case {case}: count");
+        }
+        let mut bits = crate::testing::xorshift(0x5EED_1234);
+        for case in 0..3000 {
+            check::<f32>(case, &mut bits);
+            check::<Q16>(case, &mut bits);
         }
     }
 }

@@ -18,7 +18,7 @@ use crate::num::Num;
 use crate::plan::{Region, Tile};
 use crate::reconstruct::footprint::Taps;
 use crate::reconstruct::pyramid::{Coded, Tables, Weights, Window};
-use crate::reconstruct::sheet::SheetMut;
+use crate::reconstruct::sheet::{splat_row, SheetMut};
 use crate::wavelet::coarse::Coarse;
 use crate::wavelet::compress::MAX_LEVELS;
 use crate::wavelet::sparse::{Spans, Sparse};
@@ -281,8 +281,12 @@ fn combine_coarse<N: Num>(
                 let from = x.rem_euclid(sb) as usize;
                 let n = (row.len() - from).min((r[0].1 - x + 1) as usize);
                 let (head, tail) = out.split_at_mut(n.min(out.len()));
+                // Grid values are finite and within ±2^14 (`Coarse`): their
+                // conversion never saturates, so it counts nothing (and,
+                // free of the count, the loop vectorises).
+                let mut never = 0;
                 for (o, &v) in head.iter_mut().zip(&row[from..]) {
-                    *o = o.mul_add(w, N::from_f32(v, &mut t.sat), &mut t.sat);
+                    *o = o.mul_add(w, N::from_f32(v, &mut never), &mut t.sat);
                 }
                 t.stats.splats += head.len() as u64;
                 out = tail;
@@ -477,22 +481,7 @@ fn splat<N: Num>(
         }
     }
     for (row, src) in out.chunks_exact_mut(w).zip(tmp.chunks_exact(wf)) {
-        for (ii, &v) in src.iter().enumerate() {
-            if v == N::ZERO {
-                continue;
-            }
-            let l = r[0].0 + ii as i64;
-            let (ma, mb) = cover(l, region.m0, region.m1);
-            if mb < ma {
-                continue;
-            }
-            let from = (ma - step * l - t0) as usize;
-            let vals = &table[from..from + (mb - ma + 1) as usize];
-            let dst = &mut row[(ma - region.m0) as usize..=(mb - region.m0) as usize];
-            t.stats.sheet_samples += dst.len() as u64;
-            for (o, u) in dst.iter_mut().zip(vals) {
-                *o = o.mul_add(v, *u, &mut t.sat);
-            }
-        }
+        let along = (row, region.m0);
+        t.stats.sheet_samples += splat_row(along, (src, r[0].0), (table, t0), step, &mut t.sat);
     }
 }

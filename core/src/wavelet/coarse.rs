@@ -17,8 +17,14 @@ use crate::plan::Axes;
 use crate::wavelet::sparse::{coords, Origin, Sparse};
 use crate::wavelet::transform::{recompose, scratch_len};
 
+/// The largest magnitude a grid value keeps: densities lie in `[0, 1]`, so
+/// a value beyond ±2^14 comes from a corrupt file. Bounded (and NaN as
+/// zero), a value converts to every numeric type without saturating, and
+/// the planes that read it need no test per value.
+pub const LIMIT: f32 = 16384.0;
+
 /// The approximation of a [`Sparse`] volume on one grid, slices across
-/// one axis.
+/// one axis: finite values within ±[`LIMIT`].
 #[derive(Clone, Copy, Debug)]
 pub struct Coarse<'a> {
     grid: usize,
@@ -106,7 +112,12 @@ impl<'a> Coarse<'a> {
                 for c in 0..sides[1] {
                     let mut p = [0; 3];
                     (p[axis], p[col], p[row]) = (a, c, r);
-                    values[at] = block[p[0] + side[0] * (p[1] + side[1] * p[2])];
+                    let v = block[p[0] + side[0] * (p[1] + side[1] * p[2])];
+                    values[at] = if v.is_finite() {
+                        v.clamp(-LIMIT, LIMIT)
+                    } else {
+                        0.0
+                    };
                     at += 1;
                 }
             }
@@ -160,5 +171,44 @@ impl<'a> Coarse<'a> {
         self.values
             .get((a * h + r) * w..(a * h + r + 1) * w)
             .unwrap_or(&[])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::wavelet::sparse::{encode, encoded_len};
+    use crate::wavelet::Wavelet;
+
+    /// The grid's largest magnitude, after checking every value is finite
+    /// and within ±LIMIT, for a Haar volume whose coefficients are `m` and
+    /// `-m` alternately.
+    fn largest(m: f32) -> f32 {
+        let dims = [8, 8, 8];
+        let mut c = [m; 512];
+        for v in c.iter_mut().step_by(3) {
+            *v = -m;
+        }
+        let mut bytes = [0u8; 16384];
+        let bytes = &mut bytes[..encoded_len(&c)];
+        let n = encode(&c, dims, Wavelet::Haar, 3, bytes).unwrap();
+        let s = Sparse::parse(&bytes[..n]).unwrap();
+        let (nv, ns) = Coarse::lens(&s, 3).unwrap();
+        let (mut values, mut scratch) = ([0f32; 512], [0f32; 4096]);
+        let values = &mut values[..nv];
+        Coarse::build(&s, 3, 0, values, &mut scratch[..ns]).unwrap();
+        assert!(values.iter().all(|v| v.is_finite() && v.abs() <= LIMIT));
+        values.iter().fold(0f32, |a, v| a.max(v.abs()))
+    }
+
+    /// Coefficients that are finite (all a file may hold) can still
+    /// synthesise to values past any density, or to infinities and NaN:
+    /// the grid keeps finite values within ±LIMIT, which the planes
+    /// convert without a test.
+    #[test]
+    fn out_of_range_synthesis_stays_bounded() {
+        assert_eq!(largest(1e6), LIMIT);
+        largest(3e38);
+        assert!(largest(0.1) < 1.0);
     }
 }
