@@ -176,16 +176,24 @@ pub fn keep_fraction<N: Num>(
         return Err(Error::OutOfRange(Parameter::Fraction));
     }
     let target = libm::floor(fraction * n as f64) as usize;
+    let mag = |v: &N| libm::fabs(v.to_f32() as f64);
+    // Kept at `t`: the magnitudes at or above it, and the approximation's
+    // below it (which always stays) — its block `[0, d >> levels)³` read
+    // directly, not by locating every index's band on every step.
+    let d = basis.dims;
+    let side = d.map(|x| x >> basis.levels);
     let kept_at = |t: f64| {
-        coeffs[..n]
-            .iter()
-            .enumerate()
-            .filter(|(i, v)| basis.band(*i).is_none() || libm::fabs(v.to_f32() as f64) >= t)
-            .count()
+        let above = coeffs[..n].iter().filter(|v| mag(v) >= t).count();
+        let mut approx_below = 0;
+        for z in 0..side[2] {
+            for y in 0..side[1] {
+                let row = &coeffs[d[0] * (y + d[1] * z)..][..side[0]];
+                approx_below += row.iter().filter(|v| mag(v) < t).count();
+            }
+        }
+        above + approx_below
     };
-    let top = coeffs[..n]
-        .iter()
-        .fold(0.0f64, |m, v| m.max(libm::fabs(v.to_f32() as f64)));
+    let top = coeffs[..n].iter().fold(0.0f64, |m, v| m.max(mag(v)));
     let (mut lo, mut hi) = (0.0, top * 2.0 + f64::MIN_POSITIVE);
     if kept_at(lo) <= target {
         hi = lo;
@@ -274,5 +282,36 @@ mod tests {
         let stats = keep_fraction(&mut c, &basis, 0.05).unwrap();
         assert!(stats.kept <= 25 && stats.kept >= 8, "{stats:?}");
         assert!(keep_fraction(&mut c, &basis, 1.5).is_err());
+    }
+
+    /// The threshold keeps as many as the fraction allows: at most the
+    /// target, and keeping the largest dropped detail coefficient too
+    /// would pass it — counted by each index's band, as `threshold`
+    /// reads them (not the block `keep_fraction` counts by).
+    #[test]
+    fn keep_fraction_keeps_as_many_as_allowed() {
+        for (case, fraction) in [0.01, 0.05, 0.2, 0.5, 0.9].into_iter().enumerate() {
+            let mut c = volume(8);
+            for (i, v) in c.iter_mut().enumerate() {
+                *v += libm::sin(i as f64 * (1.7 + case as f64)) * 0.01;
+            }
+            let mut s = [0.0; 16];
+            decompose(Wavelet::BSpline2, &mut c, [8; 3], 2, &mut s, &mut 0).unwrap();
+            let basis = BasisMax::new(Wavelet::BSpline2, [8; 3], 2, &mut s).unwrap();
+            let original = c;
+            let stats = keep_fraction(&mut c, &basis, fraction).unwrap();
+            let target = libm::floor(fraction * 512.0) as usize;
+            let detail = |i: usize| basis.band(i).is_some();
+            let dropped = (0..512)
+                .filter(|&i| detail(i) && c[i] == 0.0)
+                .map(|i| libm::fabs(original[i]))
+                .fold(0.0, f64::max);
+            let would = (0..512)
+                .filter(|&i| !detail(i) || libm::fabs(original[i]) >= dropped)
+                .count();
+            // (The 2³ approximation coefficients stay whatever the target.)
+            assert!(stats.kept <= target.max(8), "{fraction}: {stats:?}");
+            assert!(would > target, "{fraction}: {would} at {dropped}");
+        }
     }
 }

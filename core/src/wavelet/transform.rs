@@ -215,13 +215,17 @@ fn analyze_line<N: Num>(f: &Filters<N>, x: &[N], out: &mut [N], sat: &mut u32) {
     for l in 0..h {
         let (mut c, mut d) = (N::ZERO, N::ZERO);
         let mut j = start(l, f.a0, n);
-        for i in 0..f.na {
-            c = c.mul_add(f.a[i], x[j], sat);
-            d = d.mul_add(f.b[i], x[j], sat);
-            j += 1;
-            if j == n {
-                j = 0;
+        let na = f.na.min(f.a.len()).min(f.b.len());
+        let (mut a, mut b) = (&f.a[..na], &f.b[..na]);
+        // The taps in order, a contiguous run of the signal at a time (a
+        // short signal wraps more than once).
+        while !a.is_empty() {
+            let k = (n - j).min(a.len());
+            for ((&ta, &tb), &v) in a[..k].iter().zip(&b[..k]).zip(&x[j..j + k]) {
+                c = c.mul_add(ta, v, sat);
+                d = d.mul_add(tb, v, sat);
             }
+            (a, b, j) = (&a[k..], &b[k..], 0);
         }
         out[l] = c;
         out[h + l] = d;
@@ -240,16 +244,25 @@ fn synthesize_line<N: Num>(f: &Filters<N>, c: &[N], out: &mut [N], sat: &mut u32
     let n = c.len();
     let h = n / 2;
     out[..n].fill(N::ZERO);
-    // Every coefficient adds its function back, in l then i order.
+    // Every coefficient adds its function back, in l then i order. A zero
+    // coefficient adds zeros: the outputs start at +0 and never become -0
+    // (a sum that cancels rounds to +0), so skipping it changes no bit —
+    // and at a few per cent kept most of them are zero.
     for l in 0..h {
         for (taps, len, coef) in [(&f.p, f.np, c[l]), (&f.q, f.nq, c[h + l])] {
+            if coef == N::ZERO {
+                continue;
+            }
             let mut j = start(l, f.p0, n);
-            for t in taps.iter().take(len) {
-                out[j] = out[j].mul_add(*t, coef, sat);
-                j += 1;
-                if j == n {
-                    j = 0;
+            let mut taps = &taps[..len.min(taps.len())];
+            // A contiguous run of the line at a time (a short line wraps
+            // more than once).
+            while !taps.is_empty() {
+                let k = (n - j).min(taps.len());
+                for (o, t) in out[j..j + k].iter_mut().zip(&taps[..k]) {
+                    *o = o.mul_add(*t, coef, sat);
                 }
+                (taps, j) = (&taps[k..], 0);
             }
         }
     }
