@@ -259,3 +259,49 @@ fn fixed_point_saturates_counted_and_sensible() {
         .fold(0f32, f32::max);
     assert!(worst < 2.0 / 255.0, "fixed point strays {worst} from f32");
 }
+
+/// A spacing near f64's floor seen at a zoom near f32's ceiling, shaded
+/// with pre-integrated segments and warped once (a case the fuzzer
+/// found): the gradients overflow f32, and the shading keeps their
+/// direction instead of dividing infinity by infinity — every colour is
+/// finite, in f32 and Q15.16.
+#[test]
+fn overflowing_gradients_shade_finite() {
+    let dims = [1, 13, 18];
+    let list = [
+        10023u16, 10023, 16413, 7, 27136, 1799, 1799, 1799, 1799, 428,
+    ];
+    let samples: Vec<u16> = (0..dims.iter().product::<usize>())
+        .map(|i| list[i % list.len()])
+        .collect();
+    let vol = Volume::new(Samples::U16(&samples), dims)
+        .unwrap()
+        .with_spacing([4.483e-120; 3])
+        .unwrap();
+    let camera = Camera {
+        azimuth: 1.2e-279,
+        elevation: 1.2e-279,
+        zoom: 2.18e29,
+        pan: [0.0; 2],
+        roll: 0.0,
+    };
+    let mut s = scene(
+        Method::Intermediate { slices: 6 },
+        6,
+        6,
+        camera,
+        tf(0.5, [1.0; 3]),
+    );
+    s.kernel = Kernel::Box;
+    s.sheet_res = 6;
+    s.shading = Some(hisplat_core::Shading {
+        offset: 7.3e-18,
+        ..Default::default()
+    });
+    s.preintegration = Some(6);
+    s.warp = hisplat_core::Warp::Once;
+    let f = render::<f32>(&s, vol, 6, 6).expect("the plan takes it");
+    assert!(f.iter().flatten().all(|v| v.is_finite()), "{f:?}");
+    let q = render::<Q16>(&s, vol, 6, 6).expect("the plan takes it");
+    assert!(q.iter().flatten().all(|v| v.is_finite()), "{q:?}");
+}

@@ -15,6 +15,7 @@ impl Num for Fast32 {
     const ONE: Self = Fast32(1.0);
     const NAME: &'static str = "f32-micromath";
     const UNORM_IS_F32: bool = true;
+    const FLOAT: bool = true;
 
     #[inline(always)]
     fn from_f64(x: f64, sat: &mut u32) -> Self {

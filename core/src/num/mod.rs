@@ -37,6 +37,9 @@ pub trait Num: Copy + PartialOrd + Default + Debug + Send + Sync + 'static {
     /// its variants): a volume's f32 density table then also serves
     /// samples read without a window.
     const UNORM_IS_F32: bool = false;
+    /// Whether values can be infinite or NaN (the float types; fixed point
+    /// saturates instead).
+    const FLOAT: bool = false;
 
     /// Converts with rounding to nearest; out-of-range values saturate (and
     /// are counted), NaN becomes zero (and is counted).
@@ -129,6 +132,7 @@ macro_rules! float_num {
             const ONE: Self = 1.0;
             const NAME: &'static str = $name;
             const UNORM_IS_F32: bool = $unorm_is_f32;
+            const FLOAT: bool = true;
 
             #[inline(always)]
             fn from_f64(x: f64, sat: &mut u32) -> Self {

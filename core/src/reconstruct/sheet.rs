@@ -144,7 +144,15 @@ pub(crate) fn splat_row<N: Num>(
         if h == N::ZERO {
             continue; // adds zeros
         }
-        if step == 1 {
+        if N::FLOAT && !h.to_f32().is_finite() {
+            // A degenerate table (a plan at the edge of f32): zero times
+            // infinity is NaN, so zero values add nothing, as they did.
+            for (o, &v) in out.iter_mut().step_by(step as usize).zip(vals) {
+                if v != N::ZERO {
+                    *o = o.mul_add(v, h, sat);
+                }
+            }
+        } else if step == 1 {
             for (o, &v) in out.iter_mut().zip(vals) {
                 *o = o.mul_add(v, h, sat);
             }
@@ -385,8 +393,9 @@ mod tests {
     }
 
     /// Random rows (a third of the values zero), tables (some entries
-    /// zero) and offsets, steps 1-3: the same bits and the same count as
-    /// the loop per value, in f32 and Q15.16.
+    /// zero, a few infinite) and offsets, steps 1-3: the same values (NaN
+    /// where it made NaN) and the same count as the loop per value, in
+    /// f32 and Q15.16.
     #[test]
     fn splat_row_is_the_loop_per_value() {
         fn check<N: Num>(case: usize, bits: &mut impl Iterator<Item = u32>) {
@@ -399,7 +408,11 @@ mod tests {
                 }
             }
             let step = 1 + (case % 3) as i64;
-            let table: [N; 7] = core::array::from_fn(|_| value(&mut next, 4));
+            let mut table: [N; 7] = core::array::from_fn(|_| value(&mut next, 4));
+            if case.is_multiple_of(50) {
+                // A degenerate plan's infinite entry (f32 only: Q15.16 saturates).
+                table[case / 50 % 7] = N::from_f32(f32::INFINITY, &mut 0);
+            }
             let table = &table[..1 + next(7) as usize];
             let src: [N; 40] = core::array::from_fn(|_| value(&mut next, 3));
             let src = &src[..next(41) as usize];
@@ -408,7 +421,8 @@ mod tests {
             let (mut a, mut b) = ([N::ZERO; 60], [N::ZERO; 60]);
             let n = splat_row((&mut a[..len], m0), (src, l0), (table, t0), step, &mut 0);
             let m = per_value((&mut b[..len], m0), (src, l0), (table, t0), step);
-            assert_eq!(a, b, "case {case}: {table:?} {src:?}");
+            let same = a.iter().zip(&b).all(|(x, y)| x == y || (x != x && y != y));
+            assert!(same, "case {case}: {table:?} {src:?}");
             assert_eq!(n, m, "case {case}: count");
         }
         let mut bits = crate::testing::xorshift(0x5EED_1234);

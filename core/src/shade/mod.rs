@@ -59,7 +59,19 @@ impl<N: Num> Light<N> {
     fn factors(&self, g: [N; 3], sat: &mut u32) -> (N, N) {
         // |v| (negating Q15.16's most negative value saturates, counted).
         let abs = |v: N, sat: &mut u32| v.max(N::ZERO.sub(v, sat));
-        let gmax = abs(g[0], sat).max(abs(g[1], sat)).max(abs(g[2], sat));
+        let mut gmax = abs(g[0], sat).max(abs(g[1], sat)).max(abs(g[2], sat));
+        let mut g = g;
+        if N::FLOAT && !(gmax.to_f32() < f32::INFINITY) {
+            // A gradient past the float range (a spacing near its limits)
+            // keeps the direction of its infinite components; NaN ones
+            // count as zero.
+            g = g.map(|v| match v.to_f32() {
+                f32::INFINITY => N::ONE,
+                f32::NEG_INFINITY => N::ZERO.sub(N::ONE, sat),
+                _ => N::ZERO,
+            });
+            gmax = abs(g[0], sat).max(abs(g[1], sat)).max(abs(g[2], sat));
+        }
         if gmax == N::ZERO {
             (self.ambient.add(self.diffuse, sat), N::ZERO)
         } else {
