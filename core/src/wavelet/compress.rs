@@ -91,6 +91,9 @@ impl BasisMax {
     pub fn band(&self, i: usize) -> Option<(u32, [bool; 3])> {
         let d = self.dims;
         let pos = [i % d[0], i / d[0] % d[1], i / (d[0] * d[1])];
+        if pos.iter().zip(self.approximation()).all(|(p, s)| *p < s) {
+            return None;
+        }
         // Per axis: the depth whose detail band holds the position (the
         // coarsest for the approximation range).
         let depth_of = |x: usize, n: usize| {
@@ -102,11 +105,13 @@ impl BasisMax {
         };
         let depth = (0..3).map(|a| depth_of(pos[a], d[a])).min().unwrap_or(1);
         let bits: [bool; 3] = core::array::from_fn(|a| pos[a] >= d[a] >> depth);
-        if bits == [false; 3] {
-            None
-        } else {
-            Some((depth, bits))
-        }
+        Some((depth, bits))
+    }
+
+    /// The approximation's block of the Mallat layout, `[0, side)` along
+    /// each axis (every other index is a detail coefficient).
+    pub fn approximation(&self) -> [usize; 3] {
+        self.dims.map(|x| x >> self.levels)
     }
 
     /// `k_max` of the coefficient at Mallat index `i` (0 for the
@@ -178,10 +183,10 @@ pub fn keep_fraction<N: Num>(
     let target = libm::floor(fraction * n as f64) as usize;
     let mag = |v: &N| libm::fabs(v.to_f32() as f64);
     // Kept at `t`: the magnitudes at or above it, and the approximation's
-    // below it (which always stays) — its block `[0, d >> levels)³` read
-    // directly, not by locating every index's band on every step.
+    // below it (which always stays) — its block read directly, not by
+    // locating every index's band on every step.
     let d = basis.dims;
-    let side = d.map(|x| x >> basis.levels);
+    let side = basis.approximation();
     let kept_at = |t: f64| {
         let above = coeffs[..n].iter().filter(|v| mag(v) >= t).count();
         let mut approx_below = 0;
