@@ -197,8 +197,10 @@ fn bricks_of_another_volume_are_refused() {
 fn bricks_at_the_visibility_threshold_keep_every_bit() {
     let n = 48;
     // Blocks of 24³ (three bricks a side: the middle ones hold one value
-    // with their reach) of densities 75..=79 / 255 and empty ones.
-    let values = [75u8, 76, 77, 0, 78, 79, 76, 0];
+    // with their reach) of densities 75..=77 / 255 and empty ones: one
+    // block shows, so every plane's region shrinks to it only if the bound
+    // finds 76 transparent.
+    let values = [75u8, 76, 77, 0, 76, 75, 76, 0];
     let data: Vec<u8> = (0..n * n * n)
         .map(|i| {
             let (x, y, z) = (i % n, (i / n) % n, i / (n * n));

@@ -4,7 +4,6 @@
 
 use crate::num::{bilerp, Num};
 use crate::plan::{Region, Tile};
-use crate::reconstruct::occupancy::Mask;
 
 /// One pixel's bilinear footprint on the sheet: the lower corner, the
 /// upper corner (clamped to the sheet) and the weights.
@@ -96,15 +95,13 @@ impl Grid {
 /// Calls `body(accumulator, footprint, corners)` for every point of the
 /// tile — its pixels, or its intermediate samples when the frame warps
 /// once — whose ray meets the sheet at plane `z`, is not terminated, whose
-/// footprint lies in `region`, whose cell `(i, j)–(i1, j1)` the `mask`
-/// (when given) says may show, and for which `corners` answers (what it
-/// read there, or `None` to skip the point).
+/// footprint lies in `region`, and for which `corners` answers what it read
+/// at the cell `(i, j)–(i1, j1)` (`None` skips the point: it cannot show).
 #[inline(always)]
 pub(crate) fn walk<N: Num, C>(
     t: &mut Tile,
     z: f64,
     region: Region,
-    mask: Option<&Mask<N>>,
     (accum, stride): (&mut [N], usize),
     corners: impl Fn([i64; 4]) -> Option<C>,
     mut body: impl FnMut(&mut [N], &Bilinear<N>, C, &mut u32),
@@ -190,9 +187,6 @@ pub(crate) fn walk<N: Num, C>(
                 continue; // outside what the plane reads (or can show)
             }
             let (i, j, i1, j1) = (i as i64, j as i64, i1 as i64, j1 as i64);
-            if mask.is_some_and(|m| !m.may_show(i, j, i1, j1)) {
-                continue;
-            }
             visits = visits.wrapping_add(1);
             let Some(c) = corners([i, j, i1, j1]) else {
                 continue;

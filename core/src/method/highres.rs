@@ -19,7 +19,7 @@ use crate::frame::{Frame, Source};
 use crate::num::Num;
 use crate::plan::{checked_mul, Live, Memory, Plan, Rect, Region, Tile, MAX_GRAD_REACH};
 use crate::reconstruct::footprint::{taps, z_table_len};
-use crate::reconstruct::occupancy::{self, Mask, Occupancy, Shape};
+use crate::reconstruct::occupancy::Occupancy;
 use crate::reconstruct::pyramid::Coded;
 use crate::reconstruct::sheet::{reconstruct, Sheet, SheetMut};
 use crate::reconstruct::{octree, synthesis};
@@ -31,16 +31,15 @@ use crate::wavelet::{Levels, PHI};
 /// and with shading also what the neighbouring planes read (their z
 /// gradients look here), grown by the gradient offset — past the sheet's
 /// edge too, so gradients there see what the kernel sees outside the box.
-fn density_region<N: Num>(needs: &mut Needs<N>, p: usize, cells: &mut [N]) -> Region {
+fn density_region<N: Num>(needs: &mut Needs<N>, p: usize) -> Region {
     let plan = needs.plan;
     if plan.grad_reach == 0 {
-        return needs.get(p, cells);
+        return needs.get(p);
     }
     // Plane p is read by the planes whose z difference reaches it.
     let reach = plan.grad_reach;
     let last = (p + reach).min(plan.planes - 1);
-    let r =
-        (p.saturating_sub(reach)..=last).fold(Region::EMPTY, |r, q| r.union(needs.get(q, cells)));
+    let r = (p.saturating_sub(reach)..=last).fold(Region::EMPTY, |r, q| r.union(needs.get(q)));
     r.grow(plan.grad_offset as i64)
 }
 
@@ -55,8 +54,6 @@ struct Needs<'p, N> {
     /// The tile's unfinished points when the planes ahead were asked for.
     live: Live,
     occupancy: Option<(Occupancy<'p>, &'p [N])>,
-    /// The plane whose mask the cells hold, and its shape.
-    held: Option<(usize, Shape)>,
     regions: [Region; RING],
     planes: [usize; RING],
 }
@@ -69,31 +66,26 @@ impl<'p, N: Num> Needs<'p, N> {
             inter: t.inter,
             live: t.live,
             occupancy: f.occupancy().map(|&o| (o, f.ztable)),
-            held: None,
             regions: [Region::EMPTY; RING],
             planes: [usize::MAX; RING],
         }
     }
 
-    /// Plane `q`'s region (`cells` is scratch for its mask).
-    fn get(&mut self, q: usize, cells: &mut [N]) -> Region {
+    /// Plane `q`'s region.
+    fn get(&mut self, q: usize) -> Region {
         let slot = q % RING;
         if self.planes[slot] != q {
             let need = self.untrimmed(q);
-            let (region, held) = match self.mask(q, need, cells) {
+            let region = match self.shows(q, need) {
                 // A pixel reads its cell's corners: one sample more below.
-                Some((mask, shows)) => (
-                    need.intersect(Region {
-                        m0: shows.m0 - 1,
-                        n0: shows.n0 - 1,
-                        ..shows
-                    }),
-                    Some((q, mask.shape())),
-                ),
-                None => (need, None),
+                Some(shows) => need.intersect(Region {
+                    m0: shows.m0 - 1,
+                    n0: shows.n0 - 1,
+                    ..shows
+                }),
+                None => need,
             };
             self.regions[slot] = region;
-            self.held = held;
             self.planes[slot] = q;
         }
         self.regions[slot]
@@ -135,35 +127,15 @@ impl<'p, N: Num> Needs<'p, N> {
         self.plan.clip_region(need, z)
     }
 
-    /// Plane `q`'s mask over what the tile reads there (`None` without a
-    /// brick summary: nothing is computed).
-    fn mask_of<'m>(&mut self, q: usize, cells: &'m mut [N]) -> Option<Mask<'m, N>> {
-        self.occupancy()?;
-        // Unshaded, the plane's own region was the last one computed.
-        if let Some((p, shape)) = self.held {
-            if p == q {
-                return Some(shape.over(cells));
-            }
-        }
-        let mask = self.mask(q, self.untrimmed(q), cells).map(|m| m.0);
-        self.held = mask.as_ref().map(|m| (q, m.shape()));
-        mask
-    }
-
-    /// Plane `q`'s mask over `need` and the samples its visible bricks
-    /// cover (`None` without a brick summary).
-    fn mask<'m>(
-        &self,
-        q: usize,
-        need: Region,
-        cells: &'m mut [N],
-    ) -> Option<(Mask<'m, N>, Region)> {
+    /// The samples of `need` that plane `q`'s visible bricks cover (`None`
+    /// without a brick summary).
+    fn shows(&self, q: usize, need: Region) -> Option<Region> {
         let (occ, zt) = self.occupancy()?;
         let plan = self.plan;
         // The plane's own weights, recomputed: its reconstruction counts
         // their saturations once; this bound would count them again.
         let taps = taps::<N>(plan, zt, plan.plane_index(q), &mut 0);
-        Some(occ.plane(plan, &taps, need, cells))
+        Some(occ.plane(plan, &taps, need))
     }
 }
 
@@ -182,7 +154,6 @@ pub(super) fn memory(plan: &Plan, w: u32, h: u32, m: &mut Memory) -> Result<(), 
     };
     m.accum = checked_mul(samples, plan.accum_stride())?;
     let (dens, need) = plan.sheet_bounds(w, h);
-    m.mask = occupancy::cells_len(plan, need);
     let ring = plan.ring();
     m.sheets = checked_mul(ring, checked_mul(dens[0], dens[1])?)?;
     let need_len = checked_mul(need[0], need[1])?;
@@ -217,8 +188,7 @@ pub(crate) fn render<N: Num>(
     let (sheets, rest) = rest.split_at_mut(mem.sheets);
     let (classified, rest) = rest.split_at_mut(mem.classified);
     let (gradients, rest) = rest.split_at_mut(mem.gradients);
-    let (scratch, rest) = rest.split_at_mut(mem.scratch);
-    let cells = &mut rest[..mem.mask];
+    let (scratch, _) = rest.split_at_mut(mem.scratch);
     let (ring, reach) = (plan.ring(), plan.grad_reach);
     let mut slots = Slots {
         sheets,
@@ -233,16 +203,14 @@ pub(crate) fn render<N: Num>(
         // Keep planes p - reach ..= p + reach: build what is new.
         let first = if p == 0 { 0 } else { p + reach };
         for q in first..=(p + reach).min(plan.planes - 1) {
-            let region = density_region(&mut needs, q, cells);
+            let region = density_region(&mut needs, q);
             slots.build(f, t, q, region, scratch);
         }
         let z = plan.plane_z(p);
-        let need = needs.get(p, cells);
+        let need = needs.get(p);
         if need.is_empty() {
             continue;
         }
-        let mask = needs.mask_of(p, cells);
-        let mask = mask.as_ref();
         let cur = slots.get(p);
         if let Some(max) = plan.projection() {
             project(t, (z, need), &cur, max, accum);
@@ -270,7 +238,7 @@ pub(crate) fn render<N: Num>(
                     data: classified,
                     region: need,
                 };
-                composite_classified(f, t, at, &cls, mask, accum);
+                composite_classified(f, t, at, &cls, accum);
             }
             Classify::Pixel => {
                 let g = grad.as_ref().map(|g| {
@@ -280,7 +248,7 @@ pub(crate) fn render<N: Num>(
                         region: need,
                     }
                 });
-                composite_densities(f, t, at, &cur, g.as_ref(), mask, accum);
+                composite_densities(f, t, at, &cur, g.as_ref(), accum);
             }
         }
         if finish(t, accum, &mut needs) {
@@ -453,8 +421,8 @@ mod tests {
                 let t = Tile::new(&plan, tile);
                 let mut needs = Needs::new(&frame, &t);
                 for q in 0..plan.planes {
-                    let d = density_region(&mut needs, q, &mut []);
-                    let n = needs.get(q, &mut []);
+                    let d = density_region(&mut needs, q);
+                    let n = needs.get(q);
                     assert!(d.width() * d.height() <= slot, "case {case}: density {d:?}");
                     if mem.classified + mem.gradients > 0 {
                         assert!(

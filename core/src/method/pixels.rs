@@ -8,7 +8,6 @@ use crate::composite::walker::{inside_fraction, walk, Bilinear};
 use crate::frame::Frame;
 use crate::num::Num;
 use crate::plan::{Plan, Region, Tile};
-use crate::reconstruct::occupancy::Mask;
 use crate::reconstruct::sheet::Sheet;
 use crate::shade::gradient::Gradient;
 
@@ -64,43 +63,28 @@ pub(super) fn composite_classified<N: Num>(
     t: &mut Tile,
     at: Plane<N>,
     cls: &Sheet<N>,
-    mask: Option<&Mask<N>>,
     accum: &mut [N],
 ) {
-    fn go<N: Num, const CH: usize>(
-        t: &mut Tile,
-        z: f64,
-        cls: &Sheet<N>,
-        mask: Option<&Mask<N>>,
-        accum: &mut [N],
-    ) {
+    fn go<N: Num, const CH: usize>(t: &mut Tile, z: f64, cls: &Sheet<N>, accum: &mut [N]) {
         let d = cls.data;
         let alpha = |k: usize| d.get(k * CH + CH - 1).copied().unwrap_or(N::ZERO);
         let all = |_| Some(());
-        walk(
-            t,
-            z,
-            cls.region,
-            mask,
-            (accum, CH),
-            all,
-            |acc, b, (), sat| {
-                let idx = b.idx(&cls.region);
-                if idx.iter().all(|&k| alpha(k) == N::ZERO) {
-                    return; // transparent: nothing to add
-                }
-                let mut sample = [N::ZERO; CH];
-                for (c, s) in sample.iter_mut().enumerate() {
-                    *s = b.lerp::<CH>(d, &idx, c, sat);
-                }
-                over(acc, &sample, sat);
-            },
-        );
+        walk(t, z, cls.region, (accum, CH), all, |acc, b, (), sat| {
+            let idx = b.idx(&cls.region);
+            if idx.iter().all(|&k| alpha(k) == N::ZERO) {
+                return; // transparent: nothing to add
+            }
+            let mut sample = [N::ZERO; CH];
+            for (c, s) in sample.iter_mut().enumerate() {
+                *s = b.lerp::<CH>(d, &idx, c, sat);
+            }
+            over(acc, &sample, sat);
+        });
     }
     if f.plan.colour() {
-        go::<N, 4>(t, at.z, cls, mask, accum)
+        go::<N, 4>(t, at.z, cls, accum)
     } else {
-        go::<N, 1>(t, at.z, cls, mask, accum)
+        go::<N, 1>(t, at.z, cls, accum)
     }
 }
 
@@ -123,7 +107,6 @@ pub(super) fn composite_densities<N: Num>(
     at: Plane<N>,
     cur: &Sheet<N>,
     grad: Option<&Sheet<N>>,
-    mask: Option<&Mask<N>>,
     accum: &mut [N],
 ) {
     #[inline(never)]
@@ -133,7 +116,6 @@ pub(super) fn composite_densities<N: Num>(
         at: Plane<N>,
         cur: &Sheet<N>,
         grad: Option<&Sheet<N>>,
-        mask: Option<&Mask<N>>,
         accum: &mut [N],
     ) {
         let d = cur.data;
@@ -171,44 +153,35 @@ pub(super) fn composite_densities<N: Num>(
             let len = plan.slab_len();
             let (first, last) = (at.p == 0, at.p + 1 == plan.planes);
             let all = |_| Some(());
-            // (No mask: segments see every pixel.)
-            walk(
-                t,
-                at.z,
-                region,
-                None,
-                (accum, stride),
-                all,
-                |acc, b, (), sat| {
-                    let dens = b.lerp::<1>(d, &b.idx(&cr), 0, sat);
-                    let (front, seen) = (acc[CH], acc[CH + 1]);
-                    // Every visited pixel records its density for the next segment.
-                    acc[CH] = dens;
-                    acc[CH + 1] = here;
-                    let g = gradient(b, sat);
-                    if seen == before {
-                        if !((front <= lo && dens <= lo) || (front >= hi && dens >= hi)) {
-                            let mut v: [N; CH] = seg.lookup(front, dens, sat);
-                            if CH == 4 {
-                                let a = v[CH - 1];
-                                f.classify.shade_premultiplied(&mut v[..3], a, g, sat);
-                            }
-                            over(&mut acc[..CH], &v, sat);
+            walk(t, at.z, region, (accum, stride), all, |acc, b, (), sat| {
+                let dens = b.lerp::<1>(d, &b.idx(&cr), 0, sat);
+                let (front, seen) = (acc[CH], acc[CH + 1]);
+                // Every visited pixel records its density for the next segment.
+                acc[CH] = dens;
+                acc[CH + 1] = here;
+                let g = gradient(b, sat);
+                if seen == before {
+                    if !((front <= lo && dens <= lo) || (front >= hi && dens >= hi)) {
+                        let mut v: [N; CH] = seg.lookup(front, dens, sat);
+                        if CH == 4 {
+                            let a = v[CH - 1];
+                            f.classify.shade_premultiplied(&mut v[..3], a, g, sat);
                         }
-                    } else if !first {
-                        // Entered through a side face since the previous plane.
-                        let inside = inside_fraction(b.uv, [-step[0], -step[1]], size);
+                        over(&mut acc[..CH], &v, sat);
+                    }
+                } else if !first {
+                    // Entered through a side face since the previous plane.
+                    let inside = inside_fraction(b.uv, [-step[0], -step[1]], size);
+                    partial::<N, CH>(f, &mut acc[..CH], dens, g, inside as f64 * len, sat);
+                }
+                if !last {
+                    // Leaves through a side face before the next plane?
+                    let inside = inside_fraction(b.uv, step, size);
+                    if inside < 1.0 {
                         partial::<N, CH>(f, &mut acc[..CH], dens, g, inside as f64 * len, sat);
                     }
-                    if !last {
-                        // Leaves through a side face before the next plane?
-                        let inside = inside_fraction(b.uv, step, size);
-                        if inside < 1.0 {
-                            partial::<N, CH>(f, &mut acc[..CH], dens, g, inside as f64 * len, sat);
-                        }
-                    }
-                },
-            );
+                }
+            });
             return;
         }
         // Bilinear values lie between the corners: when all four are on one
@@ -224,7 +197,6 @@ pub(super) fn composite_densities<N: Num>(
             t,
             at.z,
             region,
-            mask,
             (accum, stride),
             corners,
             |acc, b, c, sat| {
@@ -245,9 +217,9 @@ pub(super) fn composite_densities<N: Num>(
         );
     }
     if f.plan.colour() {
-        go::<N, 4>(f, t, at, cur, grad, mask, accum)
+        go::<N, 4>(f, t, at, cur, grad, accum)
     } else {
-        go::<N, 1>(f, t, at, cur, grad, mask, accum)
+        go::<N, 1>(f, t, at, cur, grad, accum)
     }
 }
 
@@ -287,7 +259,6 @@ pub(super) fn project<N: Num>(
         t,
         z,
         need,
-        None,
         (accum, stride),
         corners(cur),
         |acc, b, c, sat| {

@@ -29,9 +29,6 @@ pub struct Memory {
     pub view_sheet: usize,
     /// [`crate::Method::Wavelet`]'s per-level footprint tables.
     pub pyramid: usize,
-    /// One plane's mask of the sheet bricks that may show (used with a
-    /// [`crate::Bricks`] summary; a few cells per tile).
-    pub mask: usize,
 }
 
 impl Memory {
@@ -48,7 +45,6 @@ impl Memory {
             self.gradients,
             self.scratch,
             self.view_sheet,
-            self.mask,
         ])
     }
     /// Whether both buffers, and the two together, have lengths that fit

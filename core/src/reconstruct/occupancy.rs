@@ -1,13 +1,17 @@
 //! Where a plane's sheet can show: the volume's [`Bricks`] classified by
-//! the frame's transfer function, per plane, as a mask over sheet bricks.
+//! the frame's transfer function, per plane, as the sheet region its
+//! visible bricks cover.
 //!
 //! A sheet sample is a weighted sum of the voxels within the kernel's
 //! reach, so it lies within the voxels' range scaled by the weights' sums
 //! (the gains, read off the frame's own tables) and widened by the
 //! rounding of every product. When that whole interval maps to zero
 //! opacity (at or below the table's `lo`, at or above its `hi`), no pixel
-//! whose four corners lie in such bricks can show: it is neither
-//! reconstructed nor visited, and the frame's bytes do not change.
+//! whose cell lies in such a brick can show. A plane's sheet is
+//! reconstructed, and its pixels visited, only over the bounding box of
+//! the bricks that may show; within it each pixel's own corner test skips
+//! what cannot show (cheaper than asking the bricks again), and the
+//! frame's bytes do not change.
 
 use crate::input::{Bricks, BRICK};
 use crate::num::Num;
@@ -140,27 +144,21 @@ impl<'a> Occupancy<'a> {
         !(top <= lo || bottom >= hi)
     }
 
-    /// Marks in `cells` which sheet bricks over `region` of the plane with
-    /// slice weights `taps` may show, and returns the mask and the sheet
-    /// samples the visible bricks cover (empty when none may show).
-    pub fn plane<'m, N: Num>(
-        &self,
-        plan: &Plan,
-        taps: &Taps<N>,
-        region: Region,
-        cells: &'m mut [N],
-    ) -> (Mask<'m, N>, Region) {
+    /// The sheet samples over `region` of the plane with slice weights
+    /// `taps` that the bricks which may show cover (empty when none may).
+    /// A pixel's cell then lies in one such brick — or reads only samples
+    /// that a transparent brick's range, widened by its reach, bounds on
+    /// one side of the visible densities: its corner test skips it.
+    pub fn plane<N: Num>(&self, plan: &Plan, taps: &Taps<N>, region: Region) -> Region {
         let s = side(plan);
+        let mut bbox = Region::EMPTY;
+        if region.is_empty() {
+            return bbox;
+        }
         let (c0, c1) = (
             (region.m0 / s, region.n0 / s),
             (region.m1 / s, region.n1 / s),
         );
-        let w = (c1.0 - c0.0 + 1).max(0) as usize;
-        let h = (c1.1 - c0.1 + 1).max(0) as usize;
-        let mut bbox = Region::EMPTY;
-        let Some(cells) = cells.get_mut(..w * h).filter(|_| !region.is_empty()) else {
-            return (Mask::everything(s), region);
-        };
         // The slices the plane reads, as brick layers.
         let weights = &taps.weights[..taps.len.min(taps.weights.len())];
         let used = |i: usize| weights[i] != N::ZERO;
@@ -172,7 +170,7 @@ impl<'a> Occupancy<'a> {
                 (taps.first + a as i64).max(0),
                 (taps.first + b as i64).min(top),
             ),
-            _ => (1, 0),
+            _ => return bbox,
         };
         let sums = weights.iter().fold((0f32, Some(0f32)), |(a, m), w| {
             let w = w.to_f32();
@@ -181,22 +179,15 @@ impl<'a> Occupancy<'a> {
         let (up, down, eps) = self.margins(sums, weights.len());
         let shows = |r: [f32; 2]| self.shows(r, up, down, eps);
         let ax = plan.axes;
-        for (row, cy) in cells.chunks_exact_mut(w).zip(c0.1..) {
-            for (cell, cx) in row.iter_mut().zip(c0.0..) {
-                let mut any = false;
-                if layers_lo <= layers_hi {
-                    for bz in layers_lo as usize / BRICK..=layers_hi as usize / BRICK {
-                        let mut b = [0usize; 3];
-                        (b[ax.a], b[ax.b], b[ax.c]) = (bz, cx as usize, cy as usize);
-                        // A brick past the last one is outside: it shows
-                        // (the conservative answer).
-                        if self.bricks.range(b).is_none_or(shows) {
-                            any = true;
-                            break;
-                        }
-                    }
-                }
-                *cell = if any { N::ONE } else { N::ZERO };
+        for cy in c0.1..=c1.1 {
+            for cx in c0.0..=c1.0 {
+                let any = (layers_lo as usize / BRICK..=layers_hi as usize / BRICK).any(|bz| {
+                    let mut b = [0usize; 3];
+                    (b[ax.a], b[ax.b], b[ax.c]) = (bz, cx as usize, cy as usize);
+                    // A brick past the last one is outside: it shows (the
+                    // conservative answer).
+                    self.bricks.range(b).is_none_or(shows)
+                });
                 if any {
                     let r = Region {
                         m0: cx * s,
@@ -208,95 +199,6 @@ impl<'a> Occupancy<'a> {
                 }
             }
         }
-        let shape = Shape {
-            origin: c0,
-            width: w,
-            len: cells.len(),
-            recip: recip(s),
-        };
-        (shape.over(cells), bbox)
+        bbox
     }
-}
-
-/// `floor(2^32 / s) + 1`: `(i * recip) >> 32 = i / s` exactly for every
-/// `0 <= i < 2^22` and `s <= 2^10` (the error `i (recip s - 2^32) / s 2^32`
-/// stays below `1/s`).
-fn recip(s: i64) -> u64 {
-    (1u64 << 32) / s.max(1) as u64 + 1
-}
-
-/// Which sheet bricks of a plane may show (`ONE`) or cannot (`ZERO`).
-pub(crate) struct Mask<'m, N> {
-    cells: &'m [N],
-    shape: Shape,
-}
-
-/// Where a mask's cells sit, without the cells: a mask computed into a
-/// buffer can be looked at again while the buffer holds it.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Shape {
-    /// The first cell's brick coordinates.
-    origin: (i64, i64),
-    width: usize,
-    len: usize,
-    recip: u64,
-}
-
-impl Shape {
-    /// The mask of this shape whose cells are the start of `cells`.
-    pub fn over<N: Num>(self, cells: &[N]) -> Mask<'_, N> {
-        Mask {
-            cells: cells.get(..self.len).unwrap_or(&[]),
-            shape: self,
-        }
-    }
-}
-
-impl<N: Num> Mask<'_, N> {
-    /// Its shape.
-    pub fn shape(&self) -> Shape {
-        self.shape
-    }
-
-    /// A mask that shows everything (no bricks, or no buffer).
-    fn everything(s: i64) -> Self {
-        Shape {
-            origin: (0, 0),
-            width: 0,
-            len: 0,
-            recip: recip(s),
-        }
-        .over(&[])
-    }
-
-    /// Whether a pixel whose cell has corners `(i, j)` and `(i1, j1)` may
-    /// show: one of the bricks holding a corner may. (Out of line on
-    /// bare-metal targets, where flash is the budget; inlined elsewhere.)
-    #[cfg_attr(target_os = "none", inline(never))]
-    #[cfg_attr(not(target_os = "none"), inline(always))]
-    pub fn may_show(&self, i: i64, j: i64, i1: i64, j1: i64) -> bool {
-        if self.cells.is_empty() {
-            return true;
-        }
-        let sh = &self.shape;
-        let cell = |v: i64| ((v.max(0) as u64 * sh.recip) >> 32) as i64;
-        let (x0, x1, y0, y1) = (cell(i), cell(i1), cell(j), cell(j1));
-        let at = |x: i64, y: i64| {
-            let (dx, dy) = (x - sh.origin.0, y - sh.origin.1);
-            if dx < 0 || dy < 0 || dx as usize >= sh.width {
-                return true;
-            }
-            self.cells
-                .get(dx as usize + dy as usize * sh.width)
-                .is_none_or(|&c| c != N::ZERO)
-        };
-        at(x0, y0) || at(x1, y0) || at(x0, y1) || at(x1, y1)
-    }
-}
-
-/// Mask cells for a region of `need` samples (the plan's bound of what a
-/// tile reads at one plane).
-pub(crate) fn cells_len(plan: &Plan, need: [usize; 2]) -> usize {
-    let s = side(plan) as usize;
-    (need[0] / s + 2).saturating_mul(need[1] / s + 2)
 }
