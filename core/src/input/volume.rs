@@ -317,15 +317,24 @@ impl<'a> Volume<'a> {
         // load is cheaper there. Contiguous lines keep the division
         // (measured 4 % faster on the MNI head than the table's loads).
         if let Some(t) = self.table::<N>().filter(|_| stride != 1) {
-            let d = |v: usize, sat: &mut u32| t.get(v).map_or(N::ZERO, |&d| N::from_f32(d, sat));
-            match self.samples {
-                Samples::U8(s) => {
-                    return line(s, first, stride, w, acc, sat, |v, sat| d(v.into(), sat))
+            // A table of the type's full length reads without an index test
+            // (`Volume::with_densities` checked every entry).
+            let full8 = t.get(..256).and_then(|t| <&[f32; 256]>::try_from(t).ok());
+            let full16 = t
+                .get(..65536)
+                .and_then(|t| <&[f32; 65536]>::try_from(t).ok());
+            match (self.samples, full8, full16) {
+                (Samples::U8(s), Some(t), _) => {
+                    return line(s, first, stride, w, acc, sat, |v, sat| {
+                        N::from_f32(t[v as usize], sat)
+                    })
                 }
-                Samples::U16(s) => {
-                    return line(s, first, stride, w, acc, sat, |v, sat| d(v.into(), sat))
+                (Samples::U16(s), _, Some(t)) => {
+                    return line(s, first, stride, w, acc, sat, |v, sat| {
+                        N::from_f32(t[v as usize], sat)
+                    })
                 }
-                Samples::F32(_) => {}
+                _ => {}
             }
         }
         let win = |v: f32, sat: &mut u32| N::from_f32(self.window_f32(v), sat);
@@ -363,12 +372,21 @@ fn line<N: Num, T: Copy>(
     sat: &mut u32,
     density: impl Fn(T, &mut u32) -> N,
 ) {
-    for (i, a) in acc.iter_mut().enumerate() {
-        let d = s
-            .get(first + i * stride)
-            .map_or(N::ZERO, |&v| density(v, sat));
-        *a = a.mul_add(d, w, sat);
+    let Some(step) = core::num::NonZeroUsize::new(stride) else {
+        let d = s.get(first).map_or(N::ZERO, |&v| density(v, sat));
+        acc.iter_mut().for_each(|a| *a = a.mul_add(d, w, sat));
+        return;
+    };
+    // The samples within the volume first, read without an index test
+    // each (an iterator by steps), then the zeros past its end.
+    let within = s.get(first..).unwrap_or(&[]);
+    let n = within.len().div_ceil(step.get()).min(acc.len());
+    let (head, tail) = acc.split_at_mut(n);
+    for (a, &v) in head.iter_mut().zip(within.iter().step_by(step.get())) {
+        *a = a.mul_add(density(v, sat), w, sat);
     }
+    tail.iter_mut()
+        .for_each(|a| *a = a.mul_add(N::ZERO, w, sat));
 }
 
 #[cfg(test)]
@@ -442,6 +460,46 @@ mod tests {
         let v = Volume::new(Samples::U8(&b), [2, 1, 1]).unwrap();
         let w = v.with_window(10.0, 250.0).unwrap();
         assert_eq!([w.density_f64(0), w.density_f64(1)], [0.0, 1.0]);
+    }
+
+    /// A line by steps equals the loop that tests every index: the reads
+    /// past the end add zero (`0 * w`, which is NaN for an infinite
+    /// weight), for any start, stride (zero too) and length.
+    #[test]
+    fn lines_read_like_the_indexed_loop() {
+        use crate::num::Q16;
+        fn indexed<N: Num>(s: &[u8], first: usize, stride: usize, w: N, acc: &mut [N]) {
+            for (i, a) in acc.iter_mut().enumerate() {
+                let d = s
+                    .get(first + i * stride)
+                    .map_or(N::ZERO, |&v| N::from_unorm8(v));
+                *a = a.mul_add(d, w, &mut 0);
+            }
+        }
+        fn case<N: Num>(bits: &mut impl Iterator<Item = u32>, w: N) {
+            let mut next = |m: u32| bits.next().unwrap_or(0) % m;
+            let mut all = [0u8; 300];
+            all.iter_mut().for_each(|v| *v = next(256) as u8);
+            let samples = &all[..1 + next(300) as usize];
+            let (first, stride, len) = (next(320) as usize, next(9) as usize, next(80) as usize);
+            let mut a = [N::ZERO; 80];
+            for (i, v) in a.iter_mut().enumerate() {
+                *v = N::from_f32(i as f32 * 0.01, &mut 0);
+            }
+            let mut b = a;
+            indexed(samples, first, stride, w, &mut a[..len]);
+            line(samples, first, stride, w, &mut b[..len], &mut 0, |v, _| {
+                N::from_unorm8(v)
+            });
+            #[allow(clippy::eq_op)] // NaN is the one value unequal to itself
+            let same = a.iter().zip(&b).all(|(x, y)| x == y || (x != x && y != y));
+            assert!(same, "{} first {first} stride {stride} len {len}", N::NAME);
+        }
+        let mut bits = crate::testing::xorshift(0x1234_5679);
+        for k in 0..3000 {
+            case::<f32>(&mut bits, [0.75, f32::INFINITY, -2.5][k % 3]);
+            case::<Q16>(&mut bits, Q16::from_f32(0.75, &mut 0));
+        }
     }
 
     /// Reading through the density table gives every reader's values bit
