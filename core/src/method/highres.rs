@@ -19,7 +19,7 @@ use crate::frame::{Frame, Source};
 use crate::num::Num;
 use crate::plan::{checked_mul, Live, Memory, Plan, Rect, Region, Tile, MAX_GRAD_REACH};
 use crate::reconstruct::footprint::{taps, z_table_len};
-use crate::reconstruct::occupancy::Occupancy;
+use crate::reconstruct::occupancy::{Occupancy, Query};
 use crate::reconstruct::pyramid::Coded;
 use crate::reconstruct::sheet::{reconstruct, Sheet, SheetMut};
 use crate::reconstruct::{octree, synthesis};
@@ -54,6 +54,8 @@ struct Needs<'p, N> {
     /// The tile's unfinished points when the planes ahead were asked for.
     live: Live,
     occupancy: Option<(Occupancy<'p>, &'p [N])>,
+    /// The last question put to the bricks, and their answer.
+    asked: Option<(Query, Region)>,
     regions: [Region; RING],
     planes: [usize; RING],
 }
@@ -66,6 +68,7 @@ impl<'p, N: Num> Needs<'p, N> {
             inter: t.inter,
             live: t.live,
             occupancy: f.occupancy().map(|&o| (o, f.ztable)),
+            asked: None,
             regions: [Region::EMPTY; RING],
             planes: [usize::MAX; RING],
         }
@@ -129,13 +132,23 @@ impl<'p, N: Num> Needs<'p, N> {
 
     /// The samples of `need` that plane `q`'s visible bricks cover (`None`
     /// without a brick summary).
-    fn shows(&self, q: usize, need: Region) -> Option<Region> {
+    fn shows(&mut self, q: usize, need: Region) -> Option<Region> {
         let (occ, zt) = self.occupancy()?;
         let plan = self.plan;
         // The plane's own weights, recomputed: its reconstruction counts
         // their saturations once; this bound would count them again.
         let taps = taps::<N>(plan, zt, plan.plane_index(q), &mut 0);
-        Some(occ.plane(plan, &taps, need))
+        let Some(query) = occ.query(plan, &taps, need) else {
+            return Some(Region::EMPTY);
+        };
+        match self.asked {
+            Some((k, r)) if k == query => Some(r),
+            _ => {
+                let r = occ.covered(plan, query);
+                self.asked = Some((query, r));
+                Some(r)
+            }
+        }
     }
 }
 

@@ -144,44 +144,59 @@ impl<'a> Occupancy<'a> {
         !(top <= lo || bottom >= hi)
     }
 
-    /// The sheet samples over `region` of the plane with slice weights
-    /// `taps` that the bricks which may show cover (empty when none may).
-    /// A pixel's cell then lies in one such brick — or reads only samples
-    /// that a transparent brick's range, widened by its reach, bounds on
-    /// one side of the visible densities: its corner test skips it.
-    pub fn plane<N: Num>(&self, plan: &Plan, taps: &Taps<N>, region: Region) -> Region {
-        let s = side(plan);
-        let mut bbox = Region::EMPTY;
+    /// What the visible region over `region` of the plane with slice
+    /// weights `taps` depends on (`None`: the plane reads no slice, nothing
+    /// shows).
+    pub fn query<N: Num>(&self, plan: &Plan, taps: &Taps<N>, region: Region) -> Option<Query> {
         if region.is_empty() {
-            return bbox;
+            return None;
         }
-        let (c0, c1) = (
-            (region.m0 / s, region.n0 / s),
-            (region.m1 / s, region.n1 / s),
-        );
+        let s = side(plan);
         // The slices the plane reads, as brick layers.
         let weights = &taps.weights[..taps.len.min(taps.weights.len())];
         let used = |i: usize| weights[i] != N::ZERO;
         let top = plan.dims[plan.axes.a] as i64 - 1;
-        let first = (0..weights.len()).find(|&i| used(i));
-        let last = (0..weights.len()).rev().find(|&i| used(i));
-        let (layers_lo, layers_hi) = match (first, last) {
-            (Some(a), Some(b)) => (
-                (taps.first + a as i64).max(0),
-                (taps.first + b as i64).min(top),
-            ),
-            _ => return bbox,
-        };
+        let first = (0..weights.len()).find(|&i| used(i))?;
+        let last = (0..weights.len()).rev().find(|&i| used(i))?;
+        let (lo, hi) = (
+            (taps.first + first as i64).max(0),
+            (taps.first + last as i64).min(top),
+        );
+        if lo > hi {
+            return None;
+        }
         let sums = weights.iter().fold((0f32, Some(0f32)), |(a, m), w| {
             let w = w.to_f32();
             (a + libm::fabsf(w), m.filter(|_| w >= 0.0).map(|m| m + w))
         });
         let (up, down, eps) = self.margins(sums, weights.len());
+        Some(Query {
+            layers: (lo as usize / BRICK, hi as usize / BRICK),
+            cells: (
+                (region.m0 / s, region.n0 / s),
+                (region.m1 / s, region.n1 / s),
+            ),
+            // No lower bound as NaN: `shows` compares it false either way.
+            bound: [up, down.unwrap_or(f32::NAN), eps].map(f32::to_bits),
+        })
+    }
+
+    /// The sheet samples that the bricks of `q` which may show cover
+    /// (empty when none may). A pixel's cell then lies in one such brick —
+    /// or reads only samples that a transparent brick's range, widened by
+    /// its reach, bounds on one side of the visible densities: its corner
+    /// test skips it.
+    pub fn covered(&self, plan: &Plan, q: Query) -> Region {
+        let s = side(plan);
+        let [up, down, eps] = q.bound.map(f32::from_bits);
+        let down = (!down.is_nan()).then_some(down);
         let shows = |r: [f32; 2]| self.shows(r, up, down, eps);
         let ax = plan.axes;
-        for cy in c0.1..=c1.1 {
-            for cx in c0.0..=c1.0 {
-                let any = (layers_lo as usize / BRICK..=layers_hi as usize / BRICK).any(|bz| {
+        let ((x0, y0), (x1, y1)) = q.cells;
+        let mut bbox = Region::EMPTY;
+        for cy in y0..=y1 {
+            for cx in x0..=x1 {
+                let any = (q.layers.0..=q.layers.1).any(|bz| {
                     let mut b = [0usize; 3];
                     (b[ax.a], b[ax.b], b[ax.c]) = (bz, cx as usize, cy as usize);
                     // A brick past the last one is outside: it shows (the
@@ -201,4 +216,18 @@ impl<'a> Occupancy<'a> {
         }
         bbox
     }
+}
+
+/// What a plane's visible region depends on: two planes of a frame with
+/// equal queries have the same region (the bricks and the transfer
+/// function are the frame's), so a tile asks the bricks once for a run of
+/// planes that read the same brick layers.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(crate) struct Query {
+    /// The first and last brick layer along the slicing axis.
+    layers: (usize, usize),
+    /// The first and last sheet brick under the region, (column, row).
+    cells: ((i64, i64), (i64, i64)),
+    /// The bound's factors `up`, `down` (NaN: none) and `eps`, as bits.
+    bound: [u32; 3],
 }
