@@ -122,10 +122,9 @@ pub(crate) fn walk<N: Num, C>(
         let (a, b) = inside[s];
         inside[s] = (a.max(lo), b.min(hi.next_down()));
     }
-    let [(u_lo, u_hi), (v_lo, v_hi)] = inside;
-    // The cell test in 32 bits (two instructions fewer per comparison on
-    // 32-bit cores): pixel cells lie in [0, 2^20], so clamping the bounds
-    // to i32 keeps every answer.
+    // Cells in 32 bits (two instructions fewer per comparison on 32-bit
+    // cores): pixel cells lie in [0, 2^20], so clamping the bounds to i32
+    // keeps every answer.
     let narrow = |v: i64| v.clamp(i32::MIN as i64, i32::MAX as i64) as i32;
     let (last_m, last_n) = (
         narrow(plan.sheet[0] as i64 - 1),
@@ -138,6 +137,8 @@ pub(crate) fn walk<N: Num, C>(
         narrow(region.n0),
         narrow(region.n1),
     );
+    let (u_lo, u_hi) = fold(inside[0], (m0, m1), last_m);
+    let (v_lo, v_hi) = fold(inside[1], (n0, n1), last_n);
     // Rows are clipped to the region (inside the sheet), not the sheet: a
     // point outside it is skipped below anyway.
     let (ru, rv) = (
@@ -175,6 +176,7 @@ pub(crate) fn walk<N: Num, C>(
             }
             let u = au + px as f32 * ux;
             let v = av + px as f32 * vx;
+            // Inside the sheet, the clip and what the plane reads.
             if !(u >= u_lo && u <= u_hi && v >= v_lo && v <= v_hi) {
                 continue;
             }
@@ -183,9 +185,7 @@ pub(crate) fn walk<N: Num, C>(
             let (i, j) = (u as i32, v as i32);
             let i1 = (i + 1).min(last_m);
             let j1 = (j + 1).min(last_n);
-            if i < m0 || i1 > m1 || j < n0 || j1 > n1 {
-                continue; // outside what the plane reads (or can show)
-            }
+            debug_assert!(i >= m0 && i1 <= m1 && j >= n0 && j1 <= n1);
             let (i, j, i1, j1) = (i as i64, j as i64, i1 as i64, j1 as i64);
             visits = visits.wrapping_add(1);
             let Some(c) = corners([i, j, i1, j1]) else {
@@ -205,6 +205,23 @@ pub(crate) fn walk<N: Num, C>(
         }
     }
     *total += visits as u64;
+}
+
+/// The interval `[lo, hi]` (within `[0, last]`) narrowed to the points
+/// whose cell `floor(u) ..= min(floor(u) + 1, last)` lies in `first ..=
+/// end`: for `u >= 0`, `floor(u) >= first` is `u >= first`, and the upper
+/// corner is at most `end` for every `u <= last` when `end >= last`,
+/// otherwise when `u < end`. One interval test then does both (bounds
+/// below 2^24 are exact in f32; a region starting below zero bounds
+/// nothing there). Out of line: twice a plane, and one copy in flash.
+#[inline(never)]
+fn fold((lo, hi): (f32, f32), (first, end): (i32, i32), last: i32) -> (f32, f32) {
+    let hi = if end >= last {
+        hi
+    } else {
+        hi.min((end as f32).next_down())
+    };
+    (lo.max(first as f32), hi)
 }
 
 /// The fraction of the segment from sheet point `uv` (inside `[0, size]`)
@@ -267,6 +284,36 @@ fn row_span(u: Axis, v: Axis, (x0, w): (i32, u32)) -> (u32, u32) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The folded interval accepts exactly the points inside whose cell
+    /// lies in the region, at and around every integer.
+    #[test]
+    fn folded_bounds_are_the_cell_test() {
+        let mut bits = crate::testing::xorshift(0x5EED_0001);
+        let mut next = move |m: u32| bits.next().unwrap_or(0) % m;
+        for case in 0..4000 {
+            let last = next(70) as i32;
+            let (lo, hi) = (next(3) as f32 * 0.5, last as f32 - next(3) as f32 * 0.25);
+            let first = next(last as u32 + 4) as i32 - 2;
+            let end = first + next(last as u32 + 4) as i32 - 1;
+            let (a, b) = fold((lo, hi), (first, end), last);
+            for k in 0..=4 * last + 4 {
+                let base = k as f32 * 0.25;
+                for u in [base.next_down(), base, base.next_up()] {
+                    if !(0.0..=last as f32).contains(&u) {
+                        continue;
+                    }
+                    let (i, i1) = (u as i32, (u as i32 + 1).min(last));
+                    let cell = u >= lo && u <= hi && i >= first && i1 <= end;
+                    assert_eq!(
+                        u >= a && u <= b,
+                        cell,
+                        "case {case}: u {u} in {first}..={end}"
+                    );
+                }
+            }
+        }
+    }
 
     /// Every pixel the exact test accepts lies in the row's span, whatever
     /// the magnitudes (up to the largest sheet) and directions.

@@ -372,10 +372,19 @@ fn line<N: Num, T: Copy>(
     sat: &mut u32,
     density: impl Fn(T, &mut u32) -> N,
 ) {
-    let Some(step) = core::num::NonZeroUsize::new(stride) else {
-        let d = s.get(first).map_or(N::ZERO, |&v| density(v, sat));
-        acc.iter_mut().for_each(|a| *a = a.mul_add(d, w, sat));
-        return;
+    let step = match core::num::NonZeroUsize::new(stride) {
+        Some(step) if !cfg!(target_os = "none") => step,
+        // A zero stride, and bare metal, where flash is the budget: the
+        // loop that tests every index (the same sums).
+        _ => {
+            for (i, a) in acc.iter_mut().enumerate() {
+                let d = s
+                    .get(first + i * stride)
+                    .map_or(N::ZERO, |&v| density(v, sat));
+                *a = a.mul_add(d, w, sat);
+            }
+            return;
+        }
     };
     // The samples within the volume first, read without an index test
     // each (an iterator by steps), then the zeros past its end.
