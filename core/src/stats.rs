@@ -19,8 +19,8 @@ pub struct Stats {
     /// Ray-casting samples (reconstructions along rays).
     pub ray_samples: u64,
     /// Pixel visits of the high-resolution methods that read the sheet
-    /// (those the brick mask, the sheet's edge and early termination did
-    /// not skip).
+    /// (those inside the plane's region — trimmed to the bricks that may
+    /// show — and the sheet, and not finished).
     pub pixel_visits: u64,
     /// Fixed-point results that did not fit and were clamped (always 0 for
     /// the float types, except NaN conversions).

@@ -122,9 +122,8 @@ pub(crate) fn walk<N: Num, C>(
         let (a, b) = inside[s];
         inside[s] = (a.max(lo), b.min(hi.next_down()));
     }
-    // Cells in 32 bits (two instructions fewer per comparison on 32-bit
-    // cores): pixel cells lie in [0, 2^20], so clamping the bounds to i32
-    // keeps every answer.
+    // Cells in 32 bits (one register each on 32-bit cores): pixel cells
+    // lie in [0, 2^20], so clamping the bounds to i32 keeps every answer.
     let narrow = |v: i64| v.clamp(i32::MIN as i64, i32::MAX as i64) as i32;
     let (last_m, last_n) = (
         narrow(plan.sheet[0] as i64 - 1),
@@ -139,12 +138,6 @@ pub(crate) fn walk<N: Num, C>(
     );
     let (u_lo, u_hi) = fold(inside[0], (m0, m1), last_m);
     let (v_lo, v_hi) = fold(inside[1], (n0, n1), last_n);
-    // Rows are clipped to the region (inside the sheet), not the sheet: a
-    // point outside it is skipped below anyway.
-    let (ru, rv) = (
-        (m0.max(0) as f32, (m1 as f32).min(sw)),
-        (n0.max(0) as f32, (n1 as f32).min(sh)),
-    );
     // Finished points outside the tile's live rectangle are not looked at
     // (a core without `skip-empty` keeps no rectangle: every row and column).
     let skip = cfg!(feature = "skip-empty");
@@ -158,7 +151,8 @@ pub(crate) fn walk<N: Num, C>(
         let py = g.y0.wrapping_add(row as i32);
         let au = ub + py as f32 * uy;
         let av = vb + py as f32 * vy;
-        let (c0, c1) = row_span((au, ux, ru), (av, vx, rv), (g.x0, g.w));
+        // The row's columns that may pass the interval test below.
+        let (c0, c1) = row_span((au, ux, (u_lo, u_hi)), (av, vx, (v_lo, v_hi)), (g.x0, g.w));
         let (c0, c1) = if skip {
             (c0.max(live.c0), c1.min(live.c1))
         } else {

@@ -96,7 +96,7 @@ impl<'p, N: Num> Needs<'p, N> {
 
     /// The bricks' classification and the slice weights: `None` without a
     /// summary, and always in a core built without `skip-empty` (said here,
-    /// where the compiler sees it, so the masks' code is left out).
+    /// where the compiler sees it, so the bricks' code is left out).
     #[inline(always)]
     fn occupancy(&self) -> Option<&(Occupancy<'p>, &'p [N])> {
         self.occupancy
