@@ -93,7 +93,17 @@ impl<'a, N: Num> Lut<'a, N> {
     #[inline(always)]
     pub fn lookup<const C: usize>(&self, d: N, sat: &mut u32) -> [N; C] {
         let at = self.at(d);
-        core::array::from_fn(|c| at.value(c, sat))
+        if cfg!(target_os = "none") {
+            // Bare metal: the smaller code (flash is the budget there).
+            return core::array::from_fn(|c| at.value(c, sat));
+        }
+        // A loop: `array::from_fn`'s closure was left out of line in the
+        // host's pixel stage (10 M instructions a frame on a head).
+        let mut out = [N::ZERO; C];
+        for (c, o) in out.iter_mut().enumerate() {
+            *o = at.value(c, sat);
+        }
+        out
     }
 
     /// The two rows around density `d`, to interpolate channel by channel

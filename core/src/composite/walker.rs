@@ -4,6 +4,7 @@
 
 use crate::num::{bilerp, Num};
 use crate::plan::{Region, Tile};
+use crate::reconstruct::sheet::Spans;
 
 /// One pixel's bilinear footprint on the sheet: the lower corner, the
 /// upper corner (clamped to the sheet) and the weights.
@@ -95,13 +96,14 @@ impl Grid {
 /// Calls `body(accumulator, footprint, corners)` for every point of the
 /// tile — its pixels, or its intermediate samples when the frame warps
 /// once — whose ray meets the sheet at plane `z`, is not terminated, whose
-/// footprint lies in `region`, and for which `corners` answers what it read
-/// at the cell `(i, j)–(i1, j1)` (`None` skips the point: it cannot show).
+/// footprint lies in `region` (and in the `spans` of its cell row, if any),
+/// and for which `corners` answers what it read at the cell `(i, j)–(i1,
+/// j1)` (`None` skips the point: it cannot show).
 #[inline(always)]
 pub(crate) fn walk<N: Num, C>(
     t: &mut Tile,
     z: f64,
-    region: Region,
+    (region, spans): (Region, Option<&Spans>),
     (accum, stride): (&mut [N], usize),
     corners: impl Fn([i64; 4]) -> Option<C>,
     mut body: impl FnMut(&mut [N], &Bilinear<N>, C, &mut u32),
@@ -158,6 +160,37 @@ pub(crate) fn walk<N: Num, C>(
         } else {
             (c0, c1)
         };
+        // The spans of the cell lines the row's points cross (a point's
+        // coordinates are monotonic along the row, in f32 too) bound the
+        // other coordinate: `floor(x) >= first` is `x >= first`, `floor(x)
+        // <= last` is `x < last + 1`, as in `fold`.
+        let (ru, rv, c0, c1) = match spans {
+            Some(s) if skip && c1 > c0 => {
+                let at =
+                    |(a, d): (f32, f32), col: u32| a + g.x0.wrapping_add(col as i32) as f32 * d;
+                let line = if s.along == 0 { (av, vx) } else { (au, ux) };
+                let (p, q) = (at(line, c0), at(line, c1 - 1));
+                let (first, last) = s.hull(p.min(q), p.max(q));
+                if first > last {
+                    continue;
+                }
+                let cut = |(lo, hi): (f32, f32)| {
+                    (
+                        lo.max(first as f32),
+                        hi.min((last as f32 + 1.0).next_down()),
+                    )
+                };
+                let (ru, rv, (a, b)) = if s.along == 0 {
+                    let ru = cut((u_lo, u_hi));
+                    (ru, (v_lo, v_hi), axis_span((au, ux, ru), (g.x0, g.w)))
+                } else {
+                    let rv = cut((v_lo, v_hi));
+                    ((u_lo, u_hi), rv, axis_span((av, vx, rv), (g.x0, g.w)))
+                };
+                (ru, rv, c0.max(a), c1.min(b))
+            }
+            _ => ((u_lo, u_hi), (v_lo, v_hi), c0, c1),
+        };
         let row0 = row as usize * g.w as usize;
         for col in c0..c1 {
             let px = g.x0.wrapping_add(col as i32);
@@ -171,7 +204,7 @@ pub(crate) fn walk<N: Num, C>(
             let u = au + px as f32 * ux;
             let v = av + px as f32 * vx;
             // Inside the sheet, the clip and what the plane reads.
-            if !(u >= u_lo && u <= u_hi && v >= v_lo && v <= v_hi) {
+            if !(u >= ru.0 && u <= ru.1 && v >= rv.0 && v <= rv.1) {
                 continue;
             }
             // u, v are in [0, 2^20]: an i32 conversion is exact and, unlike
@@ -199,6 +232,14 @@ pub(crate) fn walk<N: Num, C>(
         }
     }
     *total += visits as u64;
+}
+
+/// The sheet axis a plane's rows of points follow most closely (0: its
+/// rows, 1: its columns): [`Spans`] along it are crossed fewest times.
+pub(crate) fn along(t: &Tile) -> usize {
+    let plan = t.plan;
+    let [wu, wv] = plan.warp;
+    usize::from(!plan.once() && libm::fabs(wv.dx) > libm::fabs(wu.dx))
 }
 
 /// The interval `[lo, hi]` (within `[0, last]`) narrowed to the points
@@ -244,31 +285,35 @@ type Axis = (f32, f32, (f32, f32));
 /// exact test is per pixel. Its slack: two pixels, and the f32 rounding of
 /// the pixel's coordinate `a + px d` and of the bounds themselves, each a
 /// few units of 2^-24 of the magnitudes involved (1e-6 is eight of them).
-fn row_span(u: Axis, v: Axis, (x0, w): (i32, u32)) -> (u32, u32) {
+fn row_span(u: Axis, v: Axis, row: (i32, u32)) -> (u32, u32) {
+    let (a0, a1) = axis_span(u, row);
+    let (b0, b1) = axis_span(v, row);
+    (a0.max(b0), a1.min(b1))
+}
+
+/// [`row_span`] for one axis: the columns `[c0, c1)` (empty: `c0 >= c1`).
+fn axis_span((a, d, (s0, s1)): Axis, (x0, w): (i32, u32)) -> (u32, u32) {
     // In column units: point x0 + col has coordinate a0 + col d (the
     // walker's own product (x0 + col) d rounds within the slack below).
-    let (mut lo, mut hi) = (0.0f32, w as f32);
     let far = libm::fabsf(x0 as f32) + w as f32;
-    for (a, d, (s0, s1)) in [u, v] {
-        let ad = libm::fabsf(d);
-        let a0 = a + x0 as f32 * d;
-        if !(ad >= 1e-2) {
-            // Nearly constant along the row: the row is out when its whole
-            // range `a ± far |d|` (and the rounding) misses the interval;
-            // NaN bounds nothing.
-            let reach = far * ad + (libm::fabsf(a) + libm::fabsf(s0) + libm::fabsf(s1)) * 1e-6;
-            if a + reach < s0 || a - reach > s1 {
-                return (0, 0);
-            }
-            continue;
+    let ad = libm::fabsf(d);
+    let a0 = a + x0 as f32 * d;
+    if !(ad >= 1e-2) {
+        // Nearly constant along the row: the row is out when its whole
+        // range `a ± far |d|` (and the rounding) misses the interval; NaN
+        // bounds nothing.
+        let reach = far * ad + (libm::fabsf(a) + libm::fabsf(s0) + libm::fabsf(s1)) * 1e-6;
+        if a + reach < s0 || a - reach > s1 {
+            return (0, 0);
         }
-        let (t0, t1) = ((s0 - a0) / d, (s1 - a0) / d);
-        let (t0, t1) = if t0 < t1 { (t0, t1) } else { (t1, t0) };
-        let size = libm::fabsf(s0) + libm::fabsf(s1);
-        let slack = 2.0 + (libm::fabsf(a) + libm::fabsf(a0) + size + far * ad) * 1e-6 / ad;
-        lo = lo.max(libm::floorf(t0 - slack));
-        hi = hi.min(libm::ceilf(t1 + slack) + 1.0);
+        return (0, w);
     }
+    let (t0, t1) = ((s0 - a0) / d, (s1 - a0) / d);
+    let (t0, t1) = if t0 < t1 { (t0, t1) } else { (t1, t0) };
+    let size = libm::fabsf(s0) + libm::fabsf(s1);
+    let slack = 2.0 + (libm::fabsf(a) + libm::fabsf(a0) + size + far * ad) * 1e-6 / ad;
+    let lo = libm::floorf(t0 - slack).max(0.0);
+    let hi = (libm::ceilf(t1 + slack) + 1.0).min(w as f32);
     if !(hi > lo) {
         return (0, 0);
     }

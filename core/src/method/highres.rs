@@ -13,6 +13,7 @@
 
 use super::pixels::{
     classify_sheet, composite_classified, composite_densities, project, slab_opacity, Plane,
+    SPAN_LINES,
 };
 use crate::error::Error;
 use crate::frame::{Frame, Source};
@@ -210,6 +211,7 @@ pub(crate) fn render<N: Num>(
         slot_len: mem.sheets / ring,
     };
     let mut needs = Needs::new(f, t);
+    let mut cells = [0; 4 * SPAN_LINES];
     let in_plane = (ring > 1).then(|| Gradient::in_plane_scale(plan, &mut t.sat));
     for p in 0..plan.planes {
         progress(1);
@@ -261,7 +263,7 @@ pub(crate) fn render<N: Num>(
                         region: need,
                     }
                 });
-                composite_densities(f, t, at, &cur, g.as_ref(), accum);
+                composite_densities(f, t, at, &cur, g.as_ref(), (accum, &mut cells));
             }
         }
         if finish(t, accum, &mut needs) {

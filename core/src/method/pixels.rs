@@ -4,7 +4,7 @@
 
 use crate::classify::Opacity;
 use crate::composite::over;
-use crate::composite::walker::{inside_fraction, walk, Bilinear};
+use crate::composite::walker::{along, inside_fraction, walk, Bilinear};
 use crate::frame::Frame;
 use crate::num::Num;
 use crate::plan::{Plan, Region, Tile};
@@ -69,17 +69,24 @@ pub(super) fn composite_classified<N: Num>(
         let d = cls.data;
         let alpha = |k: usize| d.get(k * CH + CH - 1).copied().unwrap_or(N::ZERO);
         let all = |_| Some(());
-        walk(t, z, cls.region, (accum, CH), all, |acc, b, (), sat| {
-            let idx = b.idx(&cls.region);
-            if idx.iter().all(|&k| alpha(k) == N::ZERO) {
-                return; // transparent: nothing to add
-            }
-            let mut sample = [N::ZERO; CH];
-            for (c, s) in sample.iter_mut().enumerate() {
-                *s = b.lerp::<CH>(d, &idx, c, sat);
-            }
-            over(acc, &sample, sat);
-        });
+        walk(
+            t,
+            z,
+            (cls.region, None),
+            (accum, CH),
+            all,
+            |acc, b, (), sat| {
+                let idx = b.idx(&cls.region);
+                if idx.iter().all(|&k| alpha(k) == N::ZERO) {
+                    return; // transparent: nothing to add
+                }
+                let mut sample = [N::ZERO; CH];
+                for (c, s) in sample.iter_mut().enumerate() {
+                    *s = b.lerp::<CH>(d, &idx, c, sat);
+                }
+                over(acc, &sample, sat);
+            },
+        );
     }
     if f.plan.colour() {
         go::<N, 4>(t, at.z, cls, accum)
@@ -107,7 +114,7 @@ pub(super) fn composite_densities<N: Num>(
     at: Plane<N>,
     cur: &Sheet<N>,
     grad: Option<&Sheet<N>>,
-    accum: &mut [N],
+    (accum, cells): (&mut [N], &mut [i32]),
 ) {
     #[inline(never)]
     fn go<N: Num, const CH: usize>(
@@ -116,7 +123,7 @@ pub(super) fn composite_densities<N: Num>(
         at: Plane<N>,
         cur: &Sheet<N>,
         grad: Option<&Sheet<N>>,
-        accum: &mut [N],
+        (accum, cells): (&mut [N], &mut [i32]),
     ) {
         let d = cur.data;
         let (lo, hi) = f.classify.lut.visible();
@@ -153,35 +160,42 @@ pub(super) fn composite_densities<N: Num>(
             let len = plan.slab_len();
             let (first, last) = (at.p == 0, at.p + 1 == plan.planes);
             let all = |_| Some(());
-            walk(t, at.z, region, (accum, stride), all, |acc, b, (), sat| {
-                let dens = b.lerp::<1>(d, &b.idx(&cr), 0, sat);
-                let (front, seen) = (acc[CH], acc[CH + 1]);
-                // Every visited pixel records its density for the next segment.
-                acc[CH] = dens;
-                acc[CH + 1] = here;
-                let g = gradient(b, sat);
-                if seen == before {
-                    if !((front <= lo && dens <= lo) || (front >= hi && dens >= hi)) {
-                        let mut v: [N; CH] = seg.lookup(front, dens, sat);
-                        if CH == 4 {
-                            let a = v[CH - 1];
-                            f.classify.shade_premultiplied(&mut v[..3], a, g, sat);
+            walk(
+                t,
+                at.z,
+                (region, None),
+                (accum, stride),
+                all,
+                |acc, b, (), sat| {
+                    let dens = b.lerp::<1>(d, &b.idx(&cr), 0, sat);
+                    let (front, seen) = (acc[CH], acc[CH + 1]);
+                    // Every visited pixel records its density for the next segment.
+                    acc[CH] = dens;
+                    acc[CH + 1] = here;
+                    let g = gradient(b, sat);
+                    if seen == before {
+                        if !((front <= lo && dens <= lo) || (front >= hi && dens >= hi)) {
+                            let mut v: [N; CH] = seg.lookup(front, dens, sat);
+                            if CH == 4 {
+                                let a = v[CH - 1];
+                                f.classify.shade_premultiplied(&mut v[..3], a, g, sat);
+                            }
+                            over(&mut acc[..CH], &v, sat);
                         }
-                        over(&mut acc[..CH], &v, sat);
-                    }
-                } else if !first {
-                    // Entered through a side face since the previous plane.
-                    let inside = inside_fraction(b.uv, [-step[0], -step[1]], size);
-                    partial::<N, CH>(f, &mut acc[..CH], dens, g, inside as f64 * len, sat);
-                }
-                if !last {
-                    // Leaves through a side face before the next plane?
-                    let inside = inside_fraction(b.uv, step, size);
-                    if inside < 1.0 {
+                    } else if !first {
+                        // Entered through a side face since the previous plane.
+                        let inside = inside_fraction(b.uv, [-step[0], -step[1]], size);
                         partial::<N, CH>(f, &mut acc[..CH], dens, g, inside as f64 * len, sat);
                     }
-                }
-            });
+                    if !last {
+                        // Leaves through a side face before the next plane?
+                        let inside = inside_fraction(b.uv, step, size);
+                        if inside < 1.0 {
+                            partial::<N, CH>(f, &mut acc[..CH], dens, g, inside as f64 * len, sat);
+                        }
+                    }
+                },
+            );
             return;
         }
         // Bilinear values lie between the corners: when all four are on one
@@ -193,10 +207,16 @@ pub(super) fn composite_densities<N: Num>(
             let dmax = c[0].max(c[1]).max(c[2].max(c[3]));
             (!(dmax <= lo || dmin >= hi)).then_some(c)
         };
+        // Cells at the ends of rows whose corners all lie below the range
+        // are cut from the walk (with empty-space skipping on).
+        let skip = cfg!(feature = "skip-empty") && f.occupancy().is_some();
+        let spans = skip
+            .then(|| cur.spans(lo, region, along(t), cells))
+            .flatten();
         walk(
             t,
             at.z,
-            region,
+            (region, spans.as_ref()),
             (accum, stride),
             corners,
             |acc, b, c, sat| {
@@ -217,11 +237,16 @@ pub(super) fn composite_densities<N: Num>(
         );
     }
     if f.plan.colour() {
-        go::<N, 4>(f, t, at, cur, grad, accum)
+        go::<N, 4>(f, t, at, cur, grad, (accum, cells))
     } else {
-        go::<N, 1>(f, t, at, cur, grad, accum)
+        go::<N, 1>(f, t, at, cur, grad, (accum, cells))
     }
 }
+
+/// The most cell lines whose [`Spans`](crate::reconstruct::sheet::Spans)
+/// a tile keeps (on its stack: a plane's region spans a few dozen at one
+/// sheet sample per pixel; beyond this, none). None without skipping.
+pub(super) const SPAN_LINES: usize = if cfg!(feature = "skip-empty") { 512 } else { 0 };
 
 /// The sheet's densities at a cell's corners `[i, j, i1, j1]` (none past
 /// its region).
@@ -258,7 +283,7 @@ pub(super) fn project<N: Num>(
     walk(
         t,
         z,
-        need,
+        (need, None),
         (accum, stride),
         corners(cur),
         |acc, b, c, sat| {
