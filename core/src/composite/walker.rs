@@ -144,6 +144,7 @@ pub(crate) fn walk<N: Num, C>(
     // (a core without `skip-empty` keeps no rectangle: every row and column).
     let skip = cfg!(feature = "skip-empty");
     let live = t.live;
+    let cols = [Cols::new(ux, (g.x0, g.w)), Cols::new(vx, (g.x0, g.w))];
     let rows = if skip {
         live.r0..live.r1.min(g.h)
     } else {
@@ -153,23 +154,16 @@ pub(crate) fn walk<N: Num, C>(
         let py = g.y0.wrapping_add(row as i32);
         let au = ub + py as f32 * uy;
         let av = vb + py as f32 * vy;
-        // The row's columns that may pass the interval test below.
-        let (c0, c1) = row_span((au, ux, (u_lo, u_hi)), (av, vx, (v_lo, v_hi)), (g.x0, g.w));
-        let (c0, c1) = if skip {
-            (c0.max(live.c0), c1.min(live.c1))
-        } else {
-            (c0, c1)
-        };
-        // The spans of the cell lines the row's points cross (a point's
-        // coordinates are monotonic along the row, in f32 too) bound the
-        // other coordinate: `floor(x) >= first` is `x >= first`, `floor(x)
-        // <= last` is `x < last + 1`, as in `fold`.
-        let (ru, rv, c0, c1) = match spans {
-            Some(s) if skip && c1 > c0 => {
+        // The spans of the cell lines the row's live points cross (a
+        // point's coordinates are monotonic along the row, in f32 too)
+        // bound the other coordinate: `floor(x) >= first` is `x >= first`,
+        // `floor(x) <= last` is `x < last + 1`, as in `fold`.
+        let (ru, rv) = match spans {
+            Some(s) if skip && live.c1 > live.c0 => {
                 let at =
                     |(a, d): (f32, f32), col: u32| a + g.x0.wrapping_add(col as i32) as f32 * d;
                 let line = if s.along == 0 { (av, vx) } else { (au, ux) };
-                let (p, q) = (at(line, c0), at(line, c1 - 1));
+                let (p, q) = (at(line, live.c0), at(line, live.c1 - 1));
                 let (first, last) = s.hull(p.min(q), p.max(q));
                 if first > last {
                     continue;
@@ -180,16 +174,20 @@ pub(crate) fn walk<N: Num, C>(
                         hi.min((last as f32 + 1.0).next_down()),
                     )
                 };
-                let (ru, rv, (a, b)) = if s.along == 0 {
-                    let ru = cut((u_lo, u_hi));
-                    (ru, (v_lo, v_hi), axis_span((au, ux, ru), (g.x0, g.w)))
+                if s.along == 0 {
+                    (cut((u_lo, u_hi)), (v_lo, v_hi))
                 } else {
-                    let rv = cut((v_lo, v_hi));
-                    ((u_lo, u_hi), rv, axis_span((av, vx, rv), (g.x0, g.w)))
-                };
-                (ru, rv, c0.max(a), c1.min(b))
+                    ((u_lo, u_hi), cut((v_lo, v_hi)))
+                }
             }
-            _ => ((u_lo, u_hi), (v_lo, v_hi), c0, c1),
+            _ => ((u_lo, u_hi), (v_lo, v_hi)),
+        };
+        // The row's columns that may pass the interval test below.
+        let (c0, c1) = Cols::row(&cols, (au, ru), (av, rv));
+        let (c0, c1) = if skip {
+            (c0.max(live.c0), c1.min(live.c1))
+        } else {
+            (c0, c1)
         };
         let row0 = row as usize * g.w as usize;
         for col in c0..c1 {
@@ -234,11 +232,13 @@ pub(crate) fn walk<N: Num, C>(
     *total += visits as u64;
 }
 
-/// The sheet axis a plane's rows of points follow most closely (0: its
-/// rows, 1: its columns): [`Spans`] along it are crossed fewest times.
-pub(crate) fn along(t: &Tile) -> usize {
+/// The sheet axis whose lines a plane's rows of points follow most
+/// closely (0: its rows, 1: its columns): [`Spans`] along it are crossed
+/// fewest times.
+pub(crate) fn span_axis(t: &Tile) -> usize {
     let plan = t.plan;
     let [wu, wv] = plan.warp;
+    // Rows of intermediate samples are sheet rows.
     usize::from(!plan.once() && libm::fabs(wv.dx) > libm::fabs(wu.dx))
 }
 
@@ -274,50 +274,89 @@ pub(crate) fn inside_fraction(uv: (f32, f32), step: [f32; 2], size: [f32; 2]) ->
     t.clamp(0.0, 1.0)
 }
 
-/// An axis of a row: the sheet coordinate `a + px d` of point `px` and the
-/// interval `[lo, hi]` it must lie in.
-type Axis = (f32, f32, (f32, f32));
-
-/// Columns `[c0, c1)` of a row of `w` points, the first at `x0`, whose
-/// sheet coordinates may lie in both axes' intervals (columns count from
-/// the row's first point): a conservative interval, in single precision (a
-/// row's bounds cost a few FPU operations, not soft-float divisions); the
-/// exact test is per pixel. Its slack: two pixels, and the f32 rounding of
-/// the pixel's coordinate `a + px d` and of the bounds themselves, each a
-/// few units of 2^-24 of the magnitudes involved (1e-6 is eight of them).
-fn row_span(u: Axis, v: Axis, row: (i32, u32)) -> (u32, u32) {
-    let (a0, a1) = axis_span(u, row);
-    let (b0, b1) = axis_span(v, row);
-    (a0.max(b0), a1.min(b1))
+/// Where a plane's rows of points go along one sheet axis: point `x0 +
+/// col` of the row at `a` has coordinate `a + (x0 + col) d`. What the rows
+/// share — the reciprocal of `d`, the rounding terms — is computed once a
+/// plane; [`Cols::span`] bounds one row.
+#[derive(Clone, Copy)]
+struct Cols {
+    d: f32,
+    x0: f32,
+    w: f32,
+    ad: f32,
+    inv: f32,
+    /// `(|x0| + w) |d|`: how far the row's coordinate moves.
+    reach: f32,
 }
 
-/// [`row_span`] for one axis: the columns `[c0, c1)` (empty: `c0 >= c1`).
-fn axis_span((a, d, (s0, s1)): Axis, (x0, w): (i32, u32)) -> (u32, u32) {
-    // In column units: point x0 + col has coordinate a0 + col d (the
-    // walker's own product (x0 + col) d rounds within the slack below).
-    let far = libm::fabsf(x0 as f32) + w as f32;
-    let ad = libm::fabsf(d);
-    let a0 = a + x0 as f32 * d;
-    if !(ad >= 1e-2) {
-        // Nearly constant along the row: the row is out when its whole
-        // range `a ± far |d|` (and the rounding) misses the interval; NaN
-        // bounds nothing.
-        let reach = far * ad + (libm::fabsf(a) + libm::fabsf(s0) + libm::fabsf(s1)) * 1e-6;
-        if a + reach < s0 || a - reach > s1 {
+impl Cols {
+    /// The columns of the row at `(a_u, a_v)` whose coordinates may lie in
+    /// both intervals. (Out of line on bare-metal targets, where flash is
+    /// the budget; inlined elsewhere.)
+    #[cfg_attr(target_os = "none", inline(never))]
+    #[cfg_attr(not(target_os = "none"), inline(always))]
+    fn row(
+        [u, v]: &[Cols; 2],
+        (au, ru): (f32, (f32, f32)),
+        (av, rv): (f32, (f32, f32)),
+    ) -> (u32, u32) {
+        let (a0, a1) = u.span(au, ru);
+        let (b0, b1) = v.span(av, rv);
+        (a0.max(b0), a1.min(b1))
+    }
+
+    fn new(d: f32, (x0, w): (i32, u32)) -> Cols {
+        let ad = libm::fabsf(d);
+        Cols {
+            d,
+            x0: x0 as f32,
+            w: w as f32,
+            ad,
+            inv: 1.0 / d,
+            reach: (libm::fabsf(x0 as f32) + w as f32) * ad,
+        }
+    }
+
+    /// Columns `[c0, c1)` of the row at `a` whose coordinates may lie in
+    /// `[s0, s1]` (columns count from the row's first point; empty: `c0 >=
+    /// c1`): a conservative interval in single precision, the exact test
+    /// is per pixel. Its slack: two pixels, and the f32 rounding of the
+    /// pixel's coordinate `a + px d`, of the bounds and of the reciprocal,
+    /// each a few units of 2^-24 of the magnitudes involved (1e-6 is eight
+    /// of them).
+    #[inline(always)]
+    fn span(&self, a: f32, (s0, s1): (f32, f32)) -> (u32, u32) {
+        let w = self.w;
+        if !(self.ad >= 1e-2) {
+            // Nearly constant along the row: the row is out when its whole
+            // range `a ± reach` (and the rounding) misses the interval;
+            // NaN bounds nothing.
+            let reach = self.reach + (libm::fabsf(a) + libm::fabsf(s0) + libm::fabsf(s1)) * 1e-6;
+            if a + reach < s0 || a - reach > s1 {
+                return (0, 0);
+            }
+            return (0, w as u32);
+        }
+        // In column units: point x0 + col has coordinate a0 + col d (the
+        // walker's own product (x0 + col) d rounds within the slack).
+        let a0 = a + self.x0 * self.d;
+        let (t0, t1) = ((s0 - a0) * self.inv, (s1 - a0) * self.inv);
+        let (t0, t1) = if t0 < t1 { (t0, t1) } else { (t1, t0) };
+        let size = libm::fabsf(s0) + libm::fabsf(s1);
+        let slack = 2.0
+            + (libm::fabsf(a) + libm::fabsf(a0) + size + self.reach) * 1e-6 * libm::fabsf(self.inv);
+        // Floor and ceiling by truncation, of values clamped near the row
+        // (a NaN bound cuts nothing).
+        let x = (t0 - slack).max(-2.0).min(w + 2.0);
+        let y = (t1 + slack).min(w + 2.0).max(-2.0);
+        let (i, j) = (x as i32, y as i32);
+        let lo = (i - i32::from(i as f32 > x)).max(0);
+        let hi = (j + i32::from((j as f32) < y) + 1).min(w as i32);
+        if hi <= lo {
             return (0, 0);
         }
-        return (0, w);
+        (lo as u32, hi as u32)
     }
-    let (t0, t1) = ((s0 - a0) / d, (s1 - a0) / d);
-    let (t0, t1) = if t0 < t1 { (t0, t1) } else { (t1, t0) };
-    let size = libm::fabsf(s0) + libm::fabsf(s1);
-    let slack = 2.0 + (libm::fabsf(a) + libm::fabsf(a0) + size + far * ad) * 1e-6 / ad;
-    let lo = libm::floorf(t0 - slack).max(0.0);
-    let hi = (libm::ceilf(t1 + slack) + 1.0).min(w as f32);
-    if !(hi > lo) {
-        return (0, 0);
-    }
-    (lo as u32, hi as u32)
 }
 
 #[cfg(test)]
@@ -386,7 +425,8 @@ mod tests {
                 let a = libm::floorf(next() * side);
                 (a, a + libm::floorf(next() * (side - a)))
             };
-            let (c0, c1) = row_span((au, ux, (s0, s1)), (av, vx, (s0, s1)), (first, width));
+            let cols = [ux, vx].map(|d| Cols::new(d, (first, width)));
+            let (c0, c1) = Cols::row(&cols, (au, (s0, s1)), (av, (s0, s1)));
             for col in 0..width {
                 let px = first + col as i32;
                 let (u, v) = (au + px as f32 * ux, av + px as f32 * vx);

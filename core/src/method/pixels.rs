@@ -4,7 +4,7 @@
 
 use crate::classify::Opacity;
 use crate::composite::over;
-use crate::composite::walker::{along, inside_fraction, walk, Bilinear};
+use crate::composite::walker::{inside_fraction, span_axis, walk, Bilinear};
 use crate::frame::Frame;
 use crate::num::Num;
 use crate::plan::{Plan, Region, Tile};
@@ -211,7 +211,7 @@ pub(super) fn composite_densities<N: Num>(
         // are cut from the walk (with empty-space skipping on).
         let skip = cfg!(feature = "skip-empty") && f.occupancy().is_some();
         let spans = skip
-            .then(|| cur.spans(lo, region, along(t), cells))
+            .then(|| cur.spans(lo, region, span_axis(t), cells))
             .flatten();
         walk(
             t,
