@@ -151,8 +151,8 @@ def main():
             rows.append((f"vtk L={step}", t, error(png, ref)))
             print(f"{name}: {rows[-1][0]:<44} {t:9.1f} ms  error {rows[-1][2]:.3f}", flush=True)
         for label, extra in [
-            ("hisplat defaults (complete)", []),
-            ("hisplat fast", ["--method", "fast"]),
+            ("hisplat defaults (fast)", []),
+            ("hisplat complete", ["--method", "complete"]),
             ("hisplat complete, no early termination", ["--method", "complete", "--early-termination", "0"]),
             ("hisplat intermediate M=2", ["--method", "intermediate", "--slices", "2"]),
             ("hisplat fast, warp once", ["--method", "fast", "--warp", "once"]),

@@ -245,12 +245,13 @@ pub(crate) struct RenderArgs {
     /// rendered as stored and taken as RAS.
     #[arg(help_heading = "Input", long, value_enum, default_value = "ras")]
     pub(crate) orientation: OrientationArg,
-    /// Rendering method.
+    /// Rendering method (default fast: as accurate as complete on the heads,
+    /// phantoms and views measured, and 1.3-1.7x faster).
     #[arg(
         help_heading = "Method and quality",
         long,
         value_enum,
-        default_value = "complete"
+        default_value = "fast"
     )]
     pub(crate) method: MethodArg,
     /// Reconstruction kernel: box, tent, quadratic, cubic, gaussian[:R:SIGMA],

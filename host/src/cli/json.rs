@@ -169,7 +169,7 @@ mod tests {
             (Method::Intermediate { slices: 3 }, 12.5)
         );
         assert!(s.shading.is_none());
-        assert_eq!(scene_from_json("{}").unwrap().method, Method::Complete);
+        assert_eq!(scene_from_json("{}").unwrap().method, Method::Fast);
         for bad in [
             "[]",
             "{\"slices\": [1]}",
