@@ -4,7 +4,7 @@
 
 use crate::num::{bilerp, Num};
 use crate::plan::{Region, Tile};
-use crate::reconstruct::sheet::Spans;
+use crate::reconstruct::spans::Spans;
 
 /// One pixel's bilinear footprint on the sheet: the lower corner, the
 /// upper corner (clamped to the sheet) and the weights.
@@ -96,7 +96,7 @@ impl Grid {
 /// Calls `body(accumulator, footprint, corners)` for every point of the
 /// tile — its pixels, or its intermediate samples when the frame warps
 /// once — whose ray meets the sheet at plane `z`, is not terminated, whose
-/// footprint lies in `region` (and in the `spans` of its cell row, if any),
+/// footprint lies in `region` (and in the `spans` of its cell line, if any),
 /// and for which `corners` answers what it read at the cell `(i, j)–(i1,
 /// j1)` (`None` skips the point: it cannot show).
 #[inline(always)]

@@ -10,6 +10,8 @@
 //! - `occupancy`: which sheet bricks a plane may show, from the volume's
 //!   brick summary and the frame's transfer function (what is skipped);
 //! - `sheet`: per-voxel and separable splatting of samples;
+//! - `spans`: per line of a sheet region, the cells that may show (what
+//!   the walker cuts its rows of pixels to);
 //! - `pyramid`: wavelet levels' footprint tables and slab weights;
 //! - `synthesis`, `octree`: the separable and the direct (thesis) paths of
 //!   wavelet splatting.
@@ -19,4 +21,5 @@ pub(crate) mod occupancy;
 pub(crate) mod octree;
 pub(crate) mod pyramid;
 pub(crate) mod sheet;
+pub(crate) mod spans;
 pub(crate) mod synthesis;
