@@ -13,7 +13,6 @@
 
 use super::pixels::{
     classify_sheet, composite_classified, composite_densities, project, slab_opacity, Plane,
-    SPAN_LINES,
 };
 use crate::error::Error;
 use crate::frame::{Frame, Source};
@@ -23,6 +22,7 @@ use crate::reconstruct::footprint::{taps, z_table_len};
 use crate::reconstruct::occupancy::{Occupancy, Query};
 use crate::reconstruct::pyramid::Coded;
 use crate::reconstruct::sheet::{reconstruct, Sheet, SheetMut};
+use crate::reconstruct::spans;
 use crate::reconstruct::{octree, synthesis};
 use crate::scene::{Classify, Method, Splat};
 use crate::shade::gradient::Gradient;
@@ -211,7 +211,7 @@ pub(crate) fn render<N: Num>(
         slot_len: mem.sheets / ring,
     };
     let mut needs = Needs::new(f, t);
-    let mut cells = [0; 4 * SPAN_LINES];
+    let mut cells = [0; spans::BUF_LEN];
     let in_plane = (ring > 1).then(|| Gradient::in_plane_scale(plan, &mut t.sat));
     for p in 0..plan.planes {
         progress(1);

@@ -243,11 +243,6 @@ pub(super) fn composite_densities<N: Num>(
     }
 }
 
-/// The most cell lines whose [`Spans`](crate::reconstruct::spans::Spans)
-/// a tile keeps (on its stack: a plane's region spans a few dozen at one
-/// sheet sample per pixel; beyond this, none). None without skipping.
-pub(super) const SPAN_LINES: usize = if cfg!(feature = "skip-empty") { 512 } else { 0 };
-
 /// The sheet's densities at a cell's corners `[i, j, i1, j1]` (none past
 /// its region).
 #[inline(always)]

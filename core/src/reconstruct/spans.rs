@@ -5,6 +5,15 @@ use crate::num::Num;
 use crate::plan::Region;
 use crate::reconstruct::sheet::Sheet;
 
+/// The most lines (rows, and columns) of a region that takes spans: a
+/// tile's plane region spans a few dozen at one sheet sample per pixel;
+/// beyond this, none. None without skipping.
+const LINES: usize = if cfg!(feature = "skip-empty") { 512 } else { 0 };
+
+/// The `i32`s [`Sheet::spans`] needs for any region it takes (a tile keeps
+/// them on its stack): first and last samples of each row and column.
+pub(crate) const BUF_LEN: usize = 4 * LINES;
+
 /// Per line of a region's cells — its rows (`along` 0) or its columns
 /// (`along` 1) — the cells that may show above density `lo`: a cell whose
 /// four corners all lie at or below `lo` cannot (its bilinear values lie
@@ -46,8 +55,8 @@ impl Spans<'_> {
 
 impl<N: Num> Sheet<'_, N> {
     /// The [`Spans`] of `region`'s cell lines `along` an axis above `lo`,
-    /// in `buf` (none when `region` has more rows and columns than a
-    /// quarter of `buf` holds each, or lies outside the computed region).
+    /// in `buf` ([`BUF_LEN`] elements; none when `region` has more rows
+    /// or columns than [`LINES`], or lies outside the computed region).
     /// NaN counts as above. Each row is searched from both ends, eight
     /// samples a step: the work is the air at the ends, not the row. A
     /// column's span is where the rows' spans so far (from the top, and
@@ -66,12 +75,11 @@ impl<N: Num> Sheet<'_, N> {
             return None;
         }
         let (w, h) = (region.width(), region.height());
-        let quarter = buf.len() / 4;
-        if w > quarter || h > quarter {
+        if w > LINES || h > LINES || buf.len() < BUF_LEN {
             return None;
         }
-        let (rows, cols) = buf.split_at_mut(2 * quarter);
-        let (row_a, row_b) = rows.split_at_mut(quarter);
+        let (rows, cols) = buf.split_at_mut(2 * LINES);
+        let (row_a, row_b) = rows.split_at_mut(LINES);
         let (row_a, row_b) = (&mut row_a[..h], &mut row_b[..h]);
         // Positions relative to the region (below 2^24: i32).
         let above = |d: N| !(d <= lo);
@@ -88,7 +96,7 @@ impl<N: Num> Sheet<'_, N> {
         let (firsts, lasts, first, origin) = if along == 0 {
             (row_a, row_b, region.n0, region.m0)
         } else {
-            let (col_a, col_b) = cols.split_at_mut(quarter);
+            let (col_a, col_b) = cols.split_at_mut(LINES);
             let (col_a, col_b) = (&mut col_a[..w], &mut col_b[..w]);
             cover((row_a, row_b), (col_a, i32::MAX), (0..h).map(|k| k as i32));
             cover(
@@ -157,37 +165,38 @@ fn cover(
 /// at a time (one vector compare) until one does.
 #[inline(always)]
 fn first_where<N: Copy>(row: &[N], p: impl Fn(N) -> bool) -> Option<usize> {
-    let mut chunks = row.chunks_exact(8);
-    for (c, base) in (&mut chunks).zip((0..).step_by(8)) {
-        if c.iter().fold(false, |any, &v| any | p(v)) {
-            return c.iter().position(|&v| p(v)).map(|k| base + k);
-        }
-    }
-    let base = row.len() - chunks.remainder().len();
-    chunks
-        .remainder()
-        .iter()
-        .position(|&v| p(v))
-        .map(|k| base + k)
+    let chunks = row.chunks_exact(8);
+    let rest = chunks.remainder();
+    scan(chunks, rest, &p, |c| c.iter().position(|&v| p(v)))
 }
 
 /// [`first_where`] from the end: the count of values after the last
 /// where `p` holds.
 #[inline(always)]
 fn first_where_rev<N: Copy>(row: &[N], p: impl Fn(N) -> bool) -> Option<usize> {
-    let mut chunks = row.rchunks_exact(8);
-    for (c, base) in (&mut chunks).zip((0..).step_by(8)) {
+    let chunks = row.rchunks_exact(8);
+    let rest = chunks.remainder();
+    scan(chunks, rest, &p, |c| c.iter().rev().position(|&v| p(v)))
+}
+
+/// The count of values before the first where `p` holds, in the order
+/// `chunks` of eight and then `rest` present them (`at`: that count
+/// within one of them).
+#[inline(always)]
+fn scan<'a, N: Copy + 'a>(
+    chunks: impl Iterator<Item = &'a [N]>,
+    rest: &[N],
+    p: &impl Fn(N) -> bool,
+    at: impl Fn(&[N]) -> Option<usize>,
+) -> Option<usize> {
+    let mut base = 0;
+    for (c, b) in chunks.zip((0..).step_by(8)) {
         if c.iter().fold(false, |any, &v| any | p(v)) {
-            return c.iter().rev().position(|&v| p(v)).map(|k| base + k);
+            return at(c).map(|k| b + k);
         }
+        base = b + 8;
     }
-    let base = row.len() - chunks.remainder().len();
-    chunks
-        .remainder()
-        .iter()
-        .rev()
-        .position(|&v| p(v))
-        .map(|k| base + k)
+    at(rest).map(|k| base + k)
 }
 
 #[cfg(test)]
@@ -202,7 +211,7 @@ mod tests {
     fn spans_hold_every_cell_that_may_show() {
         let mut bits = crate::testing::xorshift(0x5EED_5A45);
         let mut next = move |m: u32| bits.next().unwrap_or(0) % m.max(1);
-        let mut buf = [0i32; 4 * 64];
+        let mut buf = [0i32; BUF_LEN];
         for case in 0..3000 {
             let cr = Region {
                 m0: next(5) as i64,
@@ -236,7 +245,6 @@ mod tests {
             let last = (region.m1 + next(2) as i64, region.n1 + next(2) as i64);
             for along in 0..2 {
                 let spans = sheet.spans(lo, region, along, &mut buf).unwrap();
-                let mut shown = [false; 41];
                 for j in region.n0..=region.n1 {
                     for i in region.m0..=region.m1 {
                         let (i1, j1) = ((i + 1).min(last.0), (j + 1).min(last.1));
@@ -249,7 +257,6 @@ mod tests {
                         }
                         let (line, at) = if along == 0 { (j, i) } else { (i, j) };
                         let k = (line - spans.first) as usize;
-                        shown[k] = true;
                         let (f, l) = (spans.firsts[k], spans.lasts[k]);
                         assert!(
                             f as i64 <= at && at <= l as i64,
@@ -259,8 +266,8 @@ mod tests {
                     }
                 }
                 if along == 0 {
-                    // Rows' spans are their own: a line whose two sample
-                    // rows are all at or below `lo` has none.
+                    // Rows' spans are their own: a line has one exactly
+                    // when its two sample rows are not all at or below `lo`.
                     for k in 0..region.height() {
                         let n = region.n0 + k as i64;
                         let rows = [n, (n + 1).min(region.n1)];
@@ -271,7 +278,7 @@ mod tests {
                             !air || spans.firsts[k] > spans.lasts[k],
                             "case {case}: row {k} kept"
                         );
-                        assert!(air || shown[k] || spans.firsts[k] <= spans.lasts[k]);
+                        assert!(air || spans.firsts[k] <= spans.lasts[k]);
                     }
                 }
             }
