@@ -1,6 +1,7 @@
 //! Empty-space skipping is exact: with the volume's brick summary attached a
 //! frame renders the same bits as without it — for every high-resolution
-//! method and ray casting, both warps, every kernel, classification order, shading, numeric type, tile shape
+//! method and ray casting, both warps, every kernel, classification order,
+//! pre-integrated segments, shading, numeric type, tile shape
 //! and transfer function (transparent at the bottom, at the top, nowhere,
 //! everywhere) — and it does skip work.
 
@@ -12,8 +13,8 @@ use hisplat_core::{
     TransferFunction, Volume, Warp, Q16,
 };
 
-/// Blobs of several densities in empty space, and a dense slab: bricks
-/// that are empty, full, and in between.
+/// Blobs of several densities in empty space, and a dense slab of the
+/// last brick layer: bricks that are empty, full, and in between.
 fn blobs(n: usize) -> Vec<f32> {
     let c = |i: usize| i as f32 / (n - 1) as f32;
     let mut v = vec![0f32; n * n * n];
@@ -29,7 +30,8 @@ fn blobs(n: usize) -> Vec<f32> {
                         0.0
                     }
                 };
-                let slab = if fz > 0.92 { 0.9 } else { 0.0 };
+                // Its face on a brick face: nothing hides a point leaving it.
+                let slab = if z >= n - 8 { 0.9 } else { 0.0 };
                 v[x + n * (y + n * z)] = blob(0.3, 0.3, 0.4, 0.15, 1.0)
                     .max(blob(0.7, 0.65, 0.5, 0.12, 0.6))
                     .max(slab);
@@ -111,7 +113,7 @@ fn skipping_changes_no_bit_and_saves_work() {
         bits % m
     };
     let (mut cases, mut saved, mut total) = (0, 0u64, 0u64);
-    for case in 0..160 {
+    for case in 0..240 {
         let mut s = Scene::new(methods[case % 4], tfs[case % tfs.len()].clone());
         s.kernel = kernels[next(kernels.len() as u32) as usize];
         (s.width, s.height) = (37, 29);
@@ -139,6 +141,11 @@ fn skipping_changes_no_bit_and_saves_work() {
         } else {
             Warp::PerPlane
         };
+        // Pre-integrated segments pass over points only below the range.
+        let sheets = !matches!(s.method, Method::Raycast { .. });
+        if sheets && s.classify == Classify::Pixel && next(2) == 0 {
+            s.preintegration = Some([8, 64][next(2) as usize]);
+        }
         let tiles: Vec<Rect> = if case % 2 == 0 {
             vec![Rect::new(0, 0, 37, 29)]
         } else {
@@ -171,7 +178,7 @@ fn skipping_changes_no_bit_and_saves_work() {
         total += a.1;
         cases += 1;
     }
-    assert_eq!(cases, 160);
+    assert_eq!(cases, 240);
     // The blobs leave most bricks empty: a good part of the sheets goes.
     assert!(
         saved * 5 > total,
@@ -240,4 +247,60 @@ fn bricks_at_the_visibility_threshold_keep_every_bit() {
         assert!(a.0 == b.0, "{method:?}, Q16: the bits differ");
         assert!(b.1 < a.1, "{method:?}: nothing skipped");
     }
+}
+
+/// Pre-integrated segments reach from one plane to the next: a point that
+/// saw the slab at one plane and has left its bricks' region by the next
+/// (steep views, the cubic B-spline's reach of two voxels, which leaves
+/// the bricks' ranges the least margin) must still
+/// composite the segment leaving it, and a point entering it must read the
+/// density it passed over.
+#[test]
+fn segments_keep_what_crosses_a_brick_face() {
+    let n = 48;
+    // A slab of the middle brick layers, its faces on brick faces.
+    let data: Vec<u8> = (0..n * n * n)
+        .map(|i| {
+            if (16..32).contains(&(i / (n * n))) {
+                230
+            } else {
+                0
+            }
+        })
+        .collect();
+    let plain = Volume::new(Samples::U8(&data), [n; 3]).unwrap();
+    let mut buf = vec![[0f32; 2]; Bricks::len(plain.dims())];
+    let skipping = plain
+        .with_bricks(Bricks::build(&plain, &mut buf).unwrap())
+        .unwrap();
+    // A band the slab's ramps cross: transparent below and above.
+    let table = tf(&[(0.0, 0.0), (0.3, 0.0), (0.5, 0.9), (0.7, 0.0), (1.0, 0.0)]);
+    let mut skipped = 0;
+    // Views slicing across the slab, and along it (x-slicing, the rays
+    // climbing in z up to 0.84 voxels a plane).
+    for (case, azimuth) in [0.0, 30.0, 50.0, 130.0, 230.0, 310.0]
+        .into_iter()
+        .enumerate()
+    {
+        for (sheet_res, kernel) in [(1, Kernel::Box), (3, Kernel::Box), (2, Kernel::Cubic)] {
+            let mut s = Scene::new(Method::Fast, table.clone());
+            (s.width, s.height) = (40, 40);
+            s.kernel = kernel;
+            s.sheet_res = sheet_res;
+            s.preintegration = Some(32);
+            s.camera.azimuth = azimuth;
+            s.camera.elevation = [44.0, -40.0, 0.0, 5.0, -5.0, 0.0][case];
+            let tiles = [Rect::new(0, 0, 40, 40)];
+            let (a, b) = (
+                frame::<f32>(&s, plain, &tiles),
+                frame::<f32>(&s, skipping, &tiles),
+            );
+            assert!(
+                a.0 == b.0,
+                "az {azimuth}, sheet-res {sheet_res}: the bits differ"
+            );
+            skipped += a.1 - b.1;
+        }
+    }
+    assert!(skipped > 0, "nothing skipped");
 }

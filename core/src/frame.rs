@@ -196,8 +196,7 @@ impl<'a, N: Num> Frame<'a, N> {
             }
             (Input::Coeffs(_), ..) => return Err(Error::Mismatch(Mismatch::CoefficientsAndPlan)),
         };
-        // Segments record every visited pixel's density for the next plane:
-        // skipping a pixel would change what they see.
+        // Which bricks may show, when a summary can bound the sheets.
         // (A core built without `skip-empty` leaves the skipping out.)
         let bricks = match source {
             Source::Samples(vol)
@@ -223,7 +222,12 @@ impl<'a, N: Num> Frame<'a, N> {
         let bricks = bricks.filter(|_| plan.projection().is_none());
         let occupancy = bricks.and_then(|b| match s.method {
             Method::Raycast { .. } => Occupancy::for_rays(plan, b, lut.visible()),
-            m if m.sheets() && segments.is_none() => Occupancy::new(plan, b, lut.visible(), fp),
+            // A segment reaches from one plane's density to the next: only
+            // the densities below the visible range bound it.
+            m if m.sheets() && segments.is_some() => {
+                Occupancy::new(plan, b, lut.visible(), fp).map(Occupancy::below_only)
+            }
+            m if m.sheets() => Occupancy::new(plan, b, lut.visible(), fp),
             _ => None,
         });
         Ok(Frame {

@@ -123,7 +123,18 @@ impl<'a, N: Num> Segments<'a, N> {
         let (j, fj) = back.table_pos(self.side - 1);
         let at = |a: usize, b: usize| &self.table[(a * self.side + b) * ch..][..C];
         let (e00, e01, e10, e11) = (at(i, j), at(i, j + 1), at(i + 1, j), at(i + 1, j + 1));
-        core::array::from_fn(|c| bilerp([e00[c], e01[c], e10[c], e11[c]], fj, fi, sat))
+        let mix = |c: usize, sat: &mut u32| bilerp([e00[c], e01[c], e10[c], e11[c]], fj, fi, sat);
+        if cfg!(target_os = "none") {
+            // Bare metal: the smaller code (as `Lut::lookup`).
+            return core::array::from_fn(|c| mix(c, sat));
+        }
+        // A loop: `array::from_fn`'s closure was left out of line (7 % of
+        // a pre-integrated frame of a head).
+        let mut out = [N::ZERO; C];
+        for (c, o) in out.iter_mut().enumerate() {
+            *o = mix(c, sat);
+        }
+        out
     }
 }
 

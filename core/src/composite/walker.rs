@@ -15,9 +15,25 @@ pub(crate) struct Bilinear<N> {
     pub fy: N,
     /// The sheet coordinates themselves.
     pub uv: (f32, f32),
+    /// The point: its pixel, or its intermediate sample.
+    pub pt: (i32, i32),
 }
 
 impl<N: Num> Bilinear<N> {
+    /// The footprint at sheet point `(u, v)` (in `[0, last]`) whose cell
+    /// `lo`–`hi` the walker found.
+    #[inline(always)]
+    fn new((u, v): (f32, f32), [i, j, i1, j1]: [i64; 4], pt: (i32, i32), sat: &mut u32) -> Self {
+        Bilinear {
+            lo: (i, j),
+            hi: (i1, j1),
+            fx: N::from_fraction(u - i as f32, sat),
+            fy: N::from_fraction(v - j as f32, sat),
+            uv: (u, v),
+            pt,
+        }
+    }
+
     /// The four samples' offsets (in samples) in a row-major `region`.
     #[inline(always)]
     pub fn idx(&self, r: &Region) -> [usize; 4] {
@@ -51,6 +67,7 @@ impl<N: Num> Bilinear<N> {
 /// pixels, or its intermediate samples when warping once), their
 /// accumulators row-major, and the affine map of point `(x, y)` to the
 /// sheet coordinate `base + x dx + y dy` at the plane.
+#[derive(Clone, Copy)]
 struct Grid {
     x0: i32,
     y0: i32,
@@ -115,31 +132,12 @@ pub(crate) fn walk<N: Num, C>(
     // Counted in a register, added once per plane.
     let mut visits = 0u32;
     let ((ub, ux, uy), (vb, vx, vy)) = (g.u, g.v);
-    let (sw, sh) = ((plan.sheet[0] - 1) as f32, (plan.sheet[1] - 1) as f32);
-    // The points whose sheet coordinates lie in the sheet — and in the
-    // clip: `u < hi` is `u <= hi.next_down()`, so the per-point test
-    // stays four comparisons.
-    let mut inside = [(0.0f32, sw), (0.0, sh)];
-    if let Some((s, lo, hi)) = plan.sheet_clip() {
-        let (a, b) = inside[s];
-        inside[s] = (a.max(lo), b.min(hi.next_down()));
-    }
-    // Cells in 32 bits (one register each on 32-bit cores): pixel cells
-    // lie in [0, 2^20], so clamping the bounds to i32 keeps every answer.
-    let narrow = |v: i64| v.clamp(i32::MIN as i64, i32::MAX as i64) as i32;
-    let (last_m, last_n) = (
-        narrow(plan.sheet[0] as i64 - 1),
-        narrow(plan.sheet[1] as i64 - 1),
-    );
+    let Bounds {
+        u: (u_lo, u_hi),
+        v: (v_lo, v_hi),
+        last: (last_m, last_n),
+    } = Bounds::new(plan, region);
     let t_index = plan.transmittance_slot();
-    let (m0, m1, n0, n1) = (
-        narrow(region.m0),
-        narrow(region.m1),
-        narrow(region.n0),
-        narrow(region.n1),
-    );
-    let (u_lo, u_hi) = fold(inside[0], (m0, m1), last_m);
-    let (v_lo, v_hi) = fold(inside[1], (n0, n1), last_n);
     // Finished points outside the tile's live rectangle are not looked at
     // (a core without `skip-empty` keeps no rectangle: every row and column).
     let skip = cfg!(feature = "skip-empty");
@@ -210,26 +208,93 @@ pub(crate) fn walk<N: Num, C>(
             let (i, j) = (u as i32, v as i32);
             let i1 = (i + 1).min(last_m);
             let j1 = (j + 1).min(last_n);
-            debug_assert!(i >= m0 && i1 <= m1 && j >= n0 && j1 <= n1);
-            let (i, j, i1, j1) = (i as i64, j as i64, i1 as i64, j1 as i64);
+            debug_assert!(region.contains_cell([i, j, i1, j1].map(i64::from)));
+            let cell = [i as i64, j as i64, i1 as i64, j1 as i64];
             visits = visits.wrapping_add(1);
-            let Some(c) = corners([i, j, i1, j1]) else {
+            let Some(c) = corners(cell) else {
                 continue;
             };
             let Some(acc) = accum.get_mut(acc_i..acc_i + stride) else {
                 continue;
             };
-            let b = Bilinear {
-                lo: (i, j),
-                hi: (i1, j1),
-                fx: N::from_fraction(u - i as f32, sat),
-                fy: N::from_fraction(v - j as f32, sat),
-                uv: (u, v),
-            };
+            let b = Bilinear::new((u, v), cell, (px, py), sat);
             body(acc, &b, c, sat);
         }
     }
     *total += visits as u64;
+}
+
+/// What a plane's walk accepts: the sheet coordinates of the points whose
+/// cell lies in the sheet, the clip and the region (one interval per axis),
+/// and the sheet's last sample on each axis.
+#[derive(Clone, Copy)]
+struct Bounds {
+    u: (f32, f32),
+    v: (f32, f32),
+    last: (i32, i32),
+}
+
+impl Bounds {
+    fn new(plan: &crate::plan::Plan, region: Region) -> Bounds {
+        let (sw, sh) = ((plan.sheet[0] - 1) as f32, (plan.sheet[1] - 1) as f32);
+        // The points whose sheet coordinates lie in the sheet — and in the
+        // clip: `u < hi` is `u <= hi.next_down()`, so the per-point test
+        // stays four comparisons.
+        let mut inside = [(0.0f32, sw), (0.0, sh)];
+        if let Some((s, lo, hi)) = plan.sheet_clip() {
+            let (a, b) = inside[s];
+            inside[s] = (a.max(lo), b.min(hi.next_down()));
+        }
+        // Cells in 32 bits (one register each on 32-bit cores): pixel cells
+        // lie in [0, 2^20], so clamping the bounds to i32 keeps every answer.
+        let narrow = |v: i64| v.clamp(i32::MIN as i64, i32::MAX as i64) as i32;
+        let last = (
+            narrow(plan.sheet[0] as i64 - 1),
+            narrow(plan.sheet[1] as i64 - 1),
+        );
+        Bounds {
+            u: fold(inside[0], (narrow(region.m0), narrow(region.m1)), last.0),
+            v: fold(inside[1], (narrow(region.n0), narrow(region.n1)), last.1),
+            last,
+        }
+    }
+}
+
+/// A plane a tile's points have passed, as its walk over `region` saw
+/// them: for a point later walks find, the footprint it had there — what
+/// a pre-integrated segment reads its front density from when that walk
+/// passed over the point (skipping what could not show there).
+#[derive(Clone, Copy)]
+pub(crate) struct Prev {
+    g: Grid,
+    b: Bounds,
+}
+
+impl Prev {
+    pub fn new(t: &Tile, z: f64, region: Region) -> Prev {
+        Prev {
+            g: Grid::new(t, z),
+            b: Bounds::new(t.plan, region),
+        }
+    }
+
+    /// Point `pt`'s footprint at the plane, computed as [`walk`] computes
+    /// it (the same operations in the same order: the same bits), when the
+    /// walk over the whole region accepted it.
+    #[inline(always)]
+    pub fn footprint<N: Num>(&self, (px, py): (i32, i32), sat: &mut u32) -> Option<Bilinear<N>> {
+        let ((ub, ux, uy), (vb, vx, vy)) = (self.g.u, self.g.v);
+        let u = (ub + py as f32 * uy) + px as f32 * ux;
+        let v = (vb + py as f32 * vy) + px as f32 * vx;
+        let (ru, rv) = (self.b.u, self.b.v);
+        if !(u >= ru.0 && u <= ru.1 && v >= rv.0 && v <= rv.1) {
+            return None;
+        }
+        let (i, j) = (u as i32, v as i32);
+        let (last_m, last_n) = self.b.last;
+        let cell = [i, j, (i + 1).min(last_m), (j + 1).min(last_n)].map(i64::from);
+        Some(Bilinear::new((u, v), cell, (px, py), sat))
+    }
 }
 
 /// The sheet axis whose lines a plane's rows of points follow most

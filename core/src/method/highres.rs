@@ -14,6 +14,7 @@
 use super::pixels::{
     classify_sheet, composite_classified, composite_densities, project, slab_opacity, Plane,
 };
+use crate::composite::walker::Prev;
 use crate::error::Error;
 use crate::frame::{Frame, Source};
 use crate::num::Num;
@@ -57,8 +58,18 @@ struct Needs<'p, N> {
     occupancy: Option<(Occupancy<'p>, &'p [N])>,
     /// The last question put to the bricks, and their answer.
     asked: Option<(Query, Region)>,
-    regions: [Region; RING],
+    /// Per plane in the window: what its points read, and of that what
+    /// may show.
+    regions: [(Region, Region); RING],
     planes: [usize; RING],
+    /// Pre-integrated segments with a brick summary: a plane's points
+    /// may show what they saw at the plane before, and read what they
+    /// pass at the plane after — its region covers the bricks that may
+    /// show at both, grown by their move (`None` otherwise).
+    segments: Option<i64>,
+    /// What may show at planes around the current one (pre-integrated
+    /// segments).
+    shown: [(usize, Region); 4],
 }
 
 impl<'p, N: Num> Needs<'p, N> {
@@ -70,29 +81,66 @@ impl<'p, N: Num> Needs<'p, N> {
             live: t.live,
             occupancy: f.occupancy().map(|&o| (o, f.ztable)),
             asked: None,
-            regions: [Region::EMPTY; RING],
+            regions: [(Region::EMPTY, Region::EMPTY); RING],
             planes: [usize::MAX; RING],
+            // A cell moves by the shift, and by one more for its rounding
+            // and its upper corners.
+            segments: (f.segments.is_some() && f.occupancy().is_some())
+                .then(|| f.plan.plane_shift().saturating_add(2)),
+            shown: [(usize::MAX, Region::EMPTY); 4],
         }
     }
 
     /// Plane `q`'s region.
     fn get(&mut self, q: usize) -> Region {
+        self.entry(q).1
+    }
+
+    /// What plane `q`'s points read, before the bricks trim it.
+    fn untrimmed_at(&mut self, q: usize) -> Region {
+        self.entry(q).0
+    }
+
+    fn entry(&mut self, q: usize) -> (Region, Region) {
         let slot = q % RING;
         if self.planes[slot] != q {
             let need = self.untrimmed(q);
-            let region = match self.shows(q, need) {
-                // A pixel reads its cell's corners: one sample more below.
-                Some(shows) => need.intersect(Region {
-                    m0: shows.m0 - 1,
-                    n0: shows.n0 - 1,
-                    ..shows
-                }),
-                None => need,
+            let region = match self.segments {
+                Some(grow) => {
+                    let last = self.plan.planes - 1;
+                    let around = (q.saturating_sub(1)..=(q + 1).min(last))
+                        .fold(Region::EMPTY, |r, n| r.union(self.shown_at(n)));
+                    need.intersect(around.grow(grow))
+                }
+                None => self.trimmed(q, need),
             };
-            self.regions[slot] = region;
+            self.regions[slot] = (need, region);
             self.planes[slot] = q;
         }
         self.regions[slot]
+    }
+
+    /// The cells of `need` that may show at plane `q`.
+    fn trimmed(&mut self, q: usize, need: Region) -> Region {
+        match self.shows(q, need) {
+            // A pixel reads its cell's corners: one sample more below.
+            Some(shows) => need.intersect(Region {
+                m0: shows.m0 - 1,
+                n0: shows.n0 - 1,
+                ..shows
+            }),
+            None => need,
+        }
+    }
+
+    /// [`Needs::trimmed`] for plane `n`, kept for the planes around it.
+    fn shown_at(&mut self, n: usize) -> Region {
+        let slot = n % self.shown.len();
+        if self.shown[slot].0 != n {
+            let need = self.untrimmed(n);
+            self.shown[slot] = (n, self.trimmed(n, need));
+        }
+        self.shown[slot].1
     }
 
     /// The bricks' classification and the slice weights: `None` without a
@@ -173,7 +221,7 @@ pub(super) fn memory(plan: &Plan, w: u32, h: u32, m: &mut Memory) -> Result<(), 
     let need_len = checked_mul(need[0], need[1])?;
     match plan.scene.classify {
         Classify::Sheet => m.classified = checked_mul(acc_ch, need_len)?,
-        Classify::Pixel if ring > 1 => m.gradients = checked_mul(3, need_len)?,
+        Classify::Pixel if plan.grad_reach > 0 => m.gradients = checked_mul(3, need_len)?,
         Classify::Pixel => {}
     }
     if let Some(sh) = &plan.pyramid {
@@ -212,7 +260,10 @@ pub(crate) fn render<N: Num>(
     };
     let mut needs = Needs::new(f, t);
     let mut cells = [0; spans::BUF_LEN];
-    let in_plane = (ring > 1).then(|| Gradient::in_plane_scale(plan, &mut t.sat));
+    let in_plane = (reach > 0).then(|| Gradient::in_plane_scale(plan, &mut t.sat));
+    // The plane before, as its walk saw the points (segments skipping what
+    // cannot show).
+    let mut back = None;
     for p in 0..plan.planes {
         progress(1);
         // Keep planes p - reach ..= p + reach: build what is new.
@@ -223,6 +274,10 @@ pub(crate) fn render<N: Num>(
         }
         let z = plan.plane_z(p);
         let need = needs.get(p);
+        let behind = back.take().map(|prev| (slots.get(p - 1), prev));
+        if needs.segments.is_some() {
+            back = Some(Prev::new(t, z, needs.untrimmed_at(p)));
+        }
         if need.is_empty() {
             continue;
         }
@@ -263,7 +318,8 @@ pub(crate) fn render<N: Num>(
                         region: need,
                     }
                 });
-                composite_densities(f, t, at, &cur, g.as_ref(), (accum, &mut cells));
+                let bufs = (&mut accum[..], &mut cells[..]);
+                composite_densities(f, t, at, (&cur, behind.as_ref()), g.as_ref(), bufs);
             }
         }
         if finish(t, accum, &mut needs) {

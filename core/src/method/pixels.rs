@@ -4,7 +4,7 @@
 
 use crate::classify::Opacity;
 use crate::composite::over;
-use crate::composite::walker::{inside_fraction, span_axis, walk, Bilinear};
+use crate::composite::walker::{inside_fraction, span_axis, walk, Bilinear, Prev};
 use crate::frame::Frame;
 use crate::num::Num;
 use crate::plan::{Plan, Region, Tile};
@@ -108,11 +108,15 @@ pub(super) struct Plane<N> {
 /// `Classify::Pixel`: interpolate density (and gradient), classify, shade
 /// and composite per pixel — one sample per slab, or the pre-integrated
 /// segment from the previous plane.
+///
+/// `behind` is the plane before and how its walk saw the points, when
+/// segments skip what cannot show: a point passed over there had a density
+/// at or below the visible range, read back when its segment may show.
 pub(super) fn composite_densities<N: Num>(
     f: &Frame<N>,
     t: &mut Tile,
     at: Plane<N>,
-    cur: &Sheet<N>,
+    (cur, behind): (&Sheet<N>, Option<&(Sheet<N>, Prev)>),
     grad: Option<&Sheet<N>>,
     (accum, cells): (&mut [N], &mut [i32]),
 ) {
@@ -121,13 +125,11 @@ pub(super) fn composite_densities<N: Num>(
         f: &Frame<N>,
         t: &mut Tile,
         at: Plane<N>,
-        cur: &Sheet<N>,
+        (cur, behind): (&Sheet<N>, Option<&(Sheet<N>, Prev)>),
         grad: Option<&Sheet<N>>,
         (accum, cells): (&mut [N], &mut [i32]),
     ) {
-        let d = cur.data;
         let (lo, hi) = f.classify.lut.visible();
-        let cr = cur.region;
         let gradient = |b: &Bilinear<N>, sat: &mut u32| {
             grad.map(|g| {
                 let gi = b.idx(&g.region);
@@ -159,21 +161,38 @@ pub(super) fn composite_densities<N: Num>(
             let size = [(plan.sheet[0] - 1) as f32, (plan.sheet[1] - 1) as f32];
             let len = plan.slab_len();
             let (first, last) = (at.p == 0, at.p + 1 == plan.planes);
-            let all = |_| Some(());
+            // With skipping, a point is passed over when its segment cannot
+            // show: its density at or below the visible range, and so its
+            // front (not recorded: passed over at the plane before, or
+            // entering through a side face). A density there composites
+            // nothing entering or leaving either.
+            let skip = behind.is_some();
             walk(
                 t,
                 at.z,
                 (region, None),
                 (accum, stride),
-                all,
-                |acc, b, (), sat| {
-                    let dens = b.lerp::<1>(d, &b.idx(&cr), 0, sat);
+                corners(cur),
+                |acc, b, c, sat| {
+                    let dens = b.mix(c, sat);
                     let (front, seen) = (acc[CH], acc[CH + 1]);
+                    let recorded = seen == before;
+                    if skip && dens <= lo && (!recorded || front <= lo) {
+                        return;
+                    }
+                    let front = if recorded {
+                        Some(front)
+                    } else {
+                        behind.and_then(|(sheet, prev)| passed(sheet, prev, b.pt, sat))
+                    };
                     // Every visited pixel records its density for the next segment.
                     acc[CH] = dens;
                     acc[CH + 1] = here;
                     let g = gradient(b, sat);
-                    if seen == before {
+                    // A density outside the visible range composites nothing
+                    // over part of a segment either.
+                    let clear = dens <= lo || dens >= hi;
+                    if let Some(front) = front {
                         if !((front <= lo && dens <= lo) || (front >= hi && dens >= hi)) {
                             let mut v: [N; CH] = seg.lookup(front, dens, sat);
                             if CH == 4 {
@@ -182,12 +201,12 @@ pub(super) fn composite_densities<N: Num>(
                             }
                             over(&mut acc[..CH], &v, sat);
                         }
-                    } else if !first {
+                    } else if !first && !clear {
                         // Entered through a side face since the previous plane.
                         let inside = inside_fraction(b.uv, [-step[0], -step[1]], size);
                         partial::<N, CH>(f, &mut acc[..CH], dens, g, inside as f64 * len, sat);
                     }
-                    if !last {
+                    if !last && !clear {
                         // Leaves through a side face before the next plane?
                         let inside = inside_fraction(b.uv, step, size);
                         if inside < 1.0 {
@@ -237,10 +256,23 @@ pub(super) fn composite_densities<N: Num>(
         );
     }
     if f.plan.colour() {
-        go::<N, 4>(f, t, at, cur, grad, (accum, cells))
+        go::<N, 4>(f, t, at, (cur, behind), grad, (accum, cells))
     } else {
-        go::<N, 1>(f, t, at, cur, grad, (accum, cells))
+        go::<N, 1>(f, t, at, (cur, behind), grad, (accum, cells))
     }
+}
+
+/// The density point `pt` had at the plane before, when that plane's walk
+/// passed over it (`None`: it was outside, and enters through a side face
+/// now). Its cell lies in the sheet there whenever its segment may show
+/// (the plane's region covers what the bricks may show at the next plane,
+/// grown by the points' move); a cell outside is answered as outside.
+#[inline(never)]
+fn passed<N: Num>(sheet: &Sheet<N>, prev: &Prev, pt: (i32, i32), sat: &mut u32) -> Option<N> {
+    let b = prev.footprint::<N>(pt, sat)?;
+    let cell = [b.lo.0, b.lo.1, b.hi.0, b.hi.1];
+    let inside = sheet.region.contains_cell(cell);
+    Some(b.mix(corners(sheet)(cell).filter(|_| inside)?, sat))
 }
 
 /// The sheet's densities at a cell's corners `[i, j, i1, j1]` (none past

@@ -71,6 +71,12 @@ impl Region {
     pub fn is_empty(&self) -> bool {
         self.m1 < self.m0 || self.n1 < self.n0
     }
+    /// Whether the cell with corners `(i, j)` and `(i1, j1)` lies in the
+    /// region.
+    #[inline(always)]
+    pub fn contains_cell(&self, [i, j, i1, j1]: [i64; 4]) -> bool {
+        i >= self.m0 && i1 <= self.m1 && j >= self.n0 && j1 <= self.n1
+    }
     #[inline(always)]
     pub fn width(&self) -> usize {
         span(self.m0, self.m1)
@@ -300,9 +306,31 @@ impl Plan {
     }
 
     /// Density sheets kept at once: the plane and, for z gradients, the
-    /// `grad_reach` planes either side.
+    /// `grad_reach` planes either side — and at least the plane before,
+    /// when pre-integrated segments skip what cannot show (a point passed
+    /// over there reads its density back).
     pub(crate) fn ring(&self) -> usize {
-        2 * self.grad_reach + 1
+        let ring = 2 * self.grad_reach + 1;
+        if cfg!(feature = "skip-empty") && self.scene.preintegration.is_some() {
+            ring.max(2)
+        } else {
+            ring
+        }
+    }
+
+    /// The largest move of a tile's points across the sheet from one plane
+    /// to the next, in samples (rounded up).
+    pub(crate) fn plane_shift(&self) -> i64 {
+        let d = self
+            .warp
+            .map(|w| libm::fabs(w.dz * self.plane_step))
+            .iter()
+            .fold(0.0f64, |a, &b| a.max(b));
+        if d.is_finite() && d < (1u64 << 40) as f64 {
+            libm::ceil(d) as i64
+        } else {
+            i64::MAX / 4
+        }
     }
 
     /// Sheet regions (density, classified) bounds for a tile size.

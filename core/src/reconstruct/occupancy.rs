@@ -75,6 +75,18 @@ impl<'a> Occupancy<'a> {
         })
     }
 
+    /// Only densities at or below `lo` count as transparent: a
+    /// pre-integrated segment from a density at or below `lo` to one at or
+    /// above `hi` crosses the visible range, so a plane's bricks above it
+    /// must show. (A table transparent everywhere stays so.)
+    pub fn below_only(self) -> Self {
+        let (lo, hi) = self.visible;
+        Occupancy {
+            visible: (lo, if lo < hi { f32::INFINITY } else { hi }),
+            ..self
+        }
+    }
+
     /// For ray casting with a non-negative kernel whose weights sum to one
     /// at every point (the B-splines and the box): a sample lies within
     /// its voxels' range (`None` for other kernels).
