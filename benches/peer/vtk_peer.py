@@ -151,7 +151,9 @@ def main():
             rows.append((f"vtk L={step}", t, error(png, ref)))
             print(f"{name}: {rows[-1][0]:<44} {t:9.1f} ms  error {rows[-1][2]:.3f}", flush=True)
         for label, extra in [
-            ("hisplat defaults (fast)", []),
+            ("hisplat defaults", []),
+            ("hisplat fast, one sample per slab", ["--preintegration", "0"]),
+            ("hisplat fast, pre-integrated 64", ["--preintegration", "64"]),
             ("hisplat complete", ["--method", "complete"]),
             ("hisplat complete, no early termination", ["--method", "complete", "--early-termination", "0"]),
             ("hisplat intermediate M=2", ["--method", "intermediate", "--slices", "2"]),

@@ -42,7 +42,9 @@ pub struct Coding {
 pub fn variants(base: &Scene, dims: [usize; 3]) -> Vec<Variant> {
     let mut v = Vec::new();
     let mut add = |label: String, f: &dyn Fn(&mut Scene), numeric: Numeric| {
+        // One sample per slab unless the variant pre-integrates.
         let mut s = base.clone();
+        s.preintegration = None;
         f(&mut s);
         v.push(Variant {
             label,

@@ -110,17 +110,28 @@ impl Grid {
     }
 }
 
+/// Which points of a plane's rows may show: those whose cell lies in the
+/// plane's spans — and, for pre-integrated segments, those whose cell lay
+/// in the spans of the plane before (its segment leaves what showed).
+#[derive(Clone, Copy, Default)]
+pub(crate) struct Cut<'s> {
+    pub spans: Option<&'s Spans<'s>>,
+    /// The spans of the plane before (`None`: it took none, and rows are
+    /// not cut) and how its walk saw the points.
+    pub before: Option<(Option<&'s Spans<'s>>, &'s Prev)>,
+}
+
 /// Calls `body(accumulator, footprint, corners)` for every point of the
 /// tile — its pixels, or its intermediate samples when the frame warps
 /// once — whose ray meets the sheet at plane `z`, is not terminated, whose
-/// footprint lies in `region` (and in the `spans` of its cell line, if any),
+/// footprint lies in `region` (and in what the `cut` keeps of its row),
 /// and for which `corners` answers what it read at the cell `(i, j)–(i1,
 /// j1)` (`None` skips the point: it cannot show).
 #[inline(always)]
 pub(crate) fn walk<N: Num, C>(
     t: &mut Tile,
     z: f64,
-    (region, spans): (Region, Option<&Spans>),
+    (region, cut): (Region, Cut),
     (accum, stride): (&mut [N], usize),
     corners: impl Fn([i64; 4]) -> Option<C>,
     mut body: impl FnMut(&mut [N], &Bilinear<N>, C, &mut u32),
@@ -156,22 +167,41 @@ pub(crate) fn walk<N: Num, C>(
         // point's coordinates are monotonic along the row, in f32 too)
         // bound the other coordinate: `floor(x) >= first` is `x >= first`,
         // `floor(x) <= last` is `x < last + 1`, as in `fold`.
-        let (ru, rv) = match spans {
+        let (ru, rv) = match cut.spans {
             Some(s) if skip && live.c1 > live.c0 => {
                 let at =
                     |(a, d): (f32, f32), col: u32| a + g.x0.wrapping_add(col as i32) as f32 * d;
-                let line = if s.along == 0 { (av, vx) } else { (au, ux) };
-                let (p, q) = (at(line, live.c0), at(line, live.c1 - 1));
-                let (first, last) = s.hull(p.min(q), p.max(q));
-                if first > last {
+                // The hull of the spans of the lines the live points cross.
+                let hull = |s: &Spans, (u, v): (f32, f32)| {
+                    let line = if s.along == 0 { (v, vx) } else { (u, ux) };
+                    let (p, q) = (at(line, live.c0), at(line, live.c1 - 1));
+                    s.hull(p.min(q), p.max(q))
+                };
+                let (first, last) = hull(s, (au, av));
+                let (mut lo, mut hi) = if first > last {
+                    (f32::INFINITY, f32::NEG_INFINITY)
+                } else {
+                    (first as f32, last as f32 + 1.0)
+                };
+                match cut.before {
+                    None => {}
+                    Some((Some(b), prev)) if b.along == s.along => {
+                        let (pu, pv) = prev.row(py);
+                        let (f, l) = hull(b, (pu, pv));
+                        if f <= l {
+                            // Every point has moved by the rows' move since
+                            // (within a cell, with the rounding).
+                            let d = if s.along == 0 { au - pu } else { av - pv };
+                            lo = lo.min(f as f32 + d - 1.0);
+                            hi = hi.max(l as f32 + d + 2.0);
+                        }
+                    }
+                    Some(_) => (lo, hi) = (f32::NEG_INFINITY, f32::INFINITY),
+                }
+                if !(lo < hi) {
                     continue;
                 }
-                let cut = |(lo, hi): (f32, f32)| {
-                    (
-                        lo.max(first as f32),
-                        hi.min((last as f32 + 1.0).next_down()),
-                    )
-                };
+                let cut = |(a, b): (f32, f32)| (a.max(lo), b.min(hi.next_down()));
                 if s.along == 0 {
                     (cut((u_lo, u_hi)), (v_lo, v_hi))
                 } else {
@@ -278,14 +308,22 @@ impl Prev {
         }
     }
 
+    /// Where the tile's row of points at `py` starts at the plane (the
+    /// sheet coordinates before the points' own terms, as [`walk`] has them).
+    #[inline(always)]
+    pub fn row(&self, py: i32) -> (f32, f32) {
+        let ((ub, _, uy), (vb, _, vy)) = (self.g.u, self.g.v);
+        (ub + py as f32 * uy, vb + py as f32 * vy)
+    }
+
     /// Point `pt`'s footprint at the plane, computed as [`walk`] computes
     /// it (the same operations in the same order: the same bits), when the
     /// walk over the whole region accepted it.
     #[inline(always)]
     pub fn footprint<N: Num>(&self, (px, py): (i32, i32), sat: &mut u32) -> Option<Bilinear<N>> {
-        let ((ub, ux, uy), (vb, vx, vy)) = (self.g.u, self.g.v);
-        let u = (ub + py as f32 * uy) + px as f32 * ux;
-        let v = (vb + py as f32 * vy) + px as f32 * vx;
+        let (ux, vx) = (self.g.u.1, self.g.v.1);
+        let (au, av) = self.row(py);
+        let (u, v) = (au + px as f32 * ux, av + px as f32 * vx);
         let (ru, rv) = (self.b.u, self.b.v);
         if !(u >= ru.0 && u <= ru.1 && v >= rv.0 && v <= rv.1) {
             return None;

@@ -12,7 +12,7 @@
 //!   shaded, and the premultiplied colours are interpolated to the pixel.
 
 use super::pixels::{
-    classify_sheet, composite_classified, composite_densities, project, slab_opacity, Plane,
+    classify_sheet, composite_classified, composite_densities, project, slab_opacity, Behind, Plane,
 };
 use crate::composite::walker::Prev;
 use crate::error::Error;
@@ -259,7 +259,9 @@ pub(crate) fn render<N: Num>(
         slot_len: mem.sheets / ring,
     };
     let mut needs = Needs::new(f, t);
-    let mut cells = [0; spans::BUF_LEN];
+    // The spans of a plane, and of the plane before (segments).
+    let mut cells = [[0; spans::BUF_LEN]; 2];
+    let mut kept = None;
     let in_plane = (reach > 0).then(|| Gradient::in_plane_scale(plan, &mut t.sat));
     // The plane before, as its walk saw the points (segments skipping what
     // cannot show).
@@ -274,7 +276,16 @@ pub(crate) fn render<N: Num>(
         }
         let z = plan.plane_z(p);
         let need = needs.get(p);
-        let behind = back.take().map(|prev| (slots.get(p - 1), prev));
+        let (mine, theirs) = match &mut cells {
+            [a, b] if p % 2 == 0 => (a, &*b),
+            [a, b] => (b, &*a),
+        };
+        let spans_before = kept.take().and_then(|k: spans::Kept| k.view(theirs));
+        let behind = back.take().map(|prev| Behind {
+            sheet: slots.get(p - 1),
+            prev,
+            spans: spans_before,
+        });
         if needs.segments.is_some() {
             back = Some(Prev::new(t, z, needs.untrimmed_at(p)));
         }
@@ -318,8 +329,8 @@ pub(crate) fn render<N: Num>(
                         region: need,
                     }
                 });
-                let bufs = (&mut accum[..], &mut cells[..]);
-                composite_densities(f, t, at, (&cur, behind.as_ref()), g.as_ref(), bufs);
+                let bufs = (&mut accum[..], &mut mine[..]);
+                kept = composite_densities(f, t, at, (&cur, behind.as_ref()), g.as_ref(), bufs);
             }
         }
         if finish(t, accum, &mut needs) {

@@ -4,11 +4,12 @@
 
 use crate::classify::Opacity;
 use crate::composite::over;
-use crate::composite::walker::{inside_fraction, span_axis, walk, Bilinear, Prev};
+use crate::composite::walker::{inside_fraction, span_axis, walk, Bilinear, Cut, Prev};
 use crate::frame::Frame;
 use crate::num::Num;
 use crate::plan::{Plan, Region, Tile};
 use crate::reconstruct::sheet::Sheet;
+use crate::reconstruct::spans::{Kept, Spans};
 use crate::shade::gradient::Gradient;
 
 /// How plane `z`'s slab turns extinction into opacity: interior slabs take
@@ -72,7 +73,7 @@ pub(super) fn composite_classified<N: Num>(
         walk(
             t,
             z,
-            (cls.region, None),
+            (cls.region, Cut::default()),
             (accum, CH),
             all,
             |acc, b, (), sat| {
@@ -109,26 +110,27 @@ pub(super) struct Plane<N> {
 /// and composite per pixel — one sample per slab, or the pre-integrated
 /// segment from the previous plane.
 ///
-/// `behind` is the plane before and how its walk saw the points, when
-/// segments skip what cannot show: a point passed over there had a density
-/// at or below the visible range, read back when its segment may show.
+/// `behind` is the plane before, when segments skip what cannot show: a
+/// point passed over there had a density at or below the visible range,
+/// read back when its segment may show. The spans of a segment plane are
+/// kept in `cells` for the plane after ([`Kept`]).
 pub(super) fn composite_densities<N: Num>(
     f: &Frame<N>,
     t: &mut Tile,
     at: Plane<N>,
-    (cur, behind): (&Sheet<N>, Option<&(Sheet<N>, Prev)>),
+    (cur, behind): (&Sheet<N>, Option<&Behind<N>>),
     grad: Option<&Sheet<N>>,
     (accum, cells): (&mut [N], &mut [i32]),
-) {
+) -> Option<Kept> {
     #[inline(never)]
     fn go<N: Num, const CH: usize>(
         f: &Frame<N>,
         t: &mut Tile,
         at: Plane<N>,
-        (cur, behind): (&Sheet<N>, Option<&(Sheet<N>, Prev)>),
+        (cur, behind): (&Sheet<N>, Option<&Behind<N>>),
         grad: Option<&Sheet<N>>,
         (accum, cells): (&mut [N], &mut [i32]),
-    ) {
+    ) -> Option<Kept> {
         let (lo, hi) = f.classify.lut.visible();
         let gradient = |b: &Bilinear<N>, sat: &mut u32| {
             grad.map(|g| {
@@ -167,10 +169,17 @@ pub(super) fn composite_densities<N: Num>(
             // entering through a side face). A density there composites
             // nothing entering or leaving either.
             let skip = behind.is_some();
+            // Rows are cut to the cells that may show here or showed at the
+            // plane before.
+            let spans = behind.and_then(|_| cur.spans(lo, region, span_axis(t), cells));
+            let cut = Cut {
+                spans: spans.as_ref(),
+                before: behind.map(|b| (b.spans.as_ref(), &b.prev)),
+            };
             walk(
                 t,
                 at.z,
-                (region, None),
+                (region, cut),
                 (accum, stride),
                 corners(cur),
                 |acc, b, c, sat| {
@@ -183,7 +192,7 @@ pub(super) fn composite_densities<N: Num>(
                     let front = if recorded {
                         Some(front)
                     } else {
-                        behind.and_then(|(sheet, prev)| passed(sheet, prev, b.pt, sat))
+                        behind.and_then(|h| passed(&h.sheet, &h.prev, b.pt, sat))
                     };
                     // Every visited pixel records its density for the next segment.
                     acc[CH] = dens;
@@ -215,7 +224,7 @@ pub(super) fn composite_densities<N: Num>(
                     }
                 },
             );
-            return;
+            return spans.map(|s| s.keep());
         }
         // Bilinear values lie between the corners: when all four are on one
         // side of the visible density range the pixel sees nothing.
@@ -235,7 +244,13 @@ pub(super) fn composite_densities<N: Num>(
         walk(
             t,
             at.z,
-            (region, spans.as_ref()),
+            (
+                region,
+                Cut {
+                    spans: spans.as_ref(),
+                    before: None,
+                },
+            ),
             (accum, stride),
             corners,
             |acc, b, c, sat| {
@@ -254,12 +269,21 @@ pub(super) fn composite_densities<N: Num>(
                 }
             },
         );
+        None
     }
     if f.plan.colour() {
         go::<N, 4>(f, t, at, (cur, behind), grad, (accum, cells))
     } else {
         go::<N, 1>(f, t, at, (cur, behind), grad, (accum, cells))
     }
+}
+
+/// The plane before, for pre-integrated segments that skip what cannot
+/// show: its sheet, how its walk saw the points, and its spans.
+pub(super) struct Behind<'a, N> {
+    pub sheet: Sheet<'a, N>,
+    pub prev: Prev,
+    pub spans: Option<Spans<'a>>,
 }
 
 /// The density point `pt` had at the plane before, when that plane's walk
@@ -310,7 +334,7 @@ pub(super) fn project<N: Num>(
     walk(
         t,
         z,
-        (need, None),
+        (need, Cut::default()),
         (accum, stride),
         corners(cur),
         |acc, b, c, sat| {

@@ -35,7 +35,40 @@ pub(crate) struct Spans<'b> {
     pub lasts: &'b [i32],
 }
 
+/// [`Spans`] kept in their buffer past the plane that made them, without
+/// its borrow: [`Kept::view`] reads them back.
+#[derive(Clone, Copy)]
+pub(crate) struct Kept {
+    along: usize,
+    first: i64,
+    lines: usize,
+}
+
+impl Kept {
+    /// The spans, from the buffer they were made in (none from another).
+    pub fn view(self, buf: &[i32]) -> Option<Spans<'_>> {
+        // Where `Sheet::spans` leaves them: rows' spans first, columns'
+        // after.
+        let base = if self.along == 0 { 0 } else { 2 * LINES };
+        Some(Spans {
+            along: self.along,
+            first: self.first,
+            firsts: buf.get(base..base + self.lines)?,
+            lasts: buf.get(base + LINES..base + LINES + self.lines)?,
+        })
+    }
+}
+
 impl Spans<'_> {
+    /// What [`Kept::view`] needs to read these spans back.
+    pub fn keep(&self) -> Kept {
+        Kept {
+            along: self.along,
+            first: self.first,
+            lines: self.firsts.len(),
+        }
+    }
+
     /// The cells that may show in cell lines `floor(a) ..= floor(b)`
     /// (clamped to the spans' lines): the hull of their spans.
     #[inline(always)]
@@ -244,7 +277,9 @@ mod tests {
             };
             let last = (region.m1 + next(2) as i64, region.n1 + next(2) as i64);
             for along in 0..2 {
-                let spans = sheet.spans(lo, region, along, &mut buf).unwrap();
+                let kept = sheet.spans(lo, region, along, &mut buf).unwrap().keep();
+                // Read back from their buffer, as the plane after reads them.
+                let spans = kept.view(&buf).unwrap();
                 for j in region.n0..=region.n1 {
                     for i in region.m0..=region.m1 {
                         let (i1, j1) = ((i + 1).min(last.0), (j + 1).min(last.1));

@@ -294,9 +294,12 @@ pub(crate) struct RenderArgs {
     )]
     pub(crate) classify: ClassifyArg,
     /// Pre-integrate the segments between planes with a SIDE×SIDE table
-    /// (fast, complete, intermediate; 0: one sample per slab, as the thesis).
-    #[arg(help_heading = "Method and quality", long, default_value_t = 0)]
-    pub(crate) preintegration: u32,
+    /// (fast, complete, intermediate; 0: one sample per slab, as the
+    /// thesis). `auto`: a 64² table for an unshaded scene whose transfer
+    /// function is a band (transparent above its visible densities as
+    /// below, so a layer can fall between two planes), none otherwise.
+    #[arg(help_heading = "Method and quality", long, default_value = "auto", value_parser = parse_preintegration)]
+    pub(crate) preintegration: Preintegration,
     /// Rows of the transfer-function table.
     #[arg(help_heading = "Method and quality", long, default_value_t = 1024)]
     pub(crate) lut_len: u32,
@@ -603,4 +606,21 @@ pub(crate) fn parse_size(s: &str) -> Result<(u32, u32)> {
         Err(_) => Err(Error::usage(format!("size `{s}` is not WxH"))),
     };
     Ok((p(w)?, p(h)?))
+}
+
+/// `--preintegration`: a table side (0: none), or `auto`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Preintegration {
+    Auto,
+    Side(u32),
+}
+
+fn parse_preintegration(text: &str) -> std::result::Result<Preintegration, String> {
+    match text {
+        "auto" => Ok(Preintegration::Auto),
+        n => n
+            .parse()
+            .map(Preintegration::Side)
+            .map_err(|_| format!("{n}: a table side (0: none) or auto")),
+    }
 }

@@ -125,6 +125,7 @@ impl Prepared {
                 "width": width,
                 "height": height,
                 "sheet_res": plan.sheet_res(),
+                "preintegration": job.scene.preintegration.unwrap_or(0),
                 "planes": plan.planes(),
                 "threads": job.threads,
                 "time_ms": median,
@@ -147,11 +148,14 @@ impl Prepared {
         }
         out.commit()?;
         eprintln!(
-            "{}: {}x{} {} {} {} in {:.1} ms (median of {}), {} splats, {} sheet samples{}",
+            "{}: {}x{} {}{} {} {} in {:.1} ms (median of {}), {} splats, {} sheet samples{}",
             output.display(),
             width,
             height,
             method_name(a.method),
+            job.scene
+                .preintegration
+                .map_or(String::new(), |n| format!(", pre-integrated {n}²,")),
             kernel_name(kernel),
             a.numeric.name(),
             median,

@@ -7,7 +7,8 @@ use hisplat_core::{
 };
 
 use super::args::{
-    parse_list, parse_size, ClassifyArg, MethodArg, ModeArg, OnOff, RenderArgs, SplatArg, WarpArg,
+    parse_list, parse_size, ClassifyArg, MethodArg, ModeArg, OnOff, Preintegration, RenderArgs,
+    SplatArg, WarpArg,
 };
 use crate::error::{Error, Result};
 use crate::scene::{parse_kernel, RIPPLES_TF};
@@ -74,7 +75,6 @@ pub(crate) fn scene_with(a: &RenderArgs, tf: TransferFunction) -> Result<Scene> 
         ClassifyArg::Sheet => Classify::Sheet,
     };
     scene.lut_len = a.lut_len;
-    scene.preintegration = (a.preintegration > 0).then_some(a.preintegration);
     scene.early_termination = a.early_termination;
     scene.warp = match a.warp {
         WarpArg::PerPlane => Warp::PerPlane,
@@ -85,7 +85,38 @@ pub(crate) fn scene_with(a: &RenderArgs, tf: TransferFunction) -> Result<Scene> 
         ModeArg::Mip => Mode::Maximum,
         ModeArg::Minip => Mode::Minimum,
     };
+    scene.preintegration = match a.preintegration {
+        Preintegration::Side(0) => None,
+        Preintegration::Side(n) => Some(n),
+        Preintegration::Auto => auto_preintegration(&scene, a.distributed),
+    };
     Ok(scene)
+}
+
+/// The table side `--preintegration auto` gives (64: the error of 128 to
+/// 1 %, on the MNI head, at a quarter of the table).
+pub(crate) const AUTO_SIDE: u32 = 64;
+
+/// `--preintegration auto`: segments where one sample per slab misses
+/// most — a transfer function that is a band, transparent above its
+/// visible densities as below, whose layers a slab can step over (MNI grey
+/// matter, `fast`: error 1.55 -> 0.40) — in the scenes segments serve:
+/// unshaded (a segment is shaded with one gradient, which blurs
+/// highlights), emission–absorption, `fast`, `complete` or `intermediate`
+/// with per-pixel classification, not distributed (a segment would
+/// start in another rank's slab).
+fn auto_preintegration(s: &Scene, distributed: bool) -> Option<u32> {
+    let points = s.transfer.points();
+    let band =
+        points.last().is_some_and(|p| p.alpha == 0.0) && points.iter().any(|p| p.alpha > 0.0);
+    let serves = matches!(
+        s.method,
+        Method::Fast | Method::Complete | Method::Intermediate { .. }
+    ) && s.classify == Classify::Pixel
+        && s.shading.is_none()
+        && s.mode == Mode::Emission
+        && !distributed;
+    (band && serves).then_some(AUTO_SIDE)
 }
 
 /// The method `--method` names, with the parameters only it reads (for
@@ -128,4 +159,41 @@ pub(crate) fn band_window_of(a: &RenderArgs) -> Result<Option<[f32; 2]>> {
         )));
     }
     Ok(Some([v[0], v[1]]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::AUTO_SIDE;
+    use crate::cli::json::scene_from_json;
+
+    /// `--preintegration auto` pre-integrates unshaded bands only, and a
+    /// side given (0 too) is kept.
+    #[test]
+    fn auto_preintegration_takes_unshaded_bands() {
+        let band = "0,0,0,0,0;0.4,1,1,1,0.5;0.6,0,0,0,0;1,0,0,0,0";
+        let ramp = "0,0,0,0,0;0.4,0,0,0,0;1,1,1,1,0.8";
+        let side = |extra: &str| {
+            let json = format!(r#"{{"phantom": "ripples:16", {extra}}}"#);
+            scene_from_json(&json).unwrap().preintegration
+        };
+        let with = |tf: &str, rest: &str| side(&format!(r#""tf-points": "{tf}", {rest}"#));
+        assert_eq!(with(band, r#""shading": "off""#), Some(AUTO_SIDE));
+        assert_eq!(
+            with(band, r#""shading": "off", "method": "complete""#),
+            Some(AUTO_SIDE)
+        );
+        assert_eq!(with(band, r#""shading": "on""#), None);
+        assert_eq!(with(ramp, r#""shading": "off""#), None);
+        assert_eq!(with(band, r#""shading": "off", "classify": "sheet""#), None);
+        assert_eq!(with(band, r#""shading": "off", "method": "raycast""#), None);
+        assert_eq!(with(band, r#""shading": "off", "mode": "mip""#), None);
+        assert_eq!(
+            with(band, r#""shading": "off", "preintegration": "0""#),
+            None
+        );
+        assert_eq!(
+            with(ramp, r#""shading": "on", "preintegration": "32""#),
+            Some(32)
+        );
+    }
 }
