@@ -53,6 +53,14 @@ fn tf(points: &[(f32, f32)]) -> TransferFunction {
     TransferFunction::new(&p).unwrap()
 }
 
+/// `plain` with its brick summary (built in `buf`).
+fn summarised<'a>(plain: Volume<'a>, buf: &'a mut Vec<[f32; 2]>) -> Volume<'a> {
+    *buf = vec![[0f32; 2]; Bricks::len(plain.dims())];
+    plain
+        .with_bricks(Bricks::build(&plain, buf).unwrap())
+        .unwrap()
+}
+
 /// The frame's bits and its work: sheet samples and pixel visits.
 fn frame<N: Num>(scene: &Scene, vol: Volume, tiles: &[Rect]) -> (Vec<u32>, u64) {
     let r = render_tiles::<N>(scene, vol, tiles);
@@ -71,9 +79,8 @@ fn skipping_changes_no_bit_and_saves_work() {
     let n = 48;
     let data = blobs(n);
     let plain = Volume::new(Samples::F32(&data), [n; 3]).unwrap();
-    let mut buf = vec![[0f32; 2]; Bricks::len(plain.dims())];
-    let bricks = Bricks::build(&plain, &mut buf).unwrap();
-    let skipping = plain.with_bricks(bricks).unwrap();
+    let mut buf = Vec::new();
+    let skipping = summarised(plain, &mut buf);
 
     let tfs = [
         tf(&[(0.0, 0.0), (0.3, 0.0), (0.5, 0.8), (1.0, 0.9)]),
@@ -215,10 +222,8 @@ fn bricks_at_the_visibility_threshold_keep_every_bit() {
         })
         .collect();
     let plain = Volume::new(Samples::U8(&data), [n; 3]).unwrap();
-    let mut buf = vec![[0f32; 2]; Bricks::len(plain.dims())];
-    let skipping = plain
-        .with_bricks(Bricks::build(&plain, &mut buf).unwrap())
-        .unwrap();
+    let mut buf = Vec::new();
+    let skipping = summarised(plain, &mut buf);
     // Transparent up to 0.3 = 76.5 / 255 (the table's `lo` is row 306 of
     // 1024, 0.2991): 76 / 255 = 0.2980 is just below it, 77 just above.
     let table = tf(&[(0.0, 0.0), (0.3, 0.0), (0.31, 0.9), (1.0, 0.9)]);
@@ -269,10 +274,8 @@ fn segments_keep_what_crosses_a_brick_face() {
         })
         .collect();
     let plain = Volume::new(Samples::U8(&data), [n; 3]).unwrap();
-    let mut buf = vec![[0f32; 2]; Bricks::len(plain.dims())];
-    let skipping = plain
-        .with_bricks(Bricks::build(&plain, &mut buf).unwrap())
-        .unwrap();
+    let mut buf = Vec::new();
+    let skipping = summarised(plain, &mut buf);
     // A band the slab's ramps cross: transparent below and above.
     let table = tf(&[(0.0, 0.0), (0.3, 0.0), (0.5, 0.9), (0.7, 0.0), (1.0, 0.0)]);
     let mut skipped = 0;

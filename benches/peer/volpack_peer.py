@@ -110,7 +110,8 @@ def main():
         rows.append(("volpack", t, error(png_vp, ref)))
         print(f"{name}: volpack {t:.1f} ms (classification {classify:.0f} ms) error {rows[-1][2]:.3f}", flush=True)
         for label, extra in [
-            ("hisplat fast", ["--method", "fast"]),
+            ("hisplat defaults", []),
+            ("hisplat fast, one sample per slab", ["--preintegration", "0"]),
             ("hisplat complete", ["--method", "complete"]),
             ("hisplat fast, early termination", ["--method", "fast", "--early-termination", "3.1e-5"]),
         ]:

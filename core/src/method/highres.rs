@@ -85,8 +85,10 @@ impl<'p, N: Num> Needs<'p, N> {
             planes: [usize::MAX; RING],
             // A cell moves by the shift, and by one more for its rounding
             // and its upper corners.
-            segments: (f.segments.is_some() && f.occupancy().is_some())
-                .then(|| f.plan.plane_shift().saturating_add(2)),
+            segments: (cfg!(feature = "skip-empty")
+                && f.segments.is_some()
+                && f.occupancy().is_some())
+            .then(|| f.plan.plane_shift().saturating_add(2)),
             shown: [(usize::MAX, Region::EMPTY); 4],
         }
     }
@@ -105,7 +107,9 @@ impl<'p, N: Num> Needs<'p, N> {
         let slot = q % RING;
         if self.planes[slot] != q {
             let need = self.untrimmed(q);
-            let region = match self.segments {
+            // (Without `skip-empty` there are no segments' regions: said
+            // where the compiler sees it, to leave their code out.)
+            let region = match self.segments.filter(|_| cfg!(feature = "skip-empty")) {
                 Some(grow) => {
                     let last = self.plan.planes - 1;
                     let around = (q.saturating_sub(1)..=(q + 1).min(last))
@@ -286,7 +290,9 @@ pub(crate) fn render<N: Num>(
             prev,
             spans: spans_before,
         });
-        if needs.segments.is_some() {
+        // (Said with the feature, where the compiler sees it: a core
+        // without `skip-empty` leaves the reading back out.)
+        if cfg!(feature = "skip-empty") && needs.segments.is_some() {
             back = Some(Prev::new(t, z, needs.untrimmed_at(p)));
         }
         if need.is_empty() {

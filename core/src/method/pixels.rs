@@ -168,6 +168,8 @@ pub(super) fn composite_densities<N: Num>(
             // front (not recorded: passed over at the plane before, or
             // entering through a side face). A density there composites
             // nothing entering or leaving either.
+            // (None without `skip-empty`, said where the compiler sees it.)
+            let behind = behind.filter(|_| cfg!(feature = "skip-empty"));
             let skip = behind.is_some();
             // Rows are cut to the cells that may show here or showed at the
             // plane before.
