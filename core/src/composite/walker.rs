@@ -233,13 +233,8 @@ pub(crate) fn walk<N: Num, C>(
             if !(u >= ru.0 && u <= ru.1 && v >= rv.0 && v <= rv.1) {
                 continue;
             }
-            // u, v are in [0, 2^20]: an i32 conversion is exact and, unlike
-            // f32 -> i64, a single instruction on 32-bit cores.
-            let (i, j) = (u as i32, v as i32);
-            let i1 = (i + 1).min(last_m);
-            let j1 = (j + 1).min(last_n);
-            debug_assert!(region.contains_cell([i, j, i1, j1].map(i64::from)));
-            let cell = [i as i64, j as i64, i1 as i64, j1 as i64];
+            let cell = cell((u, v), (last_m, last_n));
+            debug_assert!(region.contains_cell(cell));
             visits = visits.wrapping_add(1);
             let Some(c) = corners(cell) else {
                 continue;
@@ -328,11 +323,24 @@ impl Prev {
         if !(u >= ru.0 && u <= ru.1 && v >= rv.0 && v <= rv.1) {
             return None;
         }
-        let (i, j) = (u as i32, v as i32);
-        let (last_m, last_n) = self.b.last;
-        let cell = [i, j, (i + 1).min(last_m), (j + 1).min(last_n)].map(i64::from);
-        Some(Bilinear::new((u, v), cell, (px, py), sat))
+        Some(Bilinear::new(
+            (u, v),
+            cell((u, v), self.b.last),
+            (px, py),
+            sat,
+        ))
     }
+}
+
+/// The cell `[i, j, i1, j1]` of sheet point `(u, v)` (in `[0, last]`): its
+/// lower corner and its upper one, clamped to the sheet's last sample.
+#[inline(always)]
+fn cell((u, v): (f32, f32), (last_m, last_n): (i32, i32)) -> [i64; 4] {
+    // u, v are in [0, 2^20]: an i32 conversion is exact and, unlike
+    // f32 -> i64, a single instruction on 32-bit cores.
+    let (i, j) = (u as i32, v as i32);
+    let (i1, j1) = ((i + 1).min(last_m), (j + 1).min(last_n));
+    [i as i64, j as i64, i1 as i64, j1 as i64]
 }
 
 /// The sheet axis whose lines a plane's rows of points follow most

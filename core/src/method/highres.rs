@@ -83,12 +83,10 @@ impl<'p, N: Num> Needs<'p, N> {
             asked: None,
             regions: [(Region::EMPTY, Region::EMPTY); RING],
             planes: [usize::MAX; RING],
-            // A cell moves by the shift, and by one more for its rounding
-            // and its upper corners.
-            segments: (cfg!(feature = "skip-empty")
-                && f.segments.is_some()
-                && f.occupancy().is_some())
-            .then(|| f.plan.plane_shift().saturating_add(2)),
+            // A cell moves by the shift, and by two samples more: its
+            // rounding and its upper corners.
+            segments: (f.segments.is_some() && f.occupancy().is_some())
+                .then(|| f.plan.plane_shift().saturating_add(2)),
             shown: [(usize::MAX, Region::EMPTY); 4],
         }
     }
