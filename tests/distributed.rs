@@ -87,6 +87,10 @@ fn ranks_render_every_method_as_one_process() {
                 "35",
                 "--elevation",
                 "30",
+                // A distributed render takes no segments, so `auto` leaves
+                // them out there: the single process must too.
+                "--preintegration",
+                "0",
                 "--shading",
             ]
             .map(String::from)
