@@ -254,12 +254,12 @@ fn bricks_at_the_visibility_threshold_keep_every_bit() {
     }
 }
 
-/// Pre-integrated segments reach from one plane to the next: a point that
-/// saw the slab at one plane and has left its bricks' region by the next
-/// (steep views, the cubic B-spline's reach of two voxels, which leaves
-/// the bricks' ranges the least margin) must still
-/// composite the segment leaving it, and a point entering it must read the
-/// density it passed over.
+/// Pre-integrated segments reach from one plane to the next: a point
+/// entering the slab must read back the density it was passed over with,
+/// and a row must keep the points that saw the slab at the plane before
+/// (steep views, the box and the cubic B-spline kernels). (The regions'
+/// growth by the points' move is not exercised: the bricks' ranges reach
+/// three voxels around, which covers it on every scene built here.)
 #[test]
 fn segments_keep_what_crosses_a_brick_face() {
     let n = 48;

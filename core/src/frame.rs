@@ -224,10 +224,13 @@ impl<'a, N: Num> Frame<'a, N> {
             Method::Raycast { .. } => Occupancy::for_rays(plan, b, lut.visible()),
             // A segment reaches from one plane's density to the next: only
             // the densities below the visible range bound it.
-            m if m.sheets() && segments.is_some() => {
-                Occupancy::new(plan, b, lut.visible(), fp).map(Occupancy::below_only)
-            }
-            m if m.sheets() => Occupancy::new(plan, b, lut.visible(), fp),
+            m if m.sheets() => Occupancy::new(plan, b, lut.visible(), fp).map(|o| {
+                if segments.is_some() {
+                    o.below_only()
+                } else {
+                    o
+                }
+            }),
             _ => None,
         });
         Ok(Frame {

@@ -297,8 +297,10 @@ pub(super) struct Behind<'a, N> {
 fn passed<N: Num>(sheet: &Sheet<N>, prev: &Prev, pt: (i32, i32), sat: &mut u32) -> Option<N> {
     let b = prev.footprint::<N>(pt, sat)?;
     let cell = [b.lo.0, b.lo.1, b.hi.0, b.hi.1];
-    let inside = sheet.region.contains_cell(cell);
-    Some(b.mix(corners(sheet)(cell).filter(|_| inside)?, sat))
+    if !sheet.region.contains_cell(cell) {
+        return None;
+    }
+    Some(b.mix(corners(sheet)(cell)?, sat))
 }
 
 /// The sheet's densities at a cell's corners `[i, j, i1, j1]` (none past
