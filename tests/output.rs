@@ -158,3 +158,32 @@ fn progress_counts_the_announced_steps_and_changes_nothing() {
         }
     }
 }
+
+/// The host's renderer hands on every step a tile takes, the planes a
+/// finished tile skips included: an opaque scene whose tiles stop early
+/// still counts what the plan announced (the progress bar's total).
+#[test]
+fn the_host_counts_the_steps_of_tiles_that_stop_early() {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    let ph = ripples(20);
+    let vol = Volume::new(Samples::F32(&ph.data), ph.dims).unwrap();
+    let mut scene = ripples_scene(Method::Fast, 32, 32);
+    scene.transfer = hisplat_host::scene::parse_tf("0,0,0,0,0;0.2,1,1,1,1;1,1,1,1,1").unwrap();
+    scene.early_termination = 0.01;
+    let plan = Plan::new(&scene, vol.dims(), vol.spacing()).unwrap();
+    let tiles: Vec<_> = plan.full_frame().tiles(8, 8).collect();
+    let steps = AtomicU64::new(0);
+    let calls = AtomicU64::new(0);
+    let on_step = |n: u32| {
+        steps.fetch_add(u64::from(n), Ordering::Relaxed);
+        calls.fetch_add(1, Ordering::Relaxed);
+    };
+    hisplat_host::frame::render_with::<f32>(&plan, vol, &tiles, 2, &on_step).unwrap();
+    let announced: u64 = tiles
+        .iter()
+        .map(|&t| u64::from(plan.progress_steps(t)))
+        .sum();
+    assert_eq!(steps.into_inner(), announced);
+    // Some tile stopped before its last plane, or this proves nothing.
+    assert!(calls.into_inner() < announced);
+}

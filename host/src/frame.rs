@@ -74,18 +74,19 @@ pub fn render<'a, N: Num>(
     tiles: &[Rect],
     threads: usize,
 ) -> Result<Rendered> {
-    render_with::<N>(plan, input, tiles, threads, &|| {})
+    render_with::<N>(plan, input, tiles, threads, &|_| {})
 }
 
-/// [`render`], calling `on_step` at each step of each tile — a plane, or
-/// a row for ray casting ([`Plan::progress_steps`]) — from the thread that
-/// rendered it), e.g. to advance a progress bar.
+/// [`render`], calling `on_step(n)` as each tile takes `n` more of its
+/// steps — a plane, or a row for ray casting ([`Plan::progress_steps`]);
+/// a tile whose pixels have all finished takes its remaining planes at
+/// once — from the thread that rendered it, e.g. to advance a progress bar.
 pub fn render_with<'a, N: Num>(
     plan: &Plan,
     input: impl Into<Input<'a>>,
     tiles: &[Rect],
     threads: usize,
-    on_step: &(dyn Fn() + Sync),
+    on_step: &(dyn Fn(u32) + Sync),
 ) -> Result<Rendered> {
     let start = Instant::now();
     let (w, h) = (plan.scene().width, plan.scene().height);
@@ -128,12 +129,8 @@ pub fn render_with<'a, N: Num>(
                 || vec![N::ZERO; mem.work()],
                 |work, &tile| {
                     let mut px = Vec::with_capacity(tile.area());
-                    let stats = frame.render_tile_observed(
-                        tile,
-                        work,
-                        |_, _, c| px.push(c),
-                        |_| on_step(),
-                    )?;
+                    let stats =
+                        frame.render_tile_observed(tile, work, |_, _, c| px.push(c), on_step)?;
                     Ok((px, stats))
                 },
             )
@@ -191,7 +188,7 @@ pub fn render_as<'a>(
     tiles: &[Rect],
     threads: usize,
 ) -> Result<Rendered> {
-    render_as_with(numeric, plan, vol, tiles, threads, &|| {})
+    render_as_with(numeric, plan, vol, tiles, threads, &|_| {})
 }
 
 /// [`render_with`] in the numeric type chosen at run time.
@@ -201,7 +198,7 @@ pub fn render_as_with<'a>(
     vol: impl Into<Input<'a>>,
     tiles: &[Rect],
     threads: usize,
-    on_step: &(dyn Fn() + Sync),
+    on_step: &(dyn Fn(u32) + Sync),
 ) -> Result<Rendered> {
     let vol = vol.into();
     match numeric {

@@ -3,7 +3,7 @@
 //! pipes get the plain lines only).
 
 use std::io::IsTerminal;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -11,12 +11,19 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 /// How long work runs before its bar appears.
 const DELAY: Duration = Duration::from_secs(1);
 
+/// Steps counted before the bar hears of them: a render takes a step per
+/// plane and tile, and handing each to the bar read the clock each time
+/// (2 % of a frame of the MNI head).
+const BATCH: u64 = 256;
+
 /// Counts steps of a job; safe to advance from any thread.
 pub struct Progress {
     bar: ProgressBar,
     start: Instant,
     terminal: bool,
     shown: AtomicBool,
+    /// Steps taken, ahead of the bar's position by less than [`BATCH`].
+    steps: AtomicU64,
 }
 
 impl Progress {
@@ -34,18 +41,34 @@ impl Progress {
             start: Instant::now(),
             terminal: std::io::stderr().is_terminal(),
             shown: AtomicBool::new(false),
+            steps: AtomicU64::new(0),
         }
     }
 
     /// Advances by one step.
     pub fn inc(&self) {
+        self.inc_by(1);
+    }
+
+    /// Advances by `n` steps; the bar moves when a batch of them is full.
+    pub fn inc_by(&self, n: u32) {
+        let n = u64::from(n);
+        let before = self.steps.fetch_add(n, Ordering::Relaxed);
+        if (before + n) / BATCH == before / BATCH {
+            return;
+        }
         if self.terminal
             && self.start.elapsed() >= DELAY
             && !self.shown.swap(true, Ordering::AcqRel)
         {
             self.bar.set_draw_target(ProgressDrawTarget::stderr());
         }
-        self.bar.inc(1);
+        // The count itself, not a sum of batches: threads may pass theirs
+        // in either order.
+        let pos = self.steps.load(Ordering::Relaxed);
+        if pos > self.bar.position() {
+            self.bar.set_position(pos);
+        }
     }
 
     /// Prints a line above the bar (or plainly, when there is no bar).
@@ -66,5 +89,33 @@ impl Progress {
 impl Drop for Progress {
     fn drop(&mut self) {
         self.finish();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The bar hears of the steps in batches, at their count, from any
+    /// number of threads, and never lags a full batch behind.
+    #[test]
+    fn the_bar_follows_the_count_in_batches() {
+        let p = Progress::new(100_000, "test");
+        for _ in 0..3 {
+            p.inc_by(100);
+        }
+        assert_eq!(p.bar.position(), 300, "the batch at 256 was passed on");
+        p.inc_by(1);
+        assert_eq!(p.bar.position(), 300, "within a batch the bar waits");
+        p.inc_by(1000);
+        assert_eq!(p.bar.position(), 1301);
+        std::thread::scope(|s| {
+            for _ in 0..4 {
+                s.spawn(|| (0..1000).for_each(|_| p.inc()));
+            }
+        });
+        let (pos, steps) = (p.bar.position(), p.steps.load(Ordering::Relaxed));
+        assert_eq!(steps, 5301);
+        assert!(pos <= steps && steps - pos < BATCH, "{pos} of {steps}");
     }
 }

@@ -439,9 +439,9 @@ impl Job {
         let mut caches = wavelets::Caches::default();
         let input = caches.attach(&plan, input, self.bricks.is_some(), self.sparse_levels)?;
         let mut setup_ms = start.elapsed().as_secs_f64() * 1e3;
-        let on_step = || {
+        let on_step = |n| {
             if let Some(p) = &progress {
-                p.inc();
+                p.inc_by(n);
             }
         };
         for _ in 0..repeat {
