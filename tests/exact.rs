@@ -4,7 +4,7 @@
 mod common;
 
 use common::*;
-use hisplat_core::{alpha_to_tau, Camera, Kernel, Method, Samples, Scene, Splat, Volume};
+use hisplat_core::{alpha_to_tau, Camera, Kernel, Method, Rect, Samples, Scene, Splat, Volume};
 use hisplat_host::scene::parse_tf;
 
 /// A deterministic pseudo-random u8 volume.
@@ -105,4 +105,79 @@ fn preintegrated_segments_are_exact_for_linear_density_along_the_ray() {
         segments < 0.02 && segments < 0.2 * point,
         "{segments} vs {point}"
     );
+}
+
+/// A homogeneous medium seen along the slicing axis: its colour and
+/// opacity do not depend on how the depth is cut into slabs, so a plane
+/// every `s` slices gives the image of a plane at every slice (to
+/// rounding) — when the slabs still cover the box: 12 slices leave the
+/// last plane short of the back face for strides 3 to 8, and its slab must
+/// reach it.
+#[test]
+fn a_plane_stride_cuts_a_homogeneous_medium_into_longer_slabs_only() {
+    let dims = [9usize, 7, 12];
+    let data = vec![0.5f32; dims.iter().product()];
+    let vol = Volume::new(Samples::F32(&data), dims).unwrap();
+    let tf = parse_tf("0,0,0,0,0;0.5,0.9,0.5,0.2,0.3;1,1,1,1,1").unwrap();
+    for method in [Method::Fast, Method::Complete] {
+        let mut s = Scene::new(method, tf.clone());
+        (s.width, s.height) = (24, 20);
+        s.camera = Camera {
+            azimuth: 0.0,
+            elevation: 0.0,
+            zoom: 1.1,
+            pan: [0.0; 2],
+            roll: 0.0,
+        };
+        let full = [Rect::new(0, 0, s.width, s.height)];
+        let every = render_tiles::<f64>(&s, vol, &full);
+        assert!(every.alpha.iter().any(|&a| a > 0.5), "the medium shows");
+        for stride in 2..=8 {
+            s.stride = stride;
+            let r = render_tiles::<f64>(&s, vol, &full);
+            let d = max_linear_diff(&every, &r);
+            assert!(d < 1e-5, "{method:?} stride {stride}: {d}");
+        }
+        s.stride = 1;
+    }
+}
+
+/// A plane every other slice sees what a volume of only those slices, twice
+/// as far apart, shows at every slice: the same planes, slabs and slices
+/// (`fast`, any view along z).
+#[test]
+fn a_plane_stride_of_two_is_the_volume_of_every_other_slice() {
+    let dims = [11usize, 9, 13];
+    let data = noise(dims.iter().product(), 11);
+    let plane = dims[0] * dims[1];
+    let half: Vec<u8> = data
+        .chunks_exact(plane)
+        .step_by(2)
+        .flatten()
+        .copied()
+        .collect();
+    let tf = parse_tf("0,0,0,0,0;0.4,0.9,0.5,0.2,0.2;1,1,1,1,0.6").unwrap();
+    let vol = Volume::new(Samples::U8(&data), dims).unwrap();
+    let thin = Volume::new(Samples::U8(&half), [dims[0], dims[1], 7])
+        .unwrap()
+        .with_spacing([1.0, 1.0, 2.0])
+        .unwrap();
+    for (azimuth, elevation) in [(0.0, 0.0), (20.0, 15.0), (-30.0, -10.0)] {
+        let mut s = Scene::new(Method::Fast, tf.clone());
+        (s.width, s.height) = (30, 26);
+        s.camera = Camera {
+            azimuth,
+            elevation,
+            zoom: 1.2,
+            pan: [0.0; 2],
+            roll: 0.0,
+        };
+        let full = [Rect::new(0, 0, s.width, s.height)];
+        let each = render_tiles::<f64>(&s, thin, &full);
+        s.stride = 2;
+        let every_other = render_tiles::<f64>(&s, vol, &full);
+        assert!(each.alpha.iter().any(|&a| a > 0.2), "the volume shows");
+        let d = max_linear_diff(&each, &every_other);
+        assert!(d < 1e-4, "view ({azimuth}, {elevation}): {d}");
+    }
 }

@@ -177,6 +177,26 @@ fn bad_scenes_are_refused_with_a_reason() {
         bad(&|s| s.sheet_res = 1000, dims, [1.0; 3]),
         Error::OutOfRange(Parameter::SheetRes)
     ));
+    for stride in [0, 9, u32::MAX] {
+        assert!(matches!(
+            bad(&|s| s.stride = stride, dims, [1.0; 3]),
+            Error::OutOfRange(Parameter::Stride)
+        ));
+    }
+    // A stride cuts slabs of the slices: not intermediate planes, rays or
+    // footprints.
+    for method in [Method::INTERMEDIATE, Method::RAYCAST, Method::STANDARD] {
+        let e = bad(
+            &|s| {
+                s.method = method;
+                s.splat = Splat::PerVoxel;
+                s.stride = 2;
+            },
+            dims,
+            [1.0; 3],
+        );
+        assert!(matches!(e, Error::Unsupported(_)), "{method:?}: {e:?}");
+    }
     assert!(matches!(
         bad(&|s| s.early_termination = 1.5, dims, [1.0; 3]),
         Error::OutOfRange(Parameter::EarlyTermination)

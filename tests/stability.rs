@@ -111,6 +111,7 @@ proptest! {
         shaded in any::<bool>(),
         kernel in prop_oneof![Just(Kernel::Tent), Just(Kernel::Cubic), Just(Kernel::CatmullRom)],
         seed in any::<u32>(),
+        stride in prop_oneof![Just(1u32), 1..=hisplat_core::MAX_STRIDE],
     ) {
         let n: usize = dims.iter().product();
         let data: Vec<u16> = (0..n)
@@ -120,6 +121,9 @@ proptest! {
         let mut s = scene(METHODS[m], size.0, size.1, camera, tf(alpha, [1.0, 0.6, 0.2]));
         s.sheet_res = k;
         s.kernel = kernel;
+        if matches!(s.method, Method::Fast | Method::Complete) {
+            s.stride = stride;
+        }
         if !shaded {
             s.shading = None;
         }

@@ -79,7 +79,7 @@ fn tiles_and_threads_do_not_change_a_bit() {
     let ph = ripples(17);
     let vol = Volume::new(Samples::F32(&ph.data), ph.dims).unwrap();
     for method in METHODS {
-        for variant in 0..6 {
+        for variant in 0..7 {
             let mut s = ripples_scene(tuned(method, 0.7, 2), 29, 23);
             s.camera = Camera {
                 azimuth: 33.0,
@@ -103,6 +103,14 @@ fn tiles_and_threads_do_not_change_a_bit() {
                 // Finished pixels shrink each tile's live rectangle, which
                 // depends on the tile: the frame must not.
                 4 => s.early_termination = 0.3,
+                // A plane every few slices, the last slab longer (17
+                // slices: planes at 0, 3, …, 15, the last reaching 16).
+                5 if matches!(method, Method::Fast | Method::Complete) => {
+                    s.stride = if method == Method::Fast { 3 } else { 2 };
+                    s.early_termination = 0.3;
+                    s.preintegration = (method == Method::Fast).then_some(33);
+                }
+                5 => continue,
                 _ => {
                     s.classify = Classify::Sheet;
                     if !matches!(method, Method::Standard { .. }) {

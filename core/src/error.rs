@@ -39,6 +39,8 @@ pub enum Parameter {
     Step,
     /// Intermediate planes per slice.
     Slices,
+    /// Slices per plane.
+    Stride,
     /// Sheet samples per voxel.
     SheetRes,
     /// Rows of the transfer-function table.
@@ -96,6 +98,7 @@ impl Parameter {
                 "ray-casting step must be finite and positive, at most 2^24 samples per ray"
             }
             Parameter::Slices => "intermediate planes per slice must be 1..=64",
+            Parameter::Stride => "slices per plane must be 1..=8",
             Parameter::SheetRes => "sheet resolution must be 0 (automatic) ..= 64",
             Parameter::LutLen => "transfer-function table rows must be 2..=2^20",
             Parameter::FootprintRes => "footprint resolution must be 1..=256",

@@ -118,7 +118,7 @@ pub use input::{Boundary, Bricks, Field, Input, Samples, Volume, BRICK, REACH};
 pub use num::{Fast32, Num, Q16};
 pub use output::{draw_tile, to_rgb8, to_u8, DrawError};
 pub use plan::{
-    Axes, Memory, Plan, Rect, MAX_GRAD_REACH, MAX_IMAGE_SIDE, MAX_RAY_SAMPLES, MAX_RES,
+    Axes, Memory, Plan, Rect, MAX_GRAD_REACH, MAX_IMAGE_SIDE, MAX_RAY_SAMPLES, MAX_RES, MAX_STRIDE,
 };
 pub use reconstruct::footprint::MAX_TAPS;
 pub use scene::camera::{Basis, Camera};

@@ -40,6 +40,7 @@ struct Case {
     short_tables: u16,
     short_work: u16,
     warp_once: bool,
+    stride: u8,
 }
 
 /// The tile's colours with `vol` (`None` when a buffer or a plan refuses).
@@ -169,6 +170,8 @@ fuzz_target!(|c: Case| {
     s.preintegration = (c.preintegration > 0).then_some(c.preintegration as u32);
     s.early_termination = c.early_termination;
     s.lut_len = c.lut_len as u32;
+    // 0 and 9 are refused, as a stride for a method without slabs is.
+    s.stride = (c.stride % 10) as u32;
     if c.warp_once {
         s.warp = Warp::Once;
     }

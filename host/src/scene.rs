@@ -51,6 +51,7 @@ pub fn reference_of(scene: &Scene) -> Scene {
         step: REFERENCE_STEP,
     };
     r.lut_len = REFERENCE_LUT_LEN;
+    r.stride = 1;
     r.early_termination = 0.0;
     r.splat = hisplat_core::Splat::PerVoxel;
     r

@@ -42,9 +42,11 @@ pub struct Coding {
 pub fn variants(base: &Scene, dims: [usize; 3]) -> Vec<Variant> {
     let mut v = Vec::new();
     let mut add = |label: String, f: &dyn Fn(&mut Scene), numeric: Numeric| {
-        // One sample per slab unless the variant pre-integrates.
+        // One sample per slab, at every slice, unless the variant says
+        // otherwise.
         let mut s = base.clone();
         s.preintegration = None;
+        s.stride = 1;
         f(&mut s);
         v.push(Variant {
             label,
@@ -79,6 +81,14 @@ pub fn variants(base: &Scene, dims: [usize; 3]) -> Vec<Variant> {
         Numeric::F32,
     );
     add("fast".into(), &|s| s.method = Method::Fast, Numeric::F32);
+    add(
+        "fast stride 2".into(),
+        &|s| {
+            s.method = Method::Fast;
+            s.stride = 2;
+        },
+        Numeric::F32,
+    );
     for k in [0, 2, 4] {
         add(
             format!(
@@ -181,6 +191,7 @@ pub fn variants(base: &Scene, dims: [usize; 3]) -> Vec<Variant> {
             (0.05, Splat::PerVoxel),
         ] {
             let mut s = base.clone();
+            s.stride = 1;
             s.method = Method::Wavelet(Levels::all(Wavelet::BSpline2, levels));
             s.splat = splat;
             let path = if splat == Splat::PerVoxel {

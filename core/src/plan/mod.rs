@@ -38,6 +38,9 @@ pub const MAX_IMAGE_SIDE: u32 = 1 << 15;
 /// Largest sheet resolution and intermediate-plane count.
 pub const MAX_RES: u32 = 64;
 
+/// The largest plane stride ([`crate::Scene::stride`]).
+pub const MAX_STRIDE: u32 = 8;
+
 /// Most planes between a plane and its z-gradient neighbours (an offset of
 /// more than this many intermediate planes is shortened to it).
 pub const MAX_GRAD_REACH: usize = 8;
@@ -98,6 +101,8 @@ pub struct Plan {
     pub(crate) warp: [Affine; 2],
     pub(crate) planes: usize,
     pub(crate) plane_step: f64,
+    /// Slices per plane (`Scene::stride`).
+    pub(crate) stride: usize,
     pub(crate) half_width: usize,
     pub(crate) grad_offset: usize,
     /// Planes between a plane and the neighbours of its z central
@@ -152,7 +157,8 @@ impl Plan {
                 checked_mul(dims[a] - 1, slices as usize)? + 1,
                 1.0 / slices as f64,
             ),
-            _ => (dims[a], 1.0),
+            // Planes at slices 0, s, 2s, … up to the last slice.
+            _ => ((dims[a] - 1) / s.stride as usize + 1, s.stride as f64),
         };
         if s.preintegration.is_some() && planes > 1 << 14 {
             // The previous plane's index is kept in the numeric type.
@@ -186,6 +192,7 @@ impl Plan {
             _ => None,
         };
         let once = s.warp == Warp::Once && s.method.sheets();
+        let stride = s.stride as usize;
         Ok(Plan {
             lut_rows: s.lut_len as usize,
             scene,
@@ -201,6 +208,7 @@ impl Plan {
             warp: view.warp,
             planes,
             plane_step,
+            stride,
             half_width,
             grad_offset,
             grad_reach,
@@ -409,6 +417,11 @@ impl Plan {
     pub(crate) fn slab(&self, z: f64) -> (f64, f64) {
         let top = (self.dims[self.axes.a] - 1) as f64;
         let h = self.plane_step / 2.0;
+        // With a stride the last plane may lie short of the last slice: its
+        // slab reaches it, so the slabs still cover the box.
+        if self.stride > 1 && z + self.plane_step > top {
+            return ((z - h).max(0.0), top);
+        }
         ((z - h).max(0.0), (z + h).min(top))
     }
 

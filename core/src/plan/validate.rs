@@ -1,7 +1,7 @@
 //! The scene's parameters checked against their ranges, before any
 //! decision is taken on them.
 
-use super::{MAX_IMAGE_SIDE, MAX_RES};
+use super::{MAX_IMAGE_SIDE, MAX_RES, MAX_STRIDE};
 use crate::error::{Error, Parameter};
 use crate::scene::{Classify, Method, Mode, Scene, Splat, Warp};
 use crate::wavelet::{check_levels, Levels, Shape};
@@ -27,6 +27,14 @@ pub(super) fn scene(s: &Scene, dims: [usize; 3], spacing: [f64; 3]) -> Result<Sc
         if slices == 0 || slices > MAX_RES {
             return Err(Error::OutOfRange(Parameter::Slices));
         }
+    }
+    if !(1..=MAX_STRIDE).contains(&s.stride) {
+        return Err(Error::OutOfRange(Parameter::Stride));
+    }
+    if s.stride > 1 && !matches!(s.method, Method::Fast | Method::Complete) {
+        return Err(Error::Unsupported(
+            "a plane stride needs the fast or complete method",
+        ));
     }
     if !(2..=1 << 20).contains(&s.lut_len) {
         return Err(Error::OutOfRange(Parameter::LutLen));

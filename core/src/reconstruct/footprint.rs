@@ -95,7 +95,10 @@ pub(crate) fn taps<N: Num>(plan: &Plan, zt: &[N], q: usize, sat: &mut u32) -> Ta
         }
     };
     match plan.scene.method {
-        Method::Fast => set(q as i64, q as i64, at(0), &mut t),
+        Method::Fast => {
+            let s = (q * plan.stride) as i64;
+            set(s, s, at(0), &mut t)
+        }
         Method::Complete | Method::Wavelet(_) => {
             let (lo, hi) = plan.slab(z);
             let first = libm::ceil(lo - r) as i64;

@@ -227,6 +227,11 @@ pub struct Scene {
     pub preintegration: Option<u32>,
     /// Rows of the transfer-function table.
     pub lut_len: u32,
+    /// Slices per plane for [`Method::Fast`] and [`Method::Complete`]
+    /// (1: a plane at every slice, the thesis; `s`: at every `s`-th, each
+    /// slab `s` slices thick — a knob, speed for accuracy: a layer thinner
+    /// than a slab is sampled once per slab, or averaged over it).
+    pub stride: u32,
     /// Stop a pixel once its transmittance falls below this (0: never).
     pub early_termination: f32,
     /// Warp every plane into the image, or composite in sheet space and
@@ -299,6 +304,7 @@ impl Scene {
             classify: Classify::Pixel,
             preintegration: None,
             lut_len: 1024,
+            stride: 1,
             early_termination: 0.0,
             warp: Warp::PerPlane,
             background: [0.0; 3],

@@ -303,6 +303,12 @@ pub(crate) struct RenderArgs {
     /// Rows of the transfer-function table.
     #[arg(help_heading = "Method and quality", long, default_value_t = 1024)]
     pub(crate) lut_len: u32,
+    /// Slices per plane (fast and complete, 1..=8): 2 puts a plane at every
+    /// other slice, each slab two slices thick — about half the planes'
+    /// work, for a coarser sampling along the view (a layer thinner than a
+    /// slab is sampled once per slab, or averaged over it).
+    #[arg(help_heading = "Method and quality", long, default_value_t = 1)]
+    pub(crate) stride: u32,
     /// Standard splatting: footprint-table samples per voxel.
     #[arg(help_heading = "Method and quality", long, default_value_t = 8)]
     pub(crate) footprint_res: u32,

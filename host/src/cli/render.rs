@@ -126,6 +126,7 @@ impl Prepared {
                 "height": height,
                 "sheet_res": plan.sheet_res(),
                 "preintegration": job.scene.preintegration.unwrap_or(0),
+                "stride": job.scene.stride,
                 "planes": plan.planes(),
                 "threads": job.threads,
                 "time_ms": median,
@@ -153,9 +154,7 @@ impl Prepared {
             width,
             height,
             method_name(a.method),
-            job.scene
-                .preintegration
-                .map_or(String::new(), |n| format!(", pre-integrated {n}²,")),
+            qualifiers(&job.scene),
             kernel_name(kernel),
             a.numeric.name(),
             median,
@@ -165,6 +164,20 @@ impl Prepared {
             error.map_or(String::new(), |e| format!(", mean error {:.3}", e.mean_abs)),
         );
         Ok(())
+    }
+}
+
+/// What the log line adds to the method's name: ", a plane every 2 slices,
+/// pre-integrated 64²," (nothing for the thesis's one sample per slab at
+/// every slice).
+fn qualifiers(s: &hisplat_core::Scene) -> String {
+    let stride = (s.stride > 1).then(|| format!("a plane every {} slices", s.stride));
+    let segments = s.preintegration.map(|n| format!("pre-integrated {n}²"));
+    let said: Vec<String> = [stride, segments].into_iter().flatten().collect();
+    if said.is_empty() {
+        String::new()
+    } else {
+        format!(", {},", said.join(", "))
     }
 }
 

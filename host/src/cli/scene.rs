@@ -75,6 +75,7 @@ pub(crate) fn scene_with(a: &RenderArgs, tf: TransferFunction) -> Result<Scene> 
         ClassifyArg::Sheet => Classify::Sheet,
     };
     scene.lut_len = a.lut_len;
+    scene.stride = a.stride;
     scene.early_termination = a.early_termination;
     scene.warp = match a.warp {
         WarpArg::PerPlane => Warp::PerPlane,
