@@ -114,6 +114,9 @@ def main():
             ("hisplat fast, one sample per slab", ["--preintegration", "0"]),
             ("hisplat complete", ["--method", "complete"]),
             ("hisplat fast, early termination", ["--method", "fast", "--early-termination", "3.1e-5"]),
+            ("hisplat fast, stride 3, pre-integrated 64", ["--stride", "3", "--preintegration", "64"]),
+            ("hisplat fast, stride 4", ["--stride", "4"]),
+            ("hisplat fast, stride 6", ["--stride", "6"]),
         ]:
             slug = "-".join(label.split()[1:]).replace(",", "")
             out = os.path.join(OUT, f"{name}-{a.size}-{slug}.png")

@@ -158,6 +158,8 @@ def main():
             ("hisplat complete, no early termination", ["--method", "complete", "--early-termination", "0"]),
             ("hisplat intermediate M=2", ["--method", "intermediate", "--slices", "2"]),
             ("hisplat fast, warp once", ["--method", "fast", "--warp", "once"]),
+            ("hisplat fast, stride 2", ["--stride", "2"]),
+            ("hisplat fast, stride 3", ["--stride", "3"]),
             ("hisplat raycast L=0.5", ["--method", "raycast", "--step", "0.5"]),
         ]:
             slug = "-".join(label.split()[1:]).replace(",", "").replace("=", "")

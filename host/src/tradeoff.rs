@@ -34,7 +34,7 @@ pub struct Coding {
 }
 
 /// The variants of `base` measured: each method and its knobs (ray step,
-/// intermediate planes, sheet resolution, kernel, per-voxel splatting,
+/// intermediate planes, a plane stride of two, sheet resolution, kernel, per-voxel splatting,
 /// per-sheet classification, pre-integration, fixed point, the micromath
 /// backend, early termination, warping once and, when every side of `dims` divides by
 /// 2³, wavelet splatting at several retained fractions on both paths).
