@@ -11,10 +11,10 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 /// How long work runs before its bar appears.
 const DELAY: Duration = Duration::from_secs(1);
 
-/// Steps counted before the bar hears of them: a render takes a step per
-/// plane and tile, and handing each to the bar read the clock each time
-/// (2 % of a frame of the MNI head).
-const BATCH: u64 = 256;
+/// The most times a bar hears of steps over its job: a render takes a step
+/// per plane and tile, and handing each to the bar read the clock each time
+/// (2 % of a frame of the MNI head); a job of few steps passes each on.
+const UPDATES: u64 = 512;
 
 /// Counts steps of a job; safe to advance from any thread.
 pub struct Progress {
@@ -22,8 +22,10 @@ pub struct Progress {
     start: Instant,
     terminal: bool,
     shown: AtomicBool,
-    /// Steps taken, ahead of the bar's position by less than [`BATCH`].
+    /// Steps taken, ahead of the bar's position by less than `batch`.
     steps: AtomicU64,
+    /// Steps passed on to the bar at once.
+    batch: u64,
 }
 
 impl Progress {
@@ -42,6 +44,7 @@ impl Progress {
             terminal: std::io::stderr().is_terminal(),
             shown: AtomicBool::new(false),
             steps: AtomicU64::new(0),
+            batch: (len / UPDATES).max(1),
         }
     }
 
@@ -54,7 +57,7 @@ impl Progress {
     pub fn inc_by(&self, n: u32) {
         let n = u64::from(n);
         let before = self.steps.fetch_add(n, Ordering::Relaxed);
-        if (before + n) / BATCH == before / BATCH {
+        if (before + n) / self.batch == before / self.batch {
             return;
         }
         if self.terminal
@@ -97,10 +100,12 @@ mod tests {
     use super::*;
 
     /// The bar hears of the steps in batches, at their count, from any
-    /// number of threads, and never lags a full batch behind.
+    /// number of threads, and never lags a full batch behind; a short job
+    /// (the tradeoff's variants) passes on every step.
     #[test]
     fn the_bar_follows_the_count_in_batches() {
-        let p = Progress::new(100_000, "test");
+        let p = Progress::new(131_072, "test");
+        assert_eq!(p.batch, 256);
         for _ in 0..3 {
             p.inc_by(100);
         }
@@ -116,6 +121,9 @@ mod tests {
         });
         let (pos, steps) = (p.bar.position(), p.steps.load(Ordering::Relaxed));
         assert_eq!(steps, 5301);
-        assert!(pos <= steps && steps - pos < BATCH, "{pos} of {steps}");
+        assert!(pos <= steps && steps - pos < p.batch, "{pos} of {steps}");
+        let short = Progress::new(30, "variants");
+        short.inc();
+        assert_eq!(short.bar.position(), 1);
     }
 }

@@ -282,9 +282,10 @@ impl Scene {
     /// A scene with the library's defaults: tent kernel, front view at zoom
     /// 1, 256×256, automatic sheet resolution, **unshaded**, separable
     /// splatting (per-voxel for standard splatting), per-pixel
-    /// classification, a 1024-row table, no early termination, every plane
-    /// warped into the image, black background, emission–absorption. (The `hisplat` command line starts from other defaults —
-    /// shaded, zoom 1.3 — see its `--help`.)
+    /// classification, a 1024-row table, a plane at every slice, no early
+    /// termination, every plane warped into the image, black background,
+    /// emission–absorption. (The `hisplat` command line starts from other
+    /// defaults — shaded, zoom 1.3 — see its `--help`.)
     pub fn new(method: Method, transfer: TransferFunction) -> Self {
         Scene {
             method,
