@@ -157,6 +157,8 @@ def main():
             ("hisplat complete", ["--method", "complete"]),
             ("hisplat complete, no early termination", ["--method", "complete", "--early-termination", "0"]),
             ("hisplat intermediate M=2", ["--method", "intermediate", "--slices", "2"]),
+            ("hisplat intermediate M=2, one sample per slab",
+             ["--method", "intermediate", "--slices", "2", "--preintegration", "0"]),
             ("hisplat fast, warp once", ["--method", "fast", "--warp", "once"]),
             ("hisplat fast, stride 2", ["--stride", "2"]),
             ("hisplat fast, stride 3", ["--stride", "3"]),
