@@ -123,11 +123,8 @@ fn a_plane_stride_cuts_a_homogeneous_medium_into_longer_slabs_only() {
         let mut s = Scene::new(method, tf.clone());
         (s.width, s.height) = (24, 20);
         s.camera = Camera {
-            azimuth: 0.0,
-            elevation: 0.0,
             zoom: 1.1,
-            pan: [0.0; 2],
-            roll: 0.0,
+            ..Camera::default()
         };
         let full = [Rect::new(0, 0, s.width, s.height)];
         let every = render_tiles::<f64>(&s, vol, &full);
@@ -169,8 +166,7 @@ fn a_plane_stride_of_two_is_the_volume_of_every_other_slice() {
             azimuth,
             elevation,
             zoom: 1.2,
-            pan: [0.0; 2],
-            roll: 0.0,
+            ..Camera::default()
         };
         let full = [Rect::new(0, 0, s.width, s.height)];
         let each = render_tiles::<f64>(&s, thin, &full);
