@@ -66,13 +66,16 @@ fn ranks_render_every_method_as_one_process() {
     let dir = out_dir();
     let bin = binary();
     let mut checked = 0;
-    for method in [
-        "raycast",
-        "standard",
-        "fast",
-        "complete",
-        "intermediate",
-        "wavelet",
+    // (A plane every third slice: the ranks' slabs cut planes that lie
+    // apart.)
+    for (method, extra) in [
+        ("raycast", &[][..]),
+        ("standard", &[]),
+        ("fast", &[]),
+        ("fast", &["--stride", "3"]),
+        ("complete", &[]),
+        ("intermediate", &[]),
+        ("wavelet", &[]),
     ] {
         for shaded in [false, true] {
             let mut args: Vec<String> = [
@@ -96,10 +99,11 @@ fn ranks_render_every_method_as_one_process() {
             .map(String::from)
             .to_vec();
             args.push(if shaded { "on" } else { "off" }.into());
+            args.extend(extra.iter().map(|a| a.to_string()));
             if method == "wavelet" {
                 args.extend(["--phantom", "ripples:32", "--levels", "2"].map(String::from));
             }
-            let single = dir.join(format!("{method}-{shaded}.png"));
+            let single = dir.join(format!("{method}-{}-{shaded}.png", extra.len()));
             let mut one = Command::new(&bin);
             one.args(&args).arg("-o").arg(&single);
             let out = run(one);
@@ -110,7 +114,7 @@ fn ranks_render_every_method_as_one_process() {
             );
             let reference = Image::read_png(&single).unwrap();
             for ranks in 1..=3 {
-                let path = dir.join(format!("{method}-{shaded}-{ranks}.png"));
+                let path = dir.join(format!("{method}-{}-{shaded}-{ranks}.png", extra.len()));
                 let mut c = mpirun(ranks);
                 c.arg(&bin)
                     .args(&args)
@@ -119,11 +123,14 @@ fn ranks_render_every_method_as_one_process() {
                     .arg(&path);
                 let out = run(c);
                 let log = String::from_utf8_lossy(&out.stderr);
-                assert!(out.status.success(), "{method} {ranks} ranks: {log}");
+                assert!(
+                    out.status.success(),
+                    "{method} {extra:?} {ranks} ranks: {log}"
+                );
                 let e = compare(&Image::read_png(&path).unwrap(), &reference).unwrap();
                 assert!(
                     e.max_abs <= 1.0 && e.mean_abs <= 0.01,
-                    "{method} shaded {shaded}, {ranks} ranks: {e:?}"
+                    "{method} {extra:?} shaded {shaded}, {ranks} ranks: {e:?}"
                 );
                 if ranks == 1 {
                     assert_eq!(
@@ -137,7 +144,7 @@ fn ranks_render_every_method_as_one_process() {
             }
         }
     }
-    assert_eq!(checked, 36);
+    assert_eq!(checked, 42);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
