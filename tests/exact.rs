@@ -141,7 +141,7 @@ fn a_plane_stride_cuts_a_homogeneous_medium_into_longer_slabs_only() {
 
 /// A plane every other slice sees what a volume of only those slices, twice
 /// as far apart, shows at every slice: the same planes, slabs and slices
-/// (`fast`, any view along z).
+/// (`fast`, any view along z) — bit for bit.
 #[test]
 fn a_plane_stride_of_two_is_the_volume_of_every_other_slice() {
     let dims = [11usize, 9, 13];
@@ -174,6 +174,10 @@ fn a_plane_stride_of_two_is_the_volume_of_every_other_slice() {
         let every_other = render_tiles::<f64>(&s, vol, &full);
         assert!(each.alpha.iter().any(|&a| a > 0.2), "the volume shows");
         let d = max_linear_diff(&each, &every_other);
-        assert!(d < 1e-4, "view ({azimuth}, {elevation}): {d}");
+        assert_eq!(
+            (&each.linear, &each.alpha),
+            (&every_other.linear, &every_other.alpha),
+            "view ({azimuth}, {elevation}): {d}"
+        );
     }
 }

@@ -418,7 +418,9 @@ impl Plan {
         let top = (self.dims[self.axes.a] - 1) as f64;
         let h = self.plane_step / 2.0;
         // With a stride the last plane may lie short of the last slice: its
-        // slab reaches it, so the slabs still cover the box.
+        // slab reaches it, so the slabs still cover the box. (Without one
+        // the last plane is the last slice; intermediate planes' positions
+        // are rounded, so the rule stays off there, keeping their bytes.)
         if self.stride > 1 && z + self.plane_step > top {
             return ((z - h).max(0.0), top);
         }
