@@ -135,7 +135,6 @@ fn a_plane_stride_cuts_a_homogeneous_medium_into_longer_slabs_only() {
             let d = max_linear_diff(&every, &r);
             assert!(d < 1e-5, "{method:?} stride {stride}: {d}");
         }
-        s.stride = 1;
     }
 }
 

@@ -103,8 +103,8 @@ fn tiles_and_threads_do_not_change_a_bit() {
                 // Finished pixels shrink each tile's live rectangle, which
                 // depends on the tile: the frame must not.
                 4 => s.early_termination = 0.3,
-                // A plane every few slices, the last slab longer (17
-                // slices: planes at 0, 3, …, 15, the last reaching 16).
+                // A plane every few slices (17 slices: `fast` at 0, 3, …,
+                // 15, its last slab reaching 16; `complete` at 0, 2, …, 16).
                 5 if matches!(method, Method::Fast | Method::Complete) => {
                     s.stride = if method == Method::Fast { 3 } else { 2 };
                     s.early_termination = 0.3;

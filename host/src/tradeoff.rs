@@ -34,10 +34,11 @@ pub struct Coding {
 }
 
 /// The variants of `base` measured: each method and its knobs (ray step,
-/// intermediate planes, a plane stride of two, sheet resolution, kernel, per-voxel splatting,
-/// per-sheet classification, pre-integration, fixed point, the micromath
-/// backend, early termination, warping once and, when every side of `dims` divides by
-/// 2³, wavelet splatting at several retained fractions on both paths).
+/// intermediate planes, a plane stride of two, sheet resolution, kernel,
+/// per-voxel splatting, per-sheet classification, pre-integration, fixed
+/// point, the micromath backend, early termination, warping once and, when
+/// every side of `dims` divides by 2³, wavelet splatting at several
+/// retained fractions on both paths).
 /// Each is measured against the f64 reference with its own kernel.
 pub fn variants(base: &Scene, dims: [usize; 3]) -> Vec<Variant> {
     let mut v = Vec::new();

@@ -18,7 +18,7 @@ use crate::shade::gradient::Gradient;
 pub(super) fn slab_opacity<N: Num>(plan: &Plan, z: f64, sat: &mut u32) -> Opacity<N> {
     let (lo, hi) = plan.slab(z);
     // (With a stride the last slab may be longer than the others, too.)
-    let longer = plan.stride > 1 && (hi - lo) > plan.plane_step;
+    let longer = plan.stride() > 1 && (hi - lo) > plan.plane_step;
     if (hi - lo) < plan.plane_step || longer {
         Opacity::Length(N::from_f64(
             (hi - lo) * plan.spacing[plan.axes.a] / plan.cos_theta,

@@ -101,8 +101,6 @@ pub struct Plan {
     pub(crate) warp: [Affine; 2],
     pub(crate) planes: usize,
     pub(crate) plane_step: f64,
-    /// Slices per plane (`Scene::stride`).
-    pub(crate) stride: usize,
     pub(crate) half_width: usize,
     pub(crate) grad_offset: usize,
     /// Planes between a plane and the neighbours of its z central
@@ -192,7 +190,6 @@ impl Plan {
             _ => None,
         };
         let once = s.warp == Warp::Once && s.method.sheets();
-        let stride = s.stride as usize;
         Ok(Plan {
             lut_rows: s.lut_len as usize,
             scene,
@@ -208,7 +205,6 @@ impl Plan {
             warp: view.warp,
             planes,
             plane_step,
-            stride,
             half_width,
             grad_offset,
             grad_reach,
@@ -407,6 +403,11 @@ impl Plan {
         }
     }
 
+    /// Slices per plane (the scene's stride).
+    pub(crate) fn stride(&self) -> usize {
+        self.scene.stride as usize
+    }
+
     /// Position (index units along the slicing axis) of the `p`-th plane in
     /// front-to-back order.
     pub(crate) fn plane_z(&self, p: usize) -> f64 {
@@ -421,7 +422,7 @@ impl Plan {
         // slab reaches it, so the slabs still cover the box. (Without one
         // the last plane is the last slice; intermediate planes' positions
         // are rounded, so the rule stays off there, keeping their bytes.)
-        if self.stride > 1 && z + self.plane_step > top {
+        if self.stride() > 1 && z + self.plane_step > top {
             return ((z - h).max(0.0), top);
         }
         ((z - h).max(0.0), (z + h).min(top))

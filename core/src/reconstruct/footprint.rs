@@ -96,7 +96,7 @@ pub(crate) fn taps<N: Num>(plan: &Plan, zt: &[N], q: usize, sat: &mut u32) -> Ta
     };
     match plan.scene.method {
         Method::Fast => {
-            let s = (q * plan.stride) as i64;
+            let s = (q * plan.stride()) as i64;
             set(s, s, at(0), &mut t)
         }
         Method::Complete | Method::Wavelet(_) => {
