@@ -29,10 +29,13 @@ fn main() {
     if on("SCENE_C") {
         built.push(scenes::wavelet_scene());
     }
-    let mem = built.iter().map(|scene| {
+    let mut built: Vec<_> = built.into_iter().map(|s| (s, scenes::TILE)).collect();
+    if on("KNOBS") {
+        built.push((scenes::magnified().1, scenes::COARSE_TILE));
+    }
+    let mem = built.iter().map(|(scene, tile)| {
         let plan = hisplat_core::Plan::new(scene, [scenes::N; 3], [1.0; 3]).expect("scene plans");
-        plan.memory(scenes::TILE[0], scenes::TILE[1])
-            .expect("memory")
+        plan.memory(tile[0], tile[1]).expect("memory")
     });
     let (tables, work) = mem.fold((0, 0), |(t, w), m| (t.max(m.tables()), w.max(m.work())));
     fs::write(

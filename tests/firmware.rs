@@ -9,7 +9,9 @@ use embedded_graphics_core::pixelcolor::{Rgb565, Rgb888};
 use embedded_graphics_core::prelude::RawData;
 use hisplat_core::sparse::Sparse;
 use hisplat_core::wavelet::Wavelet;
-use hisplat_core::{to_rgb8, Fast32, Frame, Method, Num, Plan, Samples, Scene, Stats, Volume, Q16};
+use hisplat_core::{
+    magnify, to_rgb8, Fast32, Frame, Method, Num, Plan, Samples, Scene, Stats, Volume, Q16,
+};
 use hisplat_host::metrics::compare_values;
 use hisplat_host::scene::reference_of;
 use hisplat_host::wavelets::{compress, Drop};
@@ -102,6 +104,50 @@ fn the_flash_volume_is_the_hosts_compression() {
 }
 
 /// The firmware's phantom: `scenes::ripples_u8` into a fresh volume.
+/// What the firmware prints for the magnified knob (its framebuffer:
+/// `scene` rendered in Q15.16 at its own size, magnified to the display's),
+/// and the displayed 8-bit image.
+fn render_magnified(label: &str, scene: &Scene) -> (String, Vec<u8>) {
+    let volume = ripples();
+    let vol = Volume::new(Samples::U8(&volume), [scenes::N; 3]).unwrap();
+    let plan = Plan::new(scene, vol.dims(), vol.spacing()).unwrap();
+    let [tw, th] = scenes::COARSE_TILE;
+    let m = plan.memory(tw, th).unwrap();
+    let mut tables = vec![Q16::ZERO; m.tables()];
+    let mut work = vec![Q16::ZERO; m.work()];
+    let frame = Frame::new(&plan, vol, &mut tables).unwrap();
+    let (w, h) = (scene.width, scene.height);
+    let mut coarse = vec![0u8; 3 * (w * h) as usize];
+    let mut stats = Stats {
+        saturations: frame.setup_saturations() as u64,
+        ..Stats::default()
+    };
+    for tile in scenes::coarse_tiles(scene) {
+        stats += frame
+            .render_tile(tile, &mut work, |x, y, c| {
+                coarse[3 * (y * w + x) as usize..][..3].copy_from_slice(&to_rgb8(c));
+            })
+            .unwrap();
+    }
+    let side = scenes::SIZE;
+    let mut fb = vec![0u16; (side * side) as usize];
+    let mut rgb = vec![0u8; 3 * (side * side) as usize];
+    magnify(&coarse, (w, h), (side, side), |x, y, [r, g, b]| {
+        rgb[3 * (y * side + x) as usize..][..3].copy_from_slice(&[r, g, b]);
+        let px = Rgb565::from(Rgb888::new(r, g, b));
+        fb[(y * side + x) as usize] = RawU16::from(px).into_inner();
+    })
+    .unwrap();
+    let line = format!(
+        "{label}: fnv1a {:08x} splats {} sheet_samples {} saturations {}",
+        scenes::fnv1a(fb.iter().flat_map(|p| p.to_le_bytes())),
+        stats.splats,
+        stats.sheet_samples,
+        stats.saturations
+    );
+    (line, rgb)
+}
+
 fn ripples() -> Vec<u8> {
     let mut volume = vec![0u8; scenes::N * scenes::N * scenes::N];
     scenes::ripples_u8(&mut volume);
@@ -170,6 +216,23 @@ fn knob_frames_are_the_firmwares_and_cost_what_they_say() {
         lines.push(line);
         images.push(rgb);
     }
+    // The magnified frame: the coarse render shown at the display's size,
+    // against the reference of the 128 × 128 frame of (a) itself.
+    let (name, coarse) = scenes::magnified();
+    let (line, rgb) = render_magnified(&format!("knob {name}"), &coarse);
+    let reference = reference_image(&scenes::ripples_scene());
+    let e = mean_error(&rgb, &reference);
+    let grey = |v: &u8| *v as f64;
+    let m = compare_values(rgb.iter().map(grey), reference.iter().map(grey));
+    eprintln!(
+        "knob {name}: mean error {e:.3} against (a)'s f64 reference (rmse {:.3}, max {})",
+        m.rmse, m.max_abs
+    );
+    assert!(
+        e <= 8.0,
+        "the magnified frame is {e} grey levels off (a)'s reference"
+    );
+    lines.push(line);
     assert_eq!(expected, lines);
     // Early termination leaves less than `t` of the light behind a pixel,
     // and no sample is brighter than ambient + diffuse + specular: the

@@ -17,6 +17,8 @@ pub enum Buffer {
     Bricks,
     /// A volume's density table ([`crate::Volume::with_densities`]).
     Densities,
+    /// An 8-bit image being magnified ([`crate::magnify`]).
+    Image,
 }
 
 /// A parameter that has a range (see [`Error::OutOfRange`]).

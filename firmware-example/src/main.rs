@@ -17,6 +17,8 @@ use embedded_graphics_core::draw_target::DrawTarget;
 use embedded_graphics_core::geometry::{OriginDimensions, Size};
 use embedded_graphics_core::pixelcolor::raw::RawU16;
 use embedded_graphics_core::pixelcolor::Rgb565;
+#[cfg(feature = "knobs")]
+use embedded_graphics_core::pixelcolor::Rgb888;
 use embedded_graphics_core::prelude::RawData;
 use embedded_graphics_core::Pixel;
 #[cfg(feature = "scene-c")]
@@ -26,6 +28,8 @@ use hisplat_core::Fast32;
 #[cfg(any(feature = "scene-a", feature = "scene-c"))]
 use hisplat_core::Q16;
 use hisplat_core::{draw_tile, Error, Frame, Input, Num, Plan, Samples, Scene, Stats, Volume};
+#[cfg(feature = "knobs")]
+use hisplat_core::{magnify, to_rgb8};
 #[cfg(feature = "text")]
 use panic_semihosting as _;
 
@@ -194,6 +198,47 @@ fn render<N: Num>(
     (stats, ticks() - start)
 }
 
+/// Renders `scene` (at its own, smaller size) into `coarse` (8-bit RGB), then
+/// magnifies it into the framebuffer; statistics and ticks (planning,
+/// tables and the magnification included).
+#[cfg(feature = "knobs")]
+fn render_magnified<N: Num>(
+    scene: &Scene,
+    input: Input,
+    (tables, work): (&mut [N], &mut [N]),
+    coarse: &mut [u8],
+    fb: &mut Framebuffer,
+) -> (Stats, u64) {
+    let start = ticks();
+    let plan = ok("plan", Plan::new(scene, [N_SIDE; 3], [1.0; 3]));
+    let frame = ok("tables", Frame::from_input(&plan, input, tables));
+    let mut stats = Stats {
+        saturations: frame.setup_saturations() as u64,
+        ..Stats::default()
+    };
+    let w = scene.width;
+    for tile in scenes::coarse_tiles(scene) {
+        let drawn = frame.render_tile(tile, work, |x, y, c| {
+            let i = 3 * (y * w + x) as usize;
+            if let Some(px) = coarse.get_mut(i..i + 3) {
+                px.copy_from_slice(&to_rgb8(c));
+            }
+        });
+        stats += ok("tile", drawn);
+    }
+    let shown = magnify(
+        coarse,
+        (w, scene.height),
+        (SIZE, SIZE),
+        |x, y, [r, g, b]| {
+            let px = Rgb565::from(Rgb888::new(r, g, b));
+            fb.px[(y * SIZE + x) as usize] = RawU16::from(px).into_inner();
+        },
+    );
+    ok("magnify", shown);
+    (stats, ticks() - start)
+}
+
 fn fail(what: &str, e: impl core::fmt::Display + defmt::Format) -> ! {
     defmt::error!("{=str}: {}", what, e);
     say!("error: {}: {}", what, e);
@@ -294,6 +339,14 @@ fn main() -> ! {
     for (name, scene) in scenes::knobs() {
         fb.px.fill(0);
         let (s, t) = render::<Q16>(&scene, vol.into(), tables, work, &mut fb);
+        report("knob", name, &fb, s, t * per_tick);
+    }
+    #[cfg(feature = "knobs")]
+    {
+        const LEN: usize = (3 * scenes::COARSE * scenes::COARSE) as usize;
+        let coarse = cortex_m::singleton!(: [u8; LEN] = [0; LEN]).unwrap();
+        let (name, scene) = scenes::magnified();
+        let (s, t) = render_magnified::<Q16>(&scene, vol.into(), (tables, work), coarse, &mut fb);
         report("knob", name, &fb, s, t * per_tick);
     }
 

@@ -104,6 +104,30 @@ pub fn knobs() -> [(&'static str, Scene); 9] {
     ]
 }
 
+/// The side of [`magnified`]'s frame, and its tile: the whole frame, since
+/// every tile repeats its sheet margins and its per-plane geometry (14 ×
+/// 28 / 28 × 28 / 28 × 56 / 56 × 56 tiles: 16.5 / 14.3 / 13.0 / 12.1 M
+/// instructions, for tables and work buffers of 7 808 / 12 346 / 15 482 /
+/// 23 104 elements — README, "Knobs").
+pub const COARSE: u32 = 56;
+pub const COARSE_TILE: [u32; 2] = [56, 56];
+
+/// Scene (a) rendered at `COARSE`² with `fast` and early termination at
+/// 0.1, then magnified to the display's `SIZE`² (`hisplat_core::magnify`):
+/// the device's fast frame, measured against (a)'s own f64 reference.
+pub fn magnified() -> (&'static str, Scene) {
+    let mut s = ripples_scene();
+    (s.width, s.height) = (COARSE, COARSE);
+    s.method = Method::Fast;
+    s.early_termination = 0.1;
+    ("56x56 fast, early termination 0.1, magnified to 128x128", s)
+}
+
+/// The tiles of [`magnified`]'s frame, in drawing order.
+pub fn coarse_tiles(scene: &Scene) -> impl Iterator<Item = Rect> {
+    Rect::new(0, 0, scene.width, scene.height).tiles(COARSE_TILE[0], COARSE_TILE[1])
+}
+
 /// Scene (c)'s volume in flash: the host's ripples 32³ phantom compressed
 /// to 5 % of its B-spline (m = 2) coefficients over three levels, written by
 /// `hisplat compress --phantom ripples:32 --wavelet bspline2 --levels 3
