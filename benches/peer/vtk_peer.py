@@ -12,6 +12,14 @@ Not part of `cargo test`. Needs: pip install vtk numpy (VTK 9.x); the
 hisplat binary is built with cargo. Usage:
 
     python3 benches/peer/vtk_peer.py [--size 512] [--repeat 5] [--scenes ripples,mni]
+                                     [--rounds 9] [--rounds-step 0.25]
+                                     [--rounds-args "--stride 3"] [--table-off]
+
+`--rounds R` then times a headline pair — VTK at L = 0.5 (`--rounds-step`)
+against hisplat's defaults (`--rounds-args`) — in R alternating rounds (each a median of `--repeat`
+frames) and reports the median of the rounds' speed ratios and their
+range: on a noisy machine a ratio from one round each can move 1.5x
+between runs, while alternation exposes both to the same load.
 
 Conventions bridged (see README.md, "Against VTK and VolPack"):
 - camera: hisplat's pixel is diag/(max(w,h)·zoom) world units, so VTK's
@@ -132,6 +140,14 @@ def main():
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--scenes", default="ripples,mni,mni-top,mni-grey,mni2x")
+    ap.add_argument("--rounds", type=int, default=0,
+                    help="alternating rounds of VTK L=0.5 against hisplat's defaults")
+    ap.add_argument("--rounds-step", type=float, default=0.5,
+                    help="VTK's sample distance in the rounds")
+    ap.add_argument("--rounds-args", default="",
+                    help="hisplat's options in the rounds (default: none, its defaults)")
+    ap.add_argument("--table-off", action="store_true",
+                    help="skip the table's rows (with --rounds: only the rounds)")
     a = start(ap)
     tmp = tempfile.mkdtemp()
     run([BIN, "phantom", "ripples:41", "-o", os.path.join(tmp, "ripples41.nii")])
@@ -143,38 +159,76 @@ def main():
         if not os.path.isabs(sc["volume"]):
             sc["volume"] = os.path.join(tmp, sc["volume"])
         ref = os.path.join(OUT, f"{name}-{a.size}-reference.png")
-        reference(sc, a.size, a.threads, ref)
-        rows = []
-        for step in [1.0, 0.5, 0.25]:
-            png = os.path.join(OUT, f"{name}-{a.size}-vtk-{step}.png")
-            t = vtk_render(sc, a.size, step, a.repeat, a.threads, png)
-            rows.append((f"vtk L={step}", t, error(png, ref)))
-            print(f"{name}: {rows[-1][0]:<44} {t:9.1f} ms  error {rows[-1][2]:.3f}", flush=True)
-        for label, extra in [
-            ("hisplat defaults", []),
-            ("hisplat fast, one sample per slab", ["--preintegration", "0"]),
-            ("hisplat fast, pre-integrated 64", ["--preintegration", "64"]),
-            ("hisplat complete", ["--method", "complete"]),
-            ("hisplat complete, no early termination", ["--method", "complete", "--early-termination", "0"]),
-            ("hisplat intermediate M=2", ["--method", "intermediate", "--slices", "2"]),
-            ("hisplat intermediate M=2, one sample per slab",
-             ["--method", "intermediate", "--slices", "2", "--preintegration", "0"]),
-            ("hisplat fast, warp once", ["--method", "fast", "--warp", "once"]),
-            ("hisplat fast, stride 2", ["--stride", "2"]),
-            ("hisplat fast, stride 3", ["--stride", "3"]),
-            ("hisplat raycast L=0.5", ["--method", "raycast", "--step", "0.5"]),
-        ]:
-            slug = "-".join(label.split()[1:]).replace(",", "").replace("=", "")
-            png = os.path.join(OUT, f"{name}-{a.size}-{slug}.png")
-            st = hisplat(sc, a.size, extra, a.repeat, a.threads, png, ref)
-            rows.append((label, st["time_ms"], st["error"]["mean_abs"]))
-            print(f"{name}: {label:<44} {st['time_ms']:9.1f} ms  error {rows[-1][2]:.3f}", flush=True)
-        with open(os.path.join(OUT, f"{name}-{a.size}.csv"), "w", newline="") as f:
-            wr = csv.writer(f)
-            wr.writerow(["renderer", "time_ms", "mean_abs_error"])
-            wr.writerows([(l, f"{t:.2f}", f"{e:.4f}") for l, t, e in rows])
-        svg(rows, f"{name} {a.size}x{a.size}, {a.threads} threads, unshaded", os.path.join(OUT, f"{name}-{a.size}.svg"))
-        print(table(os.path.join(OUT, f"{name}-{a.size}.md"), rows, "VTK"), flush=True)
+        if not (a.table_off and os.path.exists(ref)):
+            reference(sc, a.size, a.threads, ref)
+        if not a.table_off:
+            rows_of(sc, name, a, ref)
+        if a.rounds > 0:
+            rounds(sc, name, a, ref)
+
+
+def rounds(sc, name, a, ref):
+    """VTK at L = `--rounds-step` and hisplat (its defaults, or `--rounds-args`),
+    alternating: each round's speed ratio (VTK's time over hisplat's),
+    their median and range, and both errors; written to
+    <scene>-<size>-rounds-<step>[-<args>].md."""
+    extra = a.rounds_args.split()
+    slug = "-".join(x.lstrip("-") for x in extra)
+    step = a.rounds_step
+    png_v = os.path.join(OUT, f"{name}-{a.size}-vtk-{step}.png")
+    png_h = os.path.join(OUT, f"{name}-{a.size}-rounds{'-' + slug if slug else ''}.png")
+    tv, th = [], []
+    for _ in range(a.rounds):
+        tv.append(vtk_render(sc, a.size, step, a.repeat, a.threads, png_v))
+        th.append(hisplat(sc, a.size, extra, a.repeat, a.threads, png_h, ref)["time_ms"])
+    ratios = sorted(v / h for v, h in zip(tv, th))
+    med = lambda xs: sorted(xs)[len(xs) // 2]
+    ev, eh = error(png_v, ref), error(png_h, ref)
+    who = " ".join(extra) or "defaults"
+    line = (f"| {name}, {a.size}² | {med(tv):.1f} / {ev:.3f} | {who}: {med(th):.1f} / {eh:.3f} | "
+            f"**{med(ratios):.2f}×** ({ratios[0]:.2f}–{ratios[-1]:.2f}) |")
+    with open(os.path.join(OUT, f"{name}-{a.size}-rounds-{step}{'-' + slug if slug else ''}.md"), "w") as f:
+        f.write(f"{a.rounds} alternating rounds, medians of {a.repeat} frames each, "
+                f"{a.threads} threads\n\n| scene | VTK L = {step:g} (ms / error) | "
+                f"hisplat (ms / error) | speed-up, median of rounds (range) |\n"
+                f"|---|---|---|---|\n{line}\n")
+    print(line, flush=True)
+
+
+def rows_of(sc, name, a, ref):
+    """The table's rows for one scene: VTK at three sample distances and
+    hisplat's methods and knobs."""
+    rows = []
+    for step in [1.0, 0.5, 0.25]:
+        png = os.path.join(OUT, f"{name}-{a.size}-vtk-{step}.png")
+        t = vtk_render(sc, a.size, step, a.repeat, a.threads, png)
+        rows.append((f"vtk L={step}", t, error(png, ref)))
+        print(f"{name}: {rows[-1][0]:<44} {t:9.1f} ms  error {rows[-1][2]:.3f}", flush=True)
+    for label, extra in [
+        ("hisplat defaults", []),
+        ("hisplat fast, one sample per slab", ["--preintegration", "0"]),
+        ("hisplat fast, pre-integrated 64", ["--preintegration", "64"]),
+        ("hisplat complete", ["--method", "complete"]),
+        ("hisplat complete, no early termination", ["--method", "complete", "--early-termination", "0"]),
+        ("hisplat intermediate M=2", ["--method", "intermediate", "--slices", "2"]),
+        ("hisplat intermediate M=2, one sample per slab",
+         ["--method", "intermediate", "--slices", "2", "--preintegration", "0"]),
+        ("hisplat fast, warp once", ["--method", "fast", "--warp", "once"]),
+        ("hisplat fast, stride 2", ["--stride", "2"]),
+        ("hisplat fast, stride 3", ["--stride", "3"]),
+        ("hisplat raycast L=0.5", ["--method", "raycast", "--step", "0.5"]),
+    ]:
+        slug = "-".join(label.split()[1:]).replace(",", "").replace("=", "")
+        png = os.path.join(OUT, f"{name}-{a.size}-{slug}.png")
+        st = hisplat(sc, a.size, extra, a.repeat, a.threads, png, ref)
+        rows.append((label, st["time_ms"], st["error"]["mean_abs"]))
+        print(f"{name}: {label:<44} {st['time_ms']:9.1f} ms  error {rows[-1][2]:.3f}", flush=True)
+    with open(os.path.join(OUT, f"{name}-{a.size}.csv"), "w", newline="") as f:
+        wr = csv.writer(f)
+        wr.writerow(["renderer", "time_ms", "mean_abs_error"])
+        wr.writerows([(l, f"{t:.2f}", f"{e:.4f}") for l, t, e in rows])
+    svg(rows, f"{name} {a.size}x{a.size}, {a.threads} threads, unshaded", os.path.join(OUT, f"{name}-{a.size}.svg"))
+    print(table(os.path.join(OUT, f"{name}-{a.size}.md"), rows, "VTK"), flush=True)
 
 
 if __name__ == "__main__":
