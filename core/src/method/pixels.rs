@@ -193,6 +193,14 @@ pub(super) fn composite_densities<N: Num>(
                     if skip && dens <= lo && (!recorded || front <= lo) {
                         return;
                     }
+                    // Inside a layer above the visible range (white matter
+                    // under a grey-matter band): the segment composites
+                    // nothing, and the point only records its density —
+                    // the common case, kept short.
+                    if recorded && front >= hi && dens >= hi {
+                        (acc[CH], acc[CH + 1]) = (dens, here);
+                        return;
+                    }
                     let front = if recorded {
                         Some(front)
                     } else {
@@ -312,11 +320,14 @@ fn corners<'s, N: Num>(cur: &Sheet<'s, N>) -> impl Fn([i64; 4]) -> Option<[N; 4]
     let (d, cr) = (cur.data, cur.region);
     let cw = cr.width();
     move |[i, j, i1, j1]| {
-        let at = |m: i64, n: i64| {
-            d.get((m - cr.m0) as usize + (n - cr.n0) as usize * cw)
-                .copied()
-        };
-        Some([at(i, j)?, at(i1, j)?, at(i, j1)?, at(i1, j1)?])
+        // One index and two steps (the upper corner is the lower one's
+        // neighbour, or itself at the sheet's last sample), one bounds
+        // test: the last corner's. (The callers' cells lie in the region;
+        // wrapping arithmetic keeps one that did not from panicking.)
+        let at = ((i - cr.m0) as usize).wrapping_add(((j - cr.n0) as usize).wrapping_mul(cw));
+        let (dx, dy) = ((i1 - i) as usize, ((j1 - j) as usize).wrapping_mul(cw));
+        let c = d.get(at..=at.wrapping_add(dx).wrapping_add(dy))?;
+        Some([c[0], c[dx], c[dy], c[dx + dy]])
     }
 }
 
