@@ -11,6 +11,12 @@ ray casting, step 0.05) with hisplat's error metric.
 
     apt-get install -y libvolpack1-dev && pip install numpy
     python3 benches/peer/volpack_peer.py [--size 256] [--repeat 5] [--scenes mni,mni-top,mni-grey]
+                                         [--rounds 9 --rounds-args "--stride 6" --table-off]
+
+`--rounds R` times VolPack against one hisplat render (`--rounds-args`,
+its defaults without) in R alternating rounds, each a median of
+`--repeat` frames, and reports the median of the rounds' speed ratios and
+their range (as `vtk_peer.py --rounds`).
 
 Conventions bridged:
 - camera: the view matrix's rows are hisplat's right, up and eye vectors
@@ -88,11 +94,42 @@ def volpack(exe, sc, raw, dims, spacing, size, repeat, out_png):
     return float(times["classify_ms"]), float(times["render_ms"])
 
 
+def rounds(exe, sc, name, vol, a, ref):
+    """VolPack and one hisplat render (one thread), alternating: the
+    median of the rounds' speed ratios (VolPack's time over hisplat's) and
+    their range, and both errors; written to
+    <scene>-<size>-volpack-rounds[-<args>].md."""
+    extra = a.rounds_args.split()
+    slug = "-".join(x.lstrip("-") for x in extra)
+    tail = f"-{slug}" if slug else ""
+    png_vp = os.path.join(OUT, f"{name}-{a.size}-volpack.png")
+    png_h = os.path.join(OUT, f"{name}-{a.size}-volpack-rounds{tail}.png")
+    tv, th = [], []
+    for _ in range(a.rounds):
+        tv.append(volpack(exe, sc, *vol, a.size, a.repeat, png_vp)[1])
+        th.append(hisplat(sc, a.size, extra, a.repeat, 1, png_h, ref)["time_ms"])
+    ratios = sorted(v / h for v, h in zip(tv, th))
+    med = lambda xs: sorted(xs)[len(xs) // 2]
+    ev, eh = error(png_vp, ref), error(png_h, ref)
+    who = " ".join(extra) or "defaults"
+    line = (f"| {name}, {a.size}² | {med(tv):.1f} / {ev:.3f} | {who}: {med(th):.1f} / {eh:.3f} | "
+            f"**{med(ratios):.2f}×** ({ratios[0]:.2f}–{ratios[-1]:.2f}) |")
+    with open(os.path.join(OUT, f"{name}-{a.size}-volpack-rounds{tail}.md"), "w") as f:
+        f.write(f"{a.rounds} alternating rounds, medians of {a.repeat} frames each, one thread\n\n"
+                f"| scene | VolPack (ms / error) | hisplat (ms / error) | "
+                f"hisplat's speed against VolPack, median of rounds (range) |\n|---|---|---|---|\n{line}\n")
+    print(line, flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--size", type=int, default=256)
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--scenes", default="mni,mni-top,mni-grey")
+    ap.add_argument("--rounds", type=int, default=0,
+                    help="alternating rounds of VolPack against one hisplat render")
+    ap.add_argument("--rounds-args", default="", help="that render's hisplat options")
+    ap.add_argument("--table-off", action="store_true", help="skip the table's rows")
     a = start(ap)
     tmp = tempfile.mkdtemp()
     exe = os.path.join(tmp, "volpack_peer")
@@ -103,7 +140,12 @@ def main():
         raw = os.path.join(tmp, "volume.raw")
         open(raw, "wb").write(data)
         ref = os.path.join(OUT, f"{name}-{a.size}-reference.png")
-        reference(sc, a.size, 2, ref)
+        if not (a.table_off and os.path.exists(ref)):
+            reference(sc, a.size, 2, ref)
+        if a.rounds > 0:
+            rounds(exe, sc, name, (raw, dims, spacing), a, ref)
+        if a.table_off:
+            continue
         rows = []
         png_vp = os.path.join(OUT, f"{name}-{a.size}-volpack.png")
         classify, t = volpack(exe, sc, raw, dims, spacing, a.size, a.repeat, png_vp)
