@@ -35,43 +35,14 @@ fn render<N: Num>(name: &str) -> String {
 /// What the firmware prints for `scene` under `label` (checksum of the
 /// framebuffer it leaves, counters), and the scene's 8-bit image.
 fn render_image<N: Num>(label: &str, scene: &Scene) -> (String, Vec<u8>) {
-    let volume = ripples();
-    let vol = Volume::new(Samples::U8(&volume), [scenes::N; 3]).unwrap();
-    let wavelet = matches!(scene.method, Method::Wavelet(_));
-    let plan = Plan::new(scene, vol.dims(), vol.spacing()).unwrap();
-    let m = plan.memory(scenes::TILE[0], scenes::TILE[1]).unwrap();
-    let mut tables = vec![N::ZERO; m.tables()];
-    let mut work = vec![N::ZERO; m.work()];
-    let frame = if wavelet {
-        Frame::wavelet(&plan, Sparse::parse(scenes::HWV).unwrap(), &mut tables).unwrap()
-    } else {
-        Frame::new(&plan, vol, &mut tables).unwrap()
-    };
+    let (rgb, stats) = render_rgb::<N>(scene, scenes::TILE, scenes::tiles(scene));
+    // Drawn into the framebuffer's corner.
     let mut fb = vec![0u16; (scenes::SIZE * scenes::SIZE) as usize];
-    let (w, h) = (scene.width, scene.height);
-    let mut rgb = vec![0u8; 3 * (w * h) as usize];
-    let mut stats = Stats {
-        saturations: frame.setup_saturations() as u64,
-        ..Stats::default()
-    };
-    for tile in scenes::tiles(scene) {
-        stats += frame
-            .render_tile(tile, &mut work, |x, y, c| {
-                let [r, g, b] = to_rgb8(c);
-                rgb[3 * (y * w + x) as usize..][..3].copy_from_slice(&[r, g, b]);
-                let px = Rgb565::from(Rgb888::new(r, g, b));
-                fb[(y * scenes::SIZE + x) as usize] = RawU16::from(px).into_inner();
-            })
-            .unwrap();
+    for (i, px) in rgb.chunks_exact(3).enumerate() {
+        let (x, y) = (i as u32 % scene.width, i as u32 / scene.width);
+        fb[(y * scenes::SIZE + x) as usize] = rgb565(px);
     }
-    let line = format!(
-        "{label}: fnv1a {:08x} splats {} sheet_samples {} saturations {}",
-        scenes::fnv1a(fb.iter().flat_map(|p| p.to_le_bytes())),
-        stats.splats,
-        stats.sheet_samples,
-        stats.saturations
-    );
-    (line, rgb)
+    (line(label, &fb, stats), rgb)
 }
 
 #[test]
@@ -103,51 +74,75 @@ fn the_flash_volume_is_the_hosts_compression() {
     );
 }
 
-/// The firmware's phantom: `scenes::ripples_u8` into a fresh volume.
 /// What the firmware prints for the magnified knob (its framebuffer:
 /// `scene` rendered in Q15.16 at its own size, magnified to the display's),
 /// and the displayed 8-bit image.
 fn render_magnified(label: &str, scene: &Scene) -> (String, Vec<u8>) {
+    let (w, h) = (scene.width, scene.height);
+    let (coarse, stats) =
+        render_rgb::<Q16>(scene, scenes::COARSE_TILE, scenes::coarse_tiles(scene));
+    let side = scenes::SIZE;
+    let mut fb = vec![0u16; (side * side) as usize];
+    let mut rgb = vec![0u8; 3 * (side * side) as usize];
+    magnify(&coarse, (w, h), (side, side), |x, y, c| {
+        rgb[3 * (y * side + x) as usize..][..3].copy_from_slice(&c);
+        fb[(y * side + x) as usize] = rgb565(&c);
+    })
+    .unwrap();
+    (line(label, &fb, stats), rgb)
+}
+
+/// `scene`'s 8-bit image rendered in `N` over `tiles` (buffers for tiles of
+/// `tile`), as the firmware renders it, and the frame's counters.
+fn render_rgb<N: Num>(
+    scene: &Scene,
+    tile: [u32; 2],
+    tiles: impl Iterator<Item = hisplat_core::Rect>,
+) -> (Vec<u8>, Stats) {
     let volume = ripples();
     let vol = Volume::new(Samples::U8(&volume), [scenes::N; 3]).unwrap();
     let plan = Plan::new(scene, vol.dims(), vol.spacing()).unwrap();
-    let [tw, th] = scenes::COARSE_TILE;
-    let m = plan.memory(tw, th).unwrap();
-    let mut tables = vec![Q16::ZERO; m.tables()];
-    let mut work = vec![Q16::ZERO; m.work()];
-    let frame = Frame::new(&plan, vol, &mut tables).unwrap();
-    let (w, h) = (scene.width, scene.height);
-    let mut coarse = vec![0u8; 3 * (w * h) as usize];
+    let m = plan.memory(tile[0], tile[1]).unwrap();
+    let mut tables = vec![N::ZERO; m.tables()];
+    let mut work = vec![N::ZERO; m.work()];
+    let frame = if matches!(scene.method, Method::Wavelet(_)) {
+        Frame::wavelet(&plan, Sparse::parse(scenes::HWV).unwrap(), &mut tables).unwrap()
+    } else {
+        Frame::new(&plan, vol, &mut tables).unwrap()
+    };
+    let w = scene.width;
+    let mut rgb = vec![0u8; 3 * (w * scene.height) as usize];
     let mut stats = Stats {
         saturations: frame.setup_saturations() as u64,
         ..Stats::default()
     };
-    for tile in scenes::coarse_tiles(scene) {
+    for tile in tiles {
         stats += frame
             .render_tile(tile, &mut work, |x, y, c| {
-                coarse[3 * (y * w + x) as usize..][..3].copy_from_slice(&to_rgb8(c));
+                rgb[3 * (y * w + x) as usize..][..3].copy_from_slice(&to_rgb8(c));
             })
             .unwrap();
     }
-    let side = scenes::SIZE;
-    let mut fb = vec![0u16; (side * side) as usize];
-    let mut rgb = vec![0u8; 3 * (side * side) as usize];
-    magnify(&coarse, (w, h), (side, side), |x, y, [r, g, b]| {
-        rgb[3 * (y * side + x) as usize..][..3].copy_from_slice(&[r, g, b]);
-        let px = Rgb565::from(Rgb888::new(r, g, b));
-        fb[(y * side + x) as usize] = RawU16::from(px).into_inner();
-    })
-    .unwrap();
-    let line = format!(
+    (rgb, stats)
+}
+
+/// An 8-bit RGB pixel as the framebuffer's Rgb565 word.
+fn rgb565(c: &[u8]) -> u16 {
+    RawU16::from(Rgb565::from(Rgb888::new(c[0], c[1], c[2]))).into_inner()
+}
+
+/// The firmware's result line for a framebuffer and the frame's counters.
+fn line(label: &str, fb: &[u16], stats: Stats) -> String {
+    format!(
         "{label}: fnv1a {:08x} splats {} sheet_samples {} saturations {}",
         scenes::fnv1a(fb.iter().flat_map(|p| p.to_le_bytes())),
         stats.splats,
         stats.sheet_samples,
         stats.saturations
-    );
-    (line, rgb)
+    )
 }
 
+/// The firmware's phantom: `scenes::ripples_u8` into a fresh volume.
 fn ripples() -> Vec<u8> {
     let mut volume = vec![0u8; scenes::N * scenes::N * scenes::N];
     scenes::ripples_u8(&mut volume);

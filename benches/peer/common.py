@@ -163,3 +163,20 @@ def upsampled(src, dst):
         v = out
     dims2 = (v.shape[2], v.shape[1], v.shape[0])
     write_nifti_u8(dst, dims2, [s / 2 for s in spacing], np.rint(v).astype(np.uint8).tobytes())
+
+
+def rounds_report(path, caption, peer, row, times, errors):
+    """The markdown of alternating rounds, written to `path`: `row` is
+    (scene, size, hisplat's options), `times` the peer's and hisplat's
+    per-round medians, `errors` their errors; the speed-up is the median of
+    the rounds' ratios (the peer's time over hisplat's) with their range.
+    Returns the table's row."""
+    (name, size, who), (tv, th), (ev, eh) = row, times, errors
+    ratios = sorted(v / h for v, h in zip(tv, th))
+    med = lambda xs: sorted(xs)[len(xs) // 2]
+    line = (f"| {name}, {size}² | {med(tv):.1f} / {ev:.3f} | {who}: {med(th):.1f} / {eh:.3f} | "
+            f"**{med(ratios):.2f}×** ({ratios[0]:.2f}–{ratios[-1]:.2f}) |")
+    with open(path, "w") as f:
+        f.write(f"{caption}\n\n| scene | {peer} (ms / error) | hisplat (ms / error) | "
+                f"hisplat's speed-up, median of rounds (range) |\n|---|---|---|---|\n{line}\n")
+    return line

@@ -36,7 +36,8 @@ import argparse, math, os, struct, subprocess, sys, tempfile, zlib
 
 import numpy as np
 
-from common import OUT, SCENES, basis, error, hisplat, read_nifti_u8, reference, run, start, table, tf_eval
+from common import (OUT, SCENES, basis, error, hisplat, read_nifti_u8, reference, rounds_report,
+                    run, start, table, tf_eval)
 
 SRC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "volpack_peer.c")
 
@@ -108,16 +109,10 @@ def rounds(exe, sc, name, vol, a, ref):
     for _ in range(a.rounds):
         tv.append(volpack(exe, sc, *vol, a.size, a.repeat, png_vp)[1])
         th.append(hisplat(sc, a.size, extra, a.repeat, 1, png_h, ref)["time_ms"])
-    ratios = sorted(v / h for v, h in zip(tv, th))
-    med = lambda xs: sorted(xs)[len(xs) // 2]
-    ev, eh = error(png_vp, ref), error(png_h, ref)
-    who = " ".join(extra) or "defaults"
-    line = (f"| {name}, {a.size}² | {med(tv):.1f} / {ev:.3f} | {who}: {med(th):.1f} / {eh:.3f} | "
-            f"**{med(ratios):.2f}×** ({ratios[0]:.2f}–{ratios[-1]:.2f}) |")
-    with open(os.path.join(OUT, f"{name}-{a.size}-volpack-rounds{tail}.md"), "w") as f:
-        f.write(f"{a.rounds} alternating rounds, medians of {a.repeat} frames each, one thread\n\n"
-                f"| scene | VolPack (ms / error) | hisplat (ms / error) | "
-                f"hisplat's speed against VolPack, median of rounds (range) |\n|---|---|---|---|\n{line}\n")
+    path = os.path.join(OUT, f"{name}-{a.size}-volpack-rounds{tail}.md")
+    caption = f"{a.rounds} alternating rounds, medians of {a.repeat} frames each, one thread"
+    line = rounds_report(path, caption, "VolPack", (name, a.size, " ".join(extra) or "defaults"),
+                         (tv, th), (error(png_vp, ref), error(png_h, ref)))
     print(line, flush=True)
 
 

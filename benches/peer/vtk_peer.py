@@ -40,7 +40,8 @@ import argparse, csv, math, os, sys, tempfile, time
 import numpy as np
 import vtk
 
-from common import BIN, OUT, SCENES, basis, error, hisplat, reference, run, start, table, upsampled
+from common import (BIN, OUT, SCENES, basis, error, hisplat, reference, rounds_report, run, start,
+                    table, upsampled)
 
 
 def vtk_render(sc, size, step, repeat, threads, png):
@@ -181,17 +182,10 @@ def rounds(sc, name, a, ref):
     for _ in range(a.rounds):
         tv.append(vtk_render(sc, a.size, step, a.repeat, a.threads, png_v))
         th.append(hisplat(sc, a.size, extra, a.repeat, a.threads, png_h, ref)["time_ms"])
-    ratios = sorted(v / h for v, h in zip(tv, th))
-    med = lambda xs: sorted(xs)[len(xs) // 2]
-    ev, eh = error(png_v, ref), error(png_h, ref)
-    who = " ".join(extra) or "defaults"
-    line = (f"| {name}, {a.size}² | {med(tv):.1f} / {ev:.3f} | {who}: {med(th):.1f} / {eh:.3f} | "
-            f"**{med(ratios):.2f}×** ({ratios[0]:.2f}–{ratios[-1]:.2f}) |")
-    with open(os.path.join(OUT, f"{name}-{a.size}-rounds-{step}{'-' + slug if slug else ''}.md"), "w") as f:
-        f.write(f"{a.rounds} alternating rounds, medians of {a.repeat} frames each, "
-                f"{a.threads} threads\n\n| scene | VTK L = {step:g} (ms / error) | "
-                f"hisplat (ms / error) | speed-up, median of rounds (range) |\n"
-                f"|---|---|---|---|\n{line}\n")
+    path = os.path.join(OUT, f"{name}-{a.size}-rounds-{step}{'-' + slug if slug else ''}.md")
+    caption = f"{a.rounds} alternating rounds, medians of {a.repeat} frames each, {a.threads} threads"
+    line = rounds_report(path, caption, f"VTK L = {step:g}", (name, a.size, " ".join(extra) or "defaults"),
+                         (tv, th), (error(png_v, ref), error(png_h, ref)))
     print(line, flush=True)
 
 

@@ -27,7 +27,9 @@ use hisplat_core::sparse::Sparse;
 use hisplat_core::Fast32;
 #[cfg(any(feature = "scene-a", feature = "scene-c"))]
 use hisplat_core::Q16;
-use hisplat_core::{draw_tile, Error, Frame, Input, Num, Plan, Samples, Scene, Stats, Volume};
+use hisplat_core::{
+    draw_tile, Error, Frame, Input, Num, Plan, Rect, Samples, Scene, Stats, Volume,
+};
 #[cfg(feature = "knobs")]
 use hisplat_core::{magnify, to_rgb8};
 #[cfg(feature = "text")]
@@ -183,19 +185,38 @@ fn render<N: Num>(
     fb: &mut Framebuffer,
 ) -> (Stats, u64) {
     let start = ticks();
+    let stats = each_tile(
+        scene,
+        input,
+        tables,
+        scenes::tiles(scene),
+        |frame, tile| match draw_tile(frame, tile, work, fb) {
+            Ok(s) => s,
+            Err(e) => fail("tile", e),
+        },
+    );
+    (stats, ticks() - start)
+}
+
+/// Plans `scene`, builds its tables and hands every tile of `tiles` to
+/// `draw`; the statistics of the frame (the tables' saturations included).
+fn each_tile<N: Num>(
+    scene: &Scene,
+    input: Input,
+    tables: &mut [N],
+    tiles: impl Iterator<Item = Rect>,
+    mut draw: impl FnMut(&Frame<N>, Rect) -> Stats,
+) -> Stats {
     let plan = ok("plan", Plan::new(scene, [N_SIDE; 3], [1.0; 3]));
     let frame = ok("tables", Frame::from_input(&plan, input, tables));
     let mut stats = Stats {
         saturations: frame.setup_saturations() as u64,
         ..Stats::default()
     };
-    for tile in scenes::tiles(scene) {
-        match draw_tile(&frame, tile, work, fb) {
-            Ok(s) => stats += s,
-            Err(e) => fail("tile", e),
-        }
+    for tile in tiles {
+        stats += draw(&frame, tile);
     }
-    (stats, ticks() - start)
+    stats
 }
 
 /// Renders `scene` (at its own, smaller size) into `coarse` (8-bit RGB), then
@@ -210,22 +231,22 @@ fn render_magnified<N: Num>(
     fb: &mut Framebuffer,
 ) -> (Stats, u64) {
     let start = ticks();
-    let plan = ok("plan", Plan::new(scene, [N_SIDE; 3], [1.0; 3]));
-    let frame = ok("tables", Frame::from_input(&plan, input, tables));
-    let mut stats = Stats {
-        saturations: frame.setup_saturations() as u64,
-        ..Stats::default()
-    };
     let w = scene.width;
-    for tile in scenes::coarse_tiles(scene) {
-        let drawn = frame.render_tile(tile, work, |x, y, c| {
-            let i = 3 * (y * w + x) as usize;
-            if let Some(px) = coarse.get_mut(i..i + 3) {
-                px.copy_from_slice(&to_rgb8(c));
-            }
-        });
-        stats += ok("tile", drawn);
-    }
+    let stats = each_tile(
+        scene,
+        input,
+        tables,
+        scenes::coarse_tiles(scene),
+        |frame, tile| {
+            let drawn = frame.render_tile(tile, work, |x, y, c| {
+                let i = 3 * (y * w + x) as usize;
+                if let Some(px) = coarse.get_mut(i..i + 3) {
+                    px.copy_from_slice(&to_rgb8(c));
+                }
+            });
+            ok("tile", drawn)
+        },
+    );
     let shown = magnify(
         coarse,
         (w, scene.height),
