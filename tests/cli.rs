@@ -217,3 +217,93 @@ fn scene_files_with_superseding_flags_replay() {
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// `--render-size` renders the scene at the smaller size (with `--pan`
+/// scaled to it) and writes its bilinear magnification: the bytes of the
+/// small render magnified by `Image::magnified`, whose geometry the core's
+/// `magnify` tests check against f64 interpolation. The orbit's frames are
+/// magnified too, and the flags it cannot serve are refused.
+#[test]
+fn render_size_magnifies_the_smaller_render() {
+    let d = dir("render-size");
+    let (small, big) = (d.join("small.png"), d.join("big.png"));
+    let view = ["--azimuth", "40", "--elevation", "25"];
+    assert!(hisplat(
+        &[
+            &["render", "--size", "30x20", "--pan", "3,-2"][..],
+            &view,
+            &["-o", s(&small)]
+        ]
+        .concat()
+    ));
+    assert!(hisplat(
+        &[
+            &[
+                "render",
+                "--size",
+                "75x50",
+                "--render-size",
+                "30x20",
+                "--pan",
+                "7.5,-5"
+            ][..],
+            &view,
+            &["-o", s(&big)]
+        ]
+        .concat()
+    ));
+    let (small, big) = (
+        Image::read_png(&small).unwrap(),
+        Image::read_png(&big).unwrap(),
+    );
+    assert_eq!((big.width, big.height), (75, 50));
+    assert_eq!(big, small.magnified((75, 50)).unwrap());
+    // The panned volume is off centre: a wrong pan scale would move it.
+    let unpanned = d.join("unpanned.png");
+    assert!(hisplat(
+        &[
+            &["render", "--size", "75x50", "--render-size", "30x20"][..],
+            &view,
+            &["-o", s(&unpanned)]
+        ]
+        .concat()
+    ));
+    assert_ne!(Image::read_png(&unpanned).unwrap(), big);
+    // An orbit's frames are the magnified renders of its views.
+    let turn = d.join("turn.png");
+    assert!(hisplat(
+        &[
+            &[
+                "render",
+                "--size",
+                "75x50",
+                "--render-size",
+                "30x20",
+                "--pan",
+                "7.5,-5"
+            ][..],
+            &view,
+            &["--orbit", "2", "-o", s(&turn)]
+        ]
+        .concat()
+    ));
+    assert_eq!(Image::read_png(&d.join("turn-000.png")).unwrap(), big);
+    let refused = |extra: &[&str]| {
+        let x = d.join("x.png");
+        let args = [&["render", "--size", "16x16"][..], extra, &["-o", s(&x)]].concat();
+        !hisplat(&args) && !x.exists()
+    };
+    assert!(!refused(&["--render-size", "8x8"]));
+    std::fs::remove_file(d.join("x.png")).unwrap();
+    assert!(refused(&["--render-size", "8x8", "--bits", "16"]));
+    assert!(refused(&["--render-size", "8x8", "--alpha"]));
+    assert!(refused(&["--render-size", "0x8"]));
+    assert!(!hisplat(&[
+        "tradeoff",
+        "--render-size",
+        "8x8",
+        "-o",
+        s(&d.join("sweep"))
+    ]));
+    std::fs::remove_dir_all(&d).ok();
+}

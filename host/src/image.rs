@@ -26,6 +26,25 @@ impl Image {
         }
     }
 
+    /// The image magnified (or reduced) bilinearly to `width × height` by
+    /// [`hisplat_core::magnify`]: pixel centres aligned, integer weights —
+    /// the bytes the firmware's magnified frame has.
+    pub fn magnified(&self, (width, height): (u32, u32)) -> Result<Image> {
+        let mut out = Image::new(width, height);
+        let w = width as usize;
+        hisplat_core::magnify(
+            &self.rgb,
+            (self.width, self.height),
+            (width, height),
+            |x, y, c| {
+                let at = 3 * (y as usize * w + x as usize);
+                out.rgb[at..at + 3].copy_from_slice(&c);
+            },
+        )
+        .map_err(Error::Core)?;
+        Ok(out)
+    }
+
     /// The image as PNG bytes (`path` names the file they are for, in
     /// errors).
     pub fn png(&self, path: &Path) -> Result<Vec<u8>> {

@@ -4,6 +4,17 @@
 use crate::error::{Error, Result};
 use hisplat_core::{Camera, Kernel, Method, Scene, Shading, TransferFunction};
 
+/// `scene` rendered at `width × height` for magnification to its own size
+/// (`--render-size`): the same view, its pan (in pixels) scaled to the
+/// smaller image.
+pub fn rendered_at(scene: &Scene, (width, height): (u32, u32)) -> Scene {
+    let mut s = scene.clone();
+    s.camera.pan[0] *= f64::from(width) / f64::from(scene.width);
+    s.camera.pan[1] *= f64::from(height) / f64::from(scene.height);
+    (s.width, s.height) = (width, height);
+    s
+}
+
 /// The default transfer function for the ripples phantom: a surface-like
 /// band of opacity around the 0.5 iso-value (alpha 0.9 per unit at 0.5,
 /// transparent below 0.42 and above 0.58), so the rippled iso-surface shows

@@ -20,6 +20,9 @@ pub struct Variant {
     /// For [`Method::Wavelet`]: the volume is compressed with this family
     /// and levels, keeping this fraction of the coefficients.
     pub coding: Option<Coding>,
+    /// The image's size when the scene renders smaller and is magnified to
+    /// it (`--render-size`).
+    pub display: Option<(u32, u32)>,
 }
 
 /// How a wavelet variant compresses the volume.
@@ -36,7 +39,8 @@ pub struct Coding {
 /// The variants of `base` measured: each method and its knobs (ray step,
 /// intermediate planes, a plane stride of two, sheet resolution, kernel,
 /// per-voxel splatting, per-sheet classification, pre-integration, fixed
-/// point, the micromath backend, early termination, warping once and, when
+/// point, the micromath backend, early termination, warping once, half the
+/// image's size magnified and, when
 /// every side of `dims` divides by 2³, wavelet splatting at several
 /// retained fractions on both paths).
 /// Each is measured against the f64 reference with its own kernel.
@@ -54,6 +58,7 @@ pub fn variants(base: &Scene, dims: [usize; 3]) -> Vec<Variant> {
             scene: s,
             numeric,
             coding: None,
+            display: None,
         });
     };
     for l in [1.0, 0.5, 0.25] {
@@ -183,6 +188,25 @@ pub fn variants(base: &Scene, dims: [usize; 3]) -> Vec<Variant> {
             Numeric::F32,
         );
     }
+    // Half the image's size, magnified (a volume coarser than the image).
+    let half = ((base.width / 2).max(1), (base.height / 2).max(1));
+    for (label, method) in [
+        ("fast magnified 2x", Method::Fast),
+        (
+            "intermediate M=2 magnified 2x",
+            Method::Intermediate { slices: 2 },
+        ),
+    ] {
+        let mut s = base.clone();
+        (s.preintegration, s.stride, s.method) = (None, 1, method);
+        v.push(Variant {
+            label: label.into(),
+            scene: crate::scene::rendered_at(&s, half),
+            numeric: Numeric::F32,
+            coding: None,
+            display: Some((base.width, base.height)),
+        });
+    }
     let levels = 3;
     if dims.iter().all(|&n| n >= 8 && n % (1 << levels) == 0) {
         for (keep, splat) in [
@@ -209,6 +233,7 @@ pub fn variants(base: &Scene, dims: [usize; 3]) -> Vec<Variant> {
                     levels,
                     keep,
                 }),
+                display: None,
             });
         }
     }

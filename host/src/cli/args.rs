@@ -441,6 +441,12 @@ pub(crate) struct RenderArgs {
     /// Image size WxH.
     #[arg(help_heading = "View", long, default_value = "256x256")]
     pub(crate) size: String,
+    /// Render at WxH and magnify bilinearly to --size (pixel centres
+    /// aligned, 8-bit integer arithmetic, as the firmware's magnified
+    /// frame): for a volume coarser than the image, most of the frame's
+    /// cost for a little blur. --pan stays in the output's pixels.
+    #[arg(help_heading = "View", long)]
+    pub(crate) render_size: Option<String>,
     /// Pan X,Y: where the volume's centre appears, in pixels from the
     /// image's centre (right, down).
     #[arg(

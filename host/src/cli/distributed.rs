@@ -188,6 +188,11 @@ fn refusals(a: &RenderArgs, p: Prepared) -> Result<Prepared> {
     if a.orbit > 0 {
         return Err(Error::usage("--distributed renders one frame: no --orbit"));
     }
+    if a.render_size.is_some() {
+        return Err(Error::usage(
+            "--distributed writes the composited image as rendered: no --render-size",
+        ));
+    }
     Ok(p)
 }
 

@@ -42,6 +42,8 @@ pub(crate) struct Prepared {
     output: PathBuf,
     turntable: Vec<PathBuf>,
     reference: Option<Image>,
+    /// The output's size when the scene renders at --render-size.
+    display: Option<(u32, u32)>,
 }
 
 impl Prepared {
@@ -52,6 +54,16 @@ impl Prepared {
         inputs.extend(a.json.as_deref().map(|p| ("--json", p)));
         if a.bits != 8 && a.bits != 16 {
             return Err(Error::usage(format!("--bits {}: 8 or 16", a.bits)));
+        }
+        let display = a
+            .render_size
+            .as_ref()
+            .map(|_| super::args::parse_size(&a.size))
+            .transpose()?;
+        if display.is_some() && (a.bits != 8 || a.alpha) {
+            return Err(Error::usage(
+                "--render-size magnifies the 8-bit image: no --bits 16 or --alpha",
+            ));
         }
         let output = a.output.clone().unwrap_or_else(|| "out.png".into());
         let turntable: Vec<PathBuf> = (0..a.orbit).map(|k| numbered(&output, k)).collect();
@@ -74,6 +86,7 @@ impl Prepared {
             output,
             turntable,
             reference,
+            display,
         })
     }
 
@@ -88,32 +101,40 @@ impl Prepared {
     ) -> Result<()> {
         let (job, output, turntable) = (&self.job, &self.output, &self.turntable);
         let median = times[times.len() / 2];
+        let rendered = (job.scene.width, job.scene.height);
+        let (width, height) = self.display.unwrap_or(rendered);
+        // The 8-bit image as shown: magnified from --render-size.
+        let shown = |f: &Rendered| match self.display {
+            Some(size) => f.image.magnified(size),
+            None => Ok(f.image.clone()),
+        };
+        let image = shown(r)?;
         let error = self
             .reference
             .as_ref()
-            .map(|reference| compare(&r.image, reference))
+            .map(|reference| compare(&image, reference))
             .transpose()?;
-        let (width, height) = (job.scene.width, job.scene.height);
         let kernel = job.scene.kernel;
         let bg = job.scene.background;
-        let encode = |f: &Rendered, path: &Path| match (a.alpha, a.bits) {
+        let encode = |f: &Rendered, image: &Image, path: &Path| match (a.alpha, a.bits) {
             (true, bits) => Image::png_rgba((width, height), (&f.linear, &f.alpha), bg, bits, path),
             (false, 16) => Image::png16(width, height, &f.linear, path),
-            _ => f.image.png(path),
+            _ => image.png(path),
         };
         let mut out = Outputs::new();
         if a.orbit == 0 {
-            out.stage(output, &encode(r, output)?)?;
+            out.stage(output, &encode(r, &image, output)?)?;
         } else {
             // Frame k at azimuth + 360° k/N; frame 0 is the render above.
-            let mut images = vec![r.image.clone()];
-            out.stage(&turntable[0], &encode(r, &turntable[0])?)?;
+            out.stage(&turntable[0], &encode(r, &image, &turntable[0])?)?;
+            let mut images = vec![image];
             for (k, path) in turntable.iter().enumerate().skip(1) {
                 let mut s = job.scene.clone();
                 s.camera.azimuth += 360.0 * k as f64 / a.orbit as f64;
                 let (f, ..) = job.render(&s, a.numeric, 1, Some("orbit"))?;
-                out.stage(path, &encode(&f, path)?)?;
-                images.push(f.image);
+                let image = shown(&f)?;
+                out.stage(path, &encode(&f, &image, path)?)?;
+                images.push(image);
             }
             out.stage(output, &Image::apng(&images, 40, output)?)?;
         }
@@ -124,6 +145,8 @@ impl Prepared {
                 "numeric": a.numeric.name(),
                 "width": width,
                 "height": height,
+                "render_width": rendered.0,
+                "render_height": rendered.1,
                 "sheet_res": plan.sheet_res(),
                 "preintegration": job.scene.preintegration.unwrap_or(0),
                 "stride": job.scene.stride,
@@ -148,11 +171,15 @@ impl Prepared {
             out.stage(path, text.as_bytes())?;
         }
         out.commit()?;
+        let magnified = self.display.map_or(String::new(), |_| {
+            format!(" (rendered at {}x{}, magnified)", rendered.0, rendered.1)
+        });
         eprintln!(
-            "{}: {}x{} {}{} {} {} in {:.1} ms (median of {}), {} splats, {} sheet samples{}",
+            "{}: {}x{}{} {}{} {} {} in {:.1} ms (median of {}), {} splats, {} sheet samples{}",
             output.display(),
             width,
             height,
+            magnified,
             method_name(a.method),
             qualifiers(&job.scene),
             kernel_name(kernel),

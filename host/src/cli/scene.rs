@@ -91,7 +91,11 @@ pub(crate) fn scene_with(a: &RenderArgs, tf: TransferFunction) -> Result<Scene> 
         Preintegration::Side(n) => Some(n),
         Preintegration::Auto => auto_preintegration(&scene, a.distributed),
     };
-    Ok(scene)
+    // Rendered at --render-size when given (magnified to --size on output).
+    match &a.render_size {
+        Some(size) => Ok(crate::scene::rendered_at(&scene, parse_size(size)?)),
+        None => Ok(scene),
+    }
 }
 
 /// The table side `--preintegration auto` gives (64: the error of 128 to

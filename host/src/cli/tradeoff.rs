@@ -86,11 +86,22 @@ pub(crate) fn run_tradeoff(a: &RenderArgs) -> Result<()> {
                 job.render_input(&v.scene, coeffs.into(), v.numeric, repeat, None)?
             }
         };
-        let reference = reference_for(&v.scene)?;
-        let e = compare(&r.image, &reference)?;
+        // A variant rendered smaller is compared as shown: magnified.
+        let image = match v.display {
+            Some(size) => r.image.magnified(size)?,
+            None => r.image,
+        };
+        // (A magnified variant's reference is the scene's, at the image's
+        // size: it keeps the scene's kernel.)
+        let reference = reference_for(if v.display.is_some() {
+            &job.scene
+        } else {
+            &v.scene
+        })?;
+        let e = compare(&image, &reference)?;
         let t = times[times.len() / 2];
         let analytic_mean_abs = match &analytic {
-            Some(ar) => Some(compare(&r.image, &ar.image)?.mean_abs),
+            Some(ar) => Some(compare(&image, &ar.image)?.mean_abs),
             None => None,
         };
         progress.inc();
@@ -111,7 +122,7 @@ pub(crate) fn run_tradeoff(a: &RenderArgs) -> Result<()> {
             rmse: e.rmse,
             analytic_mean_abs,
         });
-        images.push(r.image);
+        images.push(image);
     }
     progress.finish();
     let front = pareto(&rows);
@@ -164,6 +175,7 @@ fn ignored_flags(a: &RenderArgs) -> Result<()> {
         ("--orbit", a.orbit > 0),
         ("--bits", a.bits != 8),
         ("--alpha", a.alpha),
+        ("--render-size", a.render_size.is_some()),
     ];
     match given.iter().find(|(_, on)| *on) {
         Some((flag, _)) => Err(Error::usage(format!(
