@@ -100,7 +100,6 @@ impl Prepared {
         extra: serde_json::Map<String, serde_json::Value>,
     ) -> Result<()> {
         let (job, output, turntable) = (&self.job, &self.output, &self.turntable);
-        let median = times[times.len() / 2];
         let rendered = (job.scene.width, job.scene.height);
         let (width, height) = self.display.unwrap_or(rendered);
         // The 8-bit image as shown: magnified from --render-size.
@@ -108,7 +107,16 @@ impl Prepared {
             Some(size) => f.image.magnified(size),
             None => Ok(f.image.clone()),
         };
+        let start = std::time::Instant::now();
         let image = shown(r)?;
+        // A frame's time includes its magnification (timed once, the same
+        // work every frame).
+        let magnify_ms = match self.display {
+            Some(_) => start.elapsed().as_secs_f64() * 1e3,
+            None => 0.0,
+        };
+        let times: Vec<f64> = times.iter().map(|t| t + magnify_ms).collect();
+        let median = times[times.len() / 2];
         let error = self
             .reference
             .as_ref()
@@ -154,6 +162,7 @@ impl Prepared {
                 "threads": job.threads,
                 "time_ms": median,
                 "times_ms": times,
+                "magnify_ms": magnify_ms,
                 "splats": r.stats.splats,
                 "sheet_samples": r.stats.sheet_samples,
                 "ray_samples": r.stats.ray_samples,
