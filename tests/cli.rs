@@ -227,31 +227,14 @@ fn scene_files_with_superseding_flags_replay() {
 fn render_size_magnifies_the_smaller_render() {
     let d = dir("render-size");
     let (small, big) = (d.join("small.png"), d.join("big.png"));
-    let view = ["--azimuth", "40", "--elevation", "25"];
-    assert!(hisplat(
-        &[
-            &["render", "--size", "30x20", "--pan", "3,-2"][..],
-            &view,
-            &["-o", s(&small)]
-        ]
-        .concat()
-    ));
-    assert!(hisplat(
-        &[
-            &[
-                "render",
-                "--size",
-                "75x50",
-                "--render-size",
-                "30x20",
-                "--pan",
-                "7.5,-5"
-            ][..],
-            &view,
-            &["-o", s(&big)]
-        ]
-        .concat()
-    ));
+    // A render of this view at `size` with `extra` flags into `out`.
+    let render = |size: &str, extra: &[&str], out: &std::path::Path| {
+        let view = ["--azimuth", "40", "--elevation", "25", "--size", size];
+        hisplat(&[&["render"][..], &view, extra, &["-o", s(out)]].concat())
+    };
+    let magnified = ["--render-size", "30x20", "--pan", "7.5,-5"];
+    assert!(render("30x20", &["--pan", "3,-2"], &small));
+    assert!(render("75x50", &magnified, &big));
     let (small, big) = (
         Image::read_png(&small).unwrap(),
         Image::read_png(&big).unwrap(),
@@ -260,32 +243,14 @@ fn render_size_magnifies_the_smaller_render() {
     assert_eq!(big, small.magnified((75, 50)).unwrap());
     // The panned volume is off centre: a wrong pan scale would move it.
     let unpanned = d.join("unpanned.png");
-    assert!(hisplat(
-        &[
-            &["render", "--size", "75x50", "--render-size", "30x20"][..],
-            &view,
-            &["-o", s(&unpanned)]
-        ]
-        .concat()
-    ));
+    assert!(render("75x50", &magnified[..2], &unpanned));
     assert_ne!(Image::read_png(&unpanned).unwrap(), big);
     // An orbit's frames are the magnified renders of its views.
     let turn = d.join("turn.png");
-    assert!(hisplat(
-        &[
-            &[
-                "render",
-                "--size",
-                "75x50",
-                "--render-size",
-                "30x20",
-                "--pan",
-                "7.5,-5"
-            ][..],
-            &view,
-            &["--orbit", "2", "-o", s(&turn)]
-        ]
-        .concat()
+    assert!(render(
+        "75x50",
+        &[&magnified[..], &["--orbit", "2"]].concat(),
+        &turn
     ));
     assert_eq!(Image::read_png(&d.join("turn-000.png")).unwrap(), big);
     let refused = |extra: &[&str]| {
