@@ -240,7 +240,11 @@ fn render_size_magnifies_the_smaller_render() {
         Image::read_png(&big).unwrap(),
     );
     assert_eq!((big.width, big.height), (75, 50));
-    assert_eq!(big, small.magnified((75, 50)).unwrap());
+    assert_eq!(big, small.magnified((75, 50), 1).unwrap());
+    // In bands on several threads: the same bytes.
+    for threads in [2, 3, 7, 64] {
+        assert_eq!(small.magnified((75, 50), threads).unwrap(), big);
+    }
     // The panned volume is off centre: a wrong pan scale would move it.
     let unpanned = d.join("unpanned.png");
     assert!(render("75x50", &magnified[..2], &unpanned));

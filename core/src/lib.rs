@@ -116,7 +116,7 @@ pub use error::{Buffer, Error, Mismatch, Parameter, TfRule};
 pub use frame::Frame;
 pub use input::{Boundary, Bricks, Field, Input, Samples, Volume, BRICK, REACH};
 pub use num::{Fast32, Num, Q16};
-pub use output::{draw_tile, magnify, to_rgb8, to_u8, DrawError};
+pub use output::{draw_tile, magnify, magnify_rows, to_rgb8, to_u8, DrawError};
 pub use plan::{
     Axes, Memory, Plan, Rect, MAX_GRAD_REACH, MAX_IMAGE_SIDE, MAX_RAY_SAMPLES, MAX_RES, MAX_STRIDE,
 };

@@ -139,6 +139,19 @@ pub fn magnify(
     src: &[u8],
     from: (u32, u32),
     to: (u32, u32),
+    emit: impl FnMut(u32, u32, [u8; 3]),
+) -> Result<(), Error> {
+    magnify_rows(src, from, to, 0..to.1, emit)
+}
+
+/// [`magnify`] of the output rows `rows` only (clamped to the image): each
+/// row's bytes are [`magnify`]'s, so bands of rows can be magnified on
+/// several cores.
+pub fn magnify_rows(
+    src: &[u8],
+    from: (u32, u32),
+    to: (u32, u32),
+    rows: core::ops::Range<u32>,
     mut emit: impl FnMut(u32, u32, [u8; 3]),
 ) -> Result<(), Error> {
     if from.0 == 0 || from.1 == 0 || to.0 == 0 || to.1 == 0 {
@@ -150,9 +163,14 @@ pub fn magnify(
         .ok_or(Error::TooLarge)?;
     check_len(Buffer::Image, len, src.len())?;
     let line = 3 * from.0 as usize;
-    let mut rows = Axis::new(from.1, to.1);
-    for y in 0..to.1 {
-        let (y0, y1, fy) = rows.next();
+    let (first, end) = (rows.start.min(to.1), rows.end.min(to.1));
+    let mut ys = Axis::new(from.1, to.1);
+    // The rows before the band, stepped over (positions are stepped).
+    for _ in 0..first {
+        ys.next();
+    }
+    for y in first..end {
+        let (y0, y1, fy) = ys.next();
         // The two source rows (within `len`, checked above).
         let (top, bottom) = (&src[y0 * line..][..line], &src[y1 * line..][..line]);
         let mut cols = Axis::new(from.0, to.0);
@@ -160,12 +178,15 @@ pub fn magnify(
             let (x0, x1, fx) = cols.next();
             let (a, b) = (&top[3 * x0..][..3], &top[3 * x1..][..3]);
             let (c, d) = (&bottom[3 * x0..][..3], &bottom[3 * x1..][..3]);
-            let rgb = core::array::from_fn(|k| {
+            // (A loop, not `array::from_fn`: its closure was left out of
+            // line, twice the instructions.)
+            let mut rgb = [0u8; 3];
+            for (k, o) in rgb.iter_mut().enumerate() {
                 let t = a[k] as u32 * (256 - fx) + b[k] as u32 * fx;
                 let u = c[k] as u32 * (256 - fx) + d[k] as u32 * fx;
                 // At most 255 · 2^16: the sum and its rounding fit in u32.
-                ((t * (256 - fy) + u * fy + (1 << 15)) >> 16) as u8
-            });
+                *o = ((t * (256 - fy) + u * fy + (1 << 15)) >> 16) as u8;
+            }
             emit(x, y, rgb);
         }
     }
@@ -231,6 +252,25 @@ mod tests {
         })
         .unwrap();
         out
+    }
+
+    /// Bands of rows magnified apart are the whole image's rows, whatever
+    /// the bands (and rows past the image are none).
+    #[test]
+    fn bands_of_rows_are_the_whole_images_rows() {
+        let src: [u8; 3 * 7 * 5] = core::array::from_fn(|i| (i * 53 % 251) as u8);
+        let (from, to) = ((7, 5), (17, 13));
+        let whole = magnified(&src, from, to);
+        for cut in [0, 1, 6, 12, 13, 20] {
+            let mut out = [0u8; 1024];
+            for rows in [0..cut, cut..40] {
+                magnify_rows(&src, from, to, rows, |x, y, c| {
+                    out[3 * (y * to.0 + x) as usize..][..3].copy_from_slice(&c)
+                })
+                .unwrap();
+            }
+            assert_eq!(out, whole, "cut at row {cut}");
+        }
     }
 
     #[test]

@@ -27,20 +27,42 @@ impl Image {
     }
 
     /// The image magnified (or reduced) bilinearly to `width × height` by
-    /// [`hisplat_core::magnify`]: pixel centres aligned, integer weights —
-    /// the bytes the firmware's magnified frame has.
-    pub fn magnified(&self, (width, height): (u32, u32)) -> Result<Image> {
+    /// [`hisplat_core::magnify`] — pixel centres aligned, integer weights:
+    /// the bytes the firmware's magnified frame has — in bands of rows on
+    /// `threads` threads (the same bytes for any count).
+    pub fn magnified(&self, (width, height): (u32, u32), threads: usize) -> Result<Image> {
         let mut out = Image::new(width, height);
-        let w = width as usize;
-        hisplat_core::magnify(
-            &self.rgb,
-            (self.width, self.height),
-            (width, height),
-            |x, y, c| {
-                let at = 3 * (y as usize * w + x as usize);
-                out.rgb[at..at + 3].copy_from_slice(&c);
-            },
-        )
+        let (from, line) = ((self.width, self.height), 3 * width as usize);
+        let rows = (height as usize).div_ceil(threads.clamp(1, height.max(1) as usize));
+        let bands: Vec<(u32, &mut [u8])> = out
+            .rgb
+            .chunks_mut(rows.max(1) * line)
+            .enumerate()
+            .map(|(k, band)| ((k * rows) as u32, band))
+            .collect();
+        let src = &self.rgb;
+        std::thread::scope(|s| {
+            let jobs: Vec<_> = bands
+                .into_iter()
+                .map(|(y0, band)| {
+                    s.spawn(move || {
+                        let end = y0 + (band.len() / line) as u32;
+                        hisplat_core::magnify_rows(
+                            src,
+                            from,
+                            (width, height),
+                            y0..end,
+                            |x, y, c| {
+                                let at = (y - y0) as usize * line + 3 * x as usize;
+                                band[at..at + 3].copy_from_slice(&c);
+                            },
+                        )
+                    })
+                })
+                .collect();
+            jobs.into_iter()
+                .try_for_each(|j| j.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+        })
         .map_err(Error::Core)?;
         Ok(out)
     }

@@ -104,7 +104,7 @@ impl Prepared {
         let (width, height) = self.display.unwrap_or(rendered);
         // The 8-bit image as shown: magnified from --render-size.
         let shown = |f: &Rendered| match self.display {
-            Some(size) => f.image.magnified(size),
+            Some(size) => f.image.magnified(size, job.threads),
             None => Ok(f.image.clone()),
         };
         let start = std::time::Instant::now();

@@ -88,7 +88,7 @@ pub(crate) fn run_tradeoff(a: &RenderArgs) -> Result<()> {
         };
         // A variant rendered smaller is compared as shown: magnified.
         let image = match v.display {
-            Some(size) => r.image.magnified(size)?,
+            Some(size) => r.image.magnified(size, job.threads)?,
             None => r.image,
         };
         // (A magnified variant's reference is the scene's, at the image's
