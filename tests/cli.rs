@@ -267,6 +267,16 @@ fn render_size_magnifies_the_smaller_render() {
     assert!(refused(&["--render-size", "8x8", "--bits", "16"]));
     assert!(refused(&["--render-size", "8x8", "--alpha"]));
     assert!(refused(&["--render-size", "0x8"]));
+    // An output too large, on a side or for the memory budget: refused
+    // before any work.
+    let x = d.join("x.png");
+    for (size, budget) in [("40000x40000", "8G"), ("20000x20000", "64M")] {
+        let args = ["render", "--size", size, "--render-size", "8x8"];
+        assert!(!hisplat(
+            &[&args[..], &["--max-memory", budget, "-o", s(&x)]].concat()
+        ));
+        assert!(!x.exists());
+    }
     assert!(!hisplat(&[
         "tradeoff",
         "--render-size",

@@ -65,6 +65,18 @@ impl Prepared {
                 "--render-size magnifies the 8-bit image: no --bits 16 or --alpha",
             ));
         }
+        if let Some((w, h)) = display {
+            // The render's own size is the plan's to check; the magnified
+            // image is this one's (3 bytes a pixel, and its PNG).
+            let side = hisplat_core::MAX_IMAGE_SIDE;
+            if w > side || h > side {
+                return Err(Error::usage(format!(
+                    "--size {w}x{h}: at most {side} pixels a side"
+                )));
+            }
+            let bytes = crate::budget::bytes(w as usize * h as usize, 6);
+            crate::budget::check(format!("a {w}x{h} magnified image"), bytes)?;
+        }
         let output = a.output.clone().unwrap_or_else(|| "out.png".into());
         let turntable: Vec<PathBuf> = (0..a.orbit).map(|k| numbered(&output, k)).collect();
         let mut outputs = vec![("--output", output.as_path())];
