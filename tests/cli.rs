@@ -245,6 +245,10 @@ fn render_size_magnifies_the_smaller_render() {
     for threads in [2, 3, 7, 64] {
         assert_eq!(small.magnified((75, 50), threads).unwrap(), big);
     }
+    // Sizes the core refuses are errors, not panics, on any thread count.
+    for (size, threads) in [((0, 50), 2), ((75, 0), 1), ((75, 0), 3)] {
+        assert!(small.magnified(size, threads).is_err());
+    }
     // The panned volume is off centre: a wrong pan scale would move it.
     let unpanned = d.join("unpanned.png");
     assert!(render("75x50", &magnified[..2], &unpanned));

@@ -216,9 +216,9 @@ fn knob_frames_are_the_firmwares_and_cost_what_they_say() {
     let (name, coarse) = scenes::magnified();
     let (line, rgb) = render_magnified(&format!("knob {name}"), &coarse);
     let reference = reference_image(&scenes::ripples_scene());
-    let e = mean_error(&rgb, &reference);
     let grey = |v: &u8| *v as f64;
     let m = compare_values(rgb.iter().map(grey), reference.iter().map(grey));
+    let e = m.mean_abs;
     eprintln!(
         "knob {name}: mean error {e:.3} against (a)'s f64 reference (rmse {:.3}, max {})",
         m.rmse, m.max_abs

@@ -31,12 +31,16 @@ impl Image {
     /// the bytes the firmware's magnified frame has — in bands of rows on
     /// `threads` threads (the same bytes for any count).
     pub fn magnified(&self, (width, height): (u32, u32), threads: usize) -> Result<Image> {
+        let (from, to) = ((self.width, self.height), (width, height));
+        // The core's own checks first (sizes, the source's length): an
+        // empty band does nothing else.
+        hisplat_core::magnify_rows(&self.rgb, from, to, 0..0, |_, _, _| {}).map_err(Error::Core)?;
         let mut out = Image::new(width, height);
-        let (from, line) = ((self.width, self.height), 3 * width as usize);
-        let rows = (height as usize).div_ceil(threads.clamp(1, height.max(1) as usize));
+        let line = 3 * width as usize;
+        let rows = (height as usize).div_ceil(threads.clamp(1, height as usize));
         let bands: Vec<(u32, &mut [u8])> = out
             .rgb
-            .chunks_mut(rows.max(1) * line)
+            .chunks_mut(rows * line)
             .enumerate()
             .map(|(k, band)| ((k * rows) as u32, band))
             .collect();
@@ -47,16 +51,10 @@ impl Image {
                 .map(|(y0, band)| {
                     s.spawn(move || {
                         let end = y0 + (band.len() / line) as u32;
-                        hisplat_core::magnify_rows(
-                            src,
-                            from,
-                            (width, height),
-                            y0..end,
-                            |x, y, c| {
-                                let at = (y - y0) as usize * line + 3 * x as usize;
-                                band[at..at + 3].copy_from_slice(&c);
-                            },
-                        )
+                        hisplat_core::magnify_rows(src, from, to, y0..end, |x, y, c| {
+                            let at = (y - y0) as usize * line + 3 * x as usize;
+                            band[at..at + 3].copy_from_slice(&c);
+                        })
                     })
                 })
                 .collect();
