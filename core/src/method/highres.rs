@@ -22,7 +22,7 @@ use crate::plan::{checked_mul, Live, Memory, Plan, Rect, Region, Tile, MAX_GRAD_
 use crate::reconstruct::footprint::{taps, z_table_len};
 use crate::reconstruct::occupancy::{Occupancy, Query};
 use crate::reconstruct::pyramid::Coded;
-use crate::reconstruct::sheet::{reconstruct, Sheet, SheetMut};
+use crate::reconstruct::sheet::{combines_straight, reconstruct, Sheet, SheetMut};
 use crate::reconstruct::spans;
 use crate::reconstruct::{octree, synthesis};
 use crate::scene::{Classify, Method, Splat};
@@ -231,7 +231,7 @@ pub(super) fn memory(plan: &Plan, w: u32, h: u32, m: &mut Memory) -> Result<(), 
         if plan.scene.splat == Splat::Separable {
             m.scratch = synthesis::scratch_len(sh, sh.table[sh.fin][PHI].1, dens);
         }
-    } else if plan.scene.splat == Splat::Separable {
+    } else if plan.scene.splat == Splat::Separable && !combines_straight(plan) {
         let ni = plan.voxel_bound(dens[0]);
         let nj = plan.voxel_bound(dens[1]);
         m.scratch = checked_mul(ni, nj)?

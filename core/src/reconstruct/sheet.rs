@@ -8,7 +8,7 @@
 
 use crate::input::{Boundary, Volume};
 use crate::num::Num;
-use crate::plan::{Axes, Region, Tile};
+use crate::plan::{Axes, Plan, Region, Tile};
 use crate::reconstruct::footprint::Taps;
 use crate::scene::Splat;
 
@@ -173,6 +173,19 @@ fn position(ax: Axes, i: i64, j: i64, s: i64) -> [i64; 3] {
     p[ax.c] = j;
     p[ax.a] = s;
     p
+}
+
+/// Whether the plan's separable sheets are the slices' combination itself:
+/// one sample per voxel and a kernel that interpolates — one at 0, zero at
+/// every other integer (the box, the tent, Catmull-Rom). Its footprint
+/// table is then the identity in every numeric type (an exact 1 and exact
+/// 0s convert exactly; a test checks [`is_identity`] agrees), so the
+/// separable passes and their scratch are not needed. By name, not by
+/// evaluating the kernel: on the device that is soft double precision
+/// and flash.
+pub(crate) fn combines_straight(plan: &Plan) -> bool {
+    use crate::scene::kernel::Kernel::{Box, CatmullRom, Tent};
+    plan.k == 1 && matches!(plan.scene.kernel, Box | Tent | CatmullRom)
 }
 
 /// Whether the 1D footprint table is the identity at one sample per voxel
@@ -363,6 +376,50 @@ pub(crate) fn reconstruct<N: Num>(
 mod tests {
     use super::*;
     use crate::num::Q16;
+
+    /// The plan leaves the scratch out only where every frame's table is the
+    /// identity, so the reconstruction never takes the separable path
+    /// without it (which would leave the sheet empty); and it does for the
+    /// kernels that interpolate at one sample per voxel.
+    #[test]
+    fn straight_combination_is_planned_only_for_identity_tables() {
+        use crate::reconstruct::footprint::build_values;
+        use crate::scene::kernel::Kernel;
+        use crate::scene::transfer::{pt, TransferFunction};
+        use crate::scene::{Method, Scene};
+        let tf = TransferFunction::new(&[pt(0.0, 0.0), pt(1.0, 0.5)]).unwrap();
+        let kernels = [
+            Kernel::Box,
+            Kernel::Tent,
+            Kernel::Quadratic,
+            Kernel::Cubic,
+            Kernel::GAUSSIAN,
+            Kernel::CatmullRom,
+        ];
+        let mut straight = [false; 6];
+        for (i, kernel) in kernels.into_iter().enumerate() {
+            for k in 1..=3 {
+                let mut s = Scene::new(Method::Fast, tf.clone());
+                (s.kernel, s.sheet_res) = (kernel, k);
+                let plan = Plan::new(&s, [9, 8, 7], [1.0; 3]).unwrap();
+                if !combines_straight(&plan) {
+                    continue;
+                }
+                assert_eq!(k, 1, "{kernel:?}");
+                straight[i] = true;
+                let half = plan.half_width as i64;
+                let len = 2 * plan.half_width + 1;
+                let (mut f, mut q, mut sat) = ([0f32; 16], [Q16::ZERO; 16], 0);
+                build_values(kernel, k, &mut f[..len], &mut sat);
+                build_values(kernel, k, &mut q[..len], &mut sat);
+                assert!(is_identity(&f[..len], half), "{kernel:?}: {f:?}");
+                assert!(is_identity(&q[..len], half), "{kernel:?}");
+                let mem = plan.memory(16, 16).unwrap();
+                assert_eq!(mem.scratch, 0, "{kernel:?}");
+            }
+        }
+        assert_eq!(straight, [true, true, false, false, false, true]);
+    }
 
     /// The loop per value `splat_row` replaced: each non-zero value adds
     /// its table, clipped to the row (the reference).
