@@ -42,7 +42,10 @@ struct Ctx<'a, N> {
 }
 
 /// Adds plane `taps` of the wavelet volume over the non-empty `region`
-/// into the cleared `out` (row-major, `region.width()` a row).
+/// into the cleared `out` (row-major, `region.width()` a row). Out of
+/// line: its per-level weights are kilobytes of stack, which a render of
+/// samples would otherwise reserve in every plane's reconstruction.
+#[inline(never)]
 pub(crate) fn reconstruct<N: Num>(
     t: &mut Tile,
     coded: &Coded<N>,

@@ -107,7 +107,10 @@ pub(crate) fn scratch_len(sh: &Shape, table_len: usize, dens: [usize; 2]) -> usi
 }
 
 /// Adds plane `taps` of the wavelet volume over the non-empty `region`
-/// into the cleared `out` (row-major, `region.width()` a row).
+/// into the cleared `out` (row-major, `region.width()` a row). Out of
+/// line: its per-level weights are kilobytes of stack, which a render of
+/// samples would otherwise reserve in every plane's reconstruction.
+#[inline(never)]
 pub(crate) fn reconstruct<N: Num>(
     t: &mut Tile,
     coded: &Coded<N>,
