@@ -30,7 +30,7 @@ fn main() {
         built.push(scenes::wavelet_scene());
     }
     let mut built: Vec<_> = built.into_iter().map(|s| (s, scenes::TILE)).collect();
-    if on("KNOBS") {
+    if on("SCENE_M") {
         built.push((scenes::magnified().1, scenes::COARSE_TILE));
     }
     let mem = built.iter().map(|(scene, tile)| {

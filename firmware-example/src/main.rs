@@ -17,21 +17,21 @@ use embedded_graphics_core::draw_target::DrawTarget;
 use embedded_graphics_core::geometry::{OriginDimensions, Size};
 use embedded_graphics_core::pixelcolor::raw::RawU16;
 use embedded_graphics_core::pixelcolor::Rgb565;
-#[cfg(feature = "knobs")]
+#[cfg(feature = "scene-m")]
 use embedded_graphics_core::pixelcolor::Rgb888;
 use embedded_graphics_core::prelude::RawData;
 use embedded_graphics_core::Pixel;
+#[cfg(any(feature = "scene-a", feature = "scene-b", feature = "scene-c"))]
+use hisplat_core::draw_tile;
 #[cfg(feature = "scene-c")]
 use hisplat_core::sparse::Sparse;
 #[cfg(feature = "scene-b")]
 use hisplat_core::Fast32;
-#[cfg(any(feature = "scene-a", feature = "scene-c"))]
+#[cfg(any(feature = "scene-a", feature = "scene-c", feature = "scene-m"))]
 use hisplat_core::Q16;
-use hisplat_core::{
-    draw_tile, Error, Frame, Input, Num, Plan, Rect, Samples, Scene, Stats, Volume,
-};
-#[cfg(feature = "knobs")]
+#[cfg(feature = "scene-m")]
 use hisplat_core::{magnify, to_rgb8};
+use hisplat_core::{Error, Frame, Input, Num, Plan, Rect, Samples, Scene, Stats, Volume};
 #[cfg(feature = "text")]
 use panic_semihosting as _;
 
@@ -177,6 +177,7 @@ fn ok<T>(what: &str, r: Result<T, Error>) -> T {
 /// Renders one frame of `scene` tile by tile — over the volume samples, or
 /// the compressed coefficients read in place from flash; returns statistics
 /// and ticks (planning and tables included).
+#[cfg(any(feature = "scene-a", feature = "scene-b", feature = "scene-c"))]
 fn render<N: Num>(
     scene: &Scene,
     input: Input,
@@ -184,6 +185,8 @@ fn render<N: Num>(
     work: &mut [N],
     fb: &mut Framebuffer,
 ) -> (Stats, u64) {
+    // Each frame's stack high-water mark is its own.
+    paint_stack();
     let start = ticks();
     let stats = each_tile(
         scene,
@@ -222,7 +225,7 @@ fn each_tile<N: Num>(
 /// Renders `scene` (at its own, smaller size) into `coarse` (8-bit RGB), then
 /// magnifies it into the framebuffer; statistics and ticks (planning,
 /// tables and the magnification included).
-#[cfg(feature = "knobs")]
+#[cfg(feature = "scene-m")]
 fn render_magnified<N: Num>(
     scene: &Scene,
     input: Input,
@@ -230,6 +233,7 @@ fn render_magnified<N: Num>(
     coarse: &mut [u8],
     fb: &mut Framebuffer,
 ) -> (Stats, u64) {
+    paint_stack();
     let start = ticks();
     let w = scene.width;
     let stats = each_tile(
@@ -345,8 +349,8 @@ fn main() -> ! {
         sizes::WORK
     );
 
-    // Scenes (a) and (c) share one pair of fixed-point buffers.
-    #[cfg(any(feature = "scene-a", feature = "scene-c"))]
+    // The fixed-point scenes share one pair of buffers.
+    #[cfg(any(feature = "scene-a", feature = "scene-c", feature = "scene-m"))]
     let (tables, work) = buffers!(Q16);
 
     #[cfg(feature = "scene-a")]
@@ -362,7 +366,7 @@ fn main() -> ! {
         let (s, t) = render::<Q16>(&scene, vol.into(), tables, work, &mut fb);
         report("knob", name, &fb, s, t * per_tick);
     }
-    #[cfg(feature = "knobs")]
+    #[cfg(feature = "scene-m")]
     {
         const LEN: usize = (3 * scenes::COARSE * scenes::COARSE) as usize;
         let coarse = cortex_m::singleton!(: [u8; LEN] = [0; LEN]).unwrap();
@@ -403,9 +407,13 @@ fn main() -> ! {
         );
     }
 
-    say!("stack high-water mark: {} bytes", stack_high_water());
+    // Since the last frame began (each frame repaints the stack).
+    say!(
+        "stack high-water mark of the last frame: {} bytes",
+        stack_high_water()
+    );
     defmt::info!(
-        "done; stack high-water mark {=usize} bytes",
+        "done; stack high-water mark of the last frame {=usize} bytes",
         stack_high_water()
     );
     debug::exit(debug::EXIT_SUCCESS);

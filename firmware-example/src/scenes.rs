@@ -104,23 +104,30 @@ pub fn knobs() -> [(&'static str, Scene); 9] {
     ]
 }
 
-/// The side of [`magnified`]'s frame, and its tile: the whole frame, since
-/// every tile repeats its sheet margins and its per-plane geometry (14 ×
-/// 28 / 28 × 28 / 28 × 56 / 56 × 56 tiles: 16.5 / 14.3 / 13.0 / 12.1 M
-/// instructions, for tables and work buffers of 7 808 / 12 346 / 15 482 /
-/// 23 104 elements — README, "Knobs").
+/// The side of [`magnified`]'s frame, and its tile: two tiles of 28 × 56,
+/// the fastest split whose buffers and stack fit the renderer's 64 KiB
+/// (every tile repeats its sheet margins and its per-plane geometry: 28 ×
+/// 28 / 28 × 56 / 56 × 56 tiles take 13.8 / 12.6 / 11.7 M instructions
+/// built alone at opt-level 3, for tables and work buffers of 9 330 / 12
+/// 466 / 19 728 elements — README, "Knobs").
 pub const COARSE: u32 = 56;
-pub const COARSE_TILE: [u32; 2] = [56, 56];
+pub const COARSE_TILE: [u32; 2] = [28, 56];
 
-/// Scene (a) rendered at `COARSE`² with `fast` and early termination at
-/// 0.1, then magnified to the display's `SIZE`² (`hisplat_core::magnify`):
-/// the device's fast frame, measured against (a)'s own f64 reference.
+/// Scene (a) rendered at `COARSE`² with `fast`, early termination at 0.1
+/// and a transfer-function table of 128 rows (half the RAM of (a)'s 256,
+/// 2.5 KB), then magnified to the display's `SIZE`²
+/// (`hisplat_core::magnify`): the device's fast frame, measured against
+/// (a)'s own f64 reference.
 pub fn magnified() -> (&'static str, Scene) {
     let mut s = ripples_scene();
     (s.width, s.height) = (COARSE, COARSE);
     s.method = Method::Fast;
     s.early_termination = 0.1;
-    ("56x56 fast, early termination 0.1, magnified to 128x128", s)
+    s.lut_len = 128;
+    (
+        "56x56 fast, early termination 0.1, table 128, magnified to 128x128",
+        s,
+    )
 }
 
 /// The tiles of [`magnified`]'s frame, in drawing order.
