@@ -313,41 +313,75 @@ impl<'a> Volume<'a> {
         acc: &mut [N],
         sat: &mut u32,
     ) {
+        self.each_density(first, stride, acc, sat, |a, d, sat| {
+            *a = a.mul_add(d, w, sat)
+        });
+    }
+
+    /// `acc[i] = density(first + i * stride)`: what [`Volume::add_line`]
+    /// leaves in cleared samples with a weight of one (every density lies
+    /// in `[0, 1]`, where `0 + d · 1 = d` exactly in every numeric type),
+    /// without the multiply-add and the read of `acc` — `fast`'s planes,
+    /// which read one slice at weight one.
+    #[inline(never)]
+    pub(crate) fn set_line<N: Num>(
+        &self,
+        first: usize,
+        stride: usize,
+        acc: &mut [N],
+        sat: &mut u32,
+    ) {
+        self.each_density(first, stride, acc, sat, |a, d, _| *a = d);
+    }
+
+    /// `put(acc[i], density(first + i * stride))` for every `i`, the sample
+    /// type and the density's source decided once for the line.
+    #[inline(always)]
+    fn each_density<N: Num>(
+        &self,
+        first: usize,
+        stride: usize,
+        acc: &mut [N],
+        sat: &mut u32,
+        put: impl Fn(&mut N, N, &mut u32) + Copy,
+    ) {
         // Strided lines wait on memory and on the division: the table's
         // load is cheaper there. Contiguous lines keep the division
         // (measured 4 % faster on the MNI head than the table's loads).
         if let Some(t) = self.table::<N>().filter(|_| stride != 1) {
-            // A table of the type's full length reads without an index test
-            // (`Volume::with_densities` checked every entry).
+            // A table of the type's full length reads without an index test,
+            // and its entries are densities (`Volume::with_densities`
+            // checked every one against the window's).
             let full8 = t.get(..256).and_then(|t| <&[f32; 256]>::try_from(t).ok());
             let full16 = t
                 .get(..65536)
                 .and_then(|t| <&[f32; 65536]>::try_from(t).ok());
             match (self.samples, full8, full16) {
                 (Samples::U8(s), Some(t), _) => {
-                    return line(s, first, stride, w, acc, sat, |v, sat| {
-                        N::from_f32(t[v as usize], sat)
+                    return line(s, (first, stride), acc, sat, put, |v, _| {
+                        N::from_density(t[v as usize])
                     })
                 }
                 (Samples::U16(s), _, Some(t)) => {
-                    return line(s, first, stride, w, acc, sat, |v, sat| {
-                        N::from_f32(t[v as usize], sat)
+                    return line(s, (first, stride), acc, sat, put, |v, _| {
+                        N::from_density(t[v as usize])
                     })
                 }
                 _ => {}
             }
         }
         let win = |v: f32, sat: &mut u32| N::from_f32(self.window_f32(v), sat);
+        let at = (first, stride);
         match self.samples {
             Samples::U8(s) if self.windowed() => {
-                line(s, first, stride, w, acc, sat, |v, sat| win(v.into(), sat))
+                line(s, at, acc, sat, put, |v, sat| win(v.into(), sat))
             }
             Samples::U16(s) if self.windowed() => {
-                line(s, first, stride, w, acc, sat, |v, sat| win(v.into(), sat))
+                line(s, at, acc, sat, put, |v, sat| win(v.into(), sat))
             }
-            Samples::U8(s) => line(s, first, stride, w, acc, sat, |v, _| N::from_unorm8(v)),
-            Samples::U16(s) => line(s, first, stride, w, acc, sat, |v, _| N::from_unorm16(v)),
-            Samples::F32(s) => line(s, first, stride, w, acc, sat, win),
+            Samples::U8(s) => line(s, at, acc, sat, put, |v, _| N::from_unorm8(v)),
+            Samples::U16(s) => line(s, at, acc, sat, put, |v, _| N::from_unorm16(v)),
+            Samples::F32(s) => line(s, at, acc, sat, put, win),
         }
     }
 
@@ -361,15 +395,15 @@ impl<'a> Volume<'a> {
     }
 }
 
-/// `acc[i] += w * density(s[first + i * stride])` (0 past the end).
+/// `put(acc[i], density(s[first + i * stride]))` (a density of 0 past the
+/// end).
 #[inline(always)]
 fn line<N: Num, T: Copy>(
     s: &[T],
-    first: usize,
-    stride: usize,
-    w: N,
+    (first, stride): (usize, usize),
     acc: &mut [N],
     sat: &mut u32,
+    put: impl Fn(&mut N, N, &mut u32),
     density: impl Fn(T, &mut u32) -> N,
 ) {
     let step = match core::num::NonZeroUsize::new(stride) {
@@ -381,7 +415,7 @@ fn line<N: Num, T: Copy>(
                 let d = s
                     .get(first + i * stride)
                     .map_or(N::ZERO, |&v| density(v, sat));
-                *a = a.mul_add(d, w, sat);
+                put(a, d, sat);
             }
             return;
         }
@@ -391,11 +425,13 @@ fn line<N: Num, T: Copy>(
     let within = s.get(first..).unwrap_or(&[]);
     let n = within.len().div_ceil(step.get()).min(acc.len());
     let (head, tail) = acc.split_at_mut(n);
-    for (a, &v) in head.iter_mut().zip(within.iter().step_by(step.get())) {
-        *a = a.mul_add(density(v, sat), w, sat);
+    for (i, a) in head.iter_mut().enumerate() {
+        let Some(&v) = within.get(i * step.get()) else {
+            break;
+        };
+        put(a, density(v, sat), sat);
     }
-    tail.iter_mut()
-        .for_each(|a| *a = a.mul_add(N::ZERO, w, sat));
+    tail.iter_mut().for_each(|a| put(a, N::ZERO, sat));
 }
 
 #[cfg(test)]
@@ -497,9 +533,15 @@ mod tests {
             }
             let mut b = a;
             indexed(samples, first, stride, w, &mut a[..len]);
-            line(samples, first, stride, w, &mut b[..len], &mut 0, |v, _| {
-                N::from_unorm8(v)
-            });
+            let add = |a: &mut N, d: N, sat: &mut u32| *a = a.mul_add(d, w, sat);
+            line(
+                samples,
+                (first, stride),
+                &mut b[..len],
+                &mut 0,
+                add,
+                |v, _| N::from_unorm8(v),
+            );
             #[allow(clippy::eq_op)] // NaN is the one value unequal to itself
             let same = a.iter().zip(&b).all(|(x, y)| x == y || (x != x && y != y));
             assert!(same, "{} first {first} stride {stride} len {len}", N::NAME);
@@ -535,6 +577,16 @@ mod tests {
                         fast.density_at(first + i, &mut 0),
                     );
                     assert!(x == y && a == b, "{} sample {}", N::NAME, first + i);
+                }
+                // A weight of one into cleared samples: `set_line` writes
+                // what `add_line` adds, bit for bit (past the end too).
+                for (vol, step) in [(plain, 1), (plain, 2), (fast, 1), (fast, 3)] {
+                    let (mut c, mut d) = ([N::ZERO; 128], [N::ZERO; 128]);
+                    vol.add_line(first, step, N::ONE, &mut c, &mut 0);
+                    vol.set_line(first, step, &mut d, &mut 0);
+                    let bits = |v: &N| v.to_f32().to_bits();
+                    let same = c.iter().zip(&d).all(|(x, y)| bits(x) == bits(y));
+                    assert!(same, "{} first {first} step {step}", N::NAME);
                 }
             }
         }

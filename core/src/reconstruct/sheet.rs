@@ -201,9 +201,9 @@ fn is_identity<N: Num>(values: &[N], half: i64) -> bool {
     })
 }
 
-/// Adds the slices in reach, weighted by `taps`, into `nj` rows of `ni`
-/// samples, `stride` apart in `buf`: row `jj` holds voxels `i0 .. i0 + ni`
-/// of in-slice row `j0 + jj`.
+/// Adds the slices in reach, weighted by `taps`, into `nj` cleared rows of
+/// `ni` samples, `stride` apart in `buf`: row `jj` holds voxels `i0 .. i0 +
+/// ni` of in-slice row `j0 + jj`.
 fn combine<N: Num>(
     t: &mut Tile,
     vol: &Volume,
@@ -215,11 +215,17 @@ fn combine<N: Num>(
     let plan = t.plan;
     let ax = plan.axes;
     let pos = |i, j, s| position(ax, i, j, s);
+    // Until a slice is added the rows are clear: a weight of one then
+    // writes the densities instead of adding them (the same values).
+    let mut clear = true;
     for tap in 0..taps.len {
         let wz = taps.weights[tap];
         if wz == N::ZERO {
             continue;
         }
+        let first_added = core::mem::replace(&mut clear, false);
+        // (Bare metal keeps one line reader: flash is its budget.)
+        let set = first_added && wz == N::ONE && !cfg!(target_os = "none");
         let s = taps.first + tap as i64;
         let rows = buf
             .chunks_mut(stride)
@@ -234,8 +240,10 @@ fn combine<N: Num>(
             }
             let step = vol.stride(ax.b);
             for (jj, row) in rows.enumerate() {
-                if let Some(first) = vol.index(pos(i0, j0 + jj as i64, s)) {
-                    vol.add_line(first, step, wz, row, &mut t.sat);
+                match vol.index(pos(i0, j0 + jj as i64, s)) {
+                    Some(first) if set => vol.set_line(first, step, row, &mut t.sat),
+                    Some(first) => vol.add_line(first, step, wz, row, &mut t.sat),
+                    None => {}
                 }
             }
             continue;
