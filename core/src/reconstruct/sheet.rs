@@ -396,16 +396,8 @@ mod tests {
         use crate::scene::transfer::{pt, TransferFunction};
         use crate::scene::{Method, Scene};
         let tf = TransferFunction::new(&[pt(0.0, 0.0), pt(1.0, 0.5)]).unwrap();
-        let kernels = [
-            Kernel::Box,
-            Kernel::Tent,
-            Kernel::Quadratic,
-            Kernel::Cubic,
-            Kernel::GAUSSIAN,
-            Kernel::CatmullRom,
-        ];
-        let mut straight = [false; 6];
-        for (i, kernel) in kernels.into_iter().enumerate() {
+        let mut straight = [false; Kernel::ALL.len()];
+        for (i, kernel) in Kernel::ALL.into_iter().enumerate() {
             for k in 1..=3 {
                 let mut s = Scene::new(Method::Fast, tf.clone());
                 (s.kernel, s.sheet_res) = (kernel, k);
@@ -426,7 +418,11 @@ mod tests {
                 assert_eq!(mem.scratch, 0, "{kernel:?}");
             }
         }
-        assert_eq!(straight, [true, true, false, false, false, true]);
+        // Independently: the kernels that are one at 0 and zero at every
+        // other integer.
+        let interpolating = Kernel::ALL
+            .map(|k| (-3..=3).all(|t: i32| k.eval(t as f64) == if t == 0 { 1.0 } else { 0.0 }));
+        assert_eq!(straight, interpolating);
     }
 
     /// The loop per value `splat_row` replaced: each non-zero value adds
