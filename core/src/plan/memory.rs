@@ -23,7 +23,9 @@ pub struct Memory {
     /// [`crate::Classify::Pixel`].
     pub gradients: usize,
     /// Separable-pass scratch (z-combined slice and the first pass; for
-    /// wavelets the per-level planes of the 2D synthesis).
+    /// wavelets the per-level planes of the 2D synthesis). None where the
+    /// slices combine straight into the sheet (one sample per voxel, an
+    /// interpolating kernel).
     pub scratch: usize,
     /// [`crate::Method::Standard`]'s view-aligned sheet of optical depth and colour.
     pub view_sheet: usize,
