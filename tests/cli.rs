@@ -271,16 +271,28 @@ fn render_size_magnifies_the_smaller_render() {
     assert!(refused(&["--render-size", "8x8", "--bits", "16"]));
     assert!(refused(&["--render-size", "8x8", "--alpha"]));
     assert!(refused(&["--render-size", "0x8"]));
-    // An output too large, on a side or for the memory budget: refused
-    // before any work.
+    // An output past the largest side is refused before any work (a
+    // 40000² image from an 8² render was an abort); the largest renders,
+    // so the side is what refuses. (Its memory budget: tests/reliability.rs,
+    // where a budget set for one run cannot reach other tests.)
     let x = d.join("x.png");
-    for (size, budget) in [("40000x40000", "8G"), ("20000x20000", "64M")] {
-        let args = ["render", "--size", size, "--render-size", "8x8"];
-        assert!(!hisplat(
-            &[&args[..], &["--max-memory", budget, "-o", s(&x)]].concat()
-        ));
-        assert!(!x.exists());
-    }
+    let wide = |size: &str| {
+        let args = [
+            "render",
+            "--size",
+            size,
+            "--render-size",
+            "8x8",
+            "-o",
+            s(&x),
+        ];
+        let written = hisplat(&args) && x.exists();
+        std::fs::remove_file(&x).ok();
+        written
+    };
+    assert!(wide("32768x8"));
+    assert!(!wide("32769x8"));
+    assert!(!wide("40000x40000"));
     assert!(!hisplat(&[
         "tradeoff",
         "--render-size",

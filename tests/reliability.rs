@@ -285,6 +285,20 @@ fn sizes_from_untrusted_headers_are_checked_before_allocating() {
     let before = hisplat_host::budget::get();
     assert!(hisplat(&["info", s(&v)]));
     refused_quickly(&["info", s(&v), "--max-memory", "1K"]);
+    // A magnified output (`--render-size`) is sized against the budget
+    // before any work: 3000² (54 MB with its PNG) renders within 256 MiB
+    // and is refused within 16 MiB, as a 20000² one within 64 MiB.
+    let x = d.join("magnified.png");
+    let out = s(&x);
+    let magnify = |size: &'static str, budget: &'static str| {
+        let args = ["render", "--size", size, "--render-size", "8x8"];
+        [&args[..], &["--max-memory", budget, "-o", out]].concat()
+    };
+    assert!(hisplat(&magnify("3000x3000", "256M")) && x.exists());
+    std::fs::remove_file(&x).unwrap();
+    refused_quickly(&magnify("3000x3000", "16M"));
+    refused_quickly(&magnify("20000x20000", "64M"));
+    assert!(!x.exists());
     hisplat_host::budget::set(before);
     std::fs::remove_dir_all(&d).ok();
 }
