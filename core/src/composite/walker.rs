@@ -9,8 +9,8 @@ use crate::reconstruct::spans::Spans;
 /// One pixel's bilinear footprint on the sheet: the lower corner, the
 /// upper corner (clamped to the sheet) and the weights.
 pub(crate) struct Bilinear<N> {
-    pub lo: (i64, i64),
-    pub hi: (i64, i64),
+    pub lo: (i32, i32),
+    pub hi: (i32, i32),
     pub fx: N,
     pub fy: N,
     /// The sheet coordinates themselves.
@@ -23,12 +23,13 @@ impl<N: Num> Bilinear<N> {
     /// The footprint at sheet point `(u, v)` (in `[0, last]`) whose cell
     /// `lo`–`hi` the walker found.
     #[inline(always)]
-    fn new((u, v): (f32, f32), [i, j, i1, j1]: [i64; 4], pt: (i32, i32), sat: &mut u32) -> Self {
+    fn new((u, v): (f32, f32), [i, j, i1, j1]: [i32; 4], pt: (i32, i32)) -> Self {
         Bilinear {
             lo: (i, j),
             hi: (i1, j1),
-            fx: N::from_fraction(u - i as f32, sat),
-            fy: N::from_fraction(v - j as f32, sat),
+            // `u - floor(u)` of a point inside the sheet: exact, in [0, 1).
+            fx: N::from_unit(u - i as f32),
+            fy: N::from_unit(v - j as f32),
             uv: (u, v),
             pt,
         }
@@ -38,7 +39,7 @@ impl<N: Num> Bilinear<N> {
     #[inline(always)]
     pub fn idx(&self, r: &Region) -> [usize; 4] {
         let w = r.width();
-        let at = |m: i64, n: i64| (m - r.m0) as usize + (n - r.n0) as usize * w;
+        let at = |m: i32, n: i32| (m as i64 - r.m0) as usize + (n as i64 - r.n0) as usize * w;
         let ((i, j), (i1, j1)) = (self.lo, self.hi);
         [at(i, j), at(i1, j), at(i, j1), at(i1, j1)]
     }
@@ -133,9 +134,12 @@ pub(crate) fn walk<N: Num, C>(
     z: f64,
     (region, cut): (Region, Cut),
     (accum, stride): (&mut [N], usize),
-    corners: impl Fn([i64; 4]) -> Option<C>,
+    corners: impl Fn([i32; 4]) -> Option<C>,
     mut body: impl FnMut(&mut [N], &Bilinear<N>, C, &mut u32),
 ) {
+    if stride == 0 {
+        return; // no accumulators: nothing to composite into
+    }
     let g = Grid::new(t, z);
     let plan = t.plan;
     let early = plan.early::<N>(&mut t.sat);
@@ -217,13 +221,15 @@ pub(crate) fn walk<N: Num, C>(
         } else {
             (c0, c1)
         };
-        let row0 = row as usize * g.w as usize;
-        for col in c0..c1 {
+        // The row's accumulators from column c0 (a short buffer ends the
+        // row early: its points have nowhere to go).
+        let first = (row as usize * g.w as usize + c0 as usize) * stride;
+        let points = accum.get_mut(first..).unwrap_or_default();
+        for (col, acc) in (c0..c1).zip(points.chunks_exact_mut(stride)) {
             let px = g.x0.wrapping_add(col as i32);
             // A finished point first: it costs a load and a comparison.
-            let acc_i = (row0 + col as usize) * stride;
             if let Some(e) = early {
-                if accum.get(acc_i + t_index).is_some_and(|&t| t < e) {
+                if acc.get(t_index).is_some_and(|&t| t < e) {
                     continue;
                 }
             }
@@ -234,15 +240,12 @@ pub(crate) fn walk<N: Num, C>(
                 continue;
             }
             let cell = cell((u, v), (last_m, last_n));
-            debug_assert!(region.contains_cell(cell));
+            debug_assert!(region.contains_cell(cell.map(i64::from)));
             visits = visits.wrapping_add(1);
             let Some(c) = corners(cell) else {
                 continue;
             };
-            let Some(acc) = accum.get_mut(acc_i..acc_i + stride) else {
-                continue;
-            };
-            let b = Bilinear::new((u, v), cell, (px, py), sat);
+            let b = Bilinear::new((u, v), cell, (px, py));
             body(acc, &b, c, sat);
         }
     }
@@ -315,7 +318,7 @@ impl Prev {
     /// it (the same operations in the same order: the same bits), when the
     /// walk over the whole region accepted it.
     #[inline(always)]
-    pub fn footprint<N: Num>(&self, (px, py): (i32, i32), sat: &mut u32) -> Option<Bilinear<N>> {
+    pub fn footprint<N: Num>(&self, (px, py): (i32, i32)) -> Option<Bilinear<N>> {
         let (ux, vx) = (self.g.u.1, self.g.v.1);
         let (au, av) = self.row(py);
         let (u, v) = (au + px as f32 * ux, av + px as f32 * vx);
@@ -323,24 +326,19 @@ impl Prev {
         if !(u >= ru.0 && u <= ru.1 && v >= rv.0 && v <= rv.1) {
             return None;
         }
-        Some(Bilinear::new(
-            (u, v),
-            cell((u, v), self.b.last),
-            (px, py),
-            sat,
-        ))
+        Some(Bilinear::new((u, v), cell((u, v), self.b.last), (px, py)))
     }
 }
 
 /// The cell `[i, j, i1, j1]` of sheet point `(u, v)` (in `[0, last]`): its
 /// lower corner and its upper one, clamped to the sheet's last sample.
 #[inline(always)]
-fn cell((u, v): (f32, f32), (last_m, last_n): (i32, i32)) -> [i64; 4] {
+fn cell((u, v): (f32, f32), (last_m, last_n): (i32, i32)) -> [i32; 4] {
     // u, v are in [0, 2^20]: an i32 conversion is exact and, unlike
     // f32 -> i64, a single instruction on 32-bit cores.
     let (i, j) = (u as i32, v as i32);
     let (i1, j1) = ((i + 1).min(last_m), (j + 1).min(last_n));
-    [i as i64, j as i64, i1 as i64, j1 as i64]
+    [i, j, i1, j1]
 }
 
 /// The sheet axis whose lines a plane's rows of points follow most

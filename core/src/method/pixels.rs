@@ -241,7 +241,7 @@ pub(super) fn composite_densities<N: Num>(
         // Bilinear values lie between the corners: when all four are on one
         // side of the visible density range the pixel sees nothing.
         let values = corners(cur);
-        let corners = |cell: [i64; 4]| {
+        let corners = |cell: [i32; 4]| {
             let c = values(cell)?;
             let dmin = c[0].min(c[1]).min(c[2].min(c[3]));
             let dmax = c[0].max(c[1]).max(c[2].max(c[3]));
@@ -305,9 +305,9 @@ pub(super) struct Behind<'a, N> {
 /// grown by the points' move); a cell outside is answered as outside.
 #[inline(never)]
 fn passed<N: Num>(sheet: &Sheet<N>, prev: &Prev, pt: (i32, i32), sat: &mut u32) -> Option<N> {
-    let b = prev.footprint::<N>(pt, sat)?;
+    let b = prev.footprint::<N>(pt)?;
     let cell = [b.lo.0, b.lo.1, b.hi.0, b.hi.1];
-    if !sheet.region.contains_cell(cell) {
+    if !sheet.region.contains_cell(cell.map(i64::from)) {
         return None;
     }
     Some(b.mix(corners(sheet)(cell)?, sat))
@@ -316,18 +316,26 @@ fn passed<N: Num>(sheet: &Sheet<N>, prev: &Prev, pt: (i32, i32), sat: &mut u32) 
 /// The sheet's densities at a cell's corners `[i, j, i1, j1]` (none past
 /// its region).
 #[inline(always)]
-fn corners<'s, N: Num>(cur: &Sheet<'s, N>) -> impl Fn([i64; 4]) -> Option<[N; 4]> + 's {
+fn corners<'s, N: Num>(cur: &Sheet<'s, N>) -> impl Fn([i32; 4]) -> Option<[N; 4]> + 's {
     let (d, cr) = (cur.data, cur.region);
     let cw = cr.width();
+    // Where cell (0, 0) would start: the cell's offset is then one
+    // multiply-add of its corner.
+    let origin = (cr.m0 as usize).wrapping_add((cr.n0 as usize).wrapping_mul(cw));
     move |[i, j, i1, j1]| {
         // One index and two steps (the upper corner is the lower one's
-        // neighbour, or itself at the sheet's last sample), one bounds
-        // test: the last corner's. (The callers' cells lie in the region;
-        // wrapping arithmetic keeps one that did not from panicking.)
-        let at = ((i - cr.m0) as usize).wrapping_add(((j - cr.n0) as usize).wrapping_mul(cw));
+        // neighbour, or itself at the sheet's last sample): the two rows'
+        // pairs `..= dx` from the lower corner and `dy` after it, whose
+        // first and last samples are the corners — four bounds tests.
+        // (The callers' cells lie in the region; wrapping arithmetic
+        // keeps one that did not from panicking.)
+        let at = (i as usize)
+            .wrapping_add((j as usize).wrapping_mul(cw))
+            .wrapping_sub(origin);
         let (dx, dy) = ((i1 - i) as usize, ((j1 - j) as usize).wrapping_mul(cw));
-        let c = d.get(at..=at.wrapping_add(dx).wrapping_add(dy))?;
-        Some([c[0], c[dx], c[dy], c[dx + dy]])
+        let lower = d.get(at..)?;
+        let (l, u) = (lower.get(..=dx)?, lower.get(dy..)?.get(..=dx)?);
+        Some([*l.first()?, *l.last()?, *u.first()?, *u.last()?])
     }
 }
 

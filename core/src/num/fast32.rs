@@ -30,6 +30,10 @@ impl Num for Fast32 {
         Fast32(x)
     }
     #[inline(always)]
+    fn from_unit(x: f32) -> Self {
+        Fast32(x)
+    }
+    #[inline(always)]
     fn to_f32(self) -> f32 {
         self.0
     }

@@ -60,6 +60,13 @@ pub trait Num: Copy + PartialOrd + Default + Debug + Send + Sync + 'static {
     fn from_fraction(x: f32, sat: &mut u32) -> Self {
         Self::from_f32(x, sat)
     }
+    /// [`Num::from_fraction`] of a weight the caller knows lies in `[0,
+    /// 1]` — never NaN, so nothing is tested or counted: the fraction of a
+    /// point a bounds test has placed inside the sheet.
+    #[inline(always)]
+    fn from_unit(x: f32) -> Self {
+        Self::from_fraction(x, &mut 0)
+    }
     /// Converts to `f32` (rounding to nearest for `f64`, exact for [`Q16`]).
     fn to_f32(self) -> f32;
     /// `self + o`.
@@ -158,6 +165,10 @@ macro_rules! float_num {
             }
             #[inline(always)]
             fn from_density(x: f32) -> Self {
+                x as $t
+            }
+            #[inline(always)]
+            fn from_unit(x: f32) -> Self {
                 x as $t
             }
             #[inline(always)]
