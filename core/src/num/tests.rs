@@ -200,6 +200,22 @@ fn from_fraction_is_from_f32() {
     }
 }
 
+/// A weight in `[0, 1]` converts without a test to what `from_f32` gives,
+/// in every numeric type (every multiple of 2^-24 there, and the ends).
+#[test]
+fn from_unit_is_from_f32_in_the_unit_interval() {
+    fn same<N: Num>(v: f32) {
+        assert_eq!(N::from_unit(v), N::from_f32(v, &mut 0), "{v:e}");
+    }
+    let unit = (0..=1u32 << 24).map(|k| k as f32 / (1u32 << 24) as f32);
+    for v in unit.chain([-0.0, 1.0f32.next_down(), f32::MIN_POSITIVE]) {
+        same::<f32>(v);
+        same::<f64>(v);
+        same::<Q16>(v);
+        same::<Fast32>(v);
+    }
+}
+
 #[test]
 fn fast32_is_f32_but_for_its_approximations() {
     let (a, b) = (Fast32(0.3), Fast32(0.7));
