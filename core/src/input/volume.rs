@@ -359,12 +359,12 @@ impl<'a> Volume<'a> {
             match (self.samples, full8, full16) {
                 (Samples::U8(s), Some(t), _) => {
                     return line(s, (first, stride), acc, sat, put, |v, _| {
-                        N::from_density(t[v as usize])
+                        N::from_unit(t[v as usize])
                     })
                 }
                 (Samples::U16(s), _, Some(t)) => {
                     return line(s, (first, stride), acc, sat, put, |v, _| {
-                        N::from_density(t[v as usize])
+                        N::from_unit(t[v as usize])
                     })
                 }
                 _ => {}

@@ -26,10 +26,6 @@ impl Num for Fast32 {
         Fast32(<f32 as Num>::from_f32(x, sat))
     }
     #[inline(always)]
-    fn from_density(x: f32) -> Self {
-        Fast32(x)
-    }
-    #[inline(always)]
     fn from_unit(x: f32) -> Self {
         Fast32(x)
     }

@@ -48,21 +48,17 @@ pub trait Num: Copy + PartialOrd + Default + Debug + Send + Sync + 'static {
     /// [`Num::from_f64`] (the value is exact in `f64`, so the result is the
     /// same).
     fn from_f32(x: f32, sat: &mut u32) -> Self;
-    /// [`Num::from_f32`] of a density in `[0, 1]` (never NaN: a density
-    /// table's entry), which has nothing to saturate or count.
-    #[inline(always)]
-    fn from_density(x: f32) -> Self {
-        Self::from_f32(x, &mut 0)
-    }
     /// [`Num::from_f32`] of a fraction (an interpolation weight), with a
     /// shorter path for `x` in `[0, 1]`; the same value for every `x`.
     #[inline(always)]
     fn from_fraction(x: f32, sat: &mut u32) -> Self {
         Self::from_f32(x, sat)
     }
-    /// [`Num::from_fraction`] of a weight the caller knows lies in `[0,
-    /// 1]` — never NaN, so nothing is tested or counted: the fraction of a
-    /// point a bounds test has placed inside the sheet.
+    /// [`Num::from_f32`] of a value the caller knows lies in `[0, 1]` —
+    /// never NaN, so nothing is tested or counted: a density table's entry
+    /// (each checked against the window), or the fraction of a point a
+    /// bounds test has placed inside the sheet. (Through
+    /// [`Num::from_fraction`]'s shorter path: the same value.)
     #[inline(always)]
     fn from_unit(x: f32) -> Self {
         Self::from_fraction(x, &mut 0)
@@ -161,10 +157,6 @@ macro_rules! float_num {
                     *sat += 1;
                     return 0.0;
                 }
-                x as $t
-            }
-            #[inline(always)]
-            fn from_density(x: f32) -> Self {
                 x as $t
             }
             #[inline(always)]
