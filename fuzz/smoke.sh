@@ -6,7 +6,10 @@
 # Stable toolchain: no sanitizer (-s none); the core forbids unsafe code.
 # Overflow checks are on (Cargo.toml's release profile), and no single
 # allocation of the budget target (readers held to 64 MiB) may exceed
-# 256 MiB (-malloc_limit_mb).
+# 256 MiB (-malloc_limit_mb). An input that takes over 10 s fails the run
+# at once (libFuzzer's default waits 20 minutes). CI's run starts from a
+# fixed seed (FUZZ_SEED, default 1) so that a failure there can be replayed;
+# FUZZ_SEED=0 lets libFuzzer pick one from the clock.
 set -euo pipefail
 cd "$(dirname "$0")"
 secs=${SECONDS_EACH:-15}
@@ -19,7 +22,7 @@ for t in files hwv scene render budget; do
   log="$corpus.log"
   rc=0
   cargo fuzz run -s none -O "$t" "$corpus" "seeds/$t" -- \
-    -max_total_time="$secs" -rss_limit_mb=2048 $(limit "$t") >"$log" 2>&1 || rc=$?
+    -max_total_time="$secs" -timeout=10 -seed="${FUZZ_SEED:-1}" -rss_limit_mb=2048 $(limit "$t") >"$log" 2>&1 || rc=$?
   echo "$t: $(grep -E '^#[0-9]+.*DONE' "$log" | tail -1)"
   if [ "$rc" -ne 0 ]; then
     tail -40 "$log"

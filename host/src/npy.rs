@@ -90,7 +90,7 @@ pub enum Values {
 pub fn read(path: &Path, axes: Axes) -> Result<([usize; 3], Values)> {
     let err = |m: String| Error::format(path, m);
     let bytes = crate::files::read_file(path)?;
-    shape_fits(&bytes).map_err(err)?;
+    screen_header(&bytes).map_err(err)?;
     let mut rest: &[u8] = &bytes;
     let header = npyz::NpyHeader::from_reader(&mut rest)
         .map_err(|e| err(format!("not a readable .npy header ({e})")))?;
@@ -173,9 +173,10 @@ pub fn read(path: &Path, axes: Axes) -> Result<([usize; 3], Values)> {
     ))
 }
 
-/// Checks, before `npyz` multiplies it out (unchecked), that the header's
-/// shape has a byte count that fits 64 bits.
-fn shape_fits(bytes: &[u8]) -> std::result::Result<(), String> {
+/// Screens the header's text before `npyz` parses it: its parser takes
+/// time exponential in the nesting of brackets (18 levels: 1.5 s, each one
+/// more doubles it), and it multiplies the shape out unchecked.
+fn screen_header(bytes: &[u8]) -> std::result::Result<(), String> {
     let (len, start) = match bytes.get(6) {
         Some(1) if bytes.len() >= 10 => {
             (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10usize)
@@ -186,8 +187,48 @@ fn shape_fits(bytes: &[u8]) -> std::result::Result<(), String> {
         ),
         _ => return Ok(()), // npyz says what is wrong with it
     };
-    let text = bytes.get(start..start.saturating_add(len)).unwrap_or(&[]);
+    if len > MAX_HEADER {
+        return Err(format!(
+            "a header of {len} bytes (NumPy reads at most {MAX_HEADER})"
+        ));
+    }
+    // npyz allocates the header's stated length before reading it.
+    let text = bytes
+        .get(start..start.saturating_add(len))
+        .ok_or_else(|| format!("a header of {len} bytes runs past the end of the file"))?;
     let text = String::from_utf8_lossy(text);
+    nesting_fits(&text)?;
+    shape_fits(&text)
+}
+
+/// NumPy's own limit on a header's length (`max_header_size`, since 1.24):
+/// npyz's parser takes a second per 400 kB of header.
+const MAX_HEADER: usize = 10_000;
+
+/// The deepest nesting a header may have: a structured dtype with a
+/// sub-array field (`{'descr': [('a', '<f4', (2,))], ...}`) nests three
+/// levels, and anything deeper is not a volume this reader takes.
+const MAX_NESTING: usize = 8;
+
+fn nesting_fits(text: &str) -> std::result::Result<(), String> {
+    let mut depth = 0usize;
+    for c in text.bytes() {
+        match c {
+            b'(' | b'[' | b'{' => depth += 1,
+            b')' | b']' | b'}' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        if depth > MAX_NESTING {
+            return Err(format!(
+                "the header nests brackets deeper than {MAX_NESTING} levels"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Checks that the header's shape has a byte count that fits 64 bits.
+fn shape_fits(text: &str) -> std::result::Result<(), String> {
     let Some(at) = text.find("'shape'") else {
         return Ok(());
     };
@@ -273,6 +314,45 @@ mod tests {
         fs::write(&p, b"hello").unwrap();
         assert!(read_f64(&p).unwrap_err().to_string().contains("magic"));
         assert!(write_f64(&p, [4, 3, 3], &data).is_err());
+        fs::remove_dir_all(&dir).ok();
+    }
+
+    /// A header whose dtype nests 80 brackets deep (found by the fuzzer)
+    /// is refused at once instead of parsed for hours, and so are headers
+    /// beyond NumPy's length limit or the file's end; a structured dtype
+    /// nested as deep as real ones still reaches npyz's parser.
+    #[test]
+    fn pathological_headers_are_refused() {
+        let dir = std::env::temp_dir().join(format!("hisplat-npy-deep-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("v.npy");
+        let file = |descr: &str| {
+            let h = format!("{{'descr': {descr}, 'fortran_order': False, 'shape': (2, 1, 1), }}");
+            let h = format!("{h:<118}\n");
+            let mut b = b"\x93NUMPY\x01\x00".to_vec();
+            b.extend((h.len() as u16).to_le_bytes());
+            b.extend(h.as_bytes());
+            b.extend([0u8; 16]);
+            b
+        };
+        let deep = format!("{} '<f8'", "[".repeat(80));
+        fs::write(&p, file(&deep)).unwrap();
+        let e = read_f64(&p).unwrap_err().to_string();
+        assert!(e.contains("deeper than 8"), "{e}");
+        fs::write(&p, file("[('a', '<f8', (1,))]")).unwrap();
+        let e = read_f64(&p).unwrap_err().to_string();
+        assert!(e.contains("not a plain numeric dtype"), "{e}");
+        let long = format!("'<f8'{}", " ".repeat(10_000));
+        fs::write(&p, file(&long)).unwrap();
+        let e = read_f64(&p).unwrap_err().to_string();
+        assert!(e.contains("NumPy reads at most 10000"), "{e}");
+        let mut cut = file("'<f8'");
+        cut.truncate(100);
+        fs::write(&p, cut).unwrap();
+        let e = read_f64(&p).unwrap_err().to_string();
+        assert!(e.contains("runs past the end"), "{e}");
+        fs::write(&p, file("'<f8'")).unwrap();
+        assert_eq!(read_f64(&p).unwrap(), ([1, 1, 2], vec![0.0; 2]));
         fs::remove_dir_all(&dir).ok();
     }
 }
