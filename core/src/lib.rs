@@ -142,4 +142,29 @@ mod testing {
             x
         })
     }
+
+    /// A random computed sheet region (up to `w × h` samples, near the
+    /// origin) and a region inside it, from `next(m)` in `0..m`.
+    pub fn regions(
+        next: &mut impl FnMut(u32) -> u32,
+        (w, h): (u32, u32),
+    ) -> (crate::plan::Region, crate::plan::Region) {
+        use crate::plan::Region;
+        let (m0, n0) = (next(5) as i64, next(5) as i64);
+        let cr = Region {
+            m0,
+            m1: m0 + next(w) as i64,
+            n0,
+            n1: n0 + next(h) as i64,
+        };
+        let m0 = cr.m0 + next(cr.width() as u32) as i64;
+        let n0 = cr.n0 + next(cr.height() as u32) as i64;
+        let region = Region {
+            m0,
+            n0,
+            m1: m0 + next((cr.m1 - m0 + 1) as u32) as i64,
+            n1: n0 + next((cr.n1 - n0 + 1) as u32) as i64,
+        };
+        (cr, region)
+    }
 }

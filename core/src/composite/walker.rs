@@ -127,14 +127,15 @@ pub(crate) struct Cut<'s> {
 /// once — whose ray meets the sheet at plane `z`, is not terminated, whose
 /// footprint lies in `region` (and in what the `cut` keeps of its row),
 /// and for which `corners` answers what it read at the cell `(i, j)–(i1,
-/// j1)` (`None` skips the point: it cannot show).
+/// j1)` given the point's accumulators (`None` skips the point: it cannot
+/// show).
 #[inline(always)]
 pub(crate) fn walk<N: Num, C>(
     t: &mut Tile,
     z: f64,
     (region, cut): (Region, Cut),
     (accum, stride): (&mut [N], usize),
-    corners: impl Fn([i32; 4]) -> Option<C>,
+    corners: impl Fn([i32; 4], &[N]) -> Option<C>,
     mut body: impl FnMut(&mut [N], &Bilinear<N>, C, &mut u32),
 ) {
     if stride == 0 {
@@ -242,7 +243,7 @@ pub(crate) fn walk<N: Num, C>(
             let cell = cell((u, v), (last_m, last_n));
             debug_assert!(region.contains_cell(cell.map(i64::from)));
             visits = visits.wrapping_add(1);
-            let Some(c) = corners(cell) else {
+            let Some(c) = corners(cell, acc) else {
                 continue;
             };
             let b = Bilinear::new((u, v), cell, (px, py));

@@ -23,7 +23,7 @@ use crate::reconstruct::footprint::{taps, z_table_len};
 use crate::reconstruct::occupancy::{Occupancy, Query};
 use crate::reconstruct::pyramid::Coded;
 use crate::reconstruct::sheet::{combines_straight, reconstruct, Sheet, SheetMut};
-use crate::reconstruct::spans;
+use crate::reconstruct::{above, spans};
 use crate::reconstruct::{octree, synthesis};
 use crate::scene::{Classify, Method, Splat};
 use crate::shade::gradient::Gradient;
@@ -263,6 +263,8 @@ pub(crate) fn render<N: Num>(
     let mut needs = Needs::new(f, t);
     // The spans of a plane, and of the plane before (segments).
     let mut cells = [[0; spans::BUF_LEN]; 2];
+    // The cells inside a layer above the visible range, of the plane.
+    let mut layer = [0u64; above::BUF_LEN];
     let mut kept = None;
     let in_plane = (reach > 0).then(|| Gradient::in_plane_scale(plan, &mut t.sat));
     // The plane before, as its walk saw the points (segments skipping what
@@ -333,7 +335,7 @@ pub(crate) fn render<N: Num>(
                         region: need,
                     }
                 });
-                let bufs = (&mut accum[..], &mut mine[..]);
+                let bufs = (&mut accum[..], &mut mine[..], &mut layer[..]);
                 kept = composite_densities(f, t, at, (&cur, behind.as_ref()), g.as_ref(), bufs);
             }
         }

@@ -71,7 +71,7 @@ pub(super) fn composite_classified<N: Num>(
     fn go<N: Num, const CH: usize>(t: &mut Tile, z: f64, cls: &Sheet<N>, accum: &mut [N]) {
         let d = cls.data;
         let alpha = |k: usize| d.get(k * CH + CH - 1).copied().unwrap_or(N::ZERO);
-        let all = |_| Some(());
+        let all = |_, _: &[N]| Some(());
         walk(
             t,
             z,
@@ -122,7 +122,7 @@ pub(super) fn composite_densities<N: Num>(
     at: Plane<N>,
     (cur, behind): (&Sheet<N>, Option<&Behind<N>>),
     grad: Option<&Sheet<N>>,
-    (accum, cells): (&mut [N], &mut [i32]),
+    (accum, cells, layer): (&mut [N], &mut [i32], &mut [u64]),
 ) -> Option<Kept> {
     #[inline(never)]
     fn go<N: Num, const CH: usize>(
@@ -131,7 +131,7 @@ pub(super) fn composite_densities<N: Num>(
         at: Plane<N>,
         (cur, behind): (&Sheet<N>, Option<&Behind<N>>),
         grad: Option<&Sheet<N>>,
-        (accum, cells): (&mut [N], &mut [i32]),
+        (accum, cells, layer): (&mut [N], &mut [i32], &mut [u64]),
     ) -> Option<Kept> {
         let (lo, hi) = f.classify.lut.visible();
         let gradient = |b: &Bilinear<N>, sat: &mut u32| {
@@ -167,9 +167,9 @@ pub(super) fn composite_densities<N: Num>(
             let (first, last) = (at.p == 0, at.p + 1 == plan.planes);
             // With skipping, a point is passed over when its segment cannot
             // show: its density at or below the visible range, and so its
-            // front (not recorded: passed over at the plane before, or
-            // entering through a side face). A density there composites
-            // nothing entering or leaving either.
+            // front (what it recorded, or passed over below since: see
+            // below). A density there composites nothing entering or
+            // leaving either.
             // (None without `skip-empty`, said where the compiler sees it.)
             let behind = behind.filter(|_| cfg!(feature = "skip-empty"));
             let skip = behind.is_some();
@@ -180,17 +180,64 @@ pub(super) fn composite_densities<N: Num>(
                 spans: spans.as_ref(),
                 before: behind.map(|b| (b.spans.as_ref(), &b.prev)),
             };
+            // Inside a layer above the visible range (white matter under a
+            // grey-matter band) a point is passed over too, without its
+            // corners read, where they all lie in [hi, 2 hi] (`Above`): its
+            // bilinear density is then at least hi in every type (the
+            // corners' differences are exact, and each rounded step stays
+            // between its ends), and so was its front — a point keeps the
+            // density it last recorded, and where it was passed over since,
+            // its density at the plane before lay on the same side of the
+            // visible range (passed over below only from below, above only
+            // from above; a point that never recorded one holds zero, and
+            // came from below or from outside): the side is all a skip
+            // needs, and the plane after reads the front back (`passed`).
+            // Not on bare metal: flash is its budget, and its scenes have no
+            // such layers.
+            #[cfg(target_os = "none")]
+            let (marks, above) = (false, None::<crate::reconstruct::above::Above>);
+            #[cfg(target_os = "none")]
+            let _ = layer;
+            #[cfg(not(target_os = "none"))]
+            let (marks, above) = {
+                let hi2 = hi.add(hi, &mut 0);
+                // (hi < 2 hi: hi is finite and positive.)
+                let marks = skip && lo < hi && hi < hi2;
+                // Marking costs a few instructions a sample, passing a point
+                // over saves some 80: marked when the plane before found
+                // more than one point in 16 of the region's samples inside
+                // (a guess at this plane's; the bytes are the same anyway).
+                let samples = region.width().saturating_mul(region.height());
+                let worth = (t.above as usize).saturating_mul(16) > samples;
+                let above = (marks && worth)
+                    .then(|| cur.above((hi, hi2), region, layer))
+                    .flatten();
+                (marks, above)
+            };
+            let inside = core::cell::Cell::new(0u32);
             walk(
                 t,
                 at.z,
                 (region, cut),
                 (accum, stride),
-                corners(cur),
+                {
+                    let (read, inside) = (corners(cur), &inside);
+                    move |cell: [i32; 4], acc: &[N]| {
+                        if let Some(a) = &above {
+                            let front_above = acc.get(CH).is_some_and(|&f| f >= hi);
+                            if front_above && a.holds((cell[0], cell[1])) {
+                                inside.set(inside.get() + 1);
+                                return None;
+                            }
+                        }
+                        read(cell)
+                    }
+                },
                 |acc, b, c, sat| {
                     let dens = b.mix(c, sat);
                     let (front, seen) = (acc[CH], acc[CH + 1]);
                     let recorded = seen == before;
-                    if skip && dens <= lo && (!recorded || front <= lo) {
+                    if skip && dens <= lo && front <= lo {
                         return;
                     }
                     // Inside a layer above the visible range (white matter
@@ -198,6 +245,9 @@ pub(super) fn composite_densities<N: Num>(
                     // nothing, and the point only records its density —
                     // the common case, kept short.
                     if recorded && front >= hi && dens >= hi {
+                        if marks {
+                            inside.set(inside.get() + 1);
+                        }
                         (acc[CH], acc[CH + 1]) = (dens, here);
                         return;
                     }
@@ -236,12 +286,15 @@ pub(super) fn composite_densities<N: Num>(
                     }
                 },
             );
+            if marks {
+                t.above = inside.get();
+            }
             return spans.map(|s| s.keep());
         }
         // Bilinear values lie between the corners: when all four are on one
         // side of the visible density range the pixel sees nothing.
         let values = corners(cur);
-        let corners = |cell: [i32; 4]| {
+        let corners = |cell: [i32; 4], _: &[N]| {
             let c = values(cell)?;
             let dmin = c[0].min(c[1]).min(c[2].min(c[3]));
             let dmax = c[0].max(c[1]).max(c[2].max(c[3]));
@@ -284,9 +337,9 @@ pub(super) fn composite_densities<N: Num>(
         None
     }
     if f.plan.colour() {
-        go::<N, 4>(f, t, at, (cur, behind), grad, (accum, cells))
+        go::<N, 4>(f, t, at, (cur, behind), grad, (accum, cells, layer))
     } else {
-        go::<N, 1>(f, t, at, (cur, behind), grad, (accum, cells))
+        go::<N, 1>(f, t, at, (cur, behind), grad, (accum, cells, layer))
     }
 }
 
@@ -361,7 +414,10 @@ pub(super) fn project<N: Num>(
         z,
         (need, Cut::default()),
         (accum, stride),
-        corners(cur),
+        {
+            let read = corners(cur);
+            move |cell, _: &[N]| read(cell)
+        },
         |acc, b, c, sat| {
             if !(0.0..=size[0]).contains(&b.uv.0) || !(0.0..=size[1]).contains(&b.uv.1) {
                 return;

@@ -17,6 +17,10 @@ pub(crate) struct Tile<'p> {
     /// change: every point outside it is finished.
     pub live: Live,
     pub stats: Stats,
+    /// The points the last plane found inside a layer above the visible
+    /// range (pre-integrated segments): whether the next plane's cells are
+    /// worth marking ([`crate::reconstruct::above`]).
+    pub above: u32,
     /// Saturations so far, in the counter type the numeric operations take
     /// (folded into `stats` by [`Tile::finish`]).
     pub sat: u32,
@@ -41,6 +45,7 @@ impl<'p> Tile<'p> {
             inter,
             live,
             stats: Stats::default(),
+            above: 0,
             sat: 0,
         }
     }

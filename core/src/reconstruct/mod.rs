@@ -12,10 +12,13 @@
 //! - `sheet`: per-voxel and separable splatting of samples;
 //! - `spans`: per line of a sheet region, the cells that may show (what
 //!   the walker cuts its rows of pixels to);
+//! - `above`: the cells wholly inside a layer above the visible range
+//!   (what pre-integrated segments pass over there);
 //! - `pyramid`: wavelet levels' footprint tables and slab weights;
 //! - `synthesis`, `octree`: the separable and the direct (thesis) paths of
 //!   wavelet splatting.
 
+pub(crate) mod above;
 pub(crate) mod footprint;
 pub(crate) mod occupancy;
 pub(crate) mod octree;

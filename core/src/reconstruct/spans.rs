@@ -246,17 +246,7 @@ mod tests {
         let mut next = move |m: u32| bits.next().unwrap_or(0) % m.max(1);
         let mut buf = [0i32; BUF_LEN];
         for case in 0..3000 {
-            let cr = Region {
-                m0: next(5) as i64,
-                m1: 0,
-                n0: next(5) as i64,
-                n1: 0,
-            };
-            let cr = Region {
-                m1: cr.m0 + next(40) as i64,
-                n1: cr.n0 + next(40) as i64,
-                ..cr
-            };
+            let (cr, region) = crate::testing::regions(&mut next, (40, 40));
             let data: [f32; 41 * 41] = core::array::from_fn(|_| match next(4) {
                 0 if next(50) == 0 => f32::NAN,
                 0 => 0.0,
@@ -267,14 +257,6 @@ mod tests {
                 region: cr,
             };
             let lo = next(110) as f32 / 100.0;
-            let m0 = cr.m0 + next(cr.width() as u32) as i64;
-            let n0 = cr.n0 + next(cr.height() as u32) as i64;
-            let region = Region {
-                m0,
-                n0,
-                m1: m0 + next((cr.m1 - m0 + 1) as u32) as i64,
-                n1: n0 + next((cr.n1 - n0 + 1) as u32) as i64,
-            };
             let last = (region.m1 + next(2) as i64, region.n1 + next(2) as i64);
             for along in 0..2 {
                 let kept = sheet.spans(lo, region, along, &mut buf).unwrap().keep();
