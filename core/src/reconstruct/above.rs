@@ -56,8 +56,9 @@ impl<N: Num> Sheet<'_, N> {
     /// The cells of `region` whose four corners all lie in `[hi, hi2]`, in
     /// `buf` ([`BUF_LEN`] elements; `None` when `region` is wider than 64
     /// samples, taller than the buffer, or outside the computed region).
-    /// Eight samples a step, each a comparison pair: the same work as the
-    /// reconstruction's last pass over them, a fraction of its cost.
+    /// A byte per sample from two vector compares, eight packed at a time
+    /// by one multiply: about 5 instructions a sample on x86-64, where a
+    /// point passed over saves about 80.
     pub fn above<'b>(
         &self,
         (hi, hi2): (N, N),
