@@ -226,7 +226,7 @@ pub(super) fn composite_densities<N: Num>(
                         if let Some(a) = &above {
                             let front_above = acc.get(CH).is_some_and(|&f| f >= hi);
                             if front_above && a.holds((cell[0], cell[1])) {
-                                inside.set(inside.get() + 1);
+                                inside.set(inside.get().wrapping_add(1));
                                 return None;
                             }
                         }
@@ -246,7 +246,7 @@ pub(super) fn composite_densities<N: Num>(
                     // the common case, kept short.
                     if recorded && front >= hi && dens >= hi {
                         if marks {
-                            inside.set(inside.get() + 1);
+                            inside.set(inside.get().wrapping_add(1));
                         }
                         (acc[CH], acc[CH + 1]) = (dens, here);
                         return;
