@@ -345,10 +345,10 @@ impl<'a> Volume<'a> {
         sat: &mut u32,
         put: impl Fn(&mut N, N, &mut u32) + Copy,
     ) {
-        // Strided lines wait on memory and on the division: the table's
-        // load is cheaper there. Contiguous lines keep the division
-        // (measured 4 % faster on the MNI head than the table's loads).
-        if let Some(t) = self.table::<N>().filter(|_| stride != 1) {
+        // A table's load is cheaper than the window's division on every
+        // line: 4 instructions a sample against 11 where the line is
+        // contiguous (the MNI head from above: 1.17x at two threads).
+        if let Some(t) = self.table::<N>() {
             // A table of the type's full length reads without an index test,
             // and its entries are densities (`Volume::with_densities`
             // checked every one against the window's).
