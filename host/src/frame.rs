@@ -115,10 +115,7 @@ pub fn render_with<'a, N: Num>(
         caches.attach(plan, input.into(), false, all_sparse)?,
         &mut tables,
     )?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(workers)
-        .build()
-        .map_err(|e| Error::System(format!("cannot start the render threads: {e}")))?;
+    let pool = pool(workers)?;
     // Each worker keeps one work buffer for all the tiles it renders; the
     // results come back in tile order whatever thread rendered them.
     type TileOut = std::result::Result<(Vec<[f32; 4]>, Stats), hisplat_core::Error>;
@@ -154,6 +151,28 @@ pub fn render_with<'a, N: Num>(
     }
     let time_ms = start.elapsed().as_secs_f64() * 1e3;
     Ok(Rendered::new((w, h), linear, alpha, stats, time_ms))
+}
+
+/// The render threads for `workers` workers: started once per process and
+/// kept for every frame after (starting them took a frame's 1–2 % at two
+/// threads on the MNI head).
+fn pool(workers: usize) -> Result<std::sync::Arc<rayon::ThreadPool>> {
+    use std::collections::HashMap;
+    use std::sync::{Arc, Mutex, OnceLock};
+    static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
+    let pools = POOLS.get_or_init(Default::default);
+    // A panic elsewhere cannot leave the map half-written: take it anyway.
+    let mut pools = pools.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(p) = pools.get(&workers) {
+        return Ok(p.clone());
+    }
+    let p = rayon::ThreadPoolBuilder::new()
+        .num_threads(workers)
+        .build()
+        .map_err(|e| Error::System(format!("cannot start the render threads: {e}")))?;
+    let p = Arc::new(p);
+    pools.insert(workers, p.clone());
+    Ok(p)
 }
 
 impl Rendered {
