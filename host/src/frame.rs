@@ -154,8 +154,9 @@ pub fn render_with<'a, N: Num>(
 }
 
 /// The render threads for `workers` workers: started once per process and
-/// kept for every frame after (starting them took a frame's 1–2 % at two
-/// threads on the MNI head).
+/// kept for every frame after (a frame that started its own took 1.05–1.11×
+/// as long at two threads on the MNI head). One pool per thread count a
+/// process asks for.
 fn pool(workers: usize) -> Result<std::sync::Arc<rayon::ThreadPool>> {
     use std::collections::HashMap;
     use std::sync::{Arc, Mutex, OnceLock};
