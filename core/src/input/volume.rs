@@ -423,10 +423,35 @@ fn line<N: Num, T: Copy>(
     // The samples within the volume first, read without an index test
     // each (an iterator by steps), then the zeros past its end.
     let within = s.get(first..).unwrap_or(&[]);
-    let n = within.len().div_ceil(step.get()).min(acc.len());
+    // (Without a division where the whole line lies inside, as the lines
+    // of a reconstruction do: an integer division takes tens of cycles,
+    // a short line a few per sample.)
+    let n = match acc.len().checked_sub(1).map(|k| k.checked_mul(step.get())) {
+        Some(Some(last)) if last < within.len() => acc.len(),
+        _ => within.len().div_ceil(step.get()).min(acc.len()),
+    };
     let (head, tail) = acc.split_at_mut(n);
-    for (i, a) in head.iter_mut().enumerate() {
-        let Some(&v) = within.get(i * step.get()) else {
+    // Eight samples a step, one index test for the eight (their last
+    // index, 8k + 7 steps, is below n steps: inside), then one at a time:
+    // the loop's own instructions once per eight samples.
+    let s = step.get();
+    let (mut done, mut at) = (0, 0);
+    for q in head.chunks_exact_mut(8) {
+        let Some(v) = within.get(at..).and_then(|w| w.get(..=7 * s)) else {
+            break;
+        };
+        for (k, o) in q.iter_mut().enumerate() {
+            put(o, density(v[k * s], sat), sat);
+        }
+        (done, at) = (done + 8, at + 8 * s);
+    }
+    for (i, a) in head
+        .get_mut(done..)
+        .unwrap_or_default()
+        .iter_mut()
+        .enumerate()
+    {
+        let Some(&v) = within.get(at + i * s) else {
             break;
         };
         put(a, density(v, sat), sat);
@@ -564,9 +589,9 @@ mod tests {
             let w = N::from_f32(0.75, &mut 0);
             for first in (0..plain.dims()[0]).step_by(256) {
                 let (mut a, mut b) = ([N::ZERO; 256], [N::ZERO; 256]);
-                // Strided lines read through the table, contiguous ones not:
-                // the chunk's first half contiguously, its odd samples
-                // strided (all within the chunk).
+                // Contiguous and strided lines read through the table: the
+                // chunk's first half contiguously, its odd samples strided
+                // (all within the chunk).
                 plain.add_line(first, 1, w, &mut a[..128], &mut 0);
                 fast.add_line(first, 1, w, &mut b[..128], &mut 0);
                 plain.add_line(first + 1, 2, w, &mut a[128..], &mut 0);
