@@ -143,6 +143,12 @@ mod testing {
         })
     }
 
+    /// Draws in `0..m` (0 when `m` is 0) from [`xorshift`] of `seed`.
+    pub fn below(seed: u32) -> impl FnMut(u32) -> u32 {
+        let mut bits = xorshift(seed);
+        move |m| bits.next().unwrap_or(0) % m.max(1)
+    }
+
     /// A random computed sheet region (up to `w × h` samples, near the
     /// origin) and a region inside it, from `next(m)` in `0..m`.
     pub fn regions(

@@ -485,8 +485,7 @@ mod tests {
     /// lies in the region, at and around every integer.
     #[test]
     fn folded_bounds_are_the_cell_test() {
-        let mut bits = crate::testing::xorshift(0x5EED_0001);
-        let mut next = move |m: u32| bits.next().unwrap_or(0) % m;
+        let mut next = crate::testing::below(0x5EED_0001);
         for case in 0..4000 {
             let last = next(70) as i32;
             let (lo, hi) = (next(3) as f32 * 0.5, last as f32 - next(3) as f32 * 0.25);

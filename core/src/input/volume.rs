@@ -420,8 +420,7 @@ fn line<N: Num, T: Copy>(
             return;
         }
     };
-    // The samples within the volume first, read without an index test
-    // each (an iterator by steps), then the zeros past its end.
+    // The samples within the volume first, then the zeros past its end.
     let within = s.get(first..).unwrap_or(&[]);
     // (Without a division where the whole line lies inside, as the lines
     // of a reconstruction do: an integer division takes tens of cycles,

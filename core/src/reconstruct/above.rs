@@ -108,8 +108,7 @@ mod tests {
     /// regions and layers.
     #[test]
     fn marks_exactly_the_cells_inside_the_layer() {
-        let mut bits = crate::testing::xorshift(0xAB0E_5EED);
-        let mut next = move |m: u32| bits.next().unwrap_or(0) % m.max(1);
+        let mut next = crate::testing::below(0xAB0E_5EED);
         let mut buf = [0u64; BUF_LEN];
         let mut marked = 0;
         for case in 0..3000 {

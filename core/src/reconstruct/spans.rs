@@ -242,8 +242,7 @@ mod tests {
     /// and columns that are not convex), random regions and levels.
     #[test]
     fn spans_hold_every_cell_that_may_show() {
-        let mut bits = crate::testing::xorshift(0x5EED_5A45);
-        let mut next = move |m: u32| bits.next().unwrap_or(0) % m.max(1);
+        let mut next = crate::testing::below(0x5EED_5A45);
         let mut buf = [0i32; BUF_LEN];
         for case in 0..3000 {
             let (cr, region) = crate::testing::regions(&mut next, (40, 40));
