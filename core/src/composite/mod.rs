@@ -17,8 +17,10 @@ use crate::plan::{Plan, Rect, Region};
 pub(crate) fn final_colour<N: Num>(colour: bool, acc: &[N], bg: [f32; 3]) -> [f32; 4] {
     if colour {
         let t = acc[3].to_f32();
-        let [r, g, b] = [0, 1, 2].map(|c| acc[c].to_f32() + t * bg[c]);
-        [r, g, b, 1.0 - t]
+        // (Spelled out: a map over the channels' array was left out of
+        // line once the plane loop grew — 3 % of a 128² ripples frame.)
+        let c = |k: usize| acc[k].to_f32() + t * bg[k];
+        [c(0), c(1), c(2), 1.0 - t]
     } else {
         let g = 1.0 - acc[0].to_f32();
         [g, g, g, g]

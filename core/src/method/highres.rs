@@ -181,6 +181,63 @@ impl<'p, N: Num> Needs<'p, N> {
         self.plan.clip_region(need, z)
     }
 
+    /// Whether no plane of `a ..= b` can need anything: none reads a brick
+    /// that may show under the hull of what its points read at the first
+    /// and the last (a plane's region moves monotonically with it: the
+    /// rounded products are monotone in z), with every plane's own slices
+    /// and weights; with segments, the planes beside them too (a region
+    /// covers what shows there). False without a brick summary and when
+    /// warping once.
+    fn dark(&mut self, (a, b): (usize, usize)) -> bool {
+        let plan = self.plan;
+        if plan.once() {
+            return false;
+        }
+        let Some(&(occ, zt)) = self.occupancy() else {
+            return false;
+        };
+        let l = self.live;
+        if l.is_empty() {
+            return true;
+        }
+        let (a, b) = match self.segments {
+            Some(_) => (a.saturating_sub(1), (b + 1).min(plan.planes - 1)),
+            None => (a, b),
+        };
+        let r = self.tile;
+        let live = Rect::new(r.x + l.c0, r.y + l.r0, l.c1 - l.c0, l.r1 - l.r0);
+        let (ra, rb) = (
+            plan.needed(live, plan.plane_z(a)),
+            plan.needed(live, plan.plane_z(b)),
+        );
+        // (Both clamped to the sheet: the hull of the clamped is the
+        // clamped hull.)
+        let hull = Region {
+            m0: ra.m0.min(rb.m0),
+            m1: ra.m1.max(rb.m1),
+            n0: ra.n0.min(rb.n0),
+            n1: ra.n1.max(rb.n1),
+        };
+        if hull.is_empty() {
+            return true;
+        }
+        let mut asked: Option<(Query, bool)> = None;
+        (a..=b).all(|q| {
+            let taps = taps::<N>(plan, zt, plan.plane_index(q), &mut 0);
+            let Some(query) = occ.query(plan, &taps, hull) else {
+                return true; // the plane reads no slice
+            };
+            match asked {
+                Some((k, dark)) if k == query => dark,
+                _ => {
+                    let dark = occ.covered(plan, query).is_empty();
+                    asked = Some((query, dark));
+                    dark
+                }
+            }
+        })
+    }
+
     /// The samples of `need` that plane `q`'s visible bricks cover (`None`
     /// without a brick summary).
     fn shows(&mut self, q: usize, need: Region) -> Option<Region> {
@@ -270,8 +327,29 @@ pub(crate) fn render<N: Num>(
     // The plane before, as its walk saw the points (segments skipping what
     // cannot show).
     let mut back = None;
+    // Planes before `dark` need nothing: asked in blocks up to `tested`,
+    // from the first plane and after a plane that needed nothing (planes
+    // that need nothing come in runs: before and behind what shows, and
+    // beside it), when unshaded (a shaded plane's sheet serves its
+    // neighbours' gradients), and not on bare metal (flash is its budget).
+    let (mut dark, mut tested, mut ask) = (0, 0, true);
     for p in 0..plan.planes {
         progress(1);
+        if !cfg!(target_os = "none") && reach == 0 && ask && p >= tested {
+            tested = (p + DARK_BLOCK).min(plan.planes);
+            if needs.dark((p, tested - 1)) {
+                dark = tested;
+            }
+        }
+        if p < dark {
+            // What a plane needing nothing leaves (below): an empty sheet,
+            // no spans, and how its walk would have seen the points.
+            slots.build(f, t, p, Region::EMPTY, scratch);
+            kept = None;
+            back = (p + 1 == dark && cfg!(feature = "skip-empty") && needs.segments.is_some())
+                .then(|| Prev::new(t, plan.plane_z(p), needs.untrimmed_at(p)));
+            continue;
+        }
         // Keep planes p - reach ..= p + reach: build what is new.
         let first = if p == 0 { 0 } else { p + reach };
         for q in first..=(p + reach).min(plan.planes - 1) {
@@ -280,6 +358,7 @@ pub(crate) fn render<N: Num>(
         }
         let z = plan.plane_z(p);
         let need = needs.get(p);
+        ask = need.is_empty();
         let (mine, theirs) = match &mut cells {
             [a, b] if p % 2 == 0 => (a, &*b),
             [a, b] => (b, &*a),
@@ -382,6 +461,10 @@ fn band_map(plan: &Plan) -> Option<(f64, f64)> {
 /// Most density sheets kept at once.
 const RING: usize = 2 * MAX_GRAD_REACH + 1;
 
+/// Planes a tile asks the bricks about at once, to pass over the planes
+/// that need nothing without asking for each.
+const DARK_BLOCK: usize = 8;
+
 /// The density sheets: one slot, or a ring of `2 reach + 1` (the plane and
 /// the planes its z gradient reads) for z-gradients.
 struct Slots<'s, N> {
@@ -396,7 +479,6 @@ impl<N: Num> Slots<'_, N> {
     fn build(&mut self, f: &Frame<N>, t: &mut Tile, q: usize, region: Region, scratch: &mut [N]) {
         let plan = f.plan;
         let slot = q % self.ring;
-        let taps = taps::<N>(plan, f.ztable, plan.plane_index(q), &mut t.sat);
         let slot_buf = &mut self.sheets[slot * self.slot_len..][..self.slot_len];
         // Every reconstruction adds into a cleared sheet of exactly the
         // region. The plan sizes the slot for the largest region; a shorter
@@ -410,6 +492,7 @@ impl<N: Num> Slots<'_, N> {
         if region.is_empty() {
             return;
         }
+        let taps = taps::<N>(plan, f.ztable, plan.plane_index(q), &mut t.sat);
         let sheet = SheetMut {
             data: &mut *data,
             region,
@@ -523,5 +606,84 @@ mod tests {
             }
         }
         assert!(checked > 20_000, "{checked}");
+    }
+
+    /// A block of planes the bricks call dark needs nothing at any of its
+    /// planes (what the plane loop would have asked of each), with and
+    /// without segments, whatever the view, method and tile.
+    #[test]
+    fn dark_blocks_need_nothing() {
+        let dims = [40, 36, 32];
+        // A ball of bright voxels in a shell of middling ones, off centre,
+        // in air: bricks of all three kinds.
+        let samples: [u8; 40 * 36 * 32] = core::array::from_fn(|i| {
+            let (x, y, z) = (i % 40, i / 40 % 36, i / (40 * 36));
+            let d2 = [(x, 25), (y, 14), (z, 19)]
+                .map(|(v, c)| (v as f64 - c as f64) * (v as f64 - c as f64))
+                .iter()
+                .sum::<f64>();
+            match d2 {
+                d if d < 25.0 => 220,
+                d if d < 64.0 => 110,
+                _ => 0,
+            }
+        });
+        let vol = Volume::new(Samples::U8(&samples), dims).unwrap();
+        let mut buf = [[0f32; 2]; 5 * 5 * 4];
+        let vol = vol
+            .with_bricks(crate::input::Bricks::build(&vol, &mut buf).unwrap())
+            .unwrap();
+        let band =
+            TransferFunction::new(&[pt(0.0, 0.0), pt(0.3, 0.0), pt(0.45, 0.4), pt(0.6, 0.0)])
+                .unwrap();
+        let ramp = TransferFunction::new(&[pt(0.0, 0.0), pt(0.3, 0.0), pt(1.0, 0.9)]).unwrap();
+        let (mut dark, mut lit) = (0, 0);
+        for case in 0..120 {
+            let method = [
+                Method::Fast,
+                Method::Complete,
+                Method::Intermediate { slices: 2 },
+            ][case % 3];
+            let segments = case % 2 == 0;
+            let mut s = Scene::new(method, if segments { band.clone() } else { ramp.clone() });
+            (s.width, s.height) = (48, 40);
+            s.camera = Camera {
+                azimuth: (case * 37 % 360) as f64 - 180.0,
+                elevation: (case * 23 % 170) as f64 - 85.0,
+                zoom: 0.8 + (case % 5) as f64 * 0.3,
+                pan: [0.0; 2],
+                roll: 0.0,
+            };
+            s.shading = None;
+            s.preintegration = segments.then_some(16);
+            s.lut_len = 256;
+            let plan = Plan::new(&s, vol.dims(), vol.spacing()).unwrap();
+            let mut tables = [0f32; 1 << 14];
+            let len = plan.memory(8, 8).unwrap().tables().min(tables.len());
+            let frame = Frame::new(&plan, vol, &mut tables[..len]).unwrap();
+            assert!(frame.occupancy().is_some(), "case {case}: no bricks");
+            let (tw, th) = ([5, 8, 16][case % 3], [7, 8, 40][case % 3]);
+            for tile in plan.full_frame().tiles(tw, th) {
+                let t = Tile::new(&plan, tile);
+                let mut needs = Needs::new(&frame, &t);
+                for a in (case % 4..plan.planes).step_by(DARK_BLOCK) {
+                    let b = (a + DARK_BLOCK - 1 - case % 3).min(plan.planes - 1);
+                    if !needs.dark((a, b)) {
+                        lit += 1;
+                        continue;
+                    }
+                    dark += 1;
+                    let mut fresh = Needs::new(&frame, &t);
+                    for q in a..=b {
+                        let need = fresh.get(q);
+                        assert!(
+                            need.is_empty(),
+                            "case {case}: plane {q} of {a}..={b}: {need:?}"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(dark > 1000 && lit > 1000, "{dark} dark, {lit} lit");
     }
 }
