@@ -164,24 +164,44 @@ pub(crate) fn walk<N: Num, C>(
     } else {
         0..g.h
     };
+    let at = |(a, d): (f32, f32), col: u32| a + g.x0.wrapping_add(col as i32) as f32 * d;
+    // The cell lines of `s` the live points of the row starting at `(u, v)`
+    // cross (a point's coordinates are monotonic along the row, in f32 too).
+    let crossed = |s: &Spans, (u, v): (f32, f32)| {
+        let line = if s.along == 0 { (v, vx) } else { (u, ux) };
+        let (p, q) = (at(line, live.c0), at(line, live.c1 - 1));
+        s.lines(p.min(q), p.max(q))
+    };
+    let start = |row: u32| {
+        let py = g.y0.wrapping_add(row as i32);
+        (ub + py as f32 * uy, vb + py as f32 * vy)
+    };
+    // Only the rows that cross a line with a span (now or at the plane
+    // before) can hold a point: an interval, as the lines a row crosses
+    // move monotonically with it.
+    let rows = match (cut.spans, cut.before) {
+        (Some(s), None) if skip && live.c1 > live.c0 => s.crossing(rows, |r| crossed(s, start(r))),
+        (Some(s), Some((Some(b), prev))) if skip && live.c1 > live.c0 && b.along == s.along => {
+            let now = s.crossing(rows.clone(), |r| crossed(s, start(r)));
+            let before = b.crossing(rows, |r| crossed(b, prev.row(g.y0.wrapping_add(r as i32))));
+            match (now.is_empty(), before.is_empty()) {
+                (_, true) => now,
+                (true, false) => before,
+                (false, false) => now.start.min(before.start)..now.end.max(before.end),
+            }
+        }
+        _ => rows,
+    };
     for row in rows {
         let py = g.y0.wrapping_add(row as i32);
-        let au = ub + py as f32 * uy;
-        let av = vb + py as f32 * vy;
-        // The spans of the cell lines the row's live points cross (a
-        // point's coordinates are monotonic along the row, in f32 too)
-        // bound the other coordinate: `floor(x) >= first` is `x >= first`,
+        let (au, av) = start(row);
+        // The spans of the cell lines the row's live points cross bound the
+        // other coordinate: `floor(x) >= first` is `x >= first`,
         // `floor(x) <= last` is `x < last + 1`, as in `fold`.
         let (ru, rv) = match cut.spans {
             Some(s) if skip && live.c1 > live.c0 => {
-                let at =
-                    |(a, d): (f32, f32), col: u32| a + g.x0.wrapping_add(col as i32) as f32 * d;
                 // The hull of the spans of the lines the live points cross.
-                let hull = |s: &Spans, (u, v): (f32, f32)| {
-                    let line = if s.along == 0 { (v, vx) } else { (u, ux) };
-                    let (p, q) = (at(line, live.c0), at(line, live.c1 - 1));
-                    s.hull(p.min(q), p.max(q))
-                };
+                let hull = |s: &Spans, uv: (f32, f32)| s.hull(crossed(s, uv));
                 let (first, last) = hull(s, (au, av));
                 let (mut lo, mut hi) = if first > last {
                     (f32::INFINITY, f32::NEG_INFINITY)

@@ -1,6 +1,8 @@
 //! Spans: per line of a plane's sheet region, the cells that may show —
 //! what lets the pixel walker cut each row of pixels to them.
 
+use core::ops::Range;
+
 use crate::num::Num;
 use crate::plan::Region;
 use crate::reconstruct::sheet::Sheet;
@@ -69,20 +71,74 @@ impl Spans<'_> {
         }
     }
 
-    /// The cells that may show in cell lines `floor(a) ..= floor(b)`
-    /// (clamped to the spans' lines): the hull of their spans.
+    /// Cell lines `floor(a) ..= floor(b)`, clamped to the spans' lines,
+    /// counted from the first.
     #[inline(always)]
-    pub fn hull(&self, a: f32, b: f32) -> (i32, i32) {
+    pub fn lines(&self, a: f32, b: f32) -> (usize, usize) {
         // Floors in integers (`v - first` in f32 may round up to an
         // integer); the bounds are exact in f32 (sheets are below 2^24).
         let (first, last) = (self.first, self.first + self.firsts.len() as i64 - 1);
         let line = |v: f32| (v.max(first as f32).min(last as f32) as i64 - first) as usize;
-        let (a, b) = (line(a), line(b));
+        (line(a), line(b))
+    }
+
+    /// The cells that may show in `lines` ([`Spans::lines`]): the hull of
+    /// their spans.
+    #[inline(always)]
+    pub fn hull(&self, (a, b): (usize, usize)) -> (i32, i32) {
         let (Some(f), Some(l)) = (self.firsts.get(a..=b), self.lasts.get(a..=b)) else {
             return (i32::MAX, i32::MIN);
         };
         let f = f.iter().fold(i32::MAX, |m, &v| m.min(v));
         (f, l.iter().fold(i32::MIN, |m, &v| m.max(v)))
+    }
+
+    /// The rows of `rows` whose `lines` ([`Spans::lines`]) include one with
+    /// a span — those whose hull is not empty, and more where lines
+    /// without spans lie between lines with them. `lines` must move
+    /// monotonically with the row (both ends in the same direction): each
+    /// end's test then holds on a prefix or a suffix of the rows, and a
+    /// few rows answer where.
+    pub fn crossing(&self, rows: Range<u32>, lines: impl Fn(u32) -> (usize, usize)) -> Range<u32> {
+        let some = |k: &usize| self.firsts[*k] <= self.lasts[*k];
+        let (Some(k0), Some(k1)) = (
+            (0..self.firsts.len()).find(some),
+            (0..self.firsts.len()).rev().find(some),
+        ) else {
+            return rows.start..rows.start;
+        };
+        let reach = monotone(rows, |r| lines(r).1 >= k0);
+        monotone(reach, |r| lines(r).0 <= k1)
+    }
+}
+
+/// The rows of `rows` where `holds`, which holds on a prefix or a suffix
+/// of them (or on all, or none).
+fn monotone(rows: Range<u32>, holds: impl Fn(u32) -> bool) -> Range<u32> {
+    let Range { start, end } = rows;
+    if start >= end {
+        return start..start;
+    }
+    match (holds(start), holds(end - 1)) {
+        (true, true) => start..end,
+        (false, false) => start..start,
+        // Where it changes: `holds(lo) != holds(hi)`.
+        (first, _) => {
+            let (mut lo, mut hi) = (start, end - 1);
+            while hi - lo > 1 {
+                let mid = lo + (hi - lo) / 2;
+                if holds(mid) == first {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            if first {
+                start..hi
+            } else {
+                hi..end
+            }
+        }
     }
 }
 
@@ -278,7 +334,10 @@ mod tests {
                             f as i64 <= at && at <= l as i64,
                             "case {case} along {along}: cell ({i}, {j}) outside {f}..={l}"
                         );
-                        assert_eq!(spans.hull(line as f32 + 0.5, line as f32 + 0.99), (f, l));
+                        assert_eq!(
+                            spans.hull(spans.lines(line as f32 + 0.5, line as f32 + 0.99)),
+                            (f, l)
+                        );
                     }
                 }
                 if along == 0 {
@@ -299,5 +358,60 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// `crossing` keeps every row whose hull is not empty, and drops at
+    /// least the rows beyond the lines with spans: random spans (lines
+    /// without one among them) and rows crossing lines that move up or
+    /// down with the row, clamped at the ends.
+    #[test]
+    fn crossing_keeps_every_row_with_a_hull() {
+        let mut next = crate::testing::below(0xC0A5_51E5);
+        let (mut kept, mut dropped) = (0, 0);
+        for case in 0..5000 {
+            let lines = 1 + next(40) as usize;
+            let mut firsts = [0i32; 40];
+            let mut lasts = [0i32; 40];
+            for k in 0..lines {
+                let f = next(30) as i32;
+                (firsts[k], lasts[k]) = if next(3) == 0 {
+                    (i32::MAX, i32::MIN)
+                } else {
+                    (f, f + next(9) as i32)
+                };
+            }
+            let spans = Spans {
+                along: 0,
+                first: next(20) as i64,
+                firsts: &firsts[..lines],
+                lasts: &lasts[..lines],
+            };
+            // Row r crosses coordinates [a + r d, a + r d + w].
+            let a = next(120) as f32 - 40.0;
+            let d = [(next(300) as f32 - 150.0) / 64.0, 0.0][usize::from(case % 9 == 0)];
+            let w = next(50) as f32 / 8.0;
+            let line = |r: u32| {
+                let x = a + r as f32 * d;
+                spans.lines(x, x + w)
+            };
+            let rows = next(10)..next(60);
+            let range = spans.crossing(rows.clone(), line);
+            for r in rows {
+                let (f, l) = spans.hull(line(r));
+                if f <= l {
+                    assert!(
+                        range.contains(&r),
+                        "case {case}: row {r} has {f}..={l}, not in {range:?}"
+                    );
+                    kept += 1;
+                } else if !range.contains(&r) {
+                    dropped += 1;
+                }
+            }
+        }
+        assert!(
+            kept > 20_000 && dropped > 20_000,
+            "{kept} kept, {dropped} dropped"
+        );
     }
 }
