@@ -219,11 +219,14 @@ macro_rules! float_num {
                     return (last - 1, 1.0);
                 }
                 let p = self * last as $t;
-                let i = p as usize;
-                if i >= last {
+                // Through i32 (tables are far shorter): one instruction each
+                // way on x86-64, where usize takes a dozen (the grey-matter
+                // frame's segment lookups: 1.5 %).
+                let i = p as i32;
+                if i as usize >= last {
                     (last - 1, 1.0)
                 } else {
-                    (i, p - i as $t)
+                    (i as usize, p - i as $t)
                 }
             }
             #[inline(always)]
