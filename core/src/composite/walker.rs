@@ -246,28 +246,55 @@ pub(crate) fn walk<N: Num, C>(
         // row early: its points have nowhere to go).
         let first = (row as usize * g.w as usize + c0 as usize) * stride;
         let points = accum.get_mut(first..).unwrap_or_default();
-        for (col, acc) in (c0..c1).zip(points.chunks_exact_mut(stride)) {
-            let px = g.x0.wrapping_add(col as i32);
-            // A finished point first: it costs a load and a comparison.
-            if let Some(e) = early {
-                if acc.get(t_index).is_some_and(|&t| t < e) {
+        let mut accs = points.chunks_exact_mut(stride);
+        // A point that has finished: a load and a comparison.
+        let finished = |acc: &[N]| early.is_some_and(|e| acc.get(t_index).is_some_and(|&t| t < e));
+        let last = (last_m, last_n);
+        if cfg!(target_os = "none") {
+            // Point by point: no vector unit, and flash is the budget.
+            for (col, acc) in (c0..c1).zip(accs) {
+                let px = g.x0.wrapping_add(col as i32);
+                if finished(acc) {
                     continue;
                 }
+                let (u, v) = (au + px as f32 * ux, av + px as f32 * vx);
+                // Inside the sheet, the clip and what the plane reads.
+                if !(u >= ru.0 && u <= ru.1 && v >= rv.0 && v <= rv.1) {
+                    continue;
+                }
+                let cell = cell((u as i32, v as i32), last);
+                debug_assert!(region.contains_cell(cell.map(i64::from)));
+                visits = visits.wrapping_add(1);
+                let Some(c) = corners(cell, acc) else {
+                    continue;
+                };
+                body(acc, &Bilinear::new((u, v), cell, (px, py)), c, sat);
             }
-            let u = au + px as f32 * ux;
-            let v = av + px as f32 * vx;
-            // Inside the sheet, the clip and what the plane reads.
-            if !(u >= ru.0 && u <= ru.1 && v >= rv.0 && v <= rv.1) {
-                continue;
+            continue;
+        }
+        // Eight points at a time: their coordinates, bounds tests and
+        // cells in vector registers (MNI grey matter, two threads, 1.07x
+        // faster; the lateral view 1.07x, though it computes them for its
+        // finished points too), then each point that passed.
+        for start in (c0..c1).step_by(LANES) {
+            let px0 = g.x0.wrapping_add(start as i32);
+            let l = Lanes::new(px0, [(au, ux, ru), (av, vx, rv)]);
+            for k in 0..LANES.min((c1 - start) as usize) {
+                let Some(acc) = accs.next() else {
+                    break;
+                };
+                if !l.inside[k] || finished(acc) {
+                    continue;
+                }
+                let cell = cell((l.i[k], l.j[k]), last);
+                debug_assert!(region.contains_cell(cell.map(i64::from)));
+                visits = visits.wrapping_add(1);
+                let Some(c) = corners(cell, acc) else {
+                    continue;
+                };
+                let (uv, px) = ((l.u[k], l.v[k]), px0.wrapping_add(k as i32));
+                body(acc, &Bilinear::new(uv, cell, (px, py)), c, sat);
             }
-            let cell = cell((u, v), (last_m, last_n));
-            debug_assert!(region.contains_cell(cell.map(i64::from)));
-            visits = visits.wrapping_add(1);
-            let Some(c) = corners(cell, acc) else {
-                continue;
-            };
-            let b = Bilinear::new((u, v), cell, (px, py));
-            body(acc, &b, c, sat);
         }
     }
     *total += visits as u64;
@@ -347,17 +374,71 @@ impl Prev {
         if !(u >= ru.0 && u <= ru.1 && v >= rv.0 && v <= rv.1) {
             return None;
         }
-        Some(Bilinear::new((u, v), cell((u, v), self.b.last), (px, py)))
+        Some(Bilinear::new(
+            (u, v),
+            cell((u as i32, v as i32), self.b.last),
+            (px, py),
+        ))
     }
 }
 
-/// The cell `[i, j, i1, j1]` of sheet point `(u, v)` (in `[0, last]`): its
-/// lower corner and its upper one, clamped to the sheet's last sample.
+/// Points a row's walk takes at once ([`Lanes`]).
+const LANES: usize = 8;
+
+/// Eight consecutive points of a row: their sheet coordinates, whether
+/// they pass the interval tests, and the lower corners of their cells —
+/// each computed as [`walk`] computes one point's (the same bits), in a
+/// form the compiler puts in vector registers.
+struct Lanes {
+    u: [f32; LANES],
+    v: [f32; LANES],
+    i: [i32; LANES],
+    j: [i32; LANES],
+    inside: [bool; LANES],
+}
+
+impl Lanes {
+    /// Points `px0 ..` of the row whose coordinates start at `au` and `av`
+    /// and step by `ux` and `vx`, tested against `ru` and `rv`.
+    #[inline(always)]
+    fn new(px0: i32, [(au, ux, ru), (av, vx, rv)]: [(f32, f32, (f32, f32)); 2]) -> Lanes {
+        let mut l = Lanes {
+            u: [0.0; LANES],
+            v: [0.0; LANES],
+            i: [0; LANES],
+            j: [0; LANES],
+            inside: [false; LANES],
+        };
+        for k in 0..LANES {
+            let px = px0.wrapping_add(k as i32) as f32;
+            let (u, v) = (au + px * ux, av + px * vx);
+            (l.u[k], l.v[k]) = (u, v);
+            l.inside[k] = u >= ru.0 && u <= ru.1 && v >= rv.0 && v <= rv.1;
+            (l.i[k], l.j[k]) = (floor(u), floor(v));
+        }
+        l
+    }
+}
+
+/// `floor(x)` of an `x` in `[0, 2^22]` (anything for other `x`, without
+/// panicking) in float and integer operations that vectorise — where a
+/// saturating conversion does not (x86-64 before AVX-512): `x + 2^23`
+/// rounds to the integer nearest `x` (ties to even, as 2^23 is), which its
+/// low bits then hold; one less where that lies above `x`.
 #[inline(always)]
-fn cell((u, v): (f32, f32), (last_m, last_n): (i32, i32)) -> [i32; 4] {
-    // u, v are in [0, 2^20]: an i32 conversion is exact and, unlike
-    // f32 -> i64, a single instruction on 32-bit cores.
-    let (i, j) = (u as i32, v as i32);
+fn floor(x: f32) -> i32 {
+    const MAGIC: f32 = 8_388_608.0;
+    let t = x + MAGIC;
+    let nearest = (t.to_bits() as i32).wrapping_sub(MAGIC.to_bits() as i32);
+    nearest.wrapping_sub(i32::from(t - MAGIC > x))
+}
+
+/// The cell `[i, j, i1, j1]` whose lower corner is `(i, j)`, the floors of
+/// a sheet point in `[0, last]`: the upper corner clamped to the sheet's
+/// last sample. (Of a point in `[0, 2^20]`, `u as i32` is the floor, and
+/// unlike f32 -> i64 a single instruction on 32-bit cores.)
+#[inline(always)]
+fn cell((i, j): (i32, i32), (last_m, last_n): (i32, i32)) -> [i32; 4] {
     // The same corners two ways (a point's `i` is at most `last`): a step
     // of one below the last sample, a comparison and no branch (x86-64:
     // 2 % of the grey-matter frame's instructions); on bare metal the
@@ -542,9 +623,36 @@ mod tests {
                     }
                     let f = libm::floorf(x) as i32;
                     let want = [f, f, (f + 1).min(last), (f + 1).min(last)];
-                    assert_eq!(cell((x, x), (last, last)), want, "{x} in 0..={last}");
+                    assert_eq!(cell((f, f), (last, last)), want, "{x} in 0..={last}");
+                    assert_eq!((floor(x), x as i32), (f, f), "{x}");
                 }
             }
+        }
+    }
+
+    /// The vectorising floor is the floor on `[0, 2^22]`: at, below and
+    /// above every integer and half of small values, at the ends, and at
+    /// random values of every magnitude.
+    #[test]
+    fn floor_is_the_floor() {
+        let check = |x: f32| {
+            if (0.0..=4_194_304.0).contains(&x) {
+                assert_eq!(floor(x), libm::floorf(x) as i32, "{x}");
+            }
+        };
+        for k in 0..=4096 {
+            let base = k as f32 * 0.5;
+            for x in [base.next_down(), base, base.next_up()] {
+                check(x);
+            }
+        }
+        for x in [0.0, f32::MIN_POSITIVE, 4_194_303.5, 4_194_304.0] {
+            check(x);
+        }
+        let mut bits = crate::testing::xorshift(0xF100_4F00);
+        for _ in 0..200_000 {
+            let b = bits.next().unwrap_or(0);
+            check(f32::from_bits(b % 0x4A80_0001));
         }
     }
 
