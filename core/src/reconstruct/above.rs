@@ -39,16 +39,14 @@ impl Above<'_> {
     /// marked: its upper neighbour lies outside the region.)
     #[inline(always)]
     pub fn holds(&self, (i, j): (i32, i32)) -> bool {
-        let (di, dj) = (i as i64 - self.m0, j as i64 - self.n0);
-        let row = usize::try_from(dj)
-            .ok()
-            .and_then(|k| self.rows.get(k))
-            .copied()
-            .unwrap_or(0);
-        u32::try_from(di)
-            .ok()
-            .and_then(|s| row.checked_shr(s))
-            .is_some_and(|bits| bits & 1 == 1)
+        // Offsets in wrapping 32-bit arithmetic: one below the region wraps
+        // past every row and column, so one test each.
+        let (di, dj) = (
+            (i as i64).wrapping_sub(self.m0) as u32,
+            (j as i64).wrapping_sub(self.n0) as u32,
+        );
+        let row = self.rows.get(dj as usize).copied().unwrap_or(0);
+        di < 64 && (row >> di) & 1 == 1
     }
 }
 
