@@ -210,14 +210,8 @@ impl<'p, N: Num> Needs<'p, N> {
             plan.needed(live, plan.plane_z(a)),
             plan.needed(live, plan.plane_z(b)),
         );
-        // (Both clamped to the sheet: the hull of the clamped is the
-        // clamped hull.)
-        let hull = Region {
-            m0: ra.m0.min(rb.m0),
-            m1: ra.m1.max(rb.m1),
-            n0: ra.n0.min(rb.n0),
-            n1: ra.n1.max(rb.n1),
-        };
+        // (Both clamped to the sheet, one of them empty perhaps.)
+        let hull = ra.hull(rb);
         if hull.is_empty() {
             return true;
         }
@@ -537,6 +531,17 @@ mod tests {
     use crate::scene::transfer::{pt, TransferFunction};
     use crate::scene::{Method, Scene, Shading, Warp};
 
+    /// Case `case`'s view: azimuths and elevations all round, at `zoom`.
+    fn camera(case: usize, zoom: f64) -> Camera {
+        Camera {
+            azimuth: (case * 37 % 360) as f64 - 180.0,
+            elevation: (case * 23 % 170) as f64 - 85.0,
+            zoom,
+            pan: [0.0; 2],
+            roll: 0.0,
+        }
+    }
+
     /// Every region a tile's plane loop asks for fits the buffers the plan
     /// sized: the density slots, and the classified or gradient sheet (a
     /// shorter slot would render an empty sheet, not panic — so only this
@@ -559,13 +564,7 @@ mod tests {
         {
             let mut s = Scene::new(method, tf.clone());
             (s.width, s.height) = (41, 37);
-            s.camera = Camera {
-                azimuth: (case * 37 % 360) as f64 - 180.0,
-                elevation: (case * 23 % 170) as f64 - 85.0,
-                zoom: 0.6 + (case % 7) as f64 * 0.3,
-                pan: [0.0; 2],
-                roll: 0.0,
-            };
+            s.camera = camera(case, 0.6 + (case % 7) as f64 * 0.3);
             s.sheet_res = [0, 1, 2, 3][case / 3 % 4];
             s.warp = if case % 2 == 0 {
                 Warp::Once
@@ -647,13 +646,7 @@ mod tests {
             let segments = case % 2 == 0;
             let mut s = Scene::new(method, if segments { band.clone() } else { ramp.clone() });
             (s.width, s.height) = (48, 40);
-            s.camera = Camera {
-                azimuth: (case * 37 % 360) as f64 - 180.0,
-                elevation: (case * 23 % 170) as f64 - 85.0,
-                zoom: 0.8 + (case % 5) as f64 * 0.3,
-                pan: [0.0; 2],
-                roll: 0.0,
-            };
+            s.camera = camera(case, 0.8 + (case % 5) as f64 * 0.3);
             s.shading = None;
             s.preintegration = segments.then_some(16);
             s.lut_len = 256;

@@ -92,6 +92,12 @@ impl Region {
         if self.is_empty() {
             return o;
         }
+        self.hull(o)
+    }
+    /// The smallest region whose bounds contain both regions' bounds, empty
+    /// or not (of two regions clamped to the same bounds: the clamped hull
+    /// of the unclamped ones).
+    pub fn hull(self, o: Region) -> Region {
         Region {
             m0: self.m0.min(o.m0),
             m1: self.m1.max(o.m1),
