@@ -22,7 +22,7 @@ use crate::plan::{checked_mul, Live, Memory, Plan, Rect, Region, Tile, MAX_GRAD_
 use crate::reconstruct::footprint::{taps, z_table_len};
 use crate::reconstruct::occupancy::{Occupancy, Query};
 use crate::reconstruct::pyramid::Coded;
-use crate::reconstruct::sheet::{combines_straight, reconstruct, Sheet, SheetMut};
+use crate::reconstruct::sheet::{combines_straight, overwrites, reconstruct, Sheet, SheetMut};
 use crate::reconstruct::{above, spans};
 use crate::reconstruct::{octree, synthesis};
 use crate::scene::{Classify, Method, Splat};
@@ -475,18 +475,25 @@ impl<N: Num> Slots<'_, N> {
         let slot = q % self.ring;
         let slot_buf = &mut self.sheets[slot * self.slot_len..][..self.slot_len];
         // Every reconstruction adds into a cleared sheet of exactly the
-        // region. The plan sizes the slot for the largest region; a shorter
-        // one is a bug upstream, answered with an empty sheet, not a panic.
+        // region (but one that writes every sample first). The plan sizes
+        // the slot for the largest region; a shorter one is a bug upstream,
+        // answered with an empty sheet, not a panic.
         let Some(data) = slot_buf.get_mut(..region.width() * region.height()) else {
             self.regions[slot] = Region::EMPTY;
             return;
         };
-        data.fill(N::ZERO);
         self.regions[slot] = region;
         if region.is_empty() {
             return;
         }
         let taps = taps::<N>(plan, f.ztable, plan.plane_index(q), &mut t.sat);
+        let written = match &f.source {
+            Source::Samples(vol) => overwrites(plan, vol, (f.footprint, &taps), region),
+            _ => false,
+        };
+        if !written {
+            data.fill(N::ZERO);
+        }
         let sheet = SheetMut {
             data: &mut *data,
             region,

@@ -188,6 +188,34 @@ pub(crate) fn combines_straight(plan: &Plan) -> bool {
     plan.k == 1 && matches!(plan.scene.kernel, Box | Tent | CatmullRom)
 }
 
+/// Whether [`reconstruct`] writes every sample of `region` before adding
+/// to any, so its sheet need not be cleared: slices combined straight over
+/// a region inside the slices, the first slice read at weight one (written,
+/// not added: [`combine`]) and inside the volume. Not on bare metal, whose
+/// combination always adds.
+pub(crate) fn overwrites<N: Num>(
+    plan: &Plan,
+    vol: &Volume,
+    (values, taps): (&[N], &Taps<N>),
+    region: Region,
+) -> bool {
+    let ax = plan.axes;
+    let inside = |(lo, hi): (i64, i64), n: usize| lo >= 0 && hi < n as i64;
+    let straight = combines_straight(plan)
+        && plan.scene.splat == Splat::Separable
+        && is_identity(values, plan.half_width as i64);
+    let first = (0..taps.len.min(taps.weights.len())).find(|&k| taps.weights[k] != N::ZERO);
+    !cfg!(target_os = "none")
+        && straight
+        && vol.boundary() == Boundary::Zero
+        && inside((region.m0, region.m1), plan.dims[ax.b])
+        && inside((region.n0, region.n1), plan.dims[ax.c])
+        && first.is_some_and(|k| {
+            let s = taps.first + k as i64;
+            taps.weights[k] == N::ONE && s >= 0 && s < plan.dims[ax.a] as i64
+        })
+}
+
 /// Whether the 1D footprint table is the identity at one sample per voxel
 /// (the caller checks `k = 1`): weight one at the centre, every other tap
 /// zero.
@@ -423,6 +451,74 @@ mod tests {
         let interpolating = Kernel::ALL
             .map(|k| (-3..=3).all(|t: i32| k.eval(t as f64) == if t == 0 { 1.0 } else { 0.0 }));
         assert_eq!(straight, interpolating);
+    }
+
+    /// Where [`overwrites`] says the reconstruction writes every sample, a
+    /// sheet full of stale values comes out as a cleared one does (so the
+    /// clearing it saves changes no bit); and it says so for some planes
+    /// and regions and not for others.
+    #[test]
+    fn an_overwritten_sheet_needs_no_clearing() {
+        use crate::input::Samples;
+        use crate::reconstruct::footprint::{build_values, build_z, taps, z_table_len};
+        use crate::scene::kernel::Kernel;
+        use crate::scene::transfer::{pt, TransferFunction};
+        use crate::scene::{Method, Scene};
+        let dims = [9, 8, 7];
+        let mut bits = crate::testing::xorshift(0x0DD5_EED5);
+        let samples: [u8; 9 * 8 * 7] = core::array::from_fn(|_| bits.next().unwrap() as u8);
+        let vol = Volume::new(Samples::U8(&samples), dims).unwrap();
+        let tf = TransferFunction::new(&[pt(0.0, 0.0), pt(1.0, 0.5)]).unwrap();
+        let (mut yes, mut no) = (0, 0);
+        for case in 0..400 {
+            let method = [Method::Fast, Method::Complete][case % 2];
+            let mut s = Scene::new(method, tf.clone());
+            s.kernel = [Kernel::Tent, Kernel::Box, Kernel::CatmullRom][case / 2 % 3];
+            s.camera.azimuth = (case * 37 % 360) as f64;
+            s.camera.elevation = (case * 23 % 170) as f64 - 85.0;
+            s.sheet_res = [1, 1, 0][case % 3];
+            let plan = Plan::new(&s, dims, [1.0; 3]).unwrap();
+            let mut sat = 0;
+            let (mut values, mut zt) = ([0f32; 512], [0f32; 1024]);
+            let values = &mut values[..2 * plan.half_width + 1];
+            build_values(s.kernel, plan.k, values, &mut sat);
+            let zt = &mut zt[..z_table_len(&plan)];
+            build_z(&plan, zt, &mut sat);
+            let ax = plan.axes;
+            let mut next = |n: usize| bits.next().unwrap() as usize % n;
+            let (nb, nc) = (dims[ax.b] as i64, dims[ax.c] as i64);
+            let m0 = next(nb as usize + 2) as i64 - 1;
+            let n0 = next(nc as usize + 2) as i64 - 1;
+            let region = Region {
+                m0,
+                m1: m0 + next((nb - m0 + 1).max(1) as usize) as i64,
+                n0,
+                n1: n0 + next((nc - n0 + 1).max(1) as usize) as i64,
+            };
+            let q = next(plan.planes);
+            let taps = taps(&plan, zt, q, &mut sat);
+            if !overwrites(&plan, &vol, (&*values, &taps), region) {
+                no += 1;
+                continue;
+            }
+            yes += 1;
+            let len = region.width() * region.height();
+            let (mut clean, mut stale) = ([0f32; 128], [f32::NAN; 128]);
+            for out in [&mut clean, &mut stale] {
+                let mut t = Tile::new(&plan, plan.full_frame());
+                let sheet = SheetMut {
+                    data: &mut out[..len],
+                    region,
+                };
+                reconstruct(&mut t, &vol, values, &taps, sheet, &mut []);
+            }
+            assert_eq!(
+                clean[..len],
+                stale[..len],
+                "case {case}: {region:?} plane {q}"
+            );
+        }
+        assert!(yes > 50 && no > 50, "{yes} overwritten, {no} not");
     }
 
     /// The loop per value `splat_row` replaced: each non-zero value adds
