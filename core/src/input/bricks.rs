@@ -115,36 +115,32 @@ impl<'a> Bricks<'a> {
                 }
             }
         };
+        // (Every sample is a number: a window maps NaN to zero.)
+        let floats = |first: usize, lo: &mut [f32], hi: &mut [f32]| {
+            for (k, (l, h)) in lo.iter_mut().zip(hi).enumerate() {
+                let d = vol.density_f64(first + k) as f32;
+                (*l, *h) = (least(*l, d), most(*h, d));
+            }
+        };
         match vol.samples() {
             Samples::U8(s) => {
-                fold_rows(dims, rows.clone(), out, |row, b0, w| {
-                    windows(s, row, b0, w, u8::MAX)
-                });
+                let top = (u8::MAX, 0);
+                fold_rows(dims, rows, out, top, |i, lo, hi| extend(s, i, lo, hi));
                 out.iter_mut()
                     .filter(|r| r[0] <= r[1])
                     .for_each(|r| *r = r.map(density(255.0)));
             }
             Samples::U16(s) => {
-                fold_rows(dims, rows.clone(), out, |row, b0, w| {
-                    windows(s, row, b0, w, u16::MAX)
-                });
+                let top = (u16::MAX, 0);
+                fold_rows(dims, rows, out, top, |i, lo, hi| extend(s, i, lo, hi));
                 out.iter_mut()
                     .filter(|r| r[0] <= r[1])
                     .for_each(|r| *r = r.map(density(65535.0)));
             }
-            Samples::F32(_) => fold_rows(dims, rows, out, |(first, _), b0, w| {
-                let n = dims[0];
-                w.iter_mut().enumerate().for_each(|(k, r)| {
-                    let (lo, hi, _) = span(b0 + k, n);
-                    *r = (first + lo..=first + hi).fold(
-                        [f32::INFINITY, f32::NEG_INFINITY],
-                        |[a, b], k| {
-                            let d = vol.density_f64(k) as f32;
-                            [a.min(d), b.max(d)]
-                        },
-                    );
-                })
-            }),
+            Samples::F32(_) => {
+                let top = (f32::INFINITY, f32::NEG_INFINITY);
+                fold_rows(dims, rows, out, top, floats)
+            }
         }
         // Where a brick's reach leaves the volume its kernels see zeros
         // (a brick no row reached stays empty).
@@ -202,59 +198,86 @@ fn bricks_holding(v: usize, count: usize) -> core::ops::Range<usize> {
     lo..hi + 1
 }
 
-/// The smallest and largest value of `row` (`(top, 0)` when it is empty).
-fn extremes<T: Copy + Ord + Default>(row: &[T], top: T) -> (T, T) {
-    row.iter()
-        .fold((top, T::default()), |(a, b), &v| (a.min(v), b.max(v)))
-}
-
-/// The windows of bricks `b0..` of one row (`(first, n)`: its first memory
-/// index and length) into `w`, as stored values.
-fn windows<T: Copy + Ord + Default + Into<f32>>(
-    s: &[T],
-    (first, n): (usize, usize),
-    b0: usize,
-    w: &mut [[f32; 2]],
-    top: T,
-) {
-    for (k, r) in w.iter_mut().enumerate() {
-        let (lo, hi, _) = span(b0 + k, n);
-        let (a, b) = extremes(s.get(first + lo..=first + hi).unwrap_or(&[]), top);
-        *r = [a.into(), b.into()];
+/// The smaller of two values (written as a select, which vectorises to
+/// one instruction a lane for every sample type).
+#[inline(always)]
+fn least<T: PartialOrd>(a: T, b: T) -> T {
+    if b < a {
+        b
+    } else {
+        a
     }
 }
 
-/// Folds every brick's widened window along x (`windows(row, b0, w)` fills
-/// the windows of bricks `b0..` of a row into `w`), row by row of the z
-/// `slices`, into every brick whose widened y and z ranges hold the row.
-fn fold_rows(
+/// The larger of two values (as [`least`]).
+#[inline(always)]
+fn most<T: PartialOrd>(a: T, b: T) -> T {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
+/// Folds the samples of `s` from index `first` on into the running
+/// extremes `lo` and `hi` (as many as they hold).
+fn extend<T: Copy + PartialOrd>(s: &[T], first: usize, lo: &mut [T], hi: &mut [T]) {
+    let row = s.get(first..).unwrap_or(&[]);
+    for ((l, h), &v) in lo.iter_mut().zip(hi).zip(row) {
+        (*l, *h) = (least(*l, v), most(*h, v));
+    }
+}
+
+/// Folds the voxels of the z `slices` into every brick whose widened box
+/// holds them: a slice's rows are gathered per brick row, sample by sample
+/// across the row (where it vectorises), and each brick's window is read
+/// off the gathered row once per brick row. `gather(first, lo, hi)` folds
+/// the samples from memory index `first` on into the running extremes `lo`
+/// and `hi`, stored values of `T` whose extremes start at `(top, bottom)`.
+fn fold_rows<T: Copy + PartialOrd + Into<f32>>(
     dims: [usize; 3],
     slices: core::ops::Range<usize>,
     out: &mut [[f32; 2]],
-    windows: impl Fn((usize, usize), usize, &mut [[f32; 2]]),
+    (top, bottom): (T, T),
+    gather: impl Fn(usize, &mut [T], &mut [T]),
 ) {
     let c = count(dims);
-    // One row's windows, a bounded batch of bricks at a time.
+    // A row's bricks, a bounded batch at a time, and the voxels their
+    // widened windows cover.
     const BATCH: usize = 64;
-    let mut w = [[0f32; 2]; BATCH];
+    const BLOCK: usize = BATCH * BRICK + 2 * REACH;
+    // Brick row `by` gathers in slot `by % 2`: its widened rows
+    // (`BRICK + 2 REACH`) are fewer than two bricks', so the two brick
+    // rows a row belongs to differ in parity.
+    let mut lo = [[top; BLOCK]; 2];
+    let mut hi = [[bottom; BLOCK]; 2];
     for z in slices {
         let bz = bricks_holding(z, c[2]);
-        for y in 0..dims[1] {
-            let first = dims[0] * (y + dims[1] * z);
-            let by = bricks_holding(y, c[1]);
-            for b0 in (0..c[0]).step_by(BATCH) {
-                let nb = BATCH.min(c[0] - b0);
-                windows((first, dims[0]), b0, &mut w[..nb]);
-                for (k, r) in w[..nb].iter().enumerate() {
-                    let bx = b0 + k;
-                    for z_b in bz.clone() {
-                        for y_b in by.clone() {
-                            if let Some(cell) = out.get_mut(bx + c[0] * (y_b + c[1] * z_b)) {
-                                cell[0] = cell[0].min(r[0]);
-                                cell[1] = cell[1].max(r[1]);
+        for b0 in (0..c[0]).step_by(BATCH) {
+            let nb = BATCH.min(c[0] - b0);
+            let x0 = span(b0, dims[0]).0;
+            let len = span(b0 + nb - 1, dims[0]).1 + 1 - x0;
+            for y in 0..dims[1] {
+                let first = dims[0] * (y + dims[1] * z) + x0;
+                for by in bricks_holding(y, c[1]) {
+                    let (lo, hi) = (&mut lo[by % 2][..len], &mut hi[by % 2][..len]);
+                    gather(first, lo, hi);
+                    if y < span(by, dims[1]).1 {
+                        continue; // the brick row has more rows to come
+                    }
+                    for bx in b0..b0 + nb {
+                        let (a, b, _) = span(bx, dims[0]);
+                        let (a, b) = (a - x0, b - x0);
+                        let min = lo[a..=b].iter().fold(top, |m, &v| least(m, v)).into();
+                        let max = hi[a..=b].iter().fold(bottom, |m, &v| most(m, v)).into();
+                        for z_b in bz.clone() {
+                            if let Some(cell) = out.get_mut(bx + c[0] * (by + c[1] * z_b)) {
+                                *cell = [cell[0].min(min), cell[1].max(max)];
                             }
                         }
                     }
+                    lo.fill(top);
+                    hi.fill(bottom);
                 }
             }
         }
@@ -272,6 +295,20 @@ mod tests {
         if let Some((lo, hi)) = window {
             vol = vol.with_window(lo, hi).unwrap();
         }
+        check_volume(vol, buf);
+        // The same voxels in the other sample types.
+        let (mut wide, mut float) = ([0u16; 8192], [0f32; 8192]);
+        for ((w, f), &v) in wide.iter_mut().zip(&mut float).zip(s) {
+            (*w, *f) = (u16::from(v) * 257, f32::from(v) - 0.5);
+        }
+        let n = s.len();
+        check_volume(Volume::new(Samples::U16(&wide[..n]), dims).unwrap(), buf);
+        let float = Volume::new(Samples::F32(&float[..n]), dims).unwrap();
+        check_volume(float.with_window(-0.5, 254.5).unwrap(), buf);
+    }
+
+    fn check_volume(vol: Volume, buf: &mut [[f32; 2]]) {
+        let dims = vol.dims();
         let bricks = Bricks::build(&vol, buf).unwrap();
         let c = bricks.count();
         for bz in 0..c[2] {
@@ -316,6 +353,29 @@ mod tests {
             check([19, 9, 17], &s, &mut buf, Some((40.0, 90.0)));
             check([19, 9, 17], &s, &mut buf, Some((-20.0, 90.0)));
         }
+        // Sizes that end a brick anywhere along each axis, a brick's
+        // reach past the volume's far side included.
+        let s: [u8; 17 * 11 * 9] = core::array::from_fn(|_| sparse(&mut bits));
+        for dims in [
+            [1, 1, 1],
+            [3, 5, 2],
+            [8, 8, 8],
+            [9, 2, 8],
+            [16, 11, 3],
+            [17, 1, 9],
+        ] {
+            let n = dims.iter().product();
+            check(dims, &s[..n], &mut buf, None);
+        }
+        // Dense voxels, and bricks whose widened box stays inside: minima
+        // above zero.
+        // (Rising along y and z: every brick row its own extremes.)
+        let s: [u8; 20 * 19 * 21] = core::array::from_fn(|i| {
+            let (y, z) = (i / 20 % 19, i / (20 * 19));
+            (20 + 5 * y + 4 * z) as u8 + (bits.next().unwrap() % 9) as u8
+        });
+        let mut big = [[0f32; 2]; 27];
+        check([20, 19, 21], &s, &mut big, None);
         // Rows longer than a batch of 64 bricks (and a partial last brick).
         let s: [u8; 530 * 3 * 2] = core::array::from_fn(|_| sparse(&mut bits));
         let mut buf = [[0f32; 2]; 67];
