@@ -4,6 +4,7 @@
 //! Enters: premultiplied samples per pixel. Leaves: linear colour with the
 //! background composited behind.
 
+mod columns;
 pub(crate) mod walker;
 
 use crate::classify::Lut;
