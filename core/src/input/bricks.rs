@@ -115,13 +115,6 @@ impl<'a> Bricks<'a> {
                 }
             }
         };
-        // (Every sample is a number: a window maps NaN to zero.)
-        let floats = |first: usize, lo: &mut [f32], hi: &mut [f32]| {
-            for (k, (l, h)) in lo.iter_mut().zip(hi).enumerate() {
-                let d = vol.density_f64(first + k) as f32;
-                (*l, *h) = (least(*l, d), most(*h, d));
-            }
-        };
         match vol.samples() {
             Samples::U8(s) => {
                 let top = (u8::MAX, 0);
@@ -138,6 +131,13 @@ impl<'a> Bricks<'a> {
                     .for_each(|r| *r = r.map(density(65535.0)));
             }
             Samples::F32(_) => {
+                // Densities, windowed (a window maps NaN to zero).
+                let floats = |first: usize, lo: &mut [f32], hi: &mut [f32]| {
+                    for (k, (l, h)) in lo.iter_mut().zip(hi).enumerate() {
+                        let d = vol.density_f64(first + k) as f32;
+                        (*l, *h) = (least(*l, d), most(*h, d));
+                    }
+                };
                 let top = (f32::INFINITY, f32::NEG_INFINITY);
                 fold_rows(dims, rows, out, top, floats)
             }
@@ -367,9 +367,9 @@ mod tests {
             let n = dims.iter().product();
             check(dims, &s[..n], &mut buf, None);
         }
-        // Dense voxels, and bricks whose widened box stays inside: minima
+        // Dense voxels rising along y and z (every brick row its own
+        // extremes), and bricks whose widened box stays inside: minima
         // above zero.
-        // (Rising along y and z: every brick row its own extremes.)
         let s: [u8; 20 * 19 * 21] = core::array::from_fn(|i| {
             let (y, z) = (i / 20 % 19, i / (20 * 19));
             (20 + 5 * y + 4 * z) as u8 + (bits.next().unwrap() % 9) as u8
