@@ -252,6 +252,9 @@ pub(crate) fn walk<N: Num, C>(
         // A point that has finished: a load and a comparison.
         let finished = |acc: &[N]| early.is_some_and(|e| acc.get(t_index).is_some_and(|&t| t < e));
         let last = (last_m, last_n);
+        // (Each loop spells a visit out: one closure shared by both cost
+        // 2.5 % of the grey-matter frame's instructions and 4.3 % of the
+        // ripples', 269.1 → 275.7 M and 101.3 → 105.7 M.)
         if cfg!(target_os = "none") {
             // Point by point: no vector unit, and flash is the budget.
             for (col, acc) in (c0..c1).zip(accs) {

@@ -192,7 +192,9 @@ pub(crate) fn combines_straight(plan: &Plan) -> bool {
 /// to any, so its sheet need not be cleared: slices combined straight over
 /// a region inside the slices, the first slice read at weight one (written,
 /// not added: [`combine`]) and inside the volume. Not on bare metal, whose
-/// combination always adds.
+/// combination always adds. (Its rule is `combine`'s, said twice: shared
+/// in one function, the device's flash grew by 192 B — the bare-metal
+/// test first here lets its code fold away.)
 pub(crate) fn overwrites<N: Num>(
     plan: &Plan,
     vol: &Volume,
