@@ -21,6 +21,11 @@ pub(crate) struct Segments<'a, N> {
     channels: usize,
 }
 
+/// The most cells (`side - 1`) whose integrals [`Segments::build`] keeps
+/// on its stack (4 KiB; none on bare metal, where the stack is the budget:
+/// the frame's setup would carry them whether it pre-integrates or not).
+const CACHED: usize = if cfg!(target_os = "none") { 0 } else { 128 };
+
 /// Gauss–Legendre nodes and weights on `[0, 1]` (4 points).
 const GL4: [(f64, f64); 4] = [
     (0.069_431_844_202_973_71, 0.173_927_422_568_726_9),
@@ -64,6 +69,19 @@ impl<'a, N: Num> Segments<'a, N> {
             }
             acc
         };
+        // The cells' integrals, each evaluated once rather than once per
+        // row that crosses it (4·side² transfer-function evaluations and
+        // logarithms: 7 % of a pre-integrated lateral frame of the head);
+        // the same values summed in the same order, so the same table.
+        // Tables beyond the cache's reach evaluate them as they go.
+        let mut cache = [[0.0f64; 4]; CACHED];
+        let cached = CACHED > 0 && side - 1 <= CACHED;
+        if cached {
+            for (i, c) in cache.iter_mut().enumerate().take(side - 1) {
+                *c = cell(i);
+            }
+        }
+        let cell = |i: usize| if cached { cache[i] } else { cell(i) };
         let entry = |integral: [f64; 4], span: f64, point: f64| -> [f64; 4] {
             if span <= 0.0 {
                 // Equal densities: a constant medium.
@@ -161,12 +179,24 @@ mod tests {
 
     #[test]
     fn opacity_is_exact_for_a_linear_ramp() {
-        let side = 33;
-        let mut buf = [0f64; 33 * 33 * 4];
+        // Sides within the cells' cache and beyond it.
+        ramp(33, &mut [0f64; 33 * 33 * 4]);
+        const BEYOND: usize = 131;
+        const { assert!(BEYOND - 1 > CACHED) };
+        ramp(BEYOND, &mut [0f64; BEYOND * BEYOND * 4]);
+    }
+
+    fn ramp(side: usize, buf: &mut [f64]) {
         let t = tf();
-        let s = Segments::build(&t, side, true, 1.5, &mut buf, &mut 0);
-        for (i, j) in [(0usize, 32usize), (32, 0), (8, 24), (16, 16)] {
-            let (df, db) = (i as f64 / 32.0, j as f64 / 32.0);
+        let s = Segments::build(&t, side, true, 1.5, buf, &mut 0);
+        let last = side - 1;
+        for (i, j) in [
+            (0usize, last),
+            (last, 0),
+            (last / 4, 3 * last / 4),
+            (last / 2, last / 2),
+        ] {
+            let (df, db) = (i as f64 / last as f64, j as f64 / last as f64);
             // Reference: fine midpoint rule along the segment.
             let n = 20_000;
             let mut tau = 0.0;
