@@ -426,3 +426,150 @@ fn the_mni_head_renders_the_same_however_it_is_stored() {
     }
     std::fs::remove_dir_all(&d).ok();
 }
+
+/// Every sample of `src` (x fastest) stored with axis `order[0]` fastest.
+fn stored<T: Copy>(src: &[T], dims: [usize; 3], order: [usize; 3]) -> Vec<T> {
+    let mut out = src.to_vec();
+    let (f, m) = (dims[order[0]], dims[order[1]]);
+    for z in 0..dims[2] {
+        for y in 0..dims[1] {
+            for x in 0..dims[0] {
+                let p = [x, y, z];
+                out[p[order[0]] + f * (p[order[1]] + m * p[order[2]])] =
+                    src[x + dims[0] * (y + dims[1] * z)];
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn a_volume_stored_in_any_order_renders_the_same_bits() {
+    use hisplat_core::{Bricks, Method, Samples, Volume, Q16};
+    let dims = [13, 11, 9];
+    // A blob off centre, with ripples (`grid` gives each side's fraction).
+    let density = |p: [f64; 3]| {
+        let r = (p[0] - 0.5).hypot(p[1] - 0.4).hypot(p[2] - 0.55) * 2.2;
+        (255.0 * (1.0 - r).clamp(0.0, 1.0) + 7.0 * (p[0] * 23.0 + p[1] * 11.0).sin())
+            .clamp(0.0, 255.0)
+    };
+    let u8s: Vec<u8> = common::grid(dims, |p| density(p) as u8);
+    let f32s: Vec<f32> = u8s.iter().map(|&v| v as f32 * 3.0 - 100.0).collect();
+    let mut table = vec![0f32; 256];
+    let plain = Volume::new(Samples::U8(&u8s), dims)
+        .unwrap()
+        .with_spacing([1.0, 1.2, 0.9])
+        .unwrap();
+    let windowed = plain.with_window(20.0, 230.0).unwrap();
+    windowed.fill_densities(&mut table).unwrap();
+    let mut bricks = vec![[0f32; 2]; Bricks::len(dims)];
+    let u8_vol = windowed.with_densities(&table).unwrap();
+    let u8_vol = u8_vol
+        .with_bricks(Bricks::build(&u8_vol, &mut bricks).unwrap())
+        .unwrap();
+    let f32_vol = Volume::new(Samples::F32(&f32s), dims)
+        .unwrap()
+        .with_window(-40.0, 600.0)
+        .unwrap();
+    let bits = |r: hisplat_host::Rendered| -> Vec<u32> {
+        r.linear
+            .iter()
+            .flatten()
+            .chain(&r.alpha)
+            .map(|v| v.to_bits())
+            .collect()
+    };
+    let orders = [
+        [0, 1, 2],
+        [0, 2, 1],
+        [1, 0, 2],
+        [1, 2, 0],
+        [2, 0, 1],
+        [2, 1, 0],
+    ];
+    let (u8_copies, f32_copies): (Vec<_>, Vec<_>) = orders
+        .iter()
+        .map(|&o| (stored(&u8s, dims, o), stored(&f32s, dims, o)))
+        .unzip();
+    let mut methods = common::METHODS.map(|m| common::tuned(m, 0.5, 2)).to_vec();
+    methods.push(Method::Fast);
+    for (view, method) in [(90.0, 0.0), (20.0, 15.0), (10.0, 80.0)]
+        .into_iter()
+        .flat_map(|v| methods.iter().map(move |&m| (v, m)))
+    {
+        let mut scene = common::smooth_scene(method, 24, 20, (view.0, view.1, 1.2));
+        if method == Method::Fast {
+            // Pre-integrated, a plane every two slices.
+            (scene.preintegration, scene.stride) = (Some(16), 2);
+        }
+        let frames = |vol: Volume| {
+            let tiles = hisplat_host::bands(24, 20, 7);
+            (
+                bits(common::render_tiles::<f32>(&scene, vol, &tiles)),
+                bits(common::render_tiles::<Q16>(&scene, vol, &tiles)),
+            )
+        };
+        let (u8_ref, f32_ref) = (frames(u8_vol), frames(f32_vol));
+        for (k, &o) in orders.iter().enumerate() {
+            let u8_copy = u8_vol.reordered(Samples::U8(&u8_copies[k]), o).unwrap();
+            let f32_copy = f32_vol.reordered(Samples::F32(&f32_copies[k]), o).unwrap();
+            assert!(frames(u8_copy) == u8_ref, "u8 {o:?} {method:?} {view:?}");
+            assert!(frames(f32_copy) == f32_ref, "f32 {o:?} {method:?} {view:?}");
+        }
+    }
+    // What the copy must be, and what cannot read one.
+    assert!(u8_vol
+        .reordered(Samples::U8(&u8_copies[3]), [1, 1, 0])
+        .is_err());
+    assert!(u8_vol
+        .reordered(Samples::U8(&u8_copies[3]), [1, 2, 3])
+        .is_err());
+    assert!(u8_vol
+        .reordered(Samples::U8(&u8_copies[3][1..]), [1, 2, 0])
+        .is_err());
+    assert!(u8_vol
+        .reordered(Samples::F32(&f32_copies[3]), [1, 2, 0])
+        .is_err());
+    let copy = plain
+        .reordered(Samples::U8(&u8_copies[3]), [1, 2, 0])
+        .unwrap();
+    assert!(Bricks::build(&copy, &mut vec![[0f32; 2]; Bricks::len(dims)]).is_err());
+    // A copy in x-fastest order is the volume itself.
+    assert!(plain
+        .reordered(Samples::U8(&u8s), [0, 1, 2])
+        .unwrap()
+        .x_fastest());
+    assert!(!copy.x_fastest());
+}
+
+#[test]
+fn frames_after_the_first_read_the_copy_across_x_and_render_the_same() {
+    // The CLI renders a job's second frame across x (and every one after)
+    // from its copy of the samples stored across x: the last of `--repeat
+    // 2` is that frame.
+    let head = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/mni.nii.gz");
+    let d = dir("copy-across-x");
+    let view = ["--azimuth", "90", "--elevation", "10", "--input", s(&head)];
+    for extra in [
+        &["--method", "fast"][..],
+        &[
+            "--method",
+            "fast",
+            "--stride",
+            "3",
+            "--preintegration",
+            "32",
+        ],
+        &["--method", "complete", "--numeric", "fixed"],
+        &["--method", "standard"],
+        &["--method", "intermediate", "--skip-empty", "off"],
+    ] {
+        let once = render(&[&view[..], extra].concat(), &d.join("once.png"));
+        let twice = render(
+            &[&view[..], extra, &["--repeat", "2"]].concat(),
+            &d.join("twice.png"),
+        );
+        assert!(once == twice, "{extra:?}");
+    }
+    std::fs::remove_dir_all(&d).ok();
+}

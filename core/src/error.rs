@@ -65,6 +65,8 @@ pub enum Parameter {
     KernelSigma,
     /// A float volume's density window.
     Window,
+    /// A volume's storage order ([`crate::Volume::stored`]).
+    Order,
     /// A compression threshold.
     Threshold,
     /// A fraction of coefficients to keep.
@@ -114,6 +116,9 @@ impl Parameter {
             Parameter::KernelRadius => "Gaussian radius must be in (0, 8]",
             Parameter::KernelSigma => "Gaussian sigma must be finite and positive",
             Parameter::Window => "window needs finite LO < HI",
+            Parameter::Order => {
+                "a storage order must name each axis once (0 = x, 1 = y, 2 = z); a brick summary reads samples stored x fastest"
+            }
             Parameter::Threshold => "threshold must be zero or positive",
             Parameter::Fraction => "fraction kept must be in [0, 1]",
             Parameter::WaveletLevels => {
@@ -177,6 +182,8 @@ pub enum Mismatch {
     /// The coefficients' sorted order or coarse grid was made from other
     /// bytes.
     OrderAndCoefficients,
+    /// A reordered copy's samples are not the volume's type or count.
+    CopyAndVolume,
 }
 
 impl Mismatch {
@@ -186,6 +193,7 @@ impl Mismatch {
             Mismatch::VolumeAndPlan => "the volume's dimensions or spacing are not the plan's",
             Mismatch::BricksAndVolume => "the brick summary was built for another volume",
             Mismatch::DensitiesAndVolume => "the density table was filled for another volume",
+            Mismatch::CopyAndVolume => "a reordered copy holds other samples than the volume",
             Mismatch::OrderAndCoefficients => {
                 "the sorted order or coarse grid was made from other coefficients"
             }

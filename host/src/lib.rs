@@ -18,6 +18,7 @@ pub mod output;
 pub mod phantom;
 pub mod plot;
 pub mod progress;
+pub mod reorder;
 pub mod scene;
 pub mod slabs;
 pub mod tradeoff;

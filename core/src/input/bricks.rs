@@ -8,7 +8,7 @@
 //! bytes with or without bricks.
 
 use super::volume::{Samples, Volume};
-use crate::error::{check_len, Buffer, Error};
+use crate::error::{check_len, Buffer, Error, Parameter};
 
 /// Voxels along each side of a brick.
 pub const BRICK: usize = 8;
@@ -96,6 +96,10 @@ impl<'a> Bricks<'a> {
         rows: core::ops::Range<usize>,
         out: &'a mut [[f32; 2]],
     ) -> Result<Bricks<'a>, Error> {
+        // (Rows are gathered as stored: x fastest.)
+        if !vol.x_fastest() {
+            return Err(Error::OutOfRange(Parameter::Order));
+        }
         let dims = vol.dims();
         let rows = rows.start.min(dims[2])..rows.end.min(dims[2]);
         let c = count(dims);

@@ -1,6 +1,8 @@
 //! A render request parsed once — the scene, the loaded volume and how to
 //! run it — that `render` and `tradeoff` both start from.
 
+use std::sync::atomic::{AtomicU32, Ordering};
+
 use hisplat_core::sparse::Sparse;
 use hisplat_core::wavelet::Wavelet;
 use hisplat_core::{Boundary, Bricks, Input, Levels, Method, Plan, Scene, Volume};
@@ -15,7 +17,7 @@ use crate::frame::render_as_with;
 use crate::progress::Progress;
 use crate::scene::{kernel_name, reference_of};
 use crate::wavelets::LevelCount;
-use crate::{files, phantom, wavelets, Numeric, Rendered};
+use crate::{files, phantom, reorder, wavelets, Numeric, Rendered};
 
 /// Most render threads (each holds a tile's work buffer).
 const MAX_THREADS: usize = 4096;
@@ -115,6 +117,12 @@ pub(crate) struct Job {
     /// load per sample instead of a division), filled on first use; empty
     /// for float samples.
     pub(crate) densities: std::sync::OnceLock<Vec<f32>>,
+    /// The loaded samples stored across x ([`reorder`]), copied on the first
+    /// render whose sheets lie across x (`None` inside when they could not
+    /// be: mapped, or beyond the memory budget).
+    pub(crate) across_x: std::sync::OnceLock<Option<files::Data>>,
+    /// Frames across x rendered before the copy was made.
+    pub(crate) frames_across_x: AtomicU32,
 }
 
 impl Job {
@@ -172,6 +180,8 @@ impl Job {
             sparse_levels: a.sparse_levels,
             bricks: (a.skip_empty == OnOff::On).then(Default::default),
             densities: Default::default(),
+            across_x: Default::default(),
+            frames_across_x: AtomicU32::new(0),
             analytic: a
                 .input
                 .is_none()
@@ -371,6 +381,30 @@ impl Job {
         })
     }
 
+    /// `input` as this frame of `plan` reads it best: from the loaded
+    /// samples' copy stored across x when its sheets lie across x (ray
+    /// casting reads no sheets) — made for the job's second such frame, so
+    /// a single render never pays for it (on the MNI head the copy takes
+    /// about 7 ms, a frame at a stride of 3 gains 1.2×) — or as it is.
+    fn stored_for<'s>(&'s self, plan: &Plan, input: Input<'s>) -> Input<'s> {
+        let (Input::Samples(vol), Some(l)) = (input, &self.loaded) else {
+            return input;
+        };
+        if plan.axes().a != 0 || matches!(plan.scene().method, Method::Raycast { .. }) {
+            return input;
+        }
+        let copy = match self.across_x.get() {
+            Some(copy) => copy,
+            None if self.frames_across_x.fetch_add(1, Ordering::Relaxed) == 0 => return input,
+            None => self
+                .across_x
+                .get_or_init(|| reorder::across_x(&l.data, l.dims)),
+        };
+        copy.as_ref()
+            .and_then(|c| vol.reordered(reorder::samples(c), reorder::ACROSS_X).ok())
+            .map_or(input, Input::from)
+    }
+
     fn geometry_of(&self, input: Input) -> Result<([usize; 3], [f64; 3])> {
         let sampled = self.loaded.as_ref().map(|l| (l.dims, l.spacing));
         Ok(match input {
@@ -445,6 +479,9 @@ impl Job {
             }
         };
         for _ in 0..repeat {
+            let start = std::time::Instant::now();
+            let input = self.stored_for(&plan, input);
+            setup_ms += start.elapsed().as_secs_f64() * 1e3;
             let mut r = render_as_with(numeric, &plan, input, &tiles, self.threads, &on_step)?;
             r.time_ms += std::mem::take(&mut setup_ms);
             times.push(r.time_ms);
