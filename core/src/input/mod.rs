@@ -12,6 +12,7 @@ mod volume;
 
 pub use bricks::{Bricks, BRICK, REACH};
 pub use field::Field;
+pub(crate) use volume::Lines;
 pub use volume::{Boundary, Samples, Volume};
 
 use crate::wavelet::sparse::Sparse;

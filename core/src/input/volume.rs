@@ -6,6 +6,8 @@ use crate::num::Num;
 
 mod lines;
 
+pub(crate) use lines::Lines;
+
 /// The caller's samples, in memory order `x + nx*(y + ny*z)`.
 #[derive(Clone, Copy, Debug)]
 pub enum Samples<'a> {

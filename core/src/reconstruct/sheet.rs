@@ -6,7 +6,7 @@
 //! then columns, ascending), so a frame assembled from tiles is bit-identical
 //! to the full frame.
 
-use crate::input::{Boundary, Volume};
+use crate::input::{Boundary, Lines, Volume};
 use crate::num::Num;
 use crate::plan::{Axes, Plan, Region, Tile};
 use crate::reconstruct::footprint::Taps;
@@ -257,27 +257,30 @@ fn combine<N: Num>(
         // (Bare metal keeps one line reader: flash is its budget.)
         let set = first_added && wz == N::ONE && !cfg!(target_os = "none");
         let s = taps.first + tap as i64;
+        t.stats.splats += (ni * nj) as u64;
+        if vol.boundary() == Boundary::Zero {
+            // Slices outside contribute zero.
+            if s < 0 || s >= plan.dims[ax.a] as i64 {
+                continue;
+            }
+            // The rows are clipped to the volume (`voxel_range`): every row
+            // lies inside, one strided line each, all read at once.
+            let at = |jj: usize| vol.index(pos(i0, j0 + jj as i64, s));
+            let (Some(first), Some(_)) = (at(0), at(nj.saturating_sub(1))) else {
+                continue;
+            };
+            let at = (first, vol.stride(ax.b), vol.stride(ax.c));
+            let lines = Lines::new(&mut *buf, ni, nj, stride);
+            match set {
+                true => vol.set_lines(at, lines, &mut t.sat),
+                false => vol.add_lines(at, wz, lines, &mut t.sat),
+            }
+            continue;
+        }
         let rows = buf
             .chunks_mut(stride)
             .take(nj)
             .filter_map(|r| r.get_mut(..ni));
-        t.stats.splats += (ni * nj) as u64;
-        if vol.boundary() == Boundary::Zero {
-            // Rows inside the volume (i and j are clipped to it): one
-            // strided line per row; slices outside contribute zero.
-            if s < 0 || s >= plan.dims[ax.a] as i64 {
-                continue;
-            }
-            let step = vol.stride(ax.b);
-            for (jj, row) in rows.enumerate() {
-                match vol.index(pos(i0, j0 + jj as i64, s)) {
-                    Some(first) if set => vol.set_line(first, step, row, &mut t.sat),
-                    Some(first) => vol.add_line(first, step, wz, row, &mut t.sat),
-                    None => {}
-                }
-            }
-            continue;
-        }
         for (jj, row) in rows.enumerate() {
             for (ii, o) in row.iter_mut().enumerate() {
                 let d: N = vol.density(pos(i0 + ii as i64, j0 + jj as i64, s), &mut t.sat);

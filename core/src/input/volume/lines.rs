@@ -7,10 +7,7 @@ use crate::num::Num;
 impl Volume<'_> {
     /// `acc[i] += w * density(first + i * stride)` for every `i` (all
     /// indices in range), with the sample type decided once for the line.
-    /// Its own function: inlined into the reconstruction, the loop's
-    /// registers spill (a sixth more instructions per sample on a
-    /// Cortex-M4).
-    #[inline(never)]
+    #[cfg(test)]
     pub(crate) fn add_line<N: Num>(
         &self,
         first: usize,
@@ -19,17 +16,12 @@ impl Volume<'_> {
         acc: &mut [N],
         sat: &mut u32,
     ) {
-        self.each_density(first, stride, acc, sat, |a, d, sat| {
-            *a = a.mul_add(d, w, sat)
-        });
+        let n = acc.len();
+        self.add_lines((first, stride, 0), w, Lines::new(acc, n, 1, n), sat);
     }
 
-    /// `acc[i] = density(first + i * stride)`: what [`Volume::add_line`]
-    /// leaves in cleared samples with a weight of one (every density lies
-    /// in `[0, 1]`, where `0 + d · 1 = d` exactly in every numeric type),
-    /// without the multiply-add and the read of `acc` — `fast`'s planes,
-    /// which read one slice at weight one.
-    #[inline(never)]
+    /// `acc[i] = density(first + i * stride)` ([`Volume::set_lines`]).
+    #[cfg(test)]
     pub(crate) fn set_line<N: Num>(
         &self,
         first: usize,
@@ -37,17 +29,50 @@ impl Volume<'_> {
         acc: &mut [N],
         sat: &mut u32,
     ) {
-        self.each_density(first, stride, acc, sat, |a, d, _| *a = d);
+        let n = acc.len();
+        self.set_lines((first, stride, 0), Lines::new(acc, n, 1, n), sat);
     }
 
-    /// `put(acc[i], density(first + i * stride))` for every `i`, the sample
-    /// type and the density's source decided once for the line.
+    /// For every line `k` of `lines`, `line[i] += w * density(first + k *
+    /// next + i * stride)` (all indices in range), with the sample type
+    /// decided once for all of them. Its own function: inlined into the
+    /// reconstruction, the loop's registers spill (a sixth more
+    /// instructions per sample on a Cortex-M4).
+    #[inline(never)]
+    pub(crate) fn add_lines<N: Num>(
+        &self,
+        at: (usize, usize, usize),
+        w: N,
+        lines: Lines<'_, N>,
+        sat: &mut u32,
+    ) {
+        self.each_density(at, lines, sat, |a, d, sat| *a = a.mul_add(d, w, sat));
+    }
+
+    /// For every line `k`, `line[i] = density(first + k * next + i *
+    /// stride)`: what [`Volume::add_lines`] leaves in cleared samples with
+    /// a weight of one (every density lies in `[0, 1]`, where `0 + d · 1 =
+    /// d` exactly in every numeric type), without the multiply-add and the
+    /// read of the line — `fast`'s planes, which read one slice at weight
+    /// one.
+    #[inline(never)]
+    pub(crate) fn set_lines<N: Num>(
+        &self,
+        at: (usize, usize, usize),
+        lines: Lines<'_, N>,
+        sat: &mut u32,
+    ) {
+        self.each_density(at, lines, sat, |a, d, _| *a = d);
+    }
+
+    /// `put(line[i], density(first + k * next + i * stride))` for every
+    /// line `k` and sample `i`, the sample type and the density's source
+    /// decided once for all the lines.
     #[inline(always)]
     fn each_density<N: Num>(
         &self,
-        first: usize,
-        stride: usize,
-        acc: &mut [N],
+        (first, stride, next): (usize, usize, usize),
+        lines: Lines<'_, N>,
         sat: &mut u32,
         put: impl Fn(&mut N, N, &mut u32) + Copy,
     ) {
@@ -55,6 +80,36 @@ impl Volume<'_> {
         // line: 4 instructions a sample against 11 where the line is
         // contiguous (the MNI head from above: 1.17x at two threads).
         if let Some(t) = self.table::<N>() {
+            // A line along memory computes each entry instead — the
+            // expression the table holds, so the same value — in vector
+            // registers, where a table's load is one sample at a time.
+            // (Bare metal has no vector unit, and flash is its budget.)
+            if stride == 1 && !cfg!(target_os = "none") {
+                let ((lo, hi), top) = (self.window, (t.len() - 1) as f32);
+                // `window_f32` as two selects (the same value: `d > 0`
+                // fails for NaN and -0 as `!(d > 0)` holds).
+                let window = |v: f32| {
+                    let d = (v - lo) / (hi - lo);
+                    let d = if d > 0.0 { d } else { 0.0 };
+                    N::from_unit(if d > 1.0 { 1.0 } else { d })
+                };
+                let unorm = |v: f32| N::from_unit(v / top);
+                return match (self.samples, self.windowed()) {
+                    (Samples::U8(s), true) => lines.each(first, next, sat, |f, row, sat| {
+                        along(s, (f, row, sat), put, |v| window(v.into()))
+                    }),
+                    (Samples::U8(s), false) => lines.each(first, next, sat, |f, row, sat| {
+                        along(s, (f, row, sat), put, |v| unorm(v.into()))
+                    }),
+                    (Samples::U16(s), true) => lines.each(first, next, sat, |f, row, sat| {
+                        along(s, (f, row, sat), put, |v| window(v.into()))
+                    }),
+                    (Samples::U16(s), false) => lines.each(first, next, sat, |f, row, sat| {
+                        along(s, (f, row, sat), put, |v| unorm(v.into()))
+                    }),
+                    (Samples::F32(_), _) => {}
+                };
+            }
             // A table of the type's full length reads without an index test,
             // and its entries are densities (`Volume::with_densities`
             // checked every one against the window's).
@@ -64,32 +119,95 @@ impl Volume<'_> {
                 .and_then(|t| <&[f32; 65536]>::try_from(t).ok());
             match (self.samples, full8, full16) {
                 (Samples::U8(s), Some(t), _) => {
-                    return line(s, (first, stride), acc, sat, put, |v, _| {
-                        N::from_unit(t[v as usize])
+                    return lines.each(first, next, sat, |f, row, sat| {
+                        line(s, (f, stride), row, sat, put, |v, _| {
+                            N::from_unit(t[v as usize])
+                        })
                     })
                 }
                 (Samples::U16(s), _, Some(t)) => {
-                    return line(s, (first, stride), acc, sat, put, |v, _| {
-                        N::from_unit(t[v as usize])
+                    return lines.each(first, next, sat, |f, row, sat| {
+                        line(s, (f, stride), row, sat, put, |v, _| {
+                            N::from_unit(t[v as usize])
+                        })
                     })
                 }
                 _ => {}
             }
         }
         let win = |v: f32, sat: &mut u32| N::from_f32(self.window_f32(v), sat);
-        let at = (first, stride);
-        match self.samples {
-            Samples::U8(s) if self.windowed() => {
-                line(s, at, acc, sat, put, |v, sat| win(v.into(), sat))
+        let windowed = self.windowed();
+        lines.each(first, next, sat, |f, row, sat| {
+            let at = (f, stride);
+            match self.samples {
+                Samples::U8(s) if windowed => {
+                    line(s, at, row, sat, put, |v, sat| win(v.into(), sat))
+                }
+                Samples::U16(s) if windowed => {
+                    line(s, at, row, sat, put, |v, sat| win(v.into(), sat))
+                }
+                Samples::U8(s) => line(s, at, row, sat, put, |v, _| N::from_unorm8(v)),
+                Samples::U16(s) => line(s, at, row, sat, put, |v, _| N::from_unorm16(v)),
+                Samples::F32(s) => line(s, at, row, sat, put, win),
             }
-            Samples::U16(s) if self.windowed() => {
-                line(s, at, acc, sat, put, |v, sat| win(v.into(), sat))
-            }
-            Samples::U8(s) => line(s, at, acc, sat, put, |v, _| N::from_unorm8(v)),
-            Samples::U16(s) => line(s, at, acc, sat, put, |v, _| N::from_unorm16(v)),
-            Samples::F32(s) => line(s, at, acc, sat, put, win),
+        })
+    }
+}
+
+/// Lines of samples in a caller's buffer: `count` lines of `len` samples,
+/// line `k` from `buf[k * pitch]` (lines past the buffer's end are left
+/// out).
+pub(crate) struct Lines<'b, N> {
+    buf: &'b mut [N],
+    len: usize,
+    count: usize,
+    pitch: usize,
+}
+
+impl<'b, N> Lines<'b, N> {
+    pub fn new(buf: &'b mut [N], len: usize, count: usize, pitch: usize) -> Self {
+        Lines {
+            buf,
+            len,
+            count,
+            pitch,
         }
     }
+
+    /// `f(first + k * next, line k, sat)` for every line.
+    #[inline(always)]
+    fn each(
+        self,
+        first: usize,
+        next: usize,
+        sat: &mut u32,
+        mut f: impl FnMut(usize, &mut [N], &mut u32),
+    ) {
+        let rows = self.buf.chunks_mut(self.pitch.max(1)).take(self.count);
+        for (k, row) in rows.enumerate() {
+            if let Some(row) = row.get_mut(..self.len) {
+                f(first.wrapping_add(k.wrapping_mul(next)), row, sat);
+            }
+        }
+    }
+}
+
+/// `put(acc[i], density(s[first + i]))` (a density of 0 past the end): a
+/// line along memory.
+#[inline(always)]
+fn along<N: Num, T: Copy>(
+    s: &[T],
+    (first, acc, sat): (usize, &mut [N], &mut u32),
+    put: impl Fn(&mut N, N, &mut u32),
+    density: impl Fn(T) -> N,
+) {
+    let within = s.get(first..).unwrap_or(&[]);
+    let n = within.len().min(acc.len());
+    let (head, tail) = acc.split_at_mut(n);
+    for (a, &v) in head.iter_mut().zip(&within[..n]) {
+        put(a, density(v), sat);
+    }
+    tail.iter_mut().for_each(|a| put(a, N::ZERO, sat));
 }
 
 /// `put(acc[i], density(s[first + i * stride]))` (a density of 0 past the
@@ -231,6 +349,19 @@ mod tests {
                     );
                     assert!(x == y && a == b, "{} sample {}", N::NAME, first + i);
                 }
+                // Lines at once read what each line reads alone, and
+                // leave the buffer between them as it was.
+                for (vol, step) in [(plain, 1), (fast, 1), (fast, 2)] {
+                    let mut m = [N::ONE; 3 * 40];
+                    vol.add_lines((first, step, 7), w, Lines::new(&mut m, 33, 3, 40), &mut 0);
+                    for (k, m) in m.chunks(40).enumerate() {
+                        let mut one = [N::ONE; 33];
+                        vol.add_line(first + 7 * k, step, w, &mut one, &mut 0);
+                        let bits = |v: &N| v.to_f32().to_bits();
+                        assert!(m[..33].iter().map(bits).eq(one.iter().map(bits)));
+                        assert!(m[33..].iter().all(|&v| v == N::ONE));
+                    }
+                }
                 // A weight of one into cleared samples: `set_line` writes
                 // what `add_line` adds, bit for bit (past the end too).
                 for (vol, step) in [(plain, 1), (plain, 2), (fast, 1), (fast, 3)] {
@@ -270,6 +401,8 @@ mod tests {
         {
             all(v8.with_window(17.0, 203.5).unwrap());
             all(v16.with_window(-3.0, 1021.0).unwrap());
+            // Densities that round to -0 below the window: 0, not -0.
+            all(v8.with_window(1e-30, 3e38).unwrap());
         }
         // A table of another window, a short one, and a window set after
         // the table.
