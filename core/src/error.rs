@@ -65,7 +65,7 @@ pub enum Parameter {
     KernelSigma,
     /// A float volume's density window.
     Window,
-    /// A volume's storage order ([`crate::Volume::stored`]).
+    /// A volume's storage order ([`crate::Volume::reordered`]).
     Order,
     /// A compression threshold.
     Threshold,

@@ -8,7 +8,8 @@ mod lines;
 
 pub(crate) use lines::Lines;
 
-/// The caller's samples, in memory order `x + nx*(y + ny*z)`.
+/// The caller's samples, in memory order `x + nx*(y + ny*z)` (or another
+/// order, [`Volume::reordered`]).
 #[derive(Clone, Copy, Debug)]
 pub enum Samples<'a> {
     /// 8-bit samples; density `v / 255`, or the window rule once a window
@@ -48,7 +49,7 @@ pub enum Boundary {
 pub struct Volume<'a> {
     samples: Samples<'a>,
     dims: [usize; 3],
-    /// Memory steps along x, y and z ([`Volume::stored`]).
+    /// Memory steps along x, y and z ([`Volume::reordered`]).
     strides: [usize; 3],
     spacing: [f64; 3],
     window: (f32, f32),
@@ -115,7 +116,7 @@ impl<'a> Volume<'a> {
         Ok(self)
     }
 
-    /// Whether x is stored fastest, then y, then z ([`Volume::stored`]).
+    /// Whether x is stored fastest, then y, then z ([`Volume::reordered`]).
     pub fn x_fastest(&self) -> bool {
         self.strides == [1, self.dims[0], self.dims[0] * self.dims[1]]
     }
