@@ -19,9 +19,14 @@ use crate::files::{Data, Store};
 pub const ACROSS_X: [usize; 3] = [1, 2, 0];
 
 /// `data` (x fastest, `dims` samples) stored across x, or `None` when the
-/// copy would not fit in the memory budget beside the volume (a mapped
-/// volume counts as read: the copy reads every sample).
+/// copy would not fit in the memory budget beside the volume, or when the
+/// samples are mapped from their file: such a volume may be larger than
+/// memory, and the renderer's own memory stays small (on the 69 M-voxel
+/// head, mapped, the copy did not pay either: 1.0×).
 pub fn across_x(data: &Data, dims: [usize; 3]) -> Option<Data> {
+    if data.is_mapped() {
+        return None;
+    }
     let fits = |n: usize, size: usize| {
         let need = budget::bytes(n, size).and_then(|b| b.checked_mul(2));
         budget::check("a copy of the volume", need).is_ok()
@@ -73,6 +78,21 @@ fn transpose<T: Copy + Default + Send + Sync>(src: &[T], [nx, ny, nz]: [usize; 3
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_copy_holds_every_sample_but_not_of_a_mapped_volume() {
+        let dims = [5, 3, 2];
+        let bytes: Vec<u8> = (0..30).collect();
+        let Some(Data::U8(copy)) = across_x(&Data::U8(Store::Owned(bytes.clone())), dims) else {
+            panic!("no copy of samples in memory");
+        };
+        assert_eq!(copy[1 + 3 * (1 + 2 * 4)], bytes[4 + 5 * (1 + 3)]);
+        let path = std::env::temp_dir().join(format!("reorder-{}.raw", std::process::id()));
+        std::fs::write(&path, &bytes).unwrap();
+        let mapped = Store::<u8>::map(&path, 0, 30).unwrap().unwrap();
+        assert!(across_x(&Data::U8(mapped), dims).is_none());
+        std::fs::remove_file(&path).ok();
+    }
 
     #[test]
     fn every_sample_moves_to_its_place_across_x() {
