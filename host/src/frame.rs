@@ -142,11 +142,14 @@ pub fn render_with<'a, N: Num>(
     for (tile, r) in tiles.iter().zip(results) {
         let (px, s) = r?;
         stats += s;
-        for (i, c) in px.into_iter().enumerate() {
-            let (x, y) = (tile.x + i as u32 % tile.w, tile.y + i as u32 / tile.w);
-            let i = (y * w + x) as usize;
-            linear[i] = [c[0], c[1], c[2]];
-            alpha[i] = c[3];
+        // Row by row (a division per pixel was half of this frame's time
+        // outside its tiles: 2 % of a lateral frame of the MNI head).
+        for (y, row) in (tile.y..).zip(px.chunks(tile.w.max(1) as usize)) {
+            let at = (y * w + tile.x) as usize;
+            let dst = linear[at..].iter_mut().zip(&mut alpha[at..]);
+            for ((l, a), c) in dst.zip(row) {
+                (*l, *a) = ([c[0], c[1], c[2]], c[3]);
+            }
         }
     }
     let time_ms = start.elapsed().as_secs_f64() * 1e3;
