@@ -305,10 +305,11 @@ impl<'a> Volume<'a> {
     pub(crate) fn window_f32(&self, v: f32) -> f32 {
         let (lo, hi) = self.window;
         let d = (v - lo) / (hi - lo);
-        // `!(d > 0)` maps NaN to 0; +Inf clamps to 1.
-        if !(d > 0.0) {
-            0.0
-        } else if d > 1.0 {
+        // Two selects, which a line along memory computes in vector
+        // registers: `d > 0` fails for NaN and -0 (both map to 0); +Inf
+        // clamps to 1.
+        let d = if d > 0.0 { d } else { 0.0 };
+        if d > 1.0 {
             1.0
         } else {
             d

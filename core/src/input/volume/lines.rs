@@ -1,5 +1,5 @@
-//! Reading a line of samples: what a reconstruction does for every sheet
-//! row, the sample type and the density's source decided once a line.
+//! Reading lines of samples: what a reconstruction does for a plane's sheet
+//! rows, the sample type and the density's source decided once for them.
 
 use super::{Samples, Volume};
 use crate::num::Num;
@@ -76,23 +76,17 @@ impl Volume<'_> {
         sat: &mut u32,
         put: impl Fn(&mut N, N, &mut u32) + Copy,
     ) {
-        // A table's load is cheaper than the window's division on every
-        // line: 4 instructions a sample against 11 where the line is
-        // contiguous (the MNI head from above: 1.17x at two threads).
+        // A strided line reads through the table: one sample at a time, a
+        // load is cheaper than the window's division (4 instructions a
+        // sample against 11; the MNI head from above: 1.17x at two threads).
         if let Some(t) = self.table::<N>() {
             // A line along memory computes each entry instead — the
             // expression the table holds, so the same value — in vector
             // registers, where a table's load is one sample at a time.
             // (Bare metal has no vector unit, and flash is its budget.)
             if stride == 1 && !cfg!(target_os = "none") {
-                let ((lo, hi), top) = (self.window, (t.len() - 1) as f32);
-                // `window_f32` as two selects (the same value: `d > 0`
-                // fails for NaN and -0 as `!(d > 0)` holds).
-                let window = |v: f32| {
-                    let d = (v - lo) / (hi - lo);
-                    let d = if d > 0.0 { d } else { 0.0 };
-                    N::from_unit(if d > 1.0 { 1.0 } else { d })
-                };
+                let top = (t.len() - 1) as f32;
+                let window = |v: f32| N::from_unit(self.window_f32(v));
                 let unorm = |v: f32| N::from_unit(v / top);
                 return match (self.samples, self.windowed()) {
                     (Samples::U8(s), true) => lines.each(first, next, sat, |f, row, sat| {
