@@ -8,7 +8,6 @@
 //! copy through [`hisplat_core::Volume::reordered`]: the same positions
 //! hold the same densities, so every image stays the same.
 
-use hisplat_core::Samples;
 use rayon::prelude::*;
 
 use crate::budget;
@@ -37,15 +36,6 @@ pub fn across_x(data: &Data, dims: [usize; 3]) -> Option<Data> {
         Data::F32(s) if fits(s.len(), 4) => Data::F32(Store::Owned(transpose(s, dims))),
         _ => return None,
     })
-}
-
-/// The core's view of a copy's samples.
-pub fn samples(data: &Data) -> Samples<'_> {
-    match data {
-        Data::U8(v) => Samples::U8(v),
-        Data::U16(v) => Samples::U16(v),
-        Data::F32(v) => Samples::F32(v),
-    }
 }
 
 /// Sample `(x, y, z)` of `src` (at `x + nx (y + ny z)`) moved to `y + ny (z

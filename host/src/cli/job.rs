@@ -117,9 +117,9 @@ pub(crate) struct Job {
     /// load per sample instead of a division), filled on first use; empty
     /// for float samples.
     pub(crate) densities: std::sync::OnceLock<Vec<f32>>,
-    /// The loaded samples stored across x ([`reorder`]), copied on the first
-    /// render whose sheets lie across x (`None` inside when they could not
-    /// be: mapped, or beyond the memory budget).
+    /// The loaded samples stored across x ([`reorder`]), copied for the
+    /// job's second frame whose sheets lie across x (`None` inside when they
+    /// could not be: mapped, or beyond the memory budget).
     pub(crate) across_x: std::sync::OnceLock<Option<files::Data>>,
     /// Frames across x rendered before the copy was made.
     pub(crate) frames_across_x: AtomicU32,
@@ -401,7 +401,7 @@ impl Job {
                 .get_or_init(|| reorder::across_x(&l.data, l.dims)),
         };
         copy.as_ref()
-            .and_then(|c| vol.reordered(reorder::samples(c), reorder::ACROSS_X).ok())
+            .and_then(|c| vol.reordered(c.samples(), reorder::ACROSS_X).ok())
             .map_or(input, Input::from)
     }
 

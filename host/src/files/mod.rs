@@ -55,6 +55,15 @@ pub enum Data {
 }
 
 impl Data {
+    /// The core's view of the samples.
+    pub fn samples(&self) -> Samples<'_> {
+        match self {
+            Data::U8(v) => Samples::U8(v),
+            Data::U16(v) => Samples::U16(v),
+            Data::F32(v) => Samples::F32(v),
+        }
+    }
+
     /// Whether the samples are mapped from their file (not read).
     pub fn is_mapped(&self) -> bool {
         match self {
@@ -129,12 +138,8 @@ impl Loaded {
     /// in stored units, after any rescale slope; default:
     /// [`Loaded::default_window`]).
     pub fn volume(&self, window: Option<(f32, f32)>) -> Res<Volume<'_>> {
-        let samples = match &self.data {
-            Data::U8(v) => Samples::U8(v),
-            Data::U16(v) => Samples::U16(v),
-            Data::F32(v) => Samples::F32(v),
-        };
-        let mut vol = Volume::new(samples, self.dims).and_then(|v| v.with_spacing(self.spacing))?;
+        let mut vol = Volume::new(self.data.samples(), self.dims)
+            .and_then(|v| v.with_spacing(self.spacing))?;
         if let Some((lo, hi)) = window.or(self.default_window()) {
             vol = vol
                 .with_window(lo, hi)
