@@ -117,7 +117,7 @@ impl Parameter {
             Parameter::KernelSigma => "Gaussian sigma must be finite and positive",
             Parameter::Window => "window needs finite LO < HI",
             Parameter::Order => {
-                "a storage order must name each axis once (0 = x, 1 = y, 2 = z); a brick summary reads samples stored x fastest"
+                "a storage order must name each axis once (0 = x, 1 = y, 2 = z)"
             }
             Parameter::Threshold => "threshold must be zero or positive",
             Parameter::Fraction => "fraction kept must be in [0, 1]",

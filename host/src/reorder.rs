@@ -70,13 +70,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_copy_holds_every_sample_but_not_of_a_mapped_volume() {
+    fn samples_in_memory_are_copied_and_mapped_ones_not() {
         let dims = [5, 3, 2];
         let bytes: Vec<u8> = (0..30).collect();
         let Some(Data::U8(copy)) = across_x(&Data::U8(Store::Owned(bytes.clone())), dims) else {
             panic!("no copy of samples in memory");
         };
-        assert_eq!(copy[1 + 3 * (1 + 2 * 4)], bytes[4 + 5 * (1 + 3)]);
+        assert_eq!(*copy, transpose(&bytes, dims));
         let path = std::env::temp_dir().join(format!("reorder-{}.raw", std::process::id()));
         std::fs::write(&path, &bytes).unwrap();
         let mapped = Store::<u8>::map(&path, 0, 30).unwrap().unwrap();

@@ -8,7 +8,7 @@
 //! bytes with or without bricks.
 
 use super::volume::{Samples, Volume};
-use crate::error::{check_len, Buffer, Error, Parameter};
+use crate::error::{check_len, Buffer, Error};
 
 /// Voxels along each side of a brick.
 pub const BRICK: usize = 8;
@@ -98,7 +98,9 @@ impl<'a> Bricks<'a> {
     ) -> Result<Bricks<'a>, Error> {
         // (Rows are gathered as stored: x fastest.)
         if !vol.x_fastest() {
-            return Err(Error::OutOfRange(Parameter::Order));
+            return Err(Error::Unsupported(
+                "a brick summary reads samples stored x fastest",
+            ));
         }
         let dims = vol.dims();
         let rows = rows.start.min(dims[2])..rows.end.min(dims[2]);

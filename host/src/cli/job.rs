@@ -1,7 +1,7 @@
 //! A render request parsed once — the scene, the loaded volume and how to
 //! run it — that `render` and `tradeoff` both start from.
 
-use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use hisplat_core::sparse::Sparse;
 use hisplat_core::wavelet::Wavelet;
@@ -121,8 +121,9 @@ pub(crate) struct Job {
     /// job's second frame whose sheets lie across x (`None` inside when they
     /// could not be: mapped, or beyond the memory budget).
     pub(crate) across_x: std::sync::OnceLock<Option<files::Data>>,
-    /// Frames across x rendered before the copy was made.
-    pub(crate) frames_across_x: AtomicU32,
+    /// Whether the job has rendered a frame across x (from the samples
+    /// themselves: the copy is made for the next).
+    pub(crate) rendered_across_x: AtomicBool,
 }
 
 impl Job {
@@ -181,7 +182,7 @@ impl Job {
             bricks: (a.skip_empty == OnOff::On).then(Default::default),
             densities: Default::default(),
             across_x: Default::default(),
-            frames_across_x: AtomicU32::new(0),
+            rendered_across_x: AtomicBool::new(false),
             analytic: a
                 .input
                 .is_none()
@@ -395,7 +396,7 @@ impl Job {
         }
         let copy = match self.across_x.get() {
             Some(copy) => copy,
-            None if self.frames_across_x.fetch_add(1, Ordering::Relaxed) == 0 => return input,
+            None if !self.rendered_across_x.swap(true, Ordering::Relaxed) => return input,
             None => self
                 .across_x
                 .get_or_init(|| reorder::across_x(&l.data, l.dims)),
