@@ -540,6 +540,11 @@ fn a_volume_stored_in_any_order_renders_the_same_bits() {
         .unwrap()
         .x_fastest());
     assert!(!copy.x_fastest());
+    // Slices across the axis stored slowest are contiguous: z as loaded,
+    // x in the copy across x; none past z.
+    let slowest = |v: &Volume| (0..4).map(|a| v.slices_contiguous(a)).collect::<Vec<_>>();
+    assert_eq!(slowest(&plain), [false, false, true, false]);
+    assert_eq!(slowest(&copy), [true, false, false, false]);
 }
 
 #[test]

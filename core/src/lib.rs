@@ -121,6 +121,7 @@ pub use plan::{
     Axes, Memory, Plan, Rect, MAX_GRAD_REACH, MAX_IMAGE_SIDE, MAX_RAY_SAMPLES, MAX_RES, MAX_STRIDE,
 };
 pub use reconstruct::footprint::MAX_TAPS;
+pub use reconstruct::spans::SPAN_LINES;
 pub use scene::camera::{Basis, Camera};
 pub use scene::kernel::{Kernel, MAX_RADIUS};
 pub use scene::transfer::{alpha_to_tau, ControlPoint, TransferFunction, MAX_POINTS, TAU_MAX};

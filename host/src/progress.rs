@@ -48,6 +48,11 @@ impl Progress {
         }
     }
 
+    /// Makes the job `len` steps long in all (the steps taken stay).
+    pub fn set_len(&self, len: u64) {
+        self.bar.set_length(len);
+    }
+
     /// Advances by one step.
     pub fn inc(&self) {
         self.inc_by(1);

@@ -121,6 +121,14 @@ impl<'a> Volume<'a> {
         self.strides == [1, self.dims[0], self.dims[0] * self.dims[1]]
     }
 
+    /// Whether `axis` is stored slowest (`false` past z): each slice
+    /// across it is then one run of memory, and a frame whose planes step
+    /// along it reads its sheets in memory order.
+    pub fn slices_contiguous(&self, axis: usize) -> bool {
+        let s = self.strides;
+        s.get(axis).is_some_and(|&a| s.iter().all(|&b| b <= a))
+    }
+
     /// Sets the distance between samples along x, y and z (world units).
     pub fn with_spacing(mut self, spacing: [f64; 3]) -> Result<Self, Error> {
         if spacing.iter().any(|s| !(s.is_finite() && *s > 0.0)) {

@@ -8,9 +8,11 @@ use crate::plan::Region;
 use crate::reconstruct::sheet::Sheet;
 
 /// The most lines (rows, and columns) of a region that takes spans: a
-/// tile's plane region spans a few dozen at one sheet sample per pixel;
-/// beyond this, none. None without skipping.
-const LINES: usize = if cfg!(feature = "skip-empty") { 512 } else { 0 };
+/// tile's plane region spans a few dozen at one sheet sample per pixel,
+/// a whole frame's a few hundred; beyond this, none — rows are then not
+/// cut to what may show. None without skipping.
+pub const SPAN_LINES: usize = if cfg!(feature = "skip-empty") { 512 } else { 0 };
+const LINES: usize = SPAN_LINES;
 
 /// The `i32`s [`Sheet::spans`] needs for any region it takes (a tile keeps
 /// them on its stack): first and last samples of each row and column.

@@ -5,7 +5,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use hisplat_core::sparse::Sparse;
 use hisplat_core::wavelet::Wavelet;
-use hisplat_core::{Boundary, Bricks, Input, Levels, Method, Plan, Scene, Volume};
+use hisplat_core::{
+    Boundary, Bricks, Input, Levels, Method, Plan, Rect, Scene, Volume, SPAN_LINES,
+};
 
 use super::args::{
     parse_list, parse_window, BoundaryArg, MethodArg, OnOff, RenderArgs, DEFAULT_LEVELS,
@@ -61,26 +63,55 @@ fn band_rows(plan: &Plan, threads: u32) -> u32 {
 }
 
 /// The tile when neither `--tile-cols` nor `--tile-rows` is given
-/// (`band`: `band_rows`'s whole-width band). With early termination a tile
-/// stops reconstructing and visiting the rows and columns whose pixels
-/// have all finished, and stops altogether when every pixel has (the
-/// core's live rectangle): small square tiles let the opaque middle of a
-/// head finish while its translucent rim goes on (MNI head, lateral, 256²,
-/// `complete`, two threads: 32 × 32 tiles 1.48x faster than whole bands,
-/// 64 × 32 1.31x; `fast`, one thread, 1.25x). A tile repeats its sheet
-/// margins, which costs where pixels are finer than voxels (the 41³
-/// phantom at 256², 0.21 sheet samples a pixel: 128 × 128 tiles 0.83x):
-/// the smallest square from 32 pixels (64 for wavelet splatting, whose
-/// grids' filter margins repeat per tile: the MNI head at 5 % kept, 64 ×
-/// 64 tiles 1.43x faster than bands, median of 7 alternating rounds) whose
-/// side spans at least 32 sheet samples (the margins then add at most
-/// about half). Without early termination (nothing finishes) and for ray
-/// casting, the band.
-fn tile_shape(plan: &Plan, spacing: [f64; 3], band: (u32, u32)) -> (u32, u32) {
+/// (`band`: `band_rows`'s whole-width band), for a frame whose sheets are
+/// `contiguous` in memory or not ([`Volume::slices_contiguous`] of its
+/// plane axis: the view along the axis stored slowest, or a frame read
+/// from the copy across x).
+///
+/// Contiguous, a high-resolution frame whose sheets take spans whole
+/// ([`SPAN_LINES`]: its rows are still cut to what may show) takes one
+/// whole-width band per thread: a tile reads its part of every sheet, and
+/// small tiles cut the runs of memory a sheet line is into pieces, each
+/// read by the tile's own pass over the planes (MNI head, 256², one
+/// thread, `fast`, the whole frame against 32 × 32 tiles: lateral 1.53x,
+/// from above 1.32x, grey matter 1.32x; at a stride of 3 pre-integrated
+/// 1.33x and 1.31x; two threads, a band each: 1.13x, 1.23x, 1.11x,
+/// `complete` lateral 1.19x; the head upsampled 2x from above at 512²:
+/// 1.21x one thread, 1.15x two; medians of 5-7 alternating rounds).
+/// Strided (the first frame across x, a mapped volume), small tiles keep
+/// what a tile reads in the cache instead (the upsampled head lateral at
+/// 512², one band against 32 × 32 tiles: 0.59x; the head's first lateral
+/// frame 0.78x).
+///
+/// With early termination a tile stops reconstructing and visiting the
+/// rows and columns whose pixels have all finished, and stops altogether
+/// when every pixel has (the core's live rectangle): small square tiles
+/// let the opaque middle of a head finish while its translucent rim goes
+/// on (MNI head, lateral, 256², `complete`, two threads, strided: 32 × 32
+/// tiles 1.48x faster than whole bands, 64 × 32 1.31x; `fast`, one
+/// thread, 1.25x). A tile repeats its sheet margins, which costs where
+/// pixels are finer than voxels (the 41³ phantom at 256², 0.21 sheet
+/// samples a pixel: 128 × 128 tiles 0.83x): the smallest square from 32
+/// pixels (64 for wavelet splatting, whose grids' filter margins repeat
+/// per tile: the MNI head at 5 % kept, 64 × 64 tiles 1.43x faster than
+/// bands, median of 7 alternating rounds) whose side spans at least 32
+/// sheet samples (the margins then add at most about half). Without early
+/// termination (nothing finishes) and for ray casting, the band.
+fn tile_shape(
+    plan: &Plan,
+    spacing: [f64; 3],
+    (band, threads): ((u32, u32), u32),
+    contiguous: bool,
+) -> (u32, u32) {
     let s = plan.scene();
     let first = match s.method {
-        _ if s.early_termination <= 0.0 => return band,
         Method::Raycast { .. } => return band,
+        Method::Fast | Method::Complete | Method::Intermediate { .. }
+            if contiguous && plan.sheet_size().iter().all(|&n| n <= SPAN_LINES) =>
+        {
+            return (s.width, s.height.div_ceil(threads.max(1)).max(1))
+        }
+        _ if s.early_termination <= 0.0 => return band,
         Method::Wavelet(_) => 64,
         _ => 32,
     };
@@ -439,23 +470,40 @@ impl Job {
         let (dims, spacing) = self.geometry_of(input)?;
         let plan =
             Plan::new(scene, dims, spacing).map_err(|e| Error::usage(format!("scene: {e}")))?;
-        let bands = || band_rows(&plan, self.threads as u32);
-        let (cols, rows) = match (self.tile_cols, self.tile_rows) {
-            (0, 0) => tile_shape(&plan, spacing, (scene.width, bands())),
-            (0, rows) => (scene.width, rows),
-            (cols, 0) => (cols, bands()),
-            shape => shape,
+        let threads = self.threads as u32;
+        let bands = || band_rows(&plan, threads);
+        // A frame's tiles follow how its sheets lie in memory (`tile_shape`):
+        // a job's first frame across x reads the samples as loaded, the
+        // frames after it their copy across x.
+        let tiles_for = |input: Input| {
+            let contiguous =
+                matches!(input, Input::Samples(v) if v.slices_contiguous(plan.axes().a));
+            let (cols, rows) = match (self.tile_cols, self.tile_rows) {
+                (0, 0) => tile_shape(
+                    &plan,
+                    spacing,
+                    ((scene.width, bands()), threads),
+                    contiguous,
+                ),
+                (0, rows) => (scene.width, rows),
+                (cols, 0) => (cols, bands()),
+                shape => shape,
+            };
+            plan.full_frame().tiles(cols, rows).collect::<Vec<_>>()
         };
-        let tiles: Vec<_> = plan.full_frame().tiles(cols, rows).collect();
         let mut times = Vec::new();
         let mut last = None;
         let repeat = repeat.max(1);
-        // Progress in planes (rows for ray casting) of every tile.
-        let steps: u64 = tiles
-            .iter()
-            .map(|&t| u64::from(plan.progress_steps(t)))
-            .sum();
-        let progress = label.map(|l| Progress::new(u64::from(repeat) * steps, l));
+        // Progress in planes (rows for ray casting) of every tile: the first
+        // frame's count for each, corrected as a frame's tiles change.
+        let steps = |tiles: &[Rect]| -> u64 {
+            tiles
+                .iter()
+                .map(|&t| u64::from(plan.progress_steps(t)))
+                .sum()
+        };
+        let progress =
+            label.map(|l| Progress::new(u64::from(repeat) * steps(&tiles_for(input)), l));
         // A wavelet volume's caches, built once for every repeat: the first
         // frame's time includes them.
         let start = std::time::Instant::now();
@@ -479,10 +527,16 @@ impl Job {
                 p.inc_by(n);
             }
         };
-        for _ in 0..repeat {
+        let mut done = 0;
+        for frame in 0..repeat {
             let start = std::time::Instant::now();
             let input = self.stored_for(&plan, input);
+            let tiles = tiles_for(input);
             setup_ms += start.elapsed().as_secs_f64() * 1e3;
+            if let Some(p) = &progress {
+                p.set_len(done + u64::from(repeat - frame) * steps(&tiles));
+            }
+            done += steps(&tiles);
             let mut r = render_as_with(numeric, &plan, input, &tiles, self.threads, &on_step)?;
             r.time_ms += std::mem::take(&mut setup_ms);
             times.push(r.time_ms);
