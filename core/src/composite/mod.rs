@@ -5,6 +5,7 @@
 //! background composited behind.
 
 mod columns;
+pub(crate) mod finished;
 pub(crate) mod walker;
 
 use crate::classify::Lut;

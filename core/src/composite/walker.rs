@@ -7,6 +7,7 @@ use crate::plan::{Region, Tile};
 use crate::reconstruct::spans::Spans;
 
 use super::columns::Cols;
+use super::finished::Finished;
 
 /// One pixel's bilinear footprint on the sheet: the lower corner, the
 /// upper corner (clamped to the sheet) and the weights.
@@ -136,7 +137,7 @@ pub(crate) fn walk<N: Num, C>(
     t: &mut Tile,
     z: f64,
     (region, cut): (Region, Cut),
-    (accum, stride): (&mut [N], usize),
+    (accum, stride, done): (&mut [N], usize, &mut [u64]),
     corners: impl Fn([i32; 4], &[N]) -> Option<C>,
     mut body: impl FnMut(&mut [N], &Bilinear<N>, C, &mut u32),
 ) {
@@ -146,6 +147,11 @@ pub(crate) fn walk<N: Num, C>(
     let g = Grid::new(t, z);
     let plan = t.plan;
     let early = plan.early::<N>(&mut t.sat);
+    // The points found finished at earlier planes (none on bare metal).
+    let mut done = match early {
+        Some(_) if !cfg!(target_os = "none") => Finished::new(done, (g.w, g.h)),
+        _ => None,
+    };
     let (sat, total) = (&mut t.sat, &mut t.stats.pixel_visits);
     // Counted in a register, added once per plane.
     let mut visits = 0u32;
@@ -282,13 +288,26 @@ pub(crate) fn walk<N: Num, C>(
         // faster; the lateral view 1.07x, though it computes them for its
         // finished points too), then each point that passed.
         for start in (c0..c1).step_by(LANES) {
+            let n = LANES.min((c1 - start) as usize);
+            if done.as_ref().is_some_and(|d| d.all(row, start, n)) {
+                // Eight finished points (the opaque middle of a head in a
+                // tile that goes on): one test, not eight.
+                accs.nth(n - 1);
+                continue;
+            }
             let px0 = g.x0.wrapping_add(start as i32);
             let l = Lanes::new(px0, [(au, ux, ru), (av, vx, rv)]);
-            for k in 0..LANES.min((c1 - start) as usize) {
+            for k in 0..n {
                 let Some(acc) = accs.next() else {
                     break;
                 };
-                if !l.inside[k] || finished(acc) {
+                if !l.inside[k] {
+                    continue;
+                }
+                if finished(acc) {
+                    if let Some(d) = &mut done {
+                        d.set(row, start + k as u32);
+                    }
                     continue;
                 }
                 let cell = cell((l.i[k], l.j[k]), last);

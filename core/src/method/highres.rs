@@ -14,6 +14,7 @@
 use super::pixels::{
     classify_sheet, composite_classified, composite_densities, project, slab_opacity, Behind, Plane,
 };
+use crate::composite::finished;
 use crate::composite::walker::Prev;
 use crate::error::Error;
 use crate::frame::{Frame, Source};
@@ -316,6 +317,8 @@ pub(crate) fn render<N: Num>(
     let mut cells = [[0; spans::BUF_LEN]; 2];
     // The cells inside a layer above the visible range, of the plane.
     let mut layer = [0u64; above::BUF_LEN];
+    // The points found finished, kept for the planes after.
+    let mut done = [0u64; finished::BUF_LEN];
     let mut kept = None;
     let in_plane = (reach > 0).then(|| Gradient::in_plane_scale(plan, &mut t.sat));
     // The plane before, as its walk saw the points (segments skipping what
@@ -408,7 +411,7 @@ pub(crate) fn render<N: Num>(
                         region: need,
                     }
                 });
-                let bufs = (&mut accum[..], &mut mine[..], &mut layer[..]);
+                let bufs = (&mut accum[..], &mut mine[..], &mut layer[..], &mut done[..]);
                 kept = composite_densities(f, t, at, (&cur, behind.as_ref()), g.as_ref(), bufs);
             }
         }

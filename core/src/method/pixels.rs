@@ -76,7 +76,7 @@ pub(super) fn composite_classified<N: Num>(
             t,
             z,
             (cls.region, Cut::default()),
-            (accum, CH),
+            (accum, CH, &mut []),
             all,
             |acc, b, (), sat| {
                 let idx = b.idx(&cls.region);
@@ -122,7 +122,7 @@ pub(super) fn composite_densities<N: Num>(
     at: Plane<N>,
     (cur, behind): (&Sheet<N>, Option<&Behind<N>>),
     grad: Option<&Sheet<N>>,
-    (accum, cells, layer): (&mut [N], &mut [i32], &mut [u64]),
+    (accum, cells, layer, done): (&mut [N], &mut [i32], &mut [u64], &mut [u64]),
 ) -> Option<Kept> {
     #[inline(never)]
     fn go<N: Num, const CH: usize>(
@@ -131,7 +131,7 @@ pub(super) fn composite_densities<N: Num>(
         at: Plane<N>,
         (cur, behind): (&Sheet<N>, Option<&Behind<N>>),
         grad: Option<&Sheet<N>>,
-        (accum, cells, layer): (&mut [N], &mut [i32], &mut [u64]),
+        (accum, cells, layer, done): (&mut [N], &mut [i32], &mut [u64], &mut [u64]),
     ) -> Option<Kept> {
         let (lo, hi) = f.classify.lut.visible();
         let gradient = |b: &Bilinear<N>, sat: &mut u32| {
@@ -219,7 +219,7 @@ pub(super) fn composite_densities<N: Num>(
                 t,
                 at.z,
                 (region, cut),
-                (accum, stride),
+                (accum, stride, done),
                 {
                     let (read, inside) = (corners(cur), &inside);
                     move |cell: [i32; 4], acc: &[N]| {
@@ -316,7 +316,7 @@ pub(super) fn composite_densities<N: Num>(
                     before: None,
                 },
             ),
-            (accum, stride),
+            (accum, stride, done),
             corners,
             |acc, b, c, sat| {
                 let dens = b.mix(c, sat);
@@ -337,9 +337,9 @@ pub(super) fn composite_densities<N: Num>(
         None
     }
     if f.plan.colour() {
-        go::<N, 4>(f, t, at, (cur, behind), grad, (accum, cells, layer))
+        go::<N, 4>(f, t, at, (cur, behind), grad, (accum, cells, layer, done))
     } else {
-        go::<N, 1>(f, t, at, (cur, behind), grad, (accum, cells, layer))
+        go::<N, 1>(f, t, at, (cur, behind), grad, (accum, cells, layer, done))
     }
 }
 
@@ -413,7 +413,7 @@ pub(super) fn project<N: Num>(
         t,
         z,
         (need, Cut::default()),
-        (accum, stride),
+        (accum, stride, &mut []),
         {
             let read = corners(cur);
             move |cell, _: &[N]| read(cell)
