@@ -19,8 +19,12 @@ pub(crate) struct Finished<'b> {
 
 impl<'b> Finished<'b> {
     /// The bits of a `w × h` grid of points in `buf`, as earlier planes left
-    /// them (`None` when they do not fit).
+    /// them (`None` when they do not fit, and on bare metal).
+    #[inline(always)]
     pub fn new(buf: &'b mut [u64], (w, h): (u32, u32)) -> Option<Self> {
+        if cfg!(target_os = "none") {
+            return None;
+        }
         let per_row = (w as usize).div_ceil(64);
         let bits = buf.get_mut(..per_row.checked_mul(h as usize)?)?;
         (per_row > 0).then_some(Finished { bits, per_row })

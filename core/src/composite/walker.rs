@@ -145,13 +145,11 @@ pub(crate) fn walk<N: Num, C>(
         return; // no accumulators: nothing to composite into
     }
     let g = Grid::new(t, z);
+    // The points found finished at earlier planes (with early termination;
+    // none on bare metal).
+    let mut done = Finished::new(done, (g.w, g.h)).filter(|_| t.plan.early::<N>(&mut 0).is_some());
     let plan = t.plan;
     let early = plan.early::<N>(&mut t.sat);
-    // The points found finished at earlier planes (none on bare metal).
-    let mut done = match early {
-        Some(_) if !cfg!(target_os = "none") => Finished::new(done, (g.w, g.h)),
-        _ => None,
-    };
     let (sat, total) = (&mut t.sat, &mut t.stats.pixel_visits);
     // Counted in a register, added once per plane.
     let mut visits = 0u32;
