@@ -161,8 +161,11 @@ impl<N: Num> Frame<'_, N> {
             let v = if max { -UNSEEN } else { UNSEEN };
             N::from_f64(v, &mut t.sat)
         });
+        // Cleared at once, then each point's own values (clearing each
+        // point's slice called memset per point: 2.4 % of a lateral frame
+        // of the MNI head in one tile).
+        accum.fill(N::ZERO);
         for px in accum.chunks_exact_mut(stride) {
-            px.fill(N::ZERO);
             px[ch - 1] = N::ONE;
             if let Some(v) = extreme {
                 px[0] = v;
