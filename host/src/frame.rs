@@ -57,7 +57,7 @@ pub struct Rendered {
     pub alpha: Vec<f32>,
     /// Counters summed over tiles.
     pub stats: Stats,
-    /// Wall-clock time of the tile rendering (tables included), ms.
+    /// Wall-clock time of the frame, ms: its tables, tiles and 8-bit image.
     pub time_ms: f64,
 }
 
@@ -152,8 +152,12 @@ pub fn render_with<'a, N: Num>(
             }
         }
     }
-    let time_ms = start.elapsed().as_secs_f64() * 1e3;
-    Ok(Rendered::new((w, h), linear, alpha, stats, time_ms))
+    // The 8-bit image inside the frame's time: a frame is what a viewer
+    // shows, as VolPack's and VTK's frames are (2-5 % of a 256² frame of the
+    // MNI head at a stride of 3).
+    let mut frame = Rendered::new((w, h), linear, alpha, stats, 0.0);
+    frame.time_ms = start.elapsed().as_secs_f64() * 1e3;
+    Ok(frame)
 }
 
 /// The render threads for `workers` workers: started once per process and
