@@ -146,7 +146,10 @@ pub(crate) fn walk<N: Num, C>(
     }
     let g = Grid::new(t, z);
     // The points found finished at earlier planes (with early termination;
-    // none on bare metal).
+    // none on bare metal). Its own question, before `early` below: filtered
+    // by that `early`, the walk compiled to 1-2 % more instructions (lateral
+    // and grey matter, two frames: 101.9 and 205.5 M against 100.9 and
+    // 201.7 M — the visit's registers).
     let mut done = Finished::new(done, (g.w, g.h)).filter(|_| t.plan.early::<N>(&mut 0).is_some());
     let plan = t.plan;
     let early = plan.early::<N>(&mut t.sat);

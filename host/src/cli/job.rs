@@ -635,9 +635,9 @@ mod tests {
     use super::*;
     use hisplat_core::{ControlPoint, TransferFunction};
 
-    /// The MNI head's box at `azimuth` (90: sheets across x, 0: along z),
-    /// `fast` with early termination, 256².
-    fn plan(dims: [usize; 3], azimuth: f64) -> Plan {
+    /// A box of `dims` seen from the side (sheets across x), `fast` with
+    /// early termination, 256².
+    fn plan(dims: [usize; 3]) -> Plan {
         let point = |density, alpha| ControlPoint {
             density,
             rgb: [1.0; 3],
@@ -646,7 +646,7 @@ mod tests {
         let tf = TransferFunction::new(&[point(0.0, 0.0), point(1.0, 0.5)]).unwrap();
         let mut scene = Scene::new(Method::Fast, tf);
         (scene.width, scene.height) = (256, 256);
-        scene.camera.azimuth = azimuth;
+        scene.camera.azimuth = 90.0;
         scene.early_termination = 1.0 / 1024.0;
         Plan::new(&scene, dims, [1.0; 3]).unwrap()
     }
@@ -656,7 +656,7 @@ mod tests {
     /// squares too; ray casting its band either way.
     #[test]
     fn contiguous_sheets_take_one_band_per_thread() {
-        let head = plan([197, 233, 189], 90.0);
+        let head = plan([197, 233, 189]);
         let band = (256, 32);
         for threads in [1, 2, 3] {
             let rows = 256u32.div_ceil(threads);
@@ -666,7 +666,7 @@ mod tests {
             );
         }
         assert_eq!(tile_shape(&head, [1.0; 3], (band, 2), false), (32, 32));
-        let wide = plan([197, 700, 189], 90.0);
+        let wide = plan([197, 700, 189]);
         assert!(wide.sheet_size().iter().any(|&n| n > SPAN_LINES));
         assert_eq!(tile_shape(&wide, [1.0; 3], (band, 2), true).0, 32);
         let mut scene = head.scene().clone();
