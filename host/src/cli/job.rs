@@ -77,8 +77,10 @@ fn band_rows(plan: &Plan, threads: u32) -> u32 {
 /// from above 1.32x, grey matter 1.32x; at a stride of 3 pre-integrated
 /// 1.33x and 1.31x; two threads, a band each: 1.13x, 1.23x, 1.11x,
 /// `complete` lateral 1.19x; the head upsampled 2x from above at 512²:
-/// 1.21x one thread, 1.15x two; medians of 5-7 alternating rounds).
-/// Strided (the first frame across x, a mapped volume), small tiles keep
+/// 1.21x one thread, 1.15x two; medians of 5-7 alternating rounds). So
+/// without early termination too, against `band_rows`'s thinner bands
+/// (one thread: lateral 1.18x, from above 1.02x, grey matter 1.07x; two
+/// threads: 1.13x, grey matter 1.13x; 7 rounds). Strided (the first frame across x, a mapped volume), small tiles keep
 /// what a tile reads in the cache instead (the upsampled head lateral at
 /// 512², one band against 32 × 32 tiles: 0.59x; the head's first lateral
 /// frame 0.78x).
@@ -533,10 +535,11 @@ impl Job {
             let input = self.stored_for(&plan, input);
             let tiles = tiles_for(input);
             setup_ms += start.elapsed().as_secs_f64() * 1e3;
+            let frame_steps = steps(&tiles);
             if let Some(p) = &progress {
-                p.set_len(done + u64::from(repeat - frame) * steps(&tiles));
+                p.set_len(done + u64::from(repeat - frame) * frame_steps);
             }
-            done += steps(&tiles);
+            done += frame_steps;
             let mut r = render_as_with(numeric, &plan, input, &tiles, self.threads, &on_step)?;
             r.time_ms += std::mem::take(&mut setup_ms);
             times.push(r.time_ms);
